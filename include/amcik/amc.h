@@ -1,0 +1,93 @@
+/*
+ * amc.h - reading and writing Acclaim AMC motion files.
+ *
+ * An amcik_motion is frames x channels of doubles in one contiguous array
+ * (frame f, channel c at values[f * n_channels + c]; the channel map is the
+ * skeleton's chan_offset/dof), plus what exact writing needs: the header
+ * bytes, and for a motion read from text the source bytes with the offset of
+ * every frame and bone line.
+ *
+ * Exactness: the writer copies every line that was not changed from the
+ * source bytes, so a motion read and written back unchanged is the input
+ * byte for byte (CRLF, odd number spellings like -6.12195e-015 and bone line
+ * order included).  A bone line whose values were changed through
+ * amcik_motion_set_bone() is marked dirty and written as
+ * "name v1 v2 ..." with each value printed by "%.*g" at the writer's
+ * precision (default AMCIK_AMC_PRECISION significant digits, as CMU files),
+ * keeping the source line's own line ending.  A motion built in memory (no
+ * source text) is written in the skeleton's bone order.
+ *
+ * Angle units: values are in the file's unit.  ":RADIANS" or ":DEGREES" in
+ * the header decides; without either the ASF's ":units angle" does.
+ */
+#ifndef AMCIK_AMC_H
+#define AMCIK_AMC_H
+
+#include <stdint.h>
+#include <stdio.h>
+#include "amcik/skeleton.h"
+
+#define AMCIK_AMC_PRECISION 6
+#define AMCIK_AMC_LINE_MAX 65536   /* longest line the reader accepts */
+
+typedef struct amcik_motion {
+    char *header;            /* comment and keyword lines before the first frame, verbatim */
+    size_t header_len;
+    int angle_rad;           /* values are radians */
+    int n_bones;             /* of the skeleton it was read against */
+    int n_channels;          /* the skeleton's n_channels */
+    int n_lines;             /* bone lines per frame: bones with at least one dof */
+    long n_frames;
+    long *frame_number;      /* n_frames, strictly increasing */
+    double *values;          /* n_frames * n_channels */
+
+    /* Source text; all NULL for a motion built in memory. */
+    char *text;              /* the whole source file, owned */
+    size_t text_len;
+    size_t *frame_off;       /* n_frames + 1: start of frame f's number line; [n_frames] = end of data */
+    uint32_t *line_off;      /* n_frames * n_lines: start of each bone line, from frame_off[f] */
+    uint16_t *line_bone;     /* n_frames * n_lines: bone index of each line, in source order */
+    unsigned char *dirty;    /* n_frames * n_bones: 1 when the bone's line must be re-formatted */
+} amcik_motion;
+
+void amcik_motion_init(amcik_motion *m);
+void amcik_motion_release(amcik_motion *m);   /* accepts NULL; idempotent */
+
+/* Parses text against sk.  The motion takes ownership of text (which must
+ * hold len bytes followed by a NUL) whether or not the call succeeds. */
+int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                    const char *path, amcik_error *err);
+
+/* Reads path ("-" for stdin) and parses it. */
+int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                   amcik_error *err);
+
+/* A motion of n_frames frames numbered first, first+1, ..., every value 0,
+ * with the given header text (copied; may be NULL for ":FULLY-SPECIFIED" and
+ * the angle keyword). */
+int amcik_motion_create(amcik_motion *m, const amcik_skeleton *sk, long n_frames,
+                        long first, int angle_rad, const char *header, amcik_error *err);
+
+/* Deep copy (same skeleton); dst is initialised by the call. */
+int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *err);
+
+/* Pointer to frame f's channel vector. */
+static inline double *amcik_motion_frame(const amcik_motion *m, long f)
+{
+    return m->values + (size_t)f * (size_t)m->n_channels;
+}
+
+/* Sets bone b's values in frame f from vals (bones[b].n_dof of them) and
+ * marks its line dirty when any value differs from the stored one. */
+void amcik_motion_set_bone(amcik_motion *m, const amcik_skeleton *sk, long f, int b,
+                           const double *vals);
+
+/* Index of the frame with AMC frame number num, or -1. */
+long amcik_motion_find_frame(const amcik_motion *m, long num);
+
+/* Writes the motion.  precision is the number of significant digits of
+ * re-formatted values (1..17; 0 means AMCIK_AMC_PRECISION). */
+int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out,
+                    int precision, amcik_error *err);
+
+#endif

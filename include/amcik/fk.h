@@ -1,0 +1,52 @@
+/*
+ * fk.h - forward kinematics of one frame.
+ *
+ * Follows ../shared/mocap/conventions.md exactly:
+ *   root:  G_root = C_root * M_root * C_root^-1, end = translation + position
+ *   bone:  G_b = G_p * C_b * M_b * C_b^-1
+ *          start = end of p,  end = start + G_b * (length_b * unit(direction_b))
+ * computed in the equivalent local-frame form F_b = G_b * C_b =
+ * F_p * (C_p^-1 * C_b) * M_b, end = start + F_b * (C_b^-1 * unit(dir) * length).
+ *
+ * Translation channels of a bone other than the root (rare; no CMU file has
+ * them) displace the bone's end by F_b * (tx, ty, tz) in its own posed frame,
+ * and an `l` channel adds to its length:
+ *   end = start + F_b * (t + C_b^-1 * unit(direction_b) * (length_b + l)).
+ *
+ * The pose arrays belong to the caller; amcik_fk() allocates nothing.
+ */
+#ifndef AMCIK_FK_H
+#define AMCIK_FK_H
+
+#include "amcik/skeleton.h"
+
+typedef struct amcik_pose {
+    int n_bones;
+    double *F;       /* n_bones * 9: local frames F_b = G_b * C_b, row-major */
+    double *G;       /* n_bones * 9: global rotations G_b, row-major */
+    double *start;   /* n_bones * 3 */
+    double *end;     /* n_bones * 3; the root's end is the root position */
+} amcik_pose;
+
+int amcik_pose_init(amcik_pose *pose, const amcik_skeleton *sk, amcik_error *err);
+void amcik_pose_release(amcik_pose *pose);
+
+/* Poses every bone for the channel vector chan (sk->n_channels values in the
+ * file's angle unit; angle_scale turns them into radians). */
+void amcik_fk(const amcik_skeleton *sk, const double *chan, double angle_scale,
+              amcik_pose *pose);
+
+/* Poses bone b alone, its parent already posed in pose.  When axes is not
+ * NULL, axes[k] receives the world axis of the bone's dof k: for a rotation
+ * channel the axis rotated by every channel applied after it, for a root
+ * translation channel its world axis, zero for the others (IK uses these for
+ * its Jacobian columns). */
+void amcik_fk_bone(const amcik_skeleton *sk, int b, const double *chan, double angle_scale,
+                   amcik_pose *pose, double (*axes)[3]);
+
+/* The rotation M of bone b built from its channels (radians after scaling),
+ * row-major; translation and length channels are ignored. */
+void amcik_fk_channel_rotation(const amcik_bone *bone, const double *chan,
+                               double angle_scale, double M[9]);
+
+#endif

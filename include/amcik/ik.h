@@ -1,0 +1,117 @@
+/*
+ * ik.h - the Jacobian IK solver: end effectors reach their targets by moving
+ * a chosen set of channels, all effectors together in one stacked Jacobian.
+ *
+ * Life cycle: amcik_ik_problem_init() once per problem (which effectors,
+ * which channels may move; every buffer is sized there), then per frame set
+ * the targets in problem->eff[i] and call amcik_ik_solve(), which allocates
+ * nothing.  A problem is not shared between threads; make one per thread.
+ *
+ * Joint limits: a channel the solver moves stays inside its allowed interval
+ * [min(lo, source), max(hi, source)], lo and hi from the ASF.  Real captures
+ * break their own limits (CMU wrists, thumbs), so the solver never yanks a
+ * joint back into a range the capture itself left, and never moves it
+ * further outside.
+ */
+#ifndef AMCIK_IK_H
+#define AMCIK_IK_H
+
+#include "amcik/fk.h"
+#include "amcik/skeleton.h"
+#include "amcik/svd.h"
+
+typedef enum amcik_ik_status {
+    AMCIK_IK_CONVERGED,        /* every effector within the tolerance */
+    AMCIK_IK_UNREACHABLE,      /* stopped at the closest reachable pose (least squares) */
+    AMCIK_IK_MAX_ITERATIONS,   /* still improving when the iteration limit was hit */
+    AMCIK_IK_SINGULAR          /* no movable channel can reduce the error at all */
+} amcik_ik_status;
+
+const char *amcik_ik_status_name(amcik_ik_status s);   /* "converged", ... */
+
+typedef struct amcik_ik_options {
+    amcik_lsq_method method;   /* default SDLS */
+    double tolerance;          /* 1e-4: position error, skeleton units; orientation, radians */
+    int max_iterations;        /* 100 */
+    double damping;            /* 0.05: lambda of DLS */
+    int joint_limits;          /* 1 */
+    double stay_close;         /* 0.01: gain of the pull toward the source in the null space */
+} amcik_ik_options;
+
+void amcik_ik_options_default(amcik_ik_options *o);
+
+typedef struct amcik_ik_effector {
+    int bone;                  /* the effector is the end of this bone ... */
+    double point[3];           /* ... plus this vector fixed to the bone (rest-pose world
+                                  coordinates, rotated by G_b); usually 0 */
+    int orientation;           /* also match target_R (set at init; adds 3 rows) */
+    double weight;             /* > 0; rows are scaled by sqrt(weight) */
+    int active;                /* per frame: 0 leaves the effector out of the solve */
+    double target[3];          /* per frame */
+    double target_R[9];        /* per frame when orientation: the wanted G_b, row-major */
+} amcik_ik_effector;
+
+typedef struct amcik_ik_result {
+    amcik_ik_status status;
+    int iterations;
+    int at_limits;             /* channels that ended held at a bound */
+    double max_delta_deg;      /* largest rotation-channel change from the source, degrees */
+    double error_before;       /* largest effector position error, before and after */
+    double error_after;
+    double *eff_error_before;  /* per effector position error (owned by the problem) */
+    double *eff_error_after;
+    double *eff_rot_error_after;  /* per effector orientation error, radians (0 without) */
+} amcik_ik_result;
+
+typedef struct amcik_ik_problem {
+    const amcik_skeleton *sk;
+    int n_eff;
+    amcik_ik_effector *eff;    /* n_eff, owned */
+    int n_var;                 /* movable channels */
+    int *var_chan;             /* channel index into a frame vector */
+    int *var_bone;
+    unsigned char *var_kind;   /* amcik_channel of the variable */
+    unsigned char *affects;    /* n_eff * n_var: effector i descends from var j's bone */
+    double *lo, *hi;           /* n_var: the ASF limits in the motion's unit (+-HUGE_VAL) */
+    double angle_scale;        /* motion unit -> radians */
+    int n_rel;                 /* bones whose pose the effectors depend on ... */
+    int *rel;                  /* ... in parents-first order */
+    int n_dyn;                 /* of which these move with the variables */
+    int *dyn;
+    amcik_pose pose;           /* full-size pose; only rel bones are kept current */
+    double *axes;              /* n_var * 3: world axis of each variable */
+    int *bone_var0;            /* n_bones + 1: variables of bone b are bone_var0[b] .. [b+1]-1 */
+    unsigned char *flags;      /* 2 * n_var: held, free */
+    int *idx;                  /* n_var: free variable indices */
+    double *ws;                /* one block for every vector and matrix of the solve */
+    size_t ws_len;
+    amcik_ik_result result;
+} amcik_ik_problem;
+
+/* Sets up a problem on sk.  eff: n_eff effectors (bone, point, orientation,
+ * weight are copied); movable: per channel of a frame vector, nonzero when the
+ * channel may move.  Rotation channels of any bone and the root's translation
+ * channels can move; other translation and length channels are kept fixed.
+ * angle_rad: the motion's angle unit.  Fails with AMCIK_E_ARG on an effector
+ * bone out of range or more variables than AMCIK_SVD_MAX_DIM. */
+int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_eff,
+                          const amcik_ik_effector *eff, const unsigned char *movable,
+                          int angle_rad, amcik_error *err);
+void amcik_ik_problem_release(amcik_ik_problem *p);
+
+/* Solves one frame from the source pose src (sk->n_channels values) into out
+ * (may equal src).  Channels that are not variables are copied.  Returns a
+ * pointer to the problem's result record, valid until the next call. */
+const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, double *out,
+                                      const amcik_ik_options *o);
+
+/* The stacked Jacobian at pose chan, for tests: rows per active effector
+ * (3 position rows, then 3 orientation rows when it has them), columns per
+ * variable, column-major with leading dimension ld; derivatives per radian
+ * (rotation) or per unit (translation).  Returns the number of rows. */
+int amcik_ik_jacobian(amcik_ik_problem *p, const double *chan, double *J, int ld);
+
+/* Position of effector i at pose chan, by FK (for tests and statistics). */
+void amcik_ik_effector_position(amcik_ik_problem *p, const double *chan, int i, double pos[3]);
+
+#endif

@@ -1,0 +1,104 @@
+/*
+ * script.h - the YAML constraint script, validated and resolved against a
+ * skeleton into plain C structs (script.c is the only file that includes
+ * <yaml.h>).  The key names are the interface; man/amcik-script.5 documents
+ * them.  Bones are resolved to indices of the skeleton given to the loader.
+ *
+ * Ownership: everything in an amcik_script belongs to it and is freed by
+ * amcik_script_release().
+ */
+#ifndef AMCIK_SCRIPT_H
+#define AMCIK_SCRIPT_H
+
+#include "amcik/amc.h"
+#include "amcik/frames.h"
+#include "amcik/skeleton.h"
+
+typedef enum amcik_method { AMCIK_METHOD_PINV, AMCIK_METHOD_DLS, AMCIK_METHOD_SDLS } amcik_method;
+
+typedef struct amcik_solver_opts {
+    amcik_method method;     /* default SDLS */
+    double tolerance;        /* 1e-4, skeleton length units */
+    int max_iterations;      /* 100 */
+    double damping;          /* 0.05, lambda of dls */
+    int joint_limits;        /* 1 */
+    double stay_close;       /* 0.01, pull toward the source pose */
+} amcik_solver_opts;
+
+typedef enum amcik_target_kind {
+    AMCIK_TARGET_PIN, AMCIK_TARGET_POSITION, AMCIK_TARGET_OFFSET,
+    AMCIK_TARGET_KEYS, AMCIK_TARGET_ABOVE
+} amcik_target_kind;
+
+typedef struct amcik_key {
+    long frame;              /* AMC frame number */
+    double position[3];
+} amcik_key;
+
+typedef struct amcik_constraint {
+    char name[AMCIK_NAME_MAX];
+    long line, column;       /* of the constraint's mapping, for later errors */
+    int effector;            /* bone index: the effector is the end of this bone */
+    double effector_offset[3]; /* key 'point': a point fixed to the bone, rest-pose
+                                  world coordinates relative to its end; default 0 */
+    int n_chain;
+    int *chain;              /* bone indices whose channels may move, root side first */
+    amcik_frameset frames;   /* the constraint's own, else the script's default */
+    amcik_target_kind kind;
+    int pin_mean;            /* pin: 0 first, 1 mean */
+    double position[3];      /* position */
+    double offset[3];        /* offset */
+    int n_keys;
+    amcik_key *keys;         /* keys, sorted by frame */
+    int smooth;              /* keys: interpolation smooth (1) or linear (0) */
+    double above;            /* above: the floor height */
+    int orientation_source;  /* orientation: source */
+    int blend;               /* frames of easing at range boundaries, default 0 */
+    double weight;           /* default 1 */
+} amcik_constraint;
+
+typedef struct amcik_retarget {
+    int present;             /* the script has a retarget: section */
+    char to[4096];           /* target ASF, resolved relative to the script's folder; "" if unset */
+    int n_map;
+    char (*map_from)[AMCIK_NAME_MAX], (*map_to)[AMCIK_NAME_MAX];
+    int root_scale_auto;     /* default 1 */
+    double root_scale;
+    int n_follow;
+    int *follow;             /* source bone indices; default lfoot rfoot lhand rhand when present */
+    int n_feet;
+    int *feet;               /* source bone indices; default ltoes rtoes */
+    int floor_auto, height_auto, speed_auto;   /* default 1 each */
+    double floor, height, speed;
+    int min_frames;          /* default 4 */
+} amcik_retarget;
+
+typedef struct amcik_script {
+    char path[4096];
+    int version;             /* 1 */
+    amcik_solver_opts solver;
+    amcik_frameset frames;   /* default frames: all */
+    int root_translate[3];   /* x, y, z may move */
+    int root_rotate;
+    int n_constraints;
+    amcik_constraint *constraints;
+    amcik_retarget retarget;
+} amcik_script;
+
+/* The defaults of every key, as documented. */
+void amcik_solver_opts_default(amcik_solver_opts *o);
+
+void amcik_script_init(amcik_script *s);
+void amcik_script_release(amcik_script *s);
+
+/* Parses and validates a script against sk; errors carry the script's
+ * FILE:LINE:COL.  s is initialised by the call. */
+int amcik_script_parse(amcik_script *s, const char *text, size_t len, const char *path,
+                       const amcik_skeleton *sk, amcik_error *err);
+int amcik_script_load(amcik_script *s, const char *path, const amcik_skeleton *sk,
+                      amcik_error *err);
+
+/* Checks what needs the motion: frame ranges and keys inside its frames. */
+int amcik_script_check_motion(const amcik_script *s, const amcik_motion *m, amcik_error *err);
+
+#endif

@@ -1,0 +1,185 @@
+/*
+ * cli.c - option parsing, error reporting and common loading steps of the
+ * subcommands (cli.h).  Modeled on jq's main.c: a usage error names the
+ * command, says what is wrong, points at `amcik help CMD` and exits 2.
+ */
+#include "cli.h"
+#include "amcik/asf.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+int cli_usage_error(const cli_cmd *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "amcik %s: ", cmd->name);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\nTry 'amcik help %s' for more information.\n", cmd->name);
+    return EXIT_USAGE;
+}
+
+static const cli_opt *find_long(const cli_opt *opts, int n, const char *name, size_t len)
+{
+    for (int i = 0; i < n; i++)
+        if (strlen(opts[i].long_name) == len && strncmp(opts[i].long_name, name, len) == 0)
+            return &opts[i];
+    return NULL;
+}
+
+static const cli_opt *find_short(const cli_opt *opts, int n, char c)
+{
+    for (int i = 0; i < n; i++)
+        if (opts[i].short_name == c)
+            return &opts[i];
+    return NULL;
+}
+
+int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, int n_opts,
+              const char **pos, int max_pos, int *n_pos)
+{
+    int only_pos = 0;
+    *n_pos = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const cli_opt *o = NULL;
+        const char *val = NULL;
+        char shown[128];
+        if (!only_pos && strcmp(a, "--") == 0) {
+            only_pos = 1;
+            continue;
+        }
+        if (only_pos || a[0] != '-' || a[1] == '\0') {
+            if (*n_pos >= max_pos)
+                return cli_usage_error(cmd, "unexpected argument '%s'", a);
+            pos[(*n_pos)++] = a;
+            continue;
+        }
+        if (a[1] == '-') {
+            const char *eq = strchr(a + 2, '=');
+            size_t len = eq ? (size_t)(eq - (a + 2)) : strlen(a + 2);
+            o = find_long(opts, n_opts, a + 2, len);
+            snprintf(shown, sizeof shown, "--%.*s", (int)len, a + 2);
+            if (eq)
+                val = eq + 1;
+        } else {
+            o = find_short(opts, n_opts, a[1]);
+            snprintf(shown, sizeof shown, "-%c", a[1]);
+            if (a[2])
+                val = a + 2;
+        }
+        if (!o)
+            return cli_usage_error(cmd, "unknown option '%s'", shown);
+        if (o->flag) {
+            if (val)
+                return cli_usage_error(cmd, "option '%s' takes no value", shown);
+            *o->flag = 1;
+            continue;
+        }
+        if (!val) {
+            if (i + 1 >= argc)
+                return cli_usage_error(cmd, "option '%s' needs a value", shown);
+            val = argv[++i];
+        }
+        *o->value = val;
+    }
+    return 0;
+}
+
+int cli_report(const amcik_error *err)
+{
+    char buf[1024];
+    amcik_error_format(err, buf, sizeof buf);
+    fprintf(stderr, "amcik: %s\n", buf);
+    if (err->context[0] && isatty(STDERR_FILENO)) {
+        fprintf(stderr, "  %s\n", err->context);
+        if (err->column > 0 && err->column <= (long)strlen(err->context))
+            fprintf(stderr, "  %*s^\n", (int)err->column - 1, "");
+    }
+    switch (err->code) {
+    case AMCIK_E_DATA:
+        return EXIT_DATA;
+    case AMCIK_E_ARG:
+        return EXIT_USAGE;
+    default:
+        return EXIT_IO;
+    }
+}
+
+void cli_warn(void *ctx, const amcik_error *w)
+{
+    (void)ctx;
+    char buf[1024];
+    amcik_error_format(w, buf, sizeof buf);
+    fprintf(stderr, "amcik: warning: %s\n", buf);
+}
+
+int cli_int(const cli_cmd *cmd, const char *opt, const char *text, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (errno || end == text || *end || v < lo || v > hi)
+        return cli_usage_error(cmd, "option '%s' needs an integer from %ld to %ld, not '%s'", opt,
+                               lo, hi, text);
+    *out = v;
+    return 0;
+}
+
+int cli_double(const cli_cmd *cmd, const char *opt, const char *text, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (errno || end == text || *end || !isfinite(v))
+        return cli_usage_error(cmd, "option '%s' needs a finite number, not '%s'", opt, text);
+    *out = v;
+    return 0;
+}
+
+int cli_load_skeleton(amcik_skeleton *sk, const char *path)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    if (amcik_asf_load(sk, path, cli_warn, NULL, &err) != AMCIK_OK)
+        return cli_report(&err);
+    return 0;
+}
+
+int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    if (amcik_amc_load(m, sk, path, &err) != AMCIK_OK)
+        return cli_report(&err);
+    return 0;
+}
+
+int cli_frames(const cli_cmd *cmd, amcik_frameset *fs, const char *text)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    if (amcik_frameset_parse(fs, text, NULL, 0, 0, &err) != AMCIK_OK)
+        return cli_usage_error(cmd, "--frames: %s", err.msg);
+    return 0;
+}
+
+int cli_finish_output(amcik_out *out, int status)
+{
+    if (status != 0) {
+        amcik_out_abort(out);
+        return status;
+    }
+    amcik_error err;
+    amcik_error_clear(&err);
+    if (amcik_out_commit(out, &err) != AMCIK_OK)
+        return cli_report(&err);
+    return 0;
+}

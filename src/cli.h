@@ -1,0 +1,89 @@
+/*
+ * cli.h - what the subcommands share: exit codes, option parsing, error
+ * reporting and the common loading steps.  Only the CLI (main.c, cmd_*.c,
+ * cli.c) prints or exits; the library returns amcik_error records.
+ */
+#ifndef AMCIK_CLI_H
+#define AMCIK_CLI_H
+
+#include "amcik/amc.h"
+#include "amcik/error.h"
+#include "amcik/frames.h"
+#include "amcik/io.h"
+#include "amcik/skeleton.h"
+
+#define AMCIK_VERSION "0.1.0"
+
+/* Exit statuses, documented in man/amcik.1 (EXIT STATUS). */
+enum amcik_exit {
+    EXIT_OK = 0,
+    EXIT_DIFFERENT = 1,   /* diff: differences beyond the tolerance */
+    EXIT_USAGE = 2,
+    EXIT_DATA = 3,        /* bad input data */
+    EXIT_IO = 4,          /* I/O error (or out of memory) */
+    EXIT_UNSOLVED = 5     /* solve --strict: a frame ended unreachable or not converged */
+};
+
+typedef struct cli_cmd {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;     /* one line for amcik --help */
+    const char *usage;       /* the full text of amcik help NAME */
+} cli_cmd;
+
+/* One option of a subcommand: --long / -s, with or without a value.  A value
+ * option stores the argument in *value (the last one wins, unless list is set:
+ * then each occurrence is appended by the command itself via repeat); a flag
+ * sets *flag = 1. */
+typedef struct cli_opt {
+    const char *long_name;   /* without the dashes */
+    char short_name;         /* 0 when none */
+    const char **value;      /* value options */
+    int *flag;               /* flags */
+} cli_opt;
+
+/* Parses argv[1..] of subcommand cmd: options anywhere, "--" ends them,
+ * "--name=value" and "--name value" and "-s value" accepted, "-" is a
+ * positional.  Positionals go to pos (at most max_pos).  On a usage error it
+ * prints "amcik CMD: ..." and the usage hint and returns EXIT_USAGE; else 0. */
+int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, int n_opts,
+              const char **pos, int max_pos, int *n_pos);
+
+/* Prints "amcik: FILE:LINE:COL: message" to stderr and returns the exit
+ * status for the error's code. */
+int cli_report(const amcik_error *err);
+
+/* Prints "amcik CMD: message" and a hint, returns EXIT_USAGE. */
+int cli_usage_error(const cli_cmd *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* The warning sink for library warnings: prints "amcik: warning: FILE:LINE:COL: message". */
+void cli_warn(void *ctx, const amcik_error *w);
+
+/* Parses an integer option value in [lo, hi]; prints a usage error. */
+int cli_int(const cli_cmd *cmd, const char *opt, const char *text, long lo, long hi, long *out);
+int cli_double(const cli_cmd *cmd, const char *opt, const char *text, double *out);
+
+/* Loads a skeleton; on failure reports and returns the exit status. */
+int cli_load_skeleton(amcik_skeleton *sk, const char *path);
+int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path);
+
+/* Parses a --frames value; reports and returns the exit status. */
+int cli_frames(const cli_cmd *cmd, amcik_frameset *fs, const char *text);
+
+/* Finishes an output: commit on success (status 0), abort otherwise;
+ * returns the final exit status. */
+int cli_finish_output(amcik_out *out, int status);
+
+/* The command table (main.c). */
+const cli_cmd *cli_find(const char *name);
+
+
+
+/* The subcommands, one file each (cmd_NAME.c). */
+extern const cli_cmd cli_cmd_info, cli_cmd_fk, cli_cmd_cat, cli_cmd_check, cli_cmd_solve,
+    cli_cmd_diff;
+#endif

@@ -1,0 +1,61 @@
+/*
+ * cmd_cat.c - `amcik cat -s SKEL.asf -m MOTION.amc [-o OUT.amc]`: the
+ * identity pipeline.  The motion is read, validated against the skeleton and
+ * written back; unchanged, the output is the input byte for byte.
+ */
+#include "cli.h"
+
+static int run(int argc, char **argv)
+{
+    const char *skel = NULL, *motion = NULL, *out_path = "-", *prec = NULL;
+    const cli_opt opts[] = {
+        {"skeleton", 's', &skel, NULL},
+        {"motion", 'm', &motion, NULL},
+        {"output", 'o', &out_path, NULL},
+        {"precision", 0, &prec, NULL},
+    };
+    const char *pos[1];
+    int n_pos;
+    int rc = cli_parse(&cli_cmd_cat, argc, argv, opts, 4, pos, 0, &n_pos);
+    if (rc)
+        return rc;
+    if (!skel || !motion)
+        return cli_usage_error(&cli_cmd_cat, "needs -s SKEL.asf and -m MOTION.amc");
+    long precision = 0;
+    if (prec && (rc = cli_int(&cli_cmd_cat, "--precision", prec, 1, 17, &precision)))
+        return rc;
+    amcik_skeleton sk;
+    amcik_motion m;
+    amcik_out out = {0};
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_skeleton_init(&sk);
+    amcik_motion_init(&m);
+    rc = cli_load_skeleton(&sk, skel);
+    if (!rc)
+        rc = cli_load_motion(&m, &sk, motion);
+    const char *inputs[2] = {skel, motion};
+    if (!rc && amcik_out_open(&out, out_path, inputs, 2, &err) != AMCIK_OK)
+        rc = cli_report(&err);
+    else if (!rc) {
+        if (amcik_amc_write(&m, &sk, out.fp, (int)precision, &err) != AMCIK_OK)
+            rc = cli_report(&err);
+        rc = cli_finish_output(&out, rc);
+    }
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+    return rc;
+}
+
+const cli_cmd cli_cmd_cat = {
+    "cat", run, "read a motion and write it back (the identity pipeline)",
+    "Usage: amcik cat -s SKEL.asf -m MOTION.amc [-o OUT.amc] [--precision N]\n"
+    "\n"
+    "Reads the motion, checks it against the skeleton and writes it back.  An\n"
+    "unchanged motion is written byte for byte as it was read.\n"
+    "\n"
+    "  -s, --skeleton FILE   the ASF skeleton\n"
+    "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
+    "  -o, --output FILE     where to write (default '-', stdout)\n"
+    "      --precision N     significant digits of re-formatted values (default 6)\n",
+};

@@ -1,0 +1,152 @@
+/*
+ * fk.c - forward kinematics of one frame (fk.h), as conventions.md fixes it:
+ *
+ *     G_root = C_root * M_root * C_root^-1,   end_root = translation + position
+ *     G_b    = G_p * C_b * M_b * C_b^-1
+ *     end_b  = end_p + G_b * (length_b * unit(direction_b))
+ *
+ * evaluated in the local-frame form F_b = G_b * C_b = F_p * (C_p^-1 * C_b) * M_b
+ * with end_b = end_p + F_b * (C_b^-1 * unit(direction_b) * length_b).  Both
+ * constant factors come from skeleton.c, so a bone costs one 3x3 product, one
+ * elementary column rotation per channel (M = R_last * ... * R_first is
+ * applied to the right of F_p * C_p^-1 * C_b, last-listed channel first), one
+ * product for G and one matrix-vector product.  The root acts as a child of a
+ * frame with F = I and C = I.
+ */
+#include "amcik/fk.h"
+#include "amcik/rot.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+int amcik_pose_init(amcik_pose *pose, const amcik_skeleton *sk, amcik_error *err)
+{
+    size_t n = (size_t)sk->n_bones;
+    memset(pose, 0, sizeof *pose);
+    double *block = malloc(n * 24 * sizeof *block);
+    if (!block)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    pose->n_bones = sk->n_bones;
+    pose->F = block;
+    pose->G = block + 9 * n;
+    pose->start = block + 18 * n;
+    pose->end = block + 21 * n;
+    return AMCIK_OK;
+}
+
+void amcik_pose_release(amcik_pose *pose)
+{
+    if (!pose)
+        return;
+    free(pose->F);
+    memset(pose, 0, sizeof *pose);
+}
+
+/* A = A * R_last * ... * R_first for the bone's rotation channels.  When
+ * axes is given, axes[k] gets the world axis of rotation channel k: column
+ * `axis` of A just after R_k is applied (a rotation leaves its own axis
+ * column unchanged), i.e. the axis rotated by every channel applied after it
+ * (conventions.md, "Jacobian of a rotational channel"). */
+static inline void apply_channels(const amcik_bone *b, const double *v, double scale, double A[9],
+                                  double (*axes)[3])
+{
+    for (int k = b->n_dof - 1; k >= 0; k--) {
+        int ch = b->dof[k];
+        if (ch < AMCIK_CH_RX || ch > AMCIK_CH_RZ)
+            continue;
+        int ax = ch - AMCIK_CH_RX;
+        double ang = v[k] * scale;
+        amcik_mat3_rotate_cols(A, ax, cos(ang), sin(ang));
+        if (axes) {
+            axes[k][0] = A[ax];
+            axes[k][1] = A[3 + ax];
+            axes[k][2] = A[6 + ax];
+        }
+    }
+}
+
+void amcik_fk_channel_rotation(const amcik_bone *bone, const double *chan, double angle_scale,
+                               double M[9])
+{
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    memcpy(M, I, sizeof I);
+    apply_channels(bone, chan + bone->chan_offset, angle_scale, M, NULL);
+}
+
+/* Translation and length channels: rare, so kept off the common path. */
+static void bone_offset(const amcik_bone *b, const double *v, double off[3], int is_root)
+{
+    double t[3] = {0, 0, 0}, l = 0;
+    int any = 0;
+    for (int k = 0; k < b->n_dof; k++) {
+        int ch = b->dof[k];
+        if (ch <= AMCIK_CH_TZ) {
+            t[ch] = v[k];
+            any = 1;
+        } else if (ch == AMCIK_CH_L) {
+            l = v[k];
+            any = 1;
+        }
+    }
+    if (is_root) {
+        memcpy(off, t, sizeof t);
+        return;
+    }
+    memcpy(off, b->local, 3 * sizeof *off);
+    if (!any)
+        return;
+    /* The bone vector in its own frame, stretched to length + l. */
+    double u[3];
+    amcik_mat3_vec(b->Cinv, b->unit_dir, u);
+    for (int k = 0; k < 3; k++)
+        off[k] += u[k] * l + t[k];
+}
+
+static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan, double scale,
+                             amcik_pose *pose, double (*axes)[3])
+{
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const amcik_bone *b = &sk->bones[i];
+    const double *v = chan + b->chan_offset;
+    double *F = pose->F + 9 * i;
+    const double *Fp = b->parent >= 0 ? pose->F + 9 * b->parent : I;
+    amcik_mat3_mul(Fp, b->Cpinv_C, F);
+    if (axes)
+        for (int k = 0; k < b->n_dof; k++)
+            axes[k][0] = axes[k][1] = axes[k][2] = 0.0;
+    apply_channels(b, v, scale, F, axes);
+    amcik_mat3_mul(F, b->Cinv, pose->G + 9 * i);
+    double *start = pose->start + 3 * i, *end = pose->end + 3 * i;
+    if (b->parent < 0) {
+        double t[3];
+        bone_offset(b, v, t, 1);
+        for (int c = 0; c < 3; c++)
+            start[c] = end[c] = sk->root_position[c] + t[c];
+        if (axes)
+            for (int k = 0; k < b->n_dof; k++)
+                if (b->dof[k] <= AMCIK_CH_TZ)
+                    axes[k][b->dof[k]] = 1.0;
+        return;
+    }
+    const double *pe = pose->end + 3 * b->parent;
+    double off[3], w[3];
+    bone_offset(b, v, off, 0);
+    amcik_mat3_vec(F, off, w);
+    for (int c = 0; c < 3; c++) {
+        start[c] = pe[c];
+        end[c] = pe[c] + w[c];
+    }
+}
+
+void amcik_fk_bone(const amcik_skeleton *sk, int b, const double *chan, double angle_scale,
+                   amcik_pose *pose, double (*axes)[3])
+{
+    pose_bone(sk, b, chan, angle_scale, pose, axes);
+}
+
+void amcik_fk(const amcik_skeleton *sk, const double *chan, double angle_scale, amcik_pose *pose)
+{
+    for (int k = 0; k < sk->n_bones; k++)
+        pose_bone(sk, sk->topo[k], chan, angle_scale, pose, NULL);
+}

@@ -1,0 +1,634 @@
+/*
+ * ik.c - Jacobian inverse kinematics over a stacked set of end effectors.
+ *
+ * The Jacobian is analytic (conventions.md): the column of a rotation
+ * channel with world axis a, acting at the start r of its bone, is a x (e - r)
+ * per radian for an effector e below it, where a is the channel's axis
+ * rotated by every channel applied after it in M (fk.c records those axes
+ * while posing the bone); orientation rows take a itself (the angular
+ * velocity); a root translation channel's column is its unit world axis.
+ * Rows of effector i are scaled by sqrt(weight_i).
+ *
+ * One iteration (Gauss-Newton with a choice of regularised step):
+ *   1. the active set: a variable at a bound whose gradient pushes it outward
+ *      is held and left out of the solve (the clamping loop of Baerlocher &
+ *      Boulic); any other variable is free;
+ *   2. dx = lsq(J_free, e) by the chosen method (svd.c: truncated
+ *      pseudo-inverse, damped least squares, or Buss & Kim's selectively damped
+ *      least squares); a variable the step would carry past a bound is moved
+ *      to the bound, held, and the rest re-solved for the error that remains
+ *      (linearised), until no bound is crossed;
+ *   3. the secondary objective: stay_close * (source - x), projected on the
+ *      null space of J_free, is added, so redundant chains do not drift;
+ *   4. backtracking: the step is halved until the weighted squared error
+ *      decreases; an iteration that cannot decrease it ends the solve.
+ * It stops at the tolerance (every active effector), at stagnation
+ * (unreachable: the least-squares optimum), or at the iteration limit.
+ *
+ * Only the bones the effectors depend on are posed, and of those only the
+ * ones below a variable are re-posed per evaluation.  Every buffer is sized
+ * at init: the solve allocates nothing.
+ */
+#include "amcik/ik.h"
+#include "amcik/rot.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define LINE_SEARCH_HALVINGS 12
+#define STAGNATION_REL 1e-12     /* relative decrease of the squared error that counts as none */
+#define PINV_RCOND 1e-9
+#define SDLS_GAMMA_MAX (AMCIK_PI / 4.0)  /* Buss & Kim's suggested maximum joint change */
+
+const char *amcik_ik_status_name(amcik_ik_status s)
+{
+    switch (s) {
+    case AMCIK_IK_CONVERGED:
+        return "converged";
+    case AMCIK_IK_UNREACHABLE:
+        return "unreachable";
+    case AMCIK_IK_MAX_ITERATIONS:
+        return "max_iterations";
+    default:
+        return "singular";
+    }
+}
+
+void amcik_ik_options_default(amcik_ik_options *o)
+{
+    o->method = AMCIK_LSQ_SDLS;
+    o->tolerance = 1e-4;
+    o->max_iterations = 100;
+    o->damping = 0.05;
+    o->joint_limits = 1;
+    o->stay_close = 0.01;
+}
+
+/* Views into the one workspace block. */
+typedef struct ik_ws {
+    double *cur;        /* n_channels: the channel vector being evaluated */
+    double *x, *x_src;  /* n_var: variables in radians or units */
+    double *lo, *hi;    /* n_var: allowed interval this frame */
+    double *grad;       /* n_var */
+    double *J;          /* m_max x n_var, column-major, ld m_max */
+    double *Jf;         /* m_max x n_var, the free columns compacted */
+    double *e, *e2;     /* m_max: weighted error; the error left for the free ones */
+    double *s, *U, *V;  /* SVD of Jf */
+    double *dx, *dfree, *z, *trial;   /* n_var */
+    double *svd_work, *lsq_work;
+    unsigned char *held, *freev;      /* n_var */
+    int *free_idx;      /* n_var */
+    int m_max;
+} ik_ws;
+
+static int is_rot(int kind)
+{
+    return kind >= AMCIK_CH_RX && kind <= AMCIK_CH_RZ;
+}
+
+static size_t ws_layout(const amcik_ik_problem *p, ik_ws *w, double *base)
+{
+    int n = p->n_var > 0 ? p->n_var : 1, m = 0;
+    for (int i = 0; i < p->n_eff; i++)
+        m += p->eff[i].orientation ? 6 : 3;
+    if (m < 1)
+        m = 1;
+    int r = m < n ? m : n;
+    size_t off = 0;
+#define TAKE(ptr, count) do { if (base) (ptr) = base + off; off += (size_t)(count); } while (0)
+    TAKE(w->cur, p->sk->n_channels);
+    TAKE(w->x, n);
+    TAKE(w->x_src, n);
+    TAKE(w->lo, n);
+    TAKE(w->hi, n);
+    TAKE(w->grad, n);
+    TAKE(w->J, (size_t)m * n);
+    TAKE(w->Jf, (size_t)m * n);
+    TAKE(w->e, m);
+    TAKE(w->e2, m);
+    TAKE(w->s, r);
+    TAKE(w->U, (size_t)m * r);
+    TAKE(w->V, (size_t)n * r);
+    TAKE(w->dx, n);
+    TAKE(w->dfree, n);
+    TAKE(w->z, n);
+    TAKE(w->trial, n);
+    TAKE(w->svd_work, amcik_svd_work_size(m, n));
+    TAKE(w->lsq_work, amcik_lsq_work_size(m, n));
+#undef TAKE
+    if (base) {
+        w->held = p->flags;
+        w->freev = p->flags + n;
+        w->free_idx = p->idx;
+        w->m_max = m;
+    }
+    return off;
+}
+
+static void mark_relevant(amcik_ik_problem *p, unsigned char *rel, unsigned char *dyn)
+{
+    const amcik_skeleton *sk = p->sk;
+    for (int i = 0; i < p->n_eff; i++)
+        for (int b = p->eff[i].bone; b >= 0; b = sk->bones[b].parent)
+            rel[b] = 1;
+    for (int b = 0; b < sk->n_bones; b++) {
+        if (!rel[b])
+            continue;
+        for (int j = 0; j < p->n_var; j++)
+            if (amcik_skeleton_is_descendant(sk, b, p->var_bone[j]))
+                dyn[b] = 1;
+    }
+}
+
+static int fail_init(amcik_ik_problem *p, amcik_error *err, int code, const char *msg)
+{
+    amcik_ik_problem_release(p);
+    return amcik_fail(err, code, NULL, 0, 0, "%s", msg);
+}
+
+int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_eff,
+                          const amcik_ik_effector *eff, const unsigned char *movable,
+                          int angle_rad, amcik_error *err)
+{
+    memset(p, 0, sizeof *p);
+    p->sk = sk;
+    p->angle_scale = angle_rad ? 1.0 : AMCIK_PI / 180.0;
+    for (int i = 0; i < n_eff; i++)
+        if (eff[i].bone < 0 || eff[i].bone >= sk->n_bones || !(eff[i].weight > 0))
+            return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                              "effector %d has no valid bone or a weight that is not positive", i);
+    int n_var = 0;
+    for (int b = 0; b < sk->n_bones; b++)
+        for (int k = 0; k < sk->bones[b].n_dof; k++) {
+            int kind = sk->bones[b].dof[k];
+            if (movable[sk->bones[b].chan_offset + k] && (is_rot(kind) || (b == 0 && kind <= AMCIK_CH_TZ)))
+                n_var++;
+        }
+    if (n_var > AMCIK_SVD_MAX_DIM)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "%d movable channels, more than %d", n_var,
+                          AMCIK_SVD_MAX_DIM);
+    p->n_eff = n_eff;
+    p->n_var = n_var;
+    p->eff = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof *p->eff);
+    p->var_chan = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->var_chan);
+    p->var_bone = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->var_bone);
+    p->var_kind = calloc((size_t)(n_var > 0 ? n_var : 1), 1);
+    p->lo = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->lo);
+    p->hi = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->hi);
+    p->axes = calloc((size_t)(n_var > 0 ? n_var : 1) * 3, sizeof *p->axes);
+    p->affects = calloc((size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_var > 0 ? n_var : 1), 1);
+    p->flags = calloc(2 * (size_t)(n_var > 0 ? n_var : 1), 1);
+    p->idx = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->idx);
+    p->bone_var0 = calloc((size_t)sk->n_bones + 1, sizeof *p->bone_var0);
+    p->rel = calloc((size_t)sk->n_bones, sizeof *p->rel);
+    p->dyn = calloc((size_t)sk->n_bones, sizeof *p->dyn);
+    p->result.eff_error_before = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
+    p->result.eff_error_after = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
+    p->result.eff_rot_error_after = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
+    unsigned char *rel = calloc((size_t)sk->n_bones, 1), *dyn = calloc((size_t)sk->n_bones, 1);
+    if (!p->eff || !p->var_chan || !p->var_bone || !p->var_kind || !p->lo || !p->hi || !p->axes ||
+        !p->affects || !p->flags || !p->idx || !p->bone_var0 || !p->rel || !p->dyn || !p->result.eff_error_before ||
+        !p->result.eff_error_after || !p->result.eff_rot_error_after || !rel || !dyn) {
+        free(rel);
+        free(dyn);
+        return fail_init(p, err, AMCIK_E_NOMEM, "out of memory");
+    }
+    if (n_eff > 0)
+        memcpy(p->eff, eff, (size_t)n_eff * sizeof *eff);
+    double unit = angle_rad == sk->angle_rad ? 1.0 : (angle_rad ? AMCIK_PI / 180.0 : 180.0 / AMCIK_PI);
+    int j = 0;
+    for (int b = 0; b < sk->n_bones; b++) {
+        p->bone_var0[b] = j;
+        for (int k = 0; k < sk->bones[b].n_dof; k++) {
+            int kind = sk->bones[b].dof[k];
+            if (!movable[sk->bones[b].chan_offset + k] || !(is_rot(kind) || (b == 0 && kind <= AMCIK_CH_TZ)))
+                continue;
+            p->var_chan[j] = sk->bones[b].chan_offset + k;
+            p->var_bone[j] = b;
+            p->var_kind[j] = (unsigned char)kind;
+            double f = is_rot(kind) ? unit : 1.0;
+            p->lo[j] = sk->bones[b].limits[k][0] * f;
+            p->hi[j] = sk->bones[b].limits[k][1] * f;
+            j++;
+        }
+    }
+    p->bone_var0[sk->n_bones] = j;
+    for (int i = 0; i < n_eff; i++)
+        for (j = 0; j < n_var; j++)
+            p->affects[(size_t)i * n_var + j] =
+                (unsigned char)amcik_skeleton_is_descendant(sk, p->eff[i].bone, p->var_bone[j]);
+    mark_relevant(p, rel, dyn);
+    for (int k = 0; k < sk->n_bones; k++) {
+        int b = sk->topo[k];
+        if (rel[b])
+            p->rel[p->n_rel++] = b;
+        if (dyn[b])
+            p->dyn[p->n_dyn++] = b;
+    }
+    free(rel);
+    free(dyn);
+    if (amcik_pose_init(&p->pose, sk, err) != AMCIK_OK) {
+        amcik_ik_problem_release(p);
+        return AMCIK_E_NOMEM;
+    }
+    ik_ws w;
+    p->ws_len = ws_layout(p, &w, NULL);
+    p->ws = malloc(p->ws_len * sizeof *p->ws);
+    if (!p->ws)
+        return fail_init(p, err, AMCIK_E_NOMEM, "out of memory");
+    return AMCIK_OK;
+}
+
+void amcik_ik_problem_release(amcik_ik_problem *p)
+{
+    if (!p)
+        return;
+    free(p->eff);
+    free(p->var_chan);
+    free(p->var_bone);
+    free(p->var_kind);
+    free(p->lo);
+    free(p->hi);
+    free(p->axes);
+    free(p->affects);
+    free(p->flags);
+    free(p->idx);
+    free(p->bone_var0);
+    free(p->rel);
+    free(p->dyn);
+    free(p->ws);
+    free(p->result.eff_error_before);
+    free(p->result.eff_error_after);
+    free(p->result.eff_rot_error_after);
+    amcik_pose_release(&p->pose);
+    memset(p, 0, sizeof *p);
+}
+
+/* Writes the variables into the channel vector (file units). */
+static void put_vars(const amcik_ik_problem *p, const double *x, double *chan)
+{
+    for (int j = 0; j < p->n_var; j++)
+        chan[p->var_chan[j]] = is_rot(p->var_kind[j]) ? x[j] / p->angle_scale : x[j];
+}
+
+/* Re-poses the bones in list, recording the world axes of the variables. */
+static void pose_bones(amcik_ik_problem *p, const int *list, int n, const double *chan)
+{
+    const amcik_skeleton *sk = p->sk;
+    for (int k = 0; k < n; k++) {
+        int b = list[k];
+        double axes[AMCIK_MAX_DOF][3];
+        int j0 = p->bone_var0[b], j1 = p->bone_var0[b + 1];
+        amcik_fk_bone(sk, b, chan, p->angle_scale, &p->pose, j1 > j0 ? axes : NULL);
+        for (int j = j0; j < j1; j++)
+            memcpy(p->axes + 3 * j, axes[p->var_chan[j] - sk->bones[b].chan_offset],
+                   3 * sizeof(double));
+    }
+}
+
+static void effector_point(const amcik_ik_problem *p, int i, double pos[3])
+{
+    const amcik_ik_effector *ef = &p->eff[i];
+    const double *end = p->pose.end + 3 * ef->bone;
+    double off[3];
+    amcik_mat3_vec(p->pose.G + 9 * ef->bone, ef->point, off);
+    for (int c = 0; c < 3; c++)
+        pos[c] = end[c] + off[c];
+}
+
+/* Weighted error vector of the active effectors at the current pose, its
+ * squared norm, and (when errs) the per-effector position/orientation errors. */
+static double error_vector(const amcik_ik_problem *p, double *e, double *pos_err, double *rot_err)
+{
+    double sum = 0;
+    int row = 0;
+    for (int i = 0; i < p->n_eff; i++) {
+        const amcik_ik_effector *ef = &p->eff[i];
+        if (!ef->active)
+            continue;
+        double sw = sqrt(ef->weight), pos[3], d2 = 0;
+        effector_point(p, i, pos);
+        for (int c = 0; c < 3; c++) {
+            double d = ef->target[c] - pos[c];
+            e[row++] = sw * d;
+            d2 += d * d;
+        }
+        sum += ef->weight * d2;
+        if (pos_err)
+            pos_err[i] = sqrt(d2);
+        if (!ef->orientation)
+            continue;
+        double Rt[9], GT[9], w[3];
+        amcik_mat3_transpose(p->pose.G + 9 * ef->bone, GT);
+        amcik_mat3_mul(ef->target_R, GT, Rt);
+        amcik_rot_log(Rt, w);
+        double r2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+        for (int c = 0; c < 3; c++)
+            e[row++] = sw * w[c];
+        sum += ef->weight * r2;
+        if (rot_err)
+            rot_err[i] = sqrt(r2);
+    }
+    return sum;
+}
+
+/* Fills J (ld rows) from the current pose and axes; returns the row count. */
+static int build_jacobian(const amcik_ik_problem *p, double *J, int ld)
+{
+    int row = 0;
+    for (int i = 0; i < p->n_eff; i++) {
+        const amcik_ik_effector *ef = &p->eff[i];
+        if (!ef->active)
+            continue;
+        double sw = sqrt(ef->weight), pos[3];
+        effector_point(p, i, pos);
+        int rows = ef->orientation ? 6 : 3;
+        for (int j = 0; j < p->n_var; j++) {
+            double *col = J + (size_t)j * ld + row;
+            for (int c = 0; c < rows; c++)
+                col[c] = 0.0;
+            if (!p->affects[(size_t)i * p->n_var + j])
+                continue;
+            const double *a = p->axes + 3 * j;
+            if (!is_rot(p->var_kind[j])) {
+                for (int c = 0; c < 3; c++)
+                    col[c] = sw * a[c];
+                continue;
+            }
+            const double *r = p->pose.start + 3 * p->var_bone[j];
+            double d[3] = {pos[0] - r[0], pos[1] - r[1], pos[2] - r[2]};
+            col[0] = sw * (a[1] * d[2] - a[2] * d[1]);
+            col[1] = sw * (a[2] * d[0] - a[0] * d[2]);
+            col[2] = sw * (a[0] * d[1] - a[1] * d[0]);
+            if (ef->orientation)
+                for (int c = 0; c < 3; c++)
+                    col[3 + c] = sw * a[c];
+        }
+        row += rows;
+    }
+    return row;
+}
+
+/* Evaluates the variables x: channel vector, dynamic bones, error. */
+static double evaluate(amcik_ik_problem *p, ik_ws *w, const double *x, double *pos_err, double *rot_err)
+{
+    put_vars(p, x, w->cur);
+    pose_bones(p, p->dyn, p->n_dyn, w->cur);
+    return error_vector(p, w->e, pos_err, rot_err);
+}
+
+static int converged(const amcik_ik_problem *p, const double *pos_err, const double *rot_err, double tol)
+{
+    for (int i = 0; i < p->n_eff; i++)
+        if (p->eff[i].active && (pos_err[i] > tol || (p->eff[i].orientation && rot_err[i] > tol)))
+            return 0;
+    return 1;
+}
+
+static void lsq_params(const amcik_ik_options *o, amcik_lsq_params *lp)
+{
+    lp->method = o->method;
+    lp->rcond = PINV_RCOND;
+    lp->lambda = o->damping;
+    lp->gamma_max = SDLS_GAMMA_MAX;
+    lp->block_rows = 3;
+}
+
+/* Solves the free columns of J for rhs into dfree; returns the numerical
+ * rank of J_free (singular values above the relative threshold). */
+static int solve_free(const amcik_ik_problem *p, ik_ws *w, int m, int nf, const double *rhs,
+                      const amcik_lsq_params *lp)
+{
+    (void)p;
+    for (int k = 0; k < nf; k++)
+        memcpy(w->Jf + (size_t)k * m, w->J + (size_t)w->free_idx[k] * w->m_max, (size_t)m * sizeof(double));
+    if (amcik_svd(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, w->svd_work) != AMCIK_SVD_OK) {
+        memset(w->dfree, 0, (size_t)nf * sizeof(double));
+        return 0;
+    }
+    amcik_lsq_apply(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, rhs, w->dfree, lp, w->lsq_work);
+    int r = m < nf ? m : nf, rank = 0;
+    for (int k = 0; k < r; k++)
+        rank += w->s[k] > PINV_RCOND * w->s[0] && w->s[k] > 0;
+    return rank;
+}
+
+/* The step of one iteration into w->dx, with the clamping loop.  Returns
+ * the rank of the last free Jacobian. */
+static int compute_step(amcik_ik_problem *p, ik_ws *w, int m, const amcik_ik_options *o)
+{
+    amcik_lsq_params lp;
+    lsq_params(o, &lp);
+    int n = p->n_var, rank = 0;
+    memcpy(w->e2, w->e, (size_t)m * sizeof(double));
+    memset(w->dx, 0, (size_t)n * sizeof(double));
+    for (int j = 0; j < n; j++)
+        w->freev[j] = !w->held[j];
+    for (int pass = 0; pass <= n; pass++) {
+        int nf = 0;
+        for (int j = 0; j < n; j++)
+            if (w->freev[j])
+                w->free_idx[nf++] = j;
+        if (nf == 0)
+            return rank;
+        rank = solve_free(p, w, m, nf, w->e2, &lp);
+        int crossed = 0;
+        for (int k = 0; k < nf; k++) {
+            int j = w->free_idx[k];
+            double to = w->x[j] + w->dfree[k];
+            if (!o->joint_limits || (to >= w->lo[j] && to <= w->hi[j]))
+                continue;
+            /* Move j to its bound, take that move out of the error left. */
+            double bound = to < w->lo[j] ? w->lo[j] : w->hi[j];
+            double d = bound - w->x[j];
+            w->dx[j] = d;
+            w->freev[j] = 0;
+            const double *col = w->J + (size_t)j * w->m_max;
+            for (int r = 0; r < m; r++)
+                w->e2[r] -= col[r] * d;
+            crossed = 1;
+        }
+        if (!crossed) {
+            for (int k = 0; k < nf; k++)
+                w->dx[w->free_idx[k]] = w->dfree[k];
+            break;
+        }
+    }
+    if (o->stay_close > 0 && rank > 0) {
+        /* z = c (x_src - x) on the free variables, minus its part in the row
+         * space of J_free (the first `rank` right singular vectors). */
+        int nf = 0;
+        for (int j = 0; j < n; j++)
+            if (w->freev[j])
+                w->free_idx[nf++] = j;
+        for (int k = 0; k < nf; k++) {
+            int j = w->free_idx[k];
+            w->z[k] = o->stay_close * (w->x_src[j] - w->x[j]);
+        }
+        for (int c = 0; c < rank; c++) {
+            const double *v = w->V + (size_t)c * nf;
+            double dot = 0;
+            for (int k = 0; k < nf; k++)
+                dot += v[k] * w->z[k];
+            for (int k = 0; k < nf; k++)
+                w->z[k] -= dot * v[k];
+        }
+        for (int k = 0; k < nf; k++)
+            w->dx[w->free_idx[k]] += w->z[k];
+    }
+    return rank;
+}
+
+/* A variable at a bound whose descent direction points outward is held. */
+static void update_held(amcik_ik_problem *p, ik_ws *w, int m, const amcik_ik_options *o)
+{
+    for (int j = 0; j < p->n_var; j++) {
+        w->held[j] = 0;
+        if (!o->joint_limits)
+            continue;
+        const double *col = w->J + (size_t)j * w->m_max;
+        double g = 0;   /* -dE/dx_j / 2 = J_j . e */
+        for (int r = 0; r < m; r++)
+            g += col[r] * w->e[r];
+        w->grad[j] = g;
+        if ((w->x[j] <= w->lo[j] && g < 0) || (w->x[j] >= w->hi[j] && g > 0))
+            w->held[j] = 1;
+    }
+}
+
+/* trial = x + alpha dx, inside the allowed interval; alpha 1 lands exactly
+ * on a bound the clamping loop aimed at. */
+static void trial_point(const amcik_ik_problem *p, ik_ws *w, double alpha, const amcik_ik_options *o)
+{
+    for (int j = 0; j < p->n_var; j++) {
+        double t = w->x[j] + alpha * w->dx[j];
+        if (o->joint_limits) {
+            if (t < w->lo[j])
+                t = w->lo[j];
+            if (t > w->hi[j])
+                t = w->hi[j];
+        }
+        w->trial[j] = t;
+    }
+}
+
+static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const amcik_ik_options *o)
+{
+    memcpy(w->cur, src, (size_t)p->sk->n_channels * sizeof(double));
+    for (int j = 0; j < p->n_var; j++) {
+        double v = src[p->var_chan[j]];
+        double lo = p->lo[j], hi = p->hi[j];
+        if (v < lo)
+            lo = v;
+        if (v > hi)
+            hi = v;
+        int rot = is_rot(p->var_kind[j]);
+        w->x_src[j] = w->x[j] = rot ? v * p->angle_scale : v;
+        w->lo[j] = o->joint_limits ? (rot ? lo * p->angle_scale : lo) : -HUGE_VAL;
+        w->hi[j] = o->joint_limits ? (rot ? hi * p->angle_scale : hi) : HUGE_VAL;
+        w->held[j] = 0;
+    }
+    pose_bones(p, p->rel, p->n_rel, w->cur);
+}
+
+static void finish_result(amcik_ik_problem *p, ik_ws *w, double *out)
+{
+    amcik_ik_result *r = &p->result;
+    r->at_limits = 0;
+    r->max_delta_deg = 0;
+    for (int j = 0; j < p->n_var; j++) {
+        if (is_rot(p->var_kind[j])) {
+            double d = fabs(w->x[j] - w->x_src[j]) * (180.0 / AMCIK_PI);
+            if (d > r->max_delta_deg)
+                r->max_delta_deg = d;
+        }
+        if ((w->x[j] == w->lo[j] || w->x[j] == w->hi[j]) && isfinite(w->x[j]) &&
+            w->x[j] != w->x_src[j])
+            r->at_limits++;
+    }
+    r->error_before = r->error_after = 0;
+    for (int i = 0; i < p->n_eff; i++) {
+        if (!p->eff[i].active)
+            continue;
+        if (r->eff_error_before[i] > r->error_before)
+            r->error_before = r->eff_error_before[i];
+        if (r->eff_error_after[i] > r->error_after)
+            r->error_after = r->eff_error_after[i];
+    }
+    if (out != w->cur)
+        memcpy(out, w->cur, (size_t)p->sk->n_channels * sizeof(double));
+}
+
+const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, double *out,
+                                      const amcik_ik_options *o)
+{
+    ik_ws w;
+    ws_layout(p, &w, p->ws);
+    amcik_ik_result *r = &p->result;
+    memset(r->eff_error_before, 0, (size_t)p->n_eff * sizeof(double));
+    memset(r->eff_rot_error_after, 0, (size_t)p->n_eff * sizeof(double));
+    frame_setup(p, &w, src, o);
+    double E = error_vector(p, w.e, r->eff_error_before, r->eff_rot_error_after);
+    memcpy(r->eff_error_after, r->eff_error_before, (size_t)p->n_eff * sizeof(double));
+    r->iterations = 0;
+    r->status = AMCIK_IK_MAX_ITERATIONS;
+    for (;;) {
+        if (converged(p, r->eff_error_after, r->eff_rot_error_after, o->tolerance)) {
+            r->status = AMCIK_IK_CONVERGED;
+            break;
+        }
+        if (r->iterations >= o->max_iterations) {
+            r->status = AMCIK_IK_MAX_ITERATIONS;
+            break;
+        }
+        int m = build_jacobian(p, w.J, w.m_max);
+        update_held(p, &w, m, o);
+        int rank = compute_step(p, &w, m, o);
+        double alpha = 1.0, E_new = E;
+        int accepted = 0;
+        for (int h = 0; h <= LINE_SEARCH_HALVINGS; h++, alpha *= 0.5) {
+            trial_point(p, &w, alpha, o);
+            E_new = evaluate(p, &w, w.trial, NULL, NULL);
+            if (E_new < E) {
+                accepted = 1;
+                break;
+            }
+        }
+        r->iterations++;
+        if (!accepted) {
+            /* Put the pose back to the last accepted point. */
+            evaluate(p, &w, w.x, r->eff_error_after, r->eff_rot_error_after);
+            r->status = rank == 0 ? AMCIK_IK_SINGULAR : AMCIK_IK_UNREACHABLE;
+            break;
+        }
+        memcpy(w.x, w.trial, (size_t)p->n_var * sizeof(double));
+        E_new = error_vector(p, w.e, r->eff_error_after, r->eff_rot_error_after);
+        int stalled = E - E_new <= STAGNATION_REL * E;
+        E = E_new;
+        if (stalled && !converged(p, r->eff_error_after, r->eff_rot_error_after, o->tolerance)) {
+            r->status = AMCIK_IK_UNREACHABLE;
+            break;
+        }
+    }
+    finish_result(p, &w, out);
+    return r;
+}
+
+int amcik_ik_jacobian(amcik_ik_problem *p, const double *chan, double *J, int ld)
+{
+    ik_ws w;
+    ws_layout(p, &w, p->ws);
+    memcpy(w.cur, chan, (size_t)p->sk->n_channels * sizeof(double));
+    pose_bones(p, p->rel, p->n_rel, w.cur);
+    return build_jacobian(p, J, ld);
+}
+
+void amcik_ik_effector_position(amcik_ik_problem *p, const double *chan, int i, double pos[3])
+{
+    ik_ws w;
+    ws_layout(p, &w, p->ws);
+    memcpy(w.cur, chan, (size_t)p->sk->n_channels * sizeof(double));
+    pose_bones(p, p->rel, p->n_rel, w.cur);
+    effector_point(p, i, pos);
+}

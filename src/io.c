@@ -1,0 +1,156 @@
+/*
+ * io.c - whole-file input and atomic output (see io.h).
+ *
+ * Atomic output: the data goes to "DIR/.NAME.XXXXXX" beside the destination
+ * and rename(2) puts it in place, so readers never see a partial file and a
+ * failed run leaves the old file as it was.  A destination that is the same
+ * file (device and inode) as an input is refused before anything is opened.
+ */
+#include "amcik/io.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static int is_stdio(const char *path)
+{
+    return path[0] == '-' && path[1] == '\0';
+}
+
+int amcik_read_file(const char *path, char **data, size_t *len, amcik_error *err)
+{
+    FILE *fp = is_stdio(path) ? stdin : fopen(path, "rb");
+    *data = NULL;
+    *len = 0;
+    if (!fp)
+        return amcik_fail(err, AMCIK_E_IO, path, 0, 0, "cannot open: %s", strerror(errno));
+    size_t cap = 1 << 16, n = 0;
+    struct stat st;
+    if (fp != stdin && fstat(fileno(fp), &st) == 0 && S_ISREG(st.st_mode))
+        cap = (size_t)st.st_size + 1;
+    char *buf = malloc(cap);
+    if (!buf)
+        goto nomem;
+    for (;;) {
+        if (n + 1 >= cap) {
+            size_t ncap = cap * 2;
+            char *nb = realloc(buf, ncap);
+            if (!nb)
+                goto nomem;
+            buf = nb;
+            cap = ncap;
+        }
+        size_t got = fread(buf + n, 1, cap - 1 - n, fp);
+        n += got;
+        if (got == 0)
+            break;
+    }
+    if (ferror(fp)) {
+        int e = errno;
+        free(buf);
+        if (fp != stdin)
+            fclose(fp);
+        return amcik_fail(err, AMCIK_E_IO, path, 0, 0, "read error: %s", strerror(e));
+    }
+    if (fp != stdin)
+        fclose(fp);
+    buf[n] = '\0';
+    *data = buf;
+    *len = n;
+    return AMCIK_OK;
+nomem:
+    free(buf);
+    if (fp != stdin)
+        fclose(fp);
+    return amcik_fail(err, AMCIK_E_NOMEM, path, 0, 0, "out of memory reading the file");
+}
+
+static int same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    if (stat(a, &sa) != 0 || stat(b, &sb) != 0)
+        return 0;
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int amcik_out_open(amcik_out *out, const char *path, const char *const *inputs, int n_inputs,
+                   amcik_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (strlen(path) >= sizeof out->path - 16)
+        return amcik_fail(err, AMCIK_E_ARG, path, 0, 0, "output path too long");
+    snprintf(out->path, sizeof out->path, "%s", path);
+    if (is_stdio(path)) {
+        out->fp = stdout;
+        return AMCIK_OK;
+    }
+    for (int i = 0; i < n_inputs; i++)
+        if (inputs[i] && !is_stdio(inputs[i]) && same_file(path, inputs[i]))
+            return amcik_fail(err, AMCIK_E_ARG, path, 0, 0,
+                              "refusing to write over the input '%s'", inputs[i]);
+    const char *slash = strrchr(path, '/');
+    size_t dirlen = slash ? (size_t)(slash - path) + 1 : 0;
+    snprintf(out->tmp, sizeof out->tmp, "%.*s.%s.XXXXXX", (int)dirlen, path,
+             slash ? slash + 1 : path);
+    int fd = mkstemp(out->tmp);
+    if (fd < 0) {
+        int e = errno;
+        out->tmp[0] = '\0';
+        return amcik_fail(err, AMCIK_E_IO, path, 0, 0, "cannot create output: %s", strerror(e));
+    }
+    /* mkstemp makes the file 0600; give it the permissions a plain create would. */
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+    out->fp = fdopen(fd, "wb");
+    if (!out->fp) {
+        int e = errno;
+        close(fd);
+        unlink(out->tmp);
+        out->tmp[0] = '\0';
+        return amcik_fail(err, AMCIK_E_IO, path, 0, 0, "cannot create output: %s", strerror(e));
+    }
+    return AMCIK_OK;
+}
+
+int amcik_out_commit(amcik_out *out, amcik_error *err)
+{
+    if (!out->fp)
+        return AMCIK_OK;
+    int bad = fflush(out->fp) != 0 || ferror(out->fp);
+    int e = errno;
+    if (out->fp == stdout) {
+        out->fp = NULL;
+        if (bad)
+            return amcik_fail(err, AMCIK_E_IO, "-", 0, 0, "write error: %s", strerror(e));
+        return AMCIK_OK;
+    }
+    if (fclose(out->fp) != 0 && !bad) {
+        bad = 1;
+        e = errno;
+    }
+    out->fp = NULL;
+    if (!bad && rename(out->tmp, out->path) != 0) {
+        bad = 1;
+        e = errno;
+    }
+    if (bad) {
+        unlink(out->tmp);
+        out->tmp[0] = '\0';
+        return amcik_fail(err, AMCIK_E_IO, out->path, 0, 0, "write error: %s", strerror(e));
+    }
+    out->tmp[0] = '\0';
+    return AMCIK_OK;
+}
+
+void amcik_out_abort(amcik_out *out)
+{
+    if (out->fp && out->fp != stdout)
+        fclose(out->fp);
+    out->fp = NULL;
+    if (out->tmp[0])
+        unlink(out->tmp);
+    out->tmp[0] = '\0';
+}

@@ -1,0 +1,108 @@
+/*
+ * rot.c - elementary rotations, Euler order tokens and 3x3 products (rot.h).
+ */
+#include "amcik/rot.h"
+
+#include <math.h>
+#include <string.h>
+
+int amcik_rot_order(const char *token, int axes[3])
+{
+    int seen = 0;
+    for (int i = 0; i < 3; i++) {
+        int c = token[i];
+        int ax = (c == 'X' || c == 'x') ? 0 : (c == 'Y' || c == 'y') ? 1
+               : (c == 'Z' || c == 'z') ? 2 : -1;
+        if (ax < 0 || (seen & (1 << ax)))
+            return -1;
+        seen |= 1 << ax;
+        axes[i] = ax;
+    }
+    return token[3] == '\0' ? 0 : -1;
+}
+
+void amcik_rot_axis(int axis, double angle, double R[9])
+{
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    memcpy(R, I, sizeof I);
+    amcik_mat3_rotate_cols(R, axis, cos(angle), sin(angle));
+}
+
+void amcik_rot_euler(const int axes[3], const double a[3], double R[9])
+{
+    /* R = R3 * R2 * R1 is built from the left: I * R3, then * R2, then * R1. */
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    memcpy(R, I, sizeof I);
+    for (int k = 2; k >= 0; k--) {
+        double ang = a[axes[k]];
+        amcik_mat3_rotate_cols(R, axes[k], cos(ang), sin(ang));
+    }
+}
+
+void amcik_mat3_mul(const double A[9], const double B[9], double C[9])
+{
+    double T[9];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            T[3 * r + c] = A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c];
+    memcpy(C, T, sizeof T);
+}
+
+void amcik_mat3_transpose(const double A[9], double T[9])
+{
+    double t[9] = {A[0], A[3], A[6], A[1], A[4], A[7], A[2], A[5], A[8]};
+    memcpy(T, t, sizeof t);
+}
+
+void amcik_mat3_vec(const double A[9], const double x[3], double y[3])
+{
+    double t0 = A[0] * x[0] + A[1] * x[1] + A[2] * x[2];
+    double t1 = A[3] * x[0] + A[4] * x[1] + A[5] * x[2];
+    double t2 = A[6] * x[0] + A[7] * x[1] + A[8] * x[2];
+    y[0] = t0;
+    y[1] = t1;
+    y[2] = t2;
+}
+
+void amcik_mat3_tvec(const double A[9], const double x[3], double y[3])
+{
+    double t0 = A[0] * x[0] + A[3] * x[1] + A[6] * x[2];
+    double t1 = A[1] * x[0] + A[4] * x[1] + A[7] * x[2];
+    double t2 = A[2] * x[0] + A[5] * x[1] + A[8] * x[2];
+    y[0] = t0;
+    y[1] = t1;
+    y[2] = t2;
+}
+
+void amcik_rot_log(const double R[9], double w[3])
+{
+    /* Axis from the skew part, angle from atan2 of its norm and the trace:
+     * accurate near 0 and, with the symmetric-part branch, near pi. */
+    double x = R[7] - R[5], y = R[2] - R[6], z = R[3] - R[1];
+    double s = sqrt(x * x + y * y + z * z);          /* 2 sin(theta) */
+    double c = R[0] + R[4] + R[8] - 1.0;             /* 2 cos(theta) */
+    double theta = atan2(s, c);
+    if (s < 1e-300 && c > 0) {
+        w[0] = w[1] = w[2] = 0.0;
+        return;
+    }
+    if (theta < 3.0) {
+        double k = theta / s;
+        w[0] = x * k;
+        w[1] = y * k;
+        w[2] = z * k;
+        return;
+    }
+    /* Near pi: the axis is the dominant column of (R + I) / 2 = a a^T + ... */
+    double d[3] = {R[0], R[4], R[8]};
+    int i = d[0] >= d[1] && d[0] >= d[2] ? 0 : (d[1] >= d[2] ? 1 : 2);
+    double a[3];
+    a[i] = sqrt(fmax(0.0, (d[i] - (c / 2.0)) / (1.0 - c / 2.0)));
+    for (int j = 0; j < 3; j++)
+        if (j != i)
+            a[j] = (R[3 * i + j] + R[3 * j + i]) / (2.0 * (1.0 - c / 2.0) * a[i]);
+    double n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    double sign = (a[0] * x + a[1] * y + a[2] * z) < 0 ? -1.0 : 1.0;
+    for (int j = 0; j < 3; j++)
+        w[j] = sign * a[j] / n * theta;
+}

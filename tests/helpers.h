@@ -1,0 +1,30 @@
+/*
+ * helpers.h - shared test helpers: cmocka includes, a double comparison that
+ * prints both values, and paths to the test data and ../shared/mocap.
+ */
+#ifndef AMCIK_TEST_HELPERS_H
+#define AMCIK_TEST_HELPERS_H
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+/* Fails the test unless |a - b| <= tol, printing both values. */
+#define assert_near(a, b, tol) amcik_test_assert_near((a), (b), (tol), #a, __FILE__, __LINE__)
+void amcik_test_assert_near(double a, double b, double tol, const char *expr,
+                            const char *file, int line);
+
+/* Path of a file under tests/data (static buffer, valid until the next call). */
+const char *amcik_test_data(const char *name);
+
+/* Path of ../shared/mocap/NAME, or NULL when the shared folder is absent
+ * (the caller then skips, visibly, with cmocka's skip()). */
+const char *amcik_test_shared(const char *name);
+
+/* Reads a whole file into a malloc'd NUL-terminated buffer; fails the test
+ * when it cannot. */
+char *amcik_test_slurp(const char *path, size_t *len);
+
+#endif
