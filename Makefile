@@ -96,7 +96,7 @@ unit-tests: $(TEST_BIN)
 cli-tests: $(BIN)
 	AMCIK=$(CURDIR)/$(BIN) sh tests/cli.sh
 
-real-tests: $(BIN) $(TEST_BIN)
+real-tests: $(BIN)
 	AMCIK=$(CURDIR)/$(BIN) sh tests/real.sh
 
 check: unit-tests cli-tests real-tests

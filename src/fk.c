@@ -56,8 +56,9 @@ static inline void apply_channels(const amcik_bone *b, const double *v, double s
         if (ch < AMCIK_CH_RX || ch > AMCIK_CH_RZ)
             continue;
         int ax = ch - AMCIK_CH_RX;
-        double ang = v[k] * scale;
-        amcik_mat3_rotate_cols(A, ax, cos(ang), sin(ang));
+        double sn, cs;
+        amcik_sincos(v[k] * scale, &sn, &cs);
+        amcik_mat3_rotate_cols(A, ax, cs, sn);
         if (axes) {
             axes[k][0] = A[ax];
             axes[k][1] = A[3 + ax];
@@ -111,12 +112,18 @@ static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan
     const double *v = chan + b->chan_offset;
     double *F = pose->F + 9 * i;
     const double *Fp = b->parent >= 0 ? pose->F + 9 * b->parent : I;
-    amcik_mat3_mul(Fp, b->Cpinv_C, F);
+    if (b->cpc_identity)
+        memcpy(F, Fp, 9 * sizeof *F);
+    else
+        amcik_mat3_mul(Fp, b->Cpinv_C, F);
     if (axes)
         for (int k = 0; k < b->n_dof; k++)
             axes[k][0] = axes[k][1] = axes[k][2] = 0.0;
     apply_channels(b, v, scale, F, axes);
-    amcik_mat3_mul(F, b->Cinv, pose->G + 9 * i);
+    if (pose->G && b->c_identity)
+        memcpy(pose->G + 9 * i, F, 9 * sizeof *F);
+    else if (pose->G)
+        amcik_mat3_mul(F, b->Cinv, pose->G + 9 * i);
     double *start = pose->start + 3 * i, *end = pose->end + 3 * i;
     if (b->parent < 0) {
         double t[3];
@@ -131,7 +138,10 @@ static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan
     }
     const double *pe = pose->end + 3 * b->parent;
     double off[3], w[3];
-    bone_offset(b, v, off, 0);
+    if (b->has_offset_channels)
+        bone_offset(b, v, off, 0);
+    else
+        memcpy(off, b->local, sizeof off);
     amcik_mat3_vec(F, off, w);
     for (int c = 0; c < 3; c++) {
         start[c] = pe[c];

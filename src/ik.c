@@ -37,7 +37,9 @@
 #include <string.h>
 
 #define LINE_SEARCH_HALVINGS 12
-#define STAGNATION_REL 1e-12     /* relative decrease of the squared error that counts as none */
+#define STAGNATION_REL 5e-3      /* relative decrease of the error norm per step that is a crawl */
+#define STAGNATION_STEPS 4       /* crawling steps in a row that end the solve */
+#define OPTIMALITY_TOL 1e-3      /* relative gradient below which a crawl is at the optimum */
 #define PINV_RCOND 1e-9
 #define SDLS_GAMMA_MAX (AMCIK_PI / 4.0)  /* Buss & Kim's suggested maximum joint change */
 
@@ -65,11 +67,25 @@ void amcik_ik_options_default(amcik_ik_options *o)
     o->stay_close = 0.01;
 }
 
+/* One independent part of the problem: effectors that share no variable
+ * with the others, their variables and the bones those move.  Solving the
+ * parts separately gives the same answer as the stacked system (its
+ * Jacobian is block diagonal) at a fraction of the SVD cost. */
+typedef struct ik_comp {
+    int n_eff;
+    const int *eff;
+    int n_var;
+    const int *var;
+    int n_dyn;
+    const int *dyn;
+} ik_comp;
+
 /* Views into the one workspace block. */
 typedef struct ik_ws {
     double *cur;        /* n_channels: the channel vector being evaluated */
     double *x, *x_src;  /* n_var: variables in radians or units */
     double *lo, *hi;    /* n_var: allowed interval this frame */
+    double *lo_f, *hi_f;/* n_var: the same in the motion's unit, to clamp after conversion */
     double *grad;       /* n_var */
     double *J;          /* m_max x n_var, column-major, ld m_max */
     double *Jf;         /* m_max x n_var, the free columns compacted */
@@ -102,6 +118,8 @@ static size_t ws_layout(const amcik_ik_problem *p, ik_ws *w, double *base)
     TAKE(w->x_src, n);
     TAKE(w->lo, n);
     TAKE(w->hi, n);
+    TAKE(w->lo_f, n);
+    TAKE(w->hi_f, n);
     TAKE(w->grad, n);
     TAKE(w->J, (size_t)m * n);
     TAKE(w->Jf, (size_t)m * n);
@@ -126,19 +144,99 @@ static size_t ws_layout(const amcik_ik_problem *p, ik_ws *w, double *base)
     return off;
 }
 
-static void mark_relevant(amcik_ik_problem *p, unsigned char *rel, unsigned char *dyn)
+static int find_root(int *parent, int i)
+{
+    while (parent[i] != i)
+        i = parent[i] = parent[parent[i]];
+    return i;
+}
+
+/* Bones the effectors depend on (rel), and per component its effectors,
+ * variables and the bones its variables move (dyn), all parents first. */
+static int build_components(amcik_ik_problem *p)
 {
     const amcik_skeleton *sk = p->sk;
-    for (int i = 0; i < p->n_eff; i++)
+    int ne = p->n_eff, nv = p->n_var, nb = sk->n_bones;
+    int *uf = malloc((size_t)(ne > 0 ? ne : 1) * sizeof *uf);
+    int *comp_of = malloc((size_t)(ne > 0 ? ne : 1) * sizeof *comp_of);
+    unsigned char *rel = calloc((size_t)nb, 1), *mark = calloc((size_t)nb, 1);
+    if (!uf || !comp_of || !rel || !mark) {
+        free(uf);
+        free(comp_of);
+        free(rel);
+        free(mark);
+        return -1;
+    }
+    for (int i = 0; i < ne; i++)
+        uf[i] = i;
+    for (int j = 0; j < nv; j++) {
+        int first = -1;
+        for (int i = 0; i < ne; i++) {
+            if (!p->affects[(size_t)i * nv + j])
+                continue;
+            if (first < 0)
+                first = i;
+            else
+                uf[find_root(uf, i)] = find_root(uf, first);
+        }
+    }
+    p->n_comp = 0;
+    for (int i = 0; i < ne; i++)
+        comp_of[i] = -1;
+    for (int i = 0; i < ne; i++) {
+        int root = find_root(uf, i);
+        if (comp_of[root] < 0)
+            comp_of[root] = p->n_comp++;
+        comp_of[i] = comp_of[root];
+    }
+    for (int i = 0; i < ne; i++)
         for (int b = p->eff[i].bone; b >= 0; b = sk->bones[b].parent)
             rel[b] = 1;
-    for (int b = 0; b < sk->n_bones; b++) {
-        if (!rel[b])
-            continue;
-        for (int j = 0; j < p->n_var; j++)
-            if (amcik_skeleton_is_descendant(sk, b, p->var_bone[j]))
-                dyn[b] = 1;
+    p->n_rel = 0;
+    for (int k = 0; k < nb; k++)
+        if (rel[sk->topo[k]])
+            p->rel[p->n_rel++] = sk->topo[k];
+    int ne_n = 0, nv_n = 0, nd_n = 0;
+    for (int c = 0; c < p->n_comp; c++) {
+        p->comp_eff0[c] = ne_n;
+        p->comp_var0[c] = nv_n;
+        p->comp_dyn0[c] = nd_n;
+        for (int i = 0; i < ne; i++)
+            if (comp_of[i] == c)
+                p->comp_eff[ne_n++] = i;
+        memset(mark, 0, (size_t)nb);
+        for (int j = 0; j < nv; j++) {
+            int hit = 0;
+            for (int i = 0; i < ne && !hit; i++)
+                hit = comp_of[i] == c && p->affects[(size_t)i * nv + j];
+            if (!hit)
+                continue;
+            p->comp_var[nv_n++] = j;
+            mark[p->var_bone[j]] = 1;
+        }
+        /* Bones on the paths to this component's effectors below one of its variables. */
+        for (int k = 0; k < p->n_rel; k++) {
+            int b = p->rel[k], below = 0, on_path = 0;
+            for (int a = b; a >= 0 && !below; a = sk->bones[a].parent)
+                below = mark[a];
+            for (int q = p->comp_eff0[c]; q < ne_n && !on_path; q++)
+                on_path = amcik_skeleton_is_descendant(sk, p->eff[p->comp_eff[q]].bone, b);
+            if (below && on_path)
+                p->comp_dyn[nd_n++] = b;
+        }
     }
+    p->comp_eff0[p->n_comp] = ne_n;
+    p->comp_var0[p->n_comp] = nv_n;
+    p->comp_dyn0[p->n_comp] = nd_n;
+    for (int i = 0; i < ne; i++)
+        p->all_eff[i] = i;
+    for (int j = 0; j < nv; j++)
+        p->all_var[j] = j;
+    free(uf);
+    free(comp_of);
+    free(rel);
+    free(mark);
+    return 0;
 }
 
 static int fail_init(amcik_ik_problem *p, amcik_error *err, int code, const char *msg)
@@ -178,22 +276,32 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
     p->hi = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->hi);
     p->axes = calloc((size_t)(n_var > 0 ? n_var : 1) * 3, sizeof *p->axes);
     p->affects = calloc((size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_var > 0 ? n_var : 1), 1);
+    p->var_on = malloc((size_t)(n_var > 0 ? n_var : 1));
     p->flags = calloc(2 * (size_t)(n_var > 0 ? n_var : 1), 1);
     p->idx = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->idx);
     p->bone_var0 = calloc((size_t)sk->n_bones + 1, sizeof *p->bone_var0);
+    size_t ne1 = (size_t)(n_eff > 0 ? n_eff : 1), nv1 = (size_t)(n_var > 0 ? n_var : 1);
     p->rel = calloc((size_t)sk->n_bones, sizeof *p->rel);
-    p->dyn = calloc((size_t)sk->n_bones, sizeof *p->dyn);
+    p->comp_eff0 = calloc(ne1 + 1, sizeof(int));
+    p->comp_var0 = calloc(ne1 + 1, sizeof(int));
+    p->comp_dyn0 = calloc(ne1 + 1, sizeof(int));
+    p->comp_eff = calloc(ne1, sizeof(int));
+    p->comp_var = calloc(nv1, sizeof(int));
+    p->comp_dyn = calloc(ne1 * (size_t)sk->n_bones, sizeof(int));
+    p->all_eff = calloc(ne1, sizeof(int));
+    p->all_var = calloc(nv1, sizeof(int));
+    p->result.eff_status = calloc(ne1, sizeof *p->result.eff_status);
+    p->result.eff_iterations = calloc(ne1, sizeof(int));
     p->result.eff_error_before = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
     p->result.eff_error_after = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
     p->result.eff_rot_error_after = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
-    unsigned char *rel = calloc((size_t)sk->n_bones, 1), *dyn = calloc((size_t)sk->n_bones, 1);
     if (!p->eff || !p->var_chan || !p->var_bone || !p->var_kind || !p->lo || !p->hi || !p->axes ||
-        !p->affects || !p->flags || !p->idx || !p->bone_var0 || !p->rel || !p->dyn || !p->result.eff_error_before ||
-        !p->result.eff_error_after || !p->result.eff_rot_error_after || !rel || !dyn) {
-        free(rel);
-        free(dyn);
+        !p->affects || !p->var_on || !p->flags || !p->idx || !p->bone_var0 ||
+        !p->rel || !p->comp_eff0 || !p->comp_var0 || !p->comp_dyn0 ||
+        !p->comp_eff || !p->comp_var || !p->comp_dyn || !p->all_eff || !p->all_var ||
+        !p->result.eff_status || !p->result.eff_iterations || !p->result.eff_error_before ||
+        !p->result.eff_error_after || !p->result.eff_rot_error_after)
         return fail_init(p, err, AMCIK_E_NOMEM, "out of memory");
-    }
     if (n_eff > 0)
         memcpy(p->eff, eff, (size_t)n_eff * sizeof *eff);
     double unit = angle_rad == sk->angle_rad ? 1.0 : (angle_rad ? AMCIK_PI / 180.0 : 180.0 / AMCIK_PI);
@@ -214,20 +322,13 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
         }
     }
     p->bone_var0[sk->n_bones] = j;
+    memset(p->var_on, 1, (size_t)(n_var > 0 ? n_var : 1));
     for (int i = 0; i < n_eff; i++)
         for (j = 0; j < n_var; j++)
             p->affects[(size_t)i * n_var + j] =
                 (unsigned char)amcik_skeleton_is_descendant(sk, p->eff[i].bone, p->var_bone[j]);
-    mark_relevant(p, rel, dyn);
-    for (int k = 0; k < sk->n_bones; k++) {
-        int b = sk->topo[k];
-        if (rel[b])
-            p->rel[p->n_rel++] = b;
-        if (dyn[b])
-            p->dyn[p->n_dyn++] = b;
-    }
-    free(rel);
-    free(dyn);
+    if (build_components(p) != 0)
+        return fail_init(p, err, AMCIK_E_NOMEM, "out of memory");
     if (amcik_pose_init(&p->pose, sk, err) != AMCIK_OK) {
         amcik_ik_problem_release(p);
         return AMCIK_E_NOMEM;
@@ -252,11 +353,21 @@ void amcik_ik_problem_release(amcik_ik_problem *p)
     free(p->hi);
     free(p->axes);
     free(p->affects);
+    free(p->var_on);
     free(p->flags);
     free(p->idx);
     free(p->bone_var0);
     free(p->rel);
-    free(p->dyn);
+    free(p->comp_eff0);
+    free(p->comp_var0);
+    free(p->comp_dyn0);
+    free(p->comp_eff);
+    free(p->comp_var);
+    free(p->comp_dyn);
+    free(p->all_eff);
+    free(p->all_var);
+    free(p->result.eff_status);
+    free(p->result.eff_iterations);
     free(p->ws);
     free(p->result.eff_error_before);
     free(p->result.eff_error_after);
@@ -265,11 +376,17 @@ void amcik_ik_problem_release(amcik_ik_problem *p)
     memset(p, 0, sizeof *p);
 }
 
-/* Writes the variables into the channel vector (file units). */
-static void put_vars(const amcik_ik_problem *p, const double *x, double *chan)
+/* Writes the variables of a component into the channel vector (file units). */
+static void put_vars(const amcik_ik_problem *p, const ik_comp *c, const ik_ws *w, const double *x,
+                     double *chan)
 {
-    for (int j = 0; j < p->n_var; j++)
-        chan[p->var_chan[j]] = is_rot(p->var_kind[j]) ? x[j] / p->angle_scale : x[j];
+    /* The clamp keeps a value that sits on a bound on it after the unit
+     * conversion rounds. */
+    for (int k = 0; k < c->n_var; k++) {
+        int j = c->var[k];
+        double v = is_rot(p->var_kind[j]) ? x[j] / p->angle_scale : x[j];
+        chan[p->var_chan[j]] = v < w->lo_f[j] ? w->lo_f[j] : (v > w->hi_f[j] ? w->hi_f[j] : v);
+    }
 }
 
 /* Re-poses the bones in list, recording the world axes of the variables. */
@@ -297,13 +414,16 @@ static void effector_point(const amcik_ik_problem *p, int i, double pos[3])
         pos[c] = end[c] + off[c];
 }
 
-/* Weighted error vector of the active effectors at the current pose, its
- * squared norm, and (when errs) the per-effector position/orientation errors. */
-static double error_vector(const amcik_ik_problem *p, double *e, double *pos_err, double *rot_err)
+/* Weighted error vector of the component's active effectors at the current
+ * pose and its squared norm; per-effector errors into pos_err/rot_err when
+ * given. */
+static double error_vector(const amcik_ik_problem *p, const ik_comp *cp, double *e, double *pos_err,
+                           double *rot_err)
 {
     double sum = 0;
     int row = 0;
-    for (int i = 0; i < p->n_eff; i++) {
+    for (int k = 0; k < cp->n_eff; k++) {
+        int i = cp->eff[k];
         const amcik_ik_effector *ef = &p->eff[i];
         if (!ef->active)
             continue;
@@ -333,19 +453,22 @@ static double error_vector(const amcik_ik_problem *p, double *e, double *pos_err
     return sum;
 }
 
-/* Fills J (ld rows) from the current pose and axes; returns the row count. */
-static int build_jacobian(const amcik_ik_problem *p, double *J, int ld)
+/* Fills J (ld rows; column k for the component's variable k) from the
+ * current pose and axes; returns the row count. */
+static int build_jacobian(const amcik_ik_problem *p, const ik_comp *cp, double *J, int ld)
 {
     int row = 0;
-    for (int i = 0; i < p->n_eff; i++) {
+    for (int q = 0; q < cp->n_eff; q++) {
+        int i = cp->eff[q];
         const amcik_ik_effector *ef = &p->eff[i];
         if (!ef->active)
             continue;
         double sw = sqrt(ef->weight), pos[3];
         effector_point(p, i, pos);
         int rows = ef->orientation ? 6 : 3;
-        for (int j = 0; j < p->n_var; j++) {
-            double *col = J + (size_t)j * ld + row;
+        for (int k = 0; k < cp->n_var; k++) {
+            int j = cp->var[k];
+            double *col = J + (size_t)k * ld + row;
             for (int c = 0; c < rows; c++)
                 col[c] = 0.0;
             if (!p->affects[(size_t)i * p->n_var + j])
@@ -370,19 +493,23 @@ static int build_jacobian(const amcik_ik_problem *p, double *J, int ld)
     return row;
 }
 
-/* Evaluates the variables x: channel vector, dynamic bones, error. */
-static double evaluate(amcik_ik_problem *p, ik_ws *w, const double *x, double *pos_err, double *rot_err)
+/* Evaluates the component at variables x: channel vector, its bones, error. */
+static double evaluate(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, const double *x,
+                       double *pos_err, double *rot_err)
 {
-    put_vars(p, x, w->cur);
-    pose_bones(p, p->dyn, p->n_dyn, w->cur);
-    return error_vector(p, w->e, pos_err, rot_err);
+    put_vars(p, cp, w, x, w->cur);
+    pose_bones(p, cp->dyn, cp->n_dyn, w->cur);
+    return error_vector(p, cp, w->e, pos_err, rot_err);
 }
 
-static int converged(const amcik_ik_problem *p, const double *pos_err, const double *rot_err, double tol)
+static int converged(const amcik_ik_problem *p, const ik_comp *cp, const double *pos_err,
+                     const double *rot_err, double tol)
 {
-    for (int i = 0; i < p->n_eff; i++)
+    for (int k = 0; k < cp->n_eff; k++) {
+        int i = cp->eff[k];
         if (p->eff[i].active && (pos_err[i] > tol || (p->eff[i].orientation && rot_err[i] > tol)))
             return 0;
+    }
     return 1;
 }
 
@@ -397,12 +524,11 @@ static void lsq_params(const amcik_ik_options *o, amcik_lsq_params *lp)
 
 /* Solves the free columns of J for rhs into dfree; returns the numerical
  * rank of J_free (singular values above the relative threshold). */
-static int solve_free(const amcik_ik_problem *p, ik_ws *w, int m, int nf, const double *rhs,
-                      const amcik_lsq_params *lp)
+static int solve_free(ik_ws *w, int m, int nf, const double *rhs, const amcik_lsq_params *lp)
 {
-    (void)p;
     for (int k = 0; k < nf; k++)
-        memcpy(w->Jf + (size_t)k * m, w->J + (size_t)w->free_idx[k] * w->m_max, (size_t)m * sizeof(double));
+        memcpy(w->Jf + (size_t)k * m, w->J + (size_t)w->free_idx[k] * w->m_max,
+               (size_t)m * sizeof(double));
     if (amcik_svd(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, w->svd_work) != AMCIK_SVD_OK) {
         memset(w->dfree, 0, (size_t)nf * sizeof(double));
         return 0;
@@ -414,28 +540,58 @@ static int solve_free(const amcik_ik_problem *p, ik_ws *w, int m, int nf, const 
     return rank;
 }
 
+/* The free local columns, from w->freev. */
+static int list_free(const ik_comp *cp, ik_ws *w)
+{
+    int nf = 0;
+    for (int k = 0; k < cp->n_var; k++)
+        if (w->freev[cp->var[k]])
+            w->free_idx[nf++] = k;
+    return nf;
+}
+
+/* z = c (x_src - x) on the free variables minus its part in the row space of
+ * J_free (the first `rank` right singular vectors), added to the step. */
+static void null_space_pull(const ik_comp *cp, ik_ws *w, int rank, double gain)
+{
+    int nf = list_free(cp, w);
+    for (int k = 0; k < nf; k++) {
+        int j = cp->var[w->free_idx[k]];
+        w->z[k] = gain * (w->x_src[j] - w->x[j]);
+    }
+    for (int c = 0; c < rank; c++) {
+        const double *v = w->V + (size_t)c * nf;
+        double dot = 0;
+        for (int k = 0; k < nf; k++)
+            dot += v[k] * w->z[k];
+        for (int k = 0; k < nf; k++)
+            w->z[k] -= dot * v[k];
+    }
+    for (int k = 0; k < nf; k++)
+        w->dx[cp->var[w->free_idx[k]]] += w->z[k];
+}
+
 /* The step of one iteration into w->dx, with the clamping loop.  Returns
  * the rank of the last free Jacobian. */
-static int compute_step(amcik_ik_problem *p, ik_ws *w, int m, const amcik_ik_options *o)
+static int compute_step(const ik_comp *cp, ik_ws *w, int m, const amcik_ik_options *o)
 {
     amcik_lsq_params lp;
     lsq_params(o, &lp);
-    int n = p->n_var, rank = 0;
+    int rank = 0;
     memcpy(w->e2, w->e, (size_t)m * sizeof(double));
-    memset(w->dx, 0, (size_t)n * sizeof(double));
-    for (int j = 0; j < n; j++)
+    for (int k = 0; k < cp->n_var; k++) {
+        int j = cp->var[k];
+        w->dx[j] = 0;
         w->freev[j] = !w->held[j];
-    for (int pass = 0; pass <= n; pass++) {
-        int nf = 0;
-        for (int j = 0; j < n; j++)
-            if (w->freev[j])
-                w->free_idx[nf++] = j;
+    }
+    for (int pass = 0; pass <= cp->n_var; pass++) {
+        int nf = list_free(cp, w);
         if (nf == 0)
             return rank;
-        rank = solve_free(p, w, m, nf, w->e2, &lp);
+        rank = solve_free(w, m, nf, w->e2, &lp);
         int crossed = 0;
         for (int k = 0; k < nf; k++) {
-            int j = w->free_idx[k];
+            int j = cp->var[w->free_idx[k]];
             double to = w->x[j] + w->dfree[k];
             if (!o->joint_limits || (to >= w->lo[j] && to <= w->hi[j]))
                 continue;
@@ -444,64 +600,46 @@ static int compute_step(amcik_ik_problem *p, ik_ws *w, int m, const amcik_ik_opt
             double d = bound - w->x[j];
             w->dx[j] = d;
             w->freev[j] = 0;
-            const double *col = w->J + (size_t)j * w->m_max;
+            const double *col = w->J + (size_t)w->free_idx[k] * w->m_max;
             for (int r = 0; r < m; r++)
                 w->e2[r] -= col[r] * d;
             crossed = 1;
         }
         if (!crossed) {
             for (int k = 0; k < nf; k++)
-                w->dx[w->free_idx[k]] = w->dfree[k];
+                w->dx[cp->var[w->free_idx[k]]] = w->dfree[k];
             break;
         }
     }
-    if (o->stay_close > 0 && rank > 0) {
-        /* z = c (x_src - x) on the free variables, minus its part in the row
-         * space of J_free (the first `rank` right singular vectors). */
-        int nf = 0;
-        for (int j = 0; j < n; j++)
-            if (w->freev[j])
-                w->free_idx[nf++] = j;
-        for (int k = 0; k < nf; k++) {
-            int j = w->free_idx[k];
-            w->z[k] = o->stay_close * (w->x_src[j] - w->x[j]);
-        }
-        for (int c = 0; c < rank; c++) {
-            const double *v = w->V + (size_t)c * nf;
-            double dot = 0;
-            for (int k = 0; k < nf; k++)
-                dot += v[k] * w->z[k];
-            for (int k = 0; k < nf; k++)
-                w->z[k] -= dot * v[k];
-        }
-        for (int k = 0; k < nf; k++)
-            w->dx[w->free_idx[k]] += w->z[k];
-    }
+    if (o->stay_close > 0 && rank > 0)
+        null_space_pull(cp, w, rank, o->stay_close);
     return rank;
 }
 
-/* A variable at a bound whose descent direction points outward is held. */
-static void update_held(amcik_ik_problem *p, ik_ws *w, int m, const amcik_ik_options *o)
+/* A variable at a bound whose descent direction points outward is held;
+ * a disabled one always is.  Records the gradient J^T e on the way. */
+static void update_held(const amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, int m,
+                        const amcik_ik_options *o)
 {
-    for (int j = 0; j < p->n_var; j++) {
-        w->held[j] = 0;
-        if (!o->joint_limits)
-            continue;
-        const double *col = w->J + (size_t)j * w->m_max;
+    for (int k = 0; k < cp->n_var; k++) {
+        int j = cp->var[k];
+        const double *col = w->J + (size_t)k * w->m_max;
         double g = 0;   /* -dE/dx_j / 2 = J_j . e */
         for (int r = 0; r < m; r++)
             g += col[r] * w->e[r];
         w->grad[j] = g;
-        if ((w->x[j] <= w->lo[j] && g < 0) || (w->x[j] >= w->hi[j] && g > 0))
+        w->held[j] = !p->var_on[j];
+        if (!w->held[j] && o->joint_limits &&
+            ((w->x[j] <= w->lo[j] && g < 0) || (w->x[j] >= w->hi[j] && g > 0)))
             w->held[j] = 1;
     }
 }
 
-/* trial = x + alpha dx, inside the allowed interval; alpha 1 lands exactly
- * on a bound the clamping loop aimed at. */
-static void trial_point(const amcik_ik_problem *p, ik_ws *w, double alpha, const amcik_ik_options *o)
+/* trial = x + alpha dx, inside the allowed interval, for the component. */
+static void trial_point(const ik_comp *cp, ik_ws *w, double alpha, const amcik_ik_options *o)
 {
-    for (int j = 0; j < p->n_var; j++) {
+    for (int k = 0; k < cp->n_var; k++) {
+        int j = cp->var[k];
         double t = w->x[j] + alpha * w->dx[j];
         if (o->joint_limits) {
             if (t < w->lo[j])
@@ -524,12 +662,111 @@ static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const 
         if (v > hi)
             hi = v;
         int rot = is_rot(p->var_kind[j]);
-        w->x_src[j] = w->x[j] = rot ? v * p->angle_scale : v;
+        w->x_src[j] = w->x[j] = w->trial[j] = rot ? v * p->angle_scale : v;
         w->lo[j] = o->joint_limits ? (rot ? lo * p->angle_scale : lo) : -HUGE_VAL;
         w->hi[j] = o->joint_limits ? (rot ? hi * p->angle_scale : hi) : HUGE_VAL;
+        w->lo_f[j] = o->joint_limits ? lo : -HUGE_VAL;
+        w->hi_f[j] = o->joint_limits ? hi : HUGE_VAL;
+        if (!p->var_on[j]) {
+            w->lo[j] = w->hi[j] = w->x[j];
+            w->lo_f[j] = w->hi_f[j] = v;
+        }
         w->held[j] = 0;
     }
     pose_bones(p, p->rel, p->n_rel, w->cur);
+}
+
+/* How far from a least-squares optimum the free variables are: the
+ * gradient J_free^T e relative to |J_free| |e|, 0 at a stationary point.  Near
+ * a target out of reach the error is orthogonal to everything the chain can
+ * still do, and this falls to 0 while the error stays. */
+static double optimality(const ik_comp *cp, ik_ws *w, int m, int rank)
+{
+    double g2 = 0, e2 = 0;
+    for (int k = 0; k < cp->n_var; k++) {
+        int j = cp->var[k];
+        if (!w->held[j])
+            g2 += w->grad[j] * w->grad[j];
+    }
+    for (int r = 0; r < m; r++)
+        e2 += w->e[r] * w->e[r];
+    if (rank == 0 || !(w->s[0] > 0) || !(e2 > 0))
+        return 0;
+    return sqrt(g2 / e2) / w->s[0];
+}
+
+/* Iterates one component to its end; fills the per-effector results. */
+static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
+                            const amcik_ik_options *o)
+{
+    amcik_ik_result *r = &p->result;
+    double E = error_vector(p, cp, w->e, r->eff_error_before, r->eff_rot_error_after);
+    for (int k = 0; k < cp->n_eff; k++)
+        r->eff_error_after[cp->eff[k]] = r->eff_error_before[cp->eff[k]];
+    int iterations = 0, slow = 0;
+    amcik_ik_status status;
+    double alpha0 = 1.0;
+    for (;;) {
+        if (converged(p, cp, r->eff_error_after, r->eff_rot_error_after, o->tolerance)) {
+            status = AMCIK_IK_CONVERGED;
+            break;
+        }
+        if (iterations >= o->max_iterations) {
+            status = AMCIK_IK_MAX_ITERATIONS;
+            break;
+        }
+        int m = build_jacobian(p, cp, w->J, w->m_max);
+        update_held(p, cp, w, m, o);
+        int rank = compute_step(cp, w, m, o);
+        double opt = optimality(cp, w, m, rank);
+        /* Backtracking from the last accepted step length (doubled), so a
+         * solve near a singular pose does not halve from 1 every time. */
+        double alpha = alpha0, E_new = E;
+        int accepted = 0;
+        for (int h = 0; h <= LINE_SEARCH_HALVINGS; h++, alpha *= 0.5) {
+            trial_point(cp, w, alpha, o);
+            E_new = evaluate(p, cp, w, w->trial, NULL, NULL);
+            if (E_new < E) {
+                accepted = 1;
+                break;
+            }
+        }
+        iterations++;
+        if (!accepted) {
+            evaluate(p, cp, w, w->x, r->eff_error_after, r->eff_rot_error_after);
+            status = rank == 0 ? AMCIK_IK_SINGULAR : AMCIK_IK_UNREACHABLE;
+            break;
+        }
+        alpha0 = alpha * 2 < 1 ? alpha * 2 : 1;
+        for (int k = 0; k < cp->n_var; k++)
+            w->x[cp->var[k]] = w->trial[cp->var[k]];
+        E_new = error_vector(p, cp, w->e, r->eff_error_after, r->eff_rot_error_after);
+        /* Stagnation: the error norm falling by less than STAGNATION_REL a
+         * step, several steps running, at a near-stationary point, is the
+         * slow crawl toward a pose that cannot reach (the least-squares
+         * optimum at a singular boundary).  A slow step far from stationary
+         * (a joint crossing a singular pose under damping) goes on. */
+        slow = E_new > E * (1 - STAGNATION_REL) * (1 - STAGNATION_REL) && opt < OPTIMALITY_TOL
+                   ? slow + 1
+                   : 0;
+        E = E_new;
+        if (slow >= STAGNATION_STEPS &&
+            !converged(p, cp, r->eff_error_after, r->eff_rot_error_after, o->tolerance)) {
+            status = AMCIK_IK_UNREACHABLE;
+            break;
+        }
+    }
+    for (int k = 0; k < cp->n_eff; k++) {
+        r->eff_status[cp->eff[k]] = status;
+        r->eff_iterations[cp->eff[k]] = iterations;
+    }
+}
+
+/* Severity for the frame's overall status: the worst component decides. */
+static int severity(amcik_ik_status s)
+{
+    return s == AMCIK_IK_CONVERGED ? 0 : s == AMCIK_IK_MAX_ITERATIONS ? 1
+         : s == AMCIK_IK_UNREACHABLE ? 2 : 3;
 }
 
 static void finish_result(amcik_ik_problem *p, ik_ws *w, double *out)
@@ -547,10 +784,16 @@ static void finish_result(amcik_ik_problem *p, ik_ws *w, double *out)
             w->x[j] != w->x_src[j])
             r->at_limits++;
     }
+    r->status = AMCIK_IK_CONVERGED;
+    r->iterations = 0;
     r->error_before = r->error_after = 0;
     for (int i = 0; i < p->n_eff; i++) {
         if (!p->eff[i].active)
             continue;
+        if (severity(r->eff_status[i]) > severity(r->status))
+            r->status = r->eff_status[i];
+        if (r->eff_iterations[i] > r->iterations)
+            r->iterations = r->eff_iterations[i];
         if (r->eff_error_before[i] > r->error_before)
             r->error_before = r->eff_error_before[i];
         if (r->eff_error_after[i] > r->error_after)
@@ -560,56 +803,39 @@ static void finish_result(amcik_ik_problem *p, ik_ws *w, double *out)
         memcpy(out, w->cur, (size_t)p->sk->n_channels * sizeof(double));
 }
 
+static ik_comp component(const amcik_ik_problem *p, int c)
+{
+    ik_comp cp;
+    cp.n_eff = p->comp_eff0[c + 1] - p->comp_eff0[c];
+    cp.eff = p->comp_eff + p->comp_eff0[c];
+    cp.n_var = p->comp_var0[c + 1] - p->comp_var0[c];
+    cp.var = p->comp_var + p->comp_var0[c];
+    cp.n_dyn = p->comp_dyn0[c + 1] - p->comp_dyn0[c];
+    cp.dyn = p->comp_dyn + p->comp_dyn0[c];
+    return cp;
+}
+
 const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, double *out,
                                       const amcik_ik_options *o)
 {
     ik_ws w;
     ws_layout(p, &w, p->ws);
     amcik_ik_result *r = &p->result;
-    memset(r->eff_error_before, 0, (size_t)p->n_eff * sizeof(double));
-    memset(r->eff_rot_error_after, 0, (size_t)p->n_eff * sizeof(double));
+    size_t n = (size_t)p->n_eff;
+    memset(r->eff_error_before, 0, n * sizeof(double));
+    memset(r->eff_error_after, 0, n * sizeof(double));
+    memset(r->eff_rot_error_after, 0, n * sizeof(double));
+    memset(r->eff_iterations, 0, n * sizeof(int));
+    for (size_t i = 0; i < n; i++)
+        r->eff_status[i] = AMCIK_IK_CONVERGED;
     frame_setup(p, &w, src, o);
-    double E = error_vector(p, w.e, r->eff_error_before, r->eff_rot_error_after);
-    memcpy(r->eff_error_after, r->eff_error_before, (size_t)p->n_eff * sizeof(double));
-    r->iterations = 0;
-    r->status = AMCIK_IK_MAX_ITERATIONS;
-    for (;;) {
-        if (converged(p, r->eff_error_after, r->eff_rot_error_after, o->tolerance)) {
-            r->status = AMCIK_IK_CONVERGED;
-            break;
-        }
-        if (r->iterations >= o->max_iterations) {
-            r->status = AMCIK_IK_MAX_ITERATIONS;
-            break;
-        }
-        int m = build_jacobian(p, w.J, w.m_max);
-        update_held(p, &w, m, o);
-        int rank = compute_step(p, &w, m, o);
-        double alpha = 1.0, E_new = E;
-        int accepted = 0;
-        for (int h = 0; h <= LINE_SEARCH_HALVINGS; h++, alpha *= 0.5) {
-            trial_point(p, &w, alpha, o);
-            E_new = evaluate(p, &w, w.trial, NULL, NULL);
-            if (E_new < E) {
-                accepted = 1;
-                break;
-            }
-        }
-        r->iterations++;
-        if (!accepted) {
-            /* Put the pose back to the last accepted point. */
-            evaluate(p, &w, w.x, r->eff_error_after, r->eff_rot_error_after);
-            r->status = rank == 0 ? AMCIK_IK_SINGULAR : AMCIK_IK_UNREACHABLE;
-            break;
-        }
-        memcpy(w.x, w.trial, (size_t)p->n_var * sizeof(double));
-        E_new = error_vector(p, w.e, r->eff_error_after, r->eff_rot_error_after);
-        int stalled = E - E_new <= STAGNATION_REL * E;
-        E = E_new;
-        if (stalled && !converged(p, r->eff_error_after, r->eff_rot_error_after, o->tolerance)) {
-            r->status = AMCIK_IK_UNREACHABLE;
-            break;
-        }
+    for (int c = 0; c < p->n_comp; c++) {
+        ik_comp cp = component(p, c);
+        int any = 0;
+        for (int k = 0; k < cp.n_eff; k++)
+            any |= p->eff[cp.eff[k]].active;
+        if (any)
+            solve_component(p, &cp, &w, o);
     }
     finish_result(p, &w, out);
     return r;
@@ -621,7 +847,8 @@ int amcik_ik_jacobian(amcik_ik_problem *p, const double *chan, double *J, int ld
     ws_layout(p, &w, p->ws);
     memcpy(w.cur, chan, (size_t)p->sk->n_channels * sizeof(double));
     pose_bones(p, p->rel, p->n_rel, w.cur);
-    return build_jacobian(p, J, ld);
+    ik_comp all = {p->n_eff, p->all_eff, p->n_var, p->all_var, 0, NULL};
+    return build_jacobian(p, &all, J, ld);
 }
 
 void amcik_ik_effector_position(amcik_ik_problem *p, const double *chan, int i, double pos[3])

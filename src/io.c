@@ -5,6 +5,8 @@
  * and rename(2) puts it in place, so readers never see a partial file and a
  * failed run leaves the old file as it was.  A destination that is the same
  * file (device and inode) as an input is refused before anything is opened.
+ * A destination that exists and is not a regular file (/dev/null, a FIFO, a
+ * terminal) is written in place: renaming over it would replace the device.
  */
 #include "amcik/io.h"
 
@@ -29,7 +31,7 @@ int amcik_read_file(const char *path, char **data, size_t *len, amcik_error *err
     size_t cap = 1 << 16, n = 0;
     struct stat st;
     if (fp != stdin && fstat(fileno(fp), &st) == 0 && S_ISREG(st.st_mode))
-        cap = (size_t)st.st_size + 1;
+        cap = (size_t)st.st_size + 2;   /* room to see end of file without growing */
     char *buf = malloc(cap);
     if (!buf)
         goto nomem;
@@ -90,6 +92,13 @@ int amcik_out_open(amcik_out *out, const char *path, const char *const *inputs, 
         if (inputs[i] && !is_stdio(inputs[i]) && same_file(path, inputs[i]))
             return amcik_fail(err, AMCIK_E_ARG, path, 0, 0,
                               "refusing to write over the input '%s'", inputs[i]);
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        out->fp = fopen(path, "wb");
+        if (!out->fp)
+            return amcik_fail(err, AMCIK_E_IO, path, 0, 0, "cannot open output: %s", strerror(errno));
+        return AMCIK_OK;
+    }
     const char *slash = strrchr(path, '/');
     size_t dirlen = slash ? (size_t)(slash - path) + 1 : 0;
     snprintf(out->tmp, sizeof out->tmp, "%.*s.%s.XXXXXX", (int)dirlen, path,
@@ -132,6 +141,9 @@ int amcik_out_commit(amcik_out *out, amcik_error *err)
         e = errno;
     }
     out->fp = NULL;
+    if (!out->tmp[0])
+        return bad ? amcik_fail(err, AMCIK_E_IO, out->path, 0, 0, "write error: %s", strerror(e))
+                   : AMCIK_OK;
     if (!bad && rename(out->tmp, out->path) != 0) {
         bad = 1;
         e = errno;

@@ -39,29 +39,10 @@ void amcik_rot_euler(const int axes[3], const double a[3], double R[9])
     }
 }
 
-void amcik_mat3_mul(const double A[9], const double B[9], double C[9])
-{
-    double T[9];
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++)
-            T[3 * r + c] = A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c];
-    memcpy(C, T, sizeof T);
-}
-
 void amcik_mat3_transpose(const double A[9], double T[9])
 {
     double t[9] = {A[0], A[3], A[6], A[1], A[4], A[7], A[2], A[5], A[8]};
     memcpy(T, t, sizeof t);
-}
-
-void amcik_mat3_vec(const double A[9], const double x[3], double y[3])
-{
-    double t0 = A[0] * x[0] + A[1] * x[1] + A[2] * x[2];
-    double t1 = A[3] * x[0] + A[4] * x[1] + A[5] * x[2];
-    double t2 = A[6] * x[0] + A[7] * x[1] + A[8] * x[2];
-    y[0] = t0;
-    y[1] = t1;
-    y[2] = t2;
 }
 
 void amcik_mat3_tvec(const double A[9], const double x[3], double y[3])
@@ -105,4 +86,10 @@ void amcik_rot_log(const double R[9], double w[3])
     double sign = (a[0] * x + a[1] * y + a[2] * z) < 0 ? -1.0 : 1.0;
     for (int j = 0; j < 3; j++)
         w[j] = sign * a[j] / n * theta;
+}
+
+void amcik_sincos_slow(double x, double *s, double *c)
+{
+    *s = sin(x);
+    *c = cos(x);
 }

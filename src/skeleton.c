@@ -68,7 +68,7 @@ int amcik_skeleton_is_descendant(const amcik_skeleton *sk, int bone, int anc)
     return 0;
 }
 
-/* Children lists in the order the parent links were set (hierarchy order). */
+/* Children lists in bone order. */
 static void link_children(amcik_skeleton *sk)
 {
     for (int i = 0; i < sk->n_bones; i++)
@@ -124,6 +124,13 @@ static int derive_bone(amcik_skeleton *sk, int i, const char *path, amcik_error 
         amcik_mat3_mul(sk->bones[b->parent].Cinv, b->C, b->Cpinv_C);
     else
         memcpy(b->Cpinv_C, b->C, sizeof b->C);
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    b->c_identity = memcmp(b->C, I, sizeof I) == 0;
+    b->cpc_identity = memcmp(b->Cpinv_C, I, sizeof I) == 0;
+    b->has_offset_channels = 0;
+    for (int k = 0; k < b->n_dof; k++)
+        if (i > 0 && (b->dof[k] <= AMCIK_CH_TZ || b->dof[k] == AMCIK_CH_L))
+            b->has_offset_channels = 1;
     memset(b->unit_dir, 0, sizeof b->unit_dir);
     memset(b->local, 0, sizeof b->local);
     if (i == 0)

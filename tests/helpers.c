@@ -5,6 +5,7 @@
 #include "helpers.h"
 
 #include <math.h>
+#include <string.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -62,3 +63,52 @@ char *amcik_test_slurp(const char *path, size_t *len)
         *len = (size_t)n;
     return buf;
 }
+
+/* Parses the dof list into the bone, with open limits. */
+static void add_dofs(amcik_bone *b, const char *dof)
+{
+    static const char *const names[] = {"tx", "ty", "tz", "rx", "ry", "rz", "l"};
+    char buf[64];
+    snprintf(buf, sizeof buf, "%s", dof ? dof : "");
+    for (char *t = strtok(buf, " "); t; t = strtok(NULL, " "))
+        for (int c = 0; c < 7; c++)
+            if (strcmp(t, names[c]) == 0) {
+                b->limits[b->n_dof][0] = -HUGE_VAL;
+                b->limits[b->n_dof][1] = HUGE_VAL;
+                b->dof[b->n_dof++] = (unsigned char)c;
+            }
+}
+
+void amcik_test_build(amcik_skeleton *sk, const amcik_test_bone *spec, int n, const char *root_dof,
+                  const double root_orient[3], const char *root_order, const double root_pos[3],
+                  int angle_rad)
+{
+    amcik_skeleton_init(sk);
+    sk->angle_rad = angle_rad;
+    sk->n_bones = n + 1;
+    sk->bones = calloc((size_t)n + 1, sizeof *sk->bones);
+    assert_non_null(sk->bones);
+    amcik_bone *r = &sk->bones[0];
+    strcpy(r->name, "root");
+    r->parent = -1;
+    strcpy(r->axis_order, root_order ? root_order : "XYZ");
+    if (root_orient)
+        memcpy(r->axis, root_orient, sizeof r->axis);
+    if (root_pos)
+        memcpy(sk->root_position, root_pos, sizeof sk->root_position);
+    add_dofs(r, root_dof);
+    for (int i = 0; i < n; i++) {
+        amcik_bone *b = &sk->bones[i + 1];
+        snprintf(b->name, sizeof b->name, "%s", spec[i].name);
+        b->id = i + 1;
+        b->parent = spec[i].parent;
+        memcpy(b->direction, spec[i].dir, sizeof b->direction);
+        b->length = spec[i].length;
+        memcpy(b->axis, spec[i].axis, sizeof b->axis);
+        strcpy(b->axis_order, spec[i].order ? spec[i].order : "XYZ");
+        add_dofs(b, spec[i].dof);
+    }
+    amcik_error err;
+    assert_int_equal(amcik_skeleton_finish(sk, "test", &err), AMCIK_OK);
+}
+

@@ -27,4 +27,22 @@ const char *amcik_test_shared(const char *name);
  * when it cannot. */
 char *amcik_test_slurp(const char *path, size_t *len);
 
+#include "amcik/skeleton.h"
+
+/* A skeleton built by hand: spec[i] becomes bones[i + 1], parent an index
+ * into bones (0 = the root); dof a space-separated list ("rx rz"); no limits.
+ * The root gets root_dof, orientation, axis order and position (NULL for
+ * none / zero / "XYZ"). */
+typedef struct amcik_test_bone {
+    const char *name;
+    int parent;
+    double dir[3], length, axis[3];
+    const char *order;
+    const char *dof;
+} amcik_test_bone;
+
+void amcik_test_build(amcik_skeleton *sk, const amcik_test_bone *spec, int n, const char *root_dof,
+                      const double root_orient[3], const char *root_order,
+                      const double root_pos[3], int angle_rad);
+
 #endif

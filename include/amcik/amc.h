@@ -19,6 +19,19 @@
  *
  * Angle units: values are in the file's unit.  ":RADIANS" or ":DEGREES" in
  * the header decides; without either the ASF's ":units angle" does.
+ *
+ * What the reader decides (the full grammar opens src/amc.c): a file with a
+ * header and no frame is a valid motion of zero frames, but a file with no
+ * non-blank line is refused (what a failed export leaves); blank and '#'
+ * lines may appear between bone lines and are kept with the line before
+ * them; a bone without dof must not have a line; numbers follow asf.h's
+ * NUM (finite, whole token) and read bit for bit as strtod() would.  A
+ * re-formatted value that is a negative zero is written "0".
+ *
+ * Memory: the text (1x the file) plus 8 bytes per value, 6 per bone line,
+ * 16 per frame and 1 per bone and frame (dirty): about 1.9x the file for
+ * CMU motions.  amcik_motion_set_bone() touches frame f's data only, so
+ * threads may edit distinct frames at once.
  */
 #ifndef AMCIK_AMC_H
 #define AMCIK_AMC_H

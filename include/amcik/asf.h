@@ -6,6 +6,22 @@
  * AMCIK_E_DATA error with file, line and column; unknown top-level keywords
  * (":namespace" appears in real files) are skipped with a warning through the
  * optional warn callback.
+ *
+ * What the reader decides (the full grammar opens src/asf.c):
+ *  - :root, :bonedata and :hierarchy are required, :hierarchy after
+ *    :bonedata; every known section and every keyword of a block at most once.
+ *  - A bone needs name, direction and length; id defaults to the bone's
+ *    position, axis to "0 0 0 XYZ", dof to none.  Other per-bone keywords
+ *    (bodymass, cofmass, ...) are kept, trimmed, one per line, in
+ *    bone.extra; other :root keywords in bones[0].extra; other :units keys
+ *    in units_extra.  Axis order tokens are stored upper case.
+ *  - Limits accept "inf" and "-inf" (the Acclaim spec's unbounded limit);
+ *    every other number follows NUM below: finite, whole token.
+ *  - Warnings carry code AMCIK_OK, the keyword's line and column, and the
+ *    message "unknown keyword ':namespace' skipped".
+ *  - Comment lines ('#' first) are ignored everywhere, :documentation
+ *    included; its other lines are kept verbatim (trailing blank lines
+ *    dropped).
  */
 #ifndef AMCIK_ASF_H
 #define AMCIK_ASF_H
@@ -46,7 +62,11 @@ int amcik_asf_load(amcik_skeleton *sk, const char *path, amcik_warn_fn warn,
                    void *warn_ctx, amcik_error *err);
 
 /* Writes sk as an ASF file; lengths and numbers with %.17g-exact precision
- * trimmed to the shortest form that reads back to the same double. */
+ * trimmed to the shortest form that reads back to the same double.  The
+ * layout is canonical (comments and spacing of the source are not kept);
+ * amcik_asf_parse() of the output gives back sk field for field.  Children
+ * are listed from the parent links, in bone order, so sk need not have been
+ * finished.  Fails with AMCIK_E_IO when the stream reports an error. */
 int amcik_asf_write(const amcik_skeleton *sk, FILE *out, amcik_error *err);
 
 #endif

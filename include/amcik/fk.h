@@ -23,7 +23,9 @@
 typedef struct amcik_pose {
     int n_bones;
     double *F;       /* n_bones * 9: local frames F_b = G_b * C_b, row-major */
-    double *G;       /* n_bones * 9: global rotations G_b, row-major */
+    double *G;       /* n_bones * 9: global rotations G_b, row-major; may be set to NULL
+                        after init to skip computing them (amcik_pose_release frees the block
+                        through F) */
     double *start;   /* n_bones * 3 */
     double *end;     /* n_bones * 3; the root's end is the root position */
 } amcik_pose;

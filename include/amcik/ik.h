@@ -52,8 +52,8 @@ typedef struct amcik_ik_effector {
 } amcik_ik_effector;
 
 typedef struct amcik_ik_result {
-    amcik_ik_status status;
-    int iterations;
+    amcik_ik_status status;    /* the worst over the effectors */
+    int iterations;            /* the most over the effectors */
     int at_limits;             /* channels that ended held at a bound */
     double max_delta_deg;      /* largest rotation-channel change from the source, degrees */
     double error_before;       /* largest effector position error, before and after */
@@ -61,6 +61,8 @@ typedef struct amcik_ik_result {
     double *eff_error_before;  /* per effector position error (owned by the problem) */
     double *eff_error_after;
     double *eff_rot_error_after;  /* per effector orientation error, radians (0 without) */
+    amcik_ik_status *eff_status;  /* per effector: the status of its independent part */
+    int *eff_iterations;          /* per effector: iterations of its part */
 } amcik_ik_result;
 
 typedef struct amcik_ik_problem {
@@ -73,11 +75,16 @@ typedef struct amcik_ik_problem {
     unsigned char *var_kind;   /* amcik_channel of the variable */
     unsigned char *affects;    /* n_eff * n_var: effector i descends from var j's bone */
     double *lo, *hi;           /* n_var: the ASF limits in the motion's unit (+-HUGE_VAL) */
+    unsigned char *var_on;     /* n_var, per frame: 0 keeps the variable at its source value
+                                  (all 1 after init) */
     double angle_scale;        /* motion unit -> radians */
     int n_rel;                 /* bones whose pose the effectors depend on ... */
     int *rel;                  /* ... in parents-first order */
-    int n_dyn;                 /* of which these move with the variables */
-    int *dyn;
+    int n_comp;                /* independent parts: effectors sharing no variable */
+    int *comp_eff0, *comp_eff; /* part c's effectors: comp_eff[comp_eff0[c] .. comp_eff0[c+1]) */
+    int *comp_var0, *comp_var; /* its variables */
+    int *comp_dyn0, *comp_dyn; /* the bones its variables move, parents first */
+    int *all_eff, *all_var;    /* 0, 1, 2, ... */
     amcik_pose pose;           /* full-size pose; only rel bones are kept current */
     double *axes;              /* n_var * 3: world axis of each variable */
     int *bone_var0;            /* n_bones + 1: variables of bone b are bone_var0[b] .. [b+1]-1 */

@@ -22,9 +22,29 @@ void amcik_rot_axis(int axis, double angle, double R[9]);
  * convention, where the angles are written x y z whatever the order. */
 void amcik_rot_euler(const int axes[3], const double a[3], double R[9]);
 
-void amcik_mat3_mul(const double A[9], const double B[9], double C[9]);     /* C = A * B */
+/* C = A * B; C may alias A or B.  Inline: FK and IK call it per bone. */
+static inline void amcik_mat3_mul(const double A[9], const double B[9], double C[9])
+{
+    double T[9];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            T[3 * r + c] = A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c] + A[3 * r + 2] * B[6 + c];
+    for (int k = 0; k < 9; k++)
+        C[k] = T[k];
+}
+
+/* y = A * x; y may alias x. */
+static inline void amcik_mat3_vec(const double A[9], const double x[3], double y[3])
+{
+    double t0 = A[0] * x[0] + A[1] * x[1] + A[2] * x[2];
+    double t1 = A[3] * x[0] + A[4] * x[1] + A[5] * x[2];
+    double t2 = A[6] * x[0] + A[7] * x[1] + A[8] * x[2];
+    y[0] = t0;
+    y[1] = t1;
+    y[2] = t2;
+}
+
 void amcik_mat3_transpose(const double A[9], double T[9]);
-void amcik_mat3_vec(const double A[9], const double x[3], double y[3]);    /* y = A * x */
 void amcik_mat3_tvec(const double A[9], const double x[3], double y[3]);   /* y = A^T * x */
 
 /* A = A * Raxis(angle) in place, with c = cos(angle), s = sin(angle): the
@@ -36,6 +56,36 @@ static inline void amcik_mat3_rotate_cols(double A[9], int axis, double c, doubl
         double ai = A[3 * r + i], aj = A[3 * r + j];
         A[3 * r + i] = ai * c + aj * s;
         A[3 * r + j] = aj * c - ai * s;
+    }
+}
+
+/* sin and cos of x (radians) for the per-frame paths: reduction by pi/2 in
+ * three parts (Cody & Waite) and fdlibm's minimax polynomials on
+ * [-pi/4, pi/4]; within 2 ulp of libm for |x| < 1e5, where every angle of a
+ * motion lies, and libm's own sin and cos beyond. */
+void amcik_sincos_slow(double x, double *s, double *c);
+static inline void amcik_sincos(double x, double *s, double *c)
+{
+    if (!(x > -1e5 && x < 1e5)) {
+        amcik_sincos_slow(x, s, c);
+        return;
+    }
+    double k = __builtin_round(x * 0.63661977236758134308);   /* 2/pi */
+    double r = x - k * 1.57079632673412561417e+00;
+    r -= k * 6.07710050630396597660e-11;
+    r -= k * 2.02226624879595063154e-21;
+    double z = r * r;
+    double sn = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 +
+                    z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 +
+                    z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+    double cs = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 +
+                    z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 +
+                    z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    switch ((long)k & 3) {
+    case 0: *s = sn;  *c = cs;  break;
+    case 1: *s = cs;  *c = -sn; break;
+    case 2: *s = -sn; *c = -cs; break;
+    default: *s = -cs; *c = sn; break;
     }
 }
 

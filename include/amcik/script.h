@@ -33,6 +33,7 @@ typedef enum amcik_target_kind {
 typedef struct amcik_key {
     long frame;              /* AMC frame number */
     double position[3];
+    long line, column;       /* of the key's frame value, for later range errors */
 } amcik_key;
 
 typedef struct amcik_constraint {

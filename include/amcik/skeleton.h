@@ -47,12 +47,15 @@ typedef struct amcik_bone {
 
     /* Derived by amcik_skeleton_finish(). */
     int parent;                   /* -1 for the root */
-    int first_child, next_sibling;/* -1 when none; children in :hierarchy order */
+    int first_child, next_sibling;/* -1 when none; children in bone order */
     int chan_offset;              /* first channel of the bone in a frame vector */
     double C[9], Cinv[9];         /* local frame from axis, row-major */
     double Cpinv_C[9];            /* C_parent^-1 * C (root: C) */
     double unit_dir[3];           /* unit(direction); zero for the root */
     double local[3];              /* C^-1 * unit(direction) * length */
+    unsigned char c_identity;     /* C == I exactly: G_b = F_b */
+    unsigned char cpc_identity;   /* C_parent^-1 * C == I exactly: F_b = F_p * M_b */
+    unsigned char has_offset_channels;  /* a tx, ty, tz or l channel (not the root) */
 } amcik_bone;
 
 typedef struct amcik_skeleton {

@@ -1,0 +1,27 @@
+/*
+ * bench.h - the parts of the benchmark program (make bench).  Each prints its
+ * own figures; timings are medians of several runs because this machine's
+ * speed drifts.  Inputs come from ../shared/mocap when present, else from the
+ * bundled sample in motions/.
+ */
+#ifndef AMCIK_BENCH_H
+#define AMCIK_BENCH_H
+
+#include <stdio.h>
+
+/* Monotonic seconds. */
+double bench_now(void);
+/* Median and 95th percentile of n samples (sorted in place). */
+double bench_median(double *v, int n);
+double bench_p95(double *v, int n);
+/* Path of a data file: ../shared/mocap/cmu/REAL if it exists, else motions/SAMPLE. */
+const char *bench_data(const char *real, const char *sample, char *buf, size_t size);
+
+void amcik_bench_io_memory(void);     /* peak RSS of amcik cat (first: see bench_io.c) */
+void amcik_bench_solve_memory(void);  /* peak RSS of amcik solve */
+void amcik_bench_io(void);      /* AMC parse, FK, AMC write, peak RSS */
+void amcik_bench_svd(void);     /* SVD per shape */
+void amcik_bench_ik(void);      /* IK tasks (a) and (b) */
+void amcik_bench_solve(void);   /* amcik solve throughput and memory */
+
+#endif

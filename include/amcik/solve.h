@@ -1,0 +1,106 @@
+/*
+ * solve.h - IK over every frame of a motion: a plan of effector targets per
+ * frame (built from a script by amcik_plan_from_script(), or by retargeting),
+ * solved frame by frame, in parallel, into an output motion plus one
+ * statistics row per frame per active constraint.
+ *
+ * Determinism: every frame starts from its own source pose and the rows have
+ * fixed places, so the output and the statistics are the same bytes for any
+ * thread count.
+ */
+#ifndef AMCIK_SOLVE_H
+#define AMCIK_SOLVE_H
+
+#include "amcik/amc.h"
+#include "amcik/ik.h"
+#include "amcik/script.h"
+
+/* One effector of the plan: what a constraint becomes. */
+typedef struct amcik_plan_effector {
+    char name[AMCIK_NAME_MAX];
+    int bone;
+    double point[3];
+    int orientation;          /* orientation rows (target_R per frame) */
+    double weight;
+    int above;                /* a floor: active only where the solved pose dips below it */
+    double floor;
+    unsigned char *chain;     /* n_channels: channels this effector lets move */
+} amcik_plan_effector;
+
+/* Per frame per effector. */
+typedef struct amcik_plan_target {
+    unsigned char active;
+    double pos[3];
+    double R[9];
+} amcik_plan_target;
+
+typedef struct amcik_plan {
+    int n_eff;
+    amcik_plan_effector *eff;
+    long n_frames;
+    amcik_plan_target *t;      /* n_frames * n_eff */
+    unsigned char *root_mask;  /* n_channels: root channels that may move in every solved frame */
+    amcik_ik_options opts;
+} amcik_plan;
+
+void amcik_plan_init(amcik_plan *p);
+void amcik_plan_release(amcik_plan *p);
+
+/* Allocates a plan of n_eff effectors over n_frames frames, everything
+ * inactive and zero, effector chains empty. */
+int amcik_plan_alloc(amcik_plan *p, int n_eff, long n_frames, int n_channels, amcik_error *err);
+
+/* The targets of a script's constraints on the source motion: pins, fixed
+ * positions, offsets, keys, floors, orientation, blending (see
+ * amcik-script(5)). */
+int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_script *sc,
+                           const amcik_motion *src, amcik_error *err);
+
+/* One row of the statistics. */
+typedef struct amcik_solve_row {
+    long frame;               /* AMC frame number */
+    int eff;                  /* plan effector index */
+    double target[3], achieved[3];
+    double error_before, error_after;
+    int iterations;
+    amcik_ik_status status;
+    int at_limits;
+    double max_delta_deg;
+} amcik_solve_row;
+
+typedef void (*amcik_progress_fn)(void *ctx, long done, long total);
+
+typedef struct amcik_solve_options {
+    int threads;                      /* >= 1 */
+    const amcik_frameset *frames;     /* frames to solve, NULL for all */
+    amcik_progress_fn progress;       /* called from one thread only; may be NULL */
+    void *progress_ctx;
+} amcik_solve_options;
+
+typedef struct amcik_solve_report {
+    long frames;              /* in the motion */
+    long frames_solved;       /* with at least one active effector */
+    long status_count[4];     /* frames per amcik_ik_status */
+    long n_rows;
+    amcik_solve_row *rows;    /* frame order, effectors in plan order */
+    double max_extra_jump_deg;
+    long jump_frame;          /* AMC frame number where it happens, 0 when none */
+    int jump_bone, jump_dof;
+    double wall_seconds;
+} amcik_solve_report;
+
+void amcik_solve_report_release(amcik_solve_report *r);
+
+/* Solves the plan over src into out (a copy of src made by the call: out is
+ * initialised here).  Frames with no active effector are copied unchanged,
+ * and in a solved frame only bones whose values changed are marked dirty. */
+int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
+                    amcik_motion *out, const amcik_solve_options *o, amcik_solve_report *rep,
+                    amcik_error *err);
+
+/* The largest amount by which a rotation channel's change between
+ * consecutive frames of b exceeds its change in a (degrees), with where. */
+double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
+                        long *frame, int *bone, int *dof);
+
+#endif

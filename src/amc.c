@@ -1,0 +1,774 @@
+/*
+ * amc.c - Acclaim AMC motions: a fast exact reader and a byte-exact writer.
+ *
+ * The grammar the reader accepts (lines end in LF or CRLF; WS is spaces and
+ * tabs; NUM as in asf.h, finite; a leading UTF-8 byte order mark is kept in
+ * the header bytes and otherwise ignored):
+ *
+ *   file    ::= header frame*                   -- not empty: some non-blank line
+ *   header  ::= (blank | comment | keyword)*    -- kept verbatim in m->header
+ *   comment ::= WS* '#' ANY* NL
+ *   keyword ::= WS* ':' WORD ANY* NL            -- ':DEGREES' / ':RADIANS' set the unit
+ *   frame   ::= WS* DIGIT+ WS* NL (bone | blank | comment)*
+ *   bone    ::= WS* NAME (WS+ NUM){n_dof} WS* NL
+ *
+ * Every bone of the skeleton with at least one dof has exactly one line per
+ * frame, in any order; a bone without dof has none.  Frame numbers strictly
+ * increase.  A file with a header and no frame is a valid motion of zero
+ * frames; a file with no non-blank line at all is refused, since that is
+ * what a failed export leaves behind.
+ *
+ * Speed: one memchr() per line, names matched first against the bone the
+ * previous frame had at the same position (capture sessions repeat their
+ * order), numbers through amcik_scan_double()'s exact fast path, and every
+ * array sized once from a count of the newlines (a frame has at least
+ * n_lines + 1 lines, so that count bounds the frames), then trimmed.
+ *
+ * Exactness: each source line owns the bytes from its start to the start of
+ * the next non-blank, non-comment line, so blank lines, comments and line
+ * ends travel with the line before them and an unchanged frame is one
+ * fwrite() of its bytes.
+ */
+#include "amcik/amc.h"
+#include "amcik/asf.h"
+#include "amcik/io.h"
+
+#include <limits.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <errno.h>
+
+#if defined(__GNUC__)
+#define PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define PRINTF(a, b)
+#endif
+
+void amcik_motion_init(amcik_motion *m)
+{
+    memset(m, 0, sizeof *m);
+}
+
+void amcik_motion_release(amcik_motion *m)
+{
+    if (!m)
+        return;
+    free(m->header);
+    free(m->frame_number);
+    free(m->values);
+    free(m->text);
+    free(m->frame_off);
+    free(m->line_off);
+    free(m->line_bone);
+    free(m->dirty);
+    amcik_motion_init(m);
+}
+
+/* malloc of a * b * size bytes, refusing overflow; a zero size gives NULL
+ * and success, so that empty arrays need no special case. */
+static int alloc_array(void **out, size_t a, size_t b, size_t size, int zero)
+{
+    *out = NULL;
+    if (a == 0 || b == 0)
+        return 0;
+    if (a > SIZE_MAX / b || a * b > SIZE_MAX / size)
+        return -1;
+    *out = zero ? calloc(a * b, size) : malloc(a * b * size);
+    return *out ? 0 : -1;
+}
+
+/* Shrinks an array to its final size; keeps the old block if realloc fails. */
+static void *shrink(void *p, size_t bytes)
+{
+    if (!p)
+        return NULL;
+    if (bytes == 0) {
+        free(p);
+        return NULL;
+    }
+    void *q = realloc(p, bytes);
+    return q ? q : p;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Reading                                                                   */
+
+typedef struct amc_parser {
+    const amcik_skeleton *sk;
+    amcik_motion *m;
+    const char *text, *end;
+    const char *path;
+    amcik_error *err;
+    long lineno;
+    const char *line, *ce;    /* current line and the end of its content */
+    long cap;                 /* frames the arrays hold */
+    unsigned char *name_len;  /* n_bones */
+    int *hash;                /* bone index + 1, 0 empty */
+    size_t mask;
+    int *dof_bones;           /* n_lines: the bones with dof, in skeleton order */
+    long *seen_frame;         /* n_bones: last frame index the bone's line was in */
+    long *seen_line;          /* n_bones: and the line number there */
+} amc_parser;
+
+static int PRINTF(3, 4) fail_at(amc_parser *P, const char *at, const char *fmt, ...)
+{
+    char msg[sizeof P->err->msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    amcik_fail(P->err, AMCIK_E_DATA, P->path, P->lineno, (long)(at - P->line) + 1, "%s", msg);
+    amcik_error_set_context(P->err, P->line, (size_t)(P->ce - P->line));
+    return AMCIK_E_DATA;
+}
+
+/* Moves the error position to the end of the file (just past its last
+ * character), for what is missing there. */
+static void at_eof(amc_parser *P)
+{
+    if (P->end == P->text || P->end[-1] == '\n') {
+        P->lineno++;
+        P->line = P->ce = P->end;
+    } else {
+        P->ce = P->end;
+    }
+}
+
+static int nomem(amc_parser *P)
+{
+    return amcik_fail(P->err, AMCIK_E_NOMEM, P->path, 0, 0, "out of memory");
+}
+
+typedef struct shown {
+    char s[48];
+} shown;
+
+static shown show(const char *s, size_t n)
+{
+    shown q;
+    if (n < sizeof q.s)
+        snprintf(q.s, sizeof q.s, "%.*s", (int)n, s);
+    else
+        snprintf(q.s, sizeof q.s, "%.*s...", (int)(sizeof q.s - 4), s);
+    return q;
+}
+
+static int is_ws(int c)
+{
+    return c == ' ' || c == '\t';
+}
+
+/* The token at s, up to a blank or the end of the content. */
+static size_t tok_len(const char *s, const char *ce)
+{
+    const char *t = s;
+    while (t < ce && !is_ws(*t))
+        t++;
+    return (size_t)(t - s);
+}
+
+/* A token for an error message, or the NUL byte inside it: a NUL would
+ * silently cut the message short. */
+static int bad_token(amc_parser *P, const char *s, const char *fmt)
+{
+    size_t n = tok_len(s, P->ce);
+    const char *z = memchr(s, '\0', n);
+    if (z)
+        return fail_at(P, z, "unexpected NUL byte");
+    return fail_at(P, s, fmt, show(s, n).s);
+}
+
+/* Like bad_token(), with the bone's name kept out of the format string. */
+static int bad_value(amc_parser *P, const char *s, const char *bone)
+{
+    size_t n = tok_len(s, P->ce);
+    const char *z = memchr(s, '\0', n);
+    if (z)
+        return fail_at(P, z, "unexpected NUL byte");
+    return fail_at(P, s, "expected a number for bone '%s', found '%s'", bone, show(s, n).s);
+}
+
+static size_t name_hash(const char *s, size_t n)
+{
+    uint64_t h = 1469598103934665603ULL;   /* FNV-1a */
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ (unsigned char)s[i]) * 1099511628211ULL;
+    return (size_t)h;
+}
+
+static int lookup(const amc_parser *P, const char *s, size_t n)
+{
+    for (size_t i = name_hash(s, n) & P->mask;; i = (i + 1) & P->mask) {
+        int b = P->hash[i] - 1;
+        if (b < 0)
+            return -1;
+        if (P->name_len[b] == n && memcmp(P->sk->bones[b].name, s, n) == 0)
+            return b;
+    }
+}
+
+static int setup(amc_parser *P)
+{
+    const amcik_skeleton *sk = P->sk;
+    int nb = sk->n_bones, nl = 0;
+    size_t size = 16;
+    while (size < 2 * (size_t)nb)
+        size *= 2;
+    P->mask = size - 1;
+    P->name_len = malloc((size_t)nb);
+    P->hash = calloc(size, sizeof *P->hash);
+    P->dof_bones = malloc((size_t)nb * sizeof *P->dof_bones);
+    P->seen_frame = malloc((size_t)nb * sizeof *P->seen_frame);
+    P->seen_line = malloc((size_t)nb * sizeof *P->seen_line);
+    if (!P->name_len || !P->hash || !P->dof_bones || !P->seen_frame || !P->seen_line)
+        return nomem(P);
+    for (int b = 0; b < nb; b++) {
+        const char *name = sk->bones[b].name;
+        size_t n = strnlen(name, AMCIK_NAME_MAX - 1);
+        P->name_len[b] = (unsigned char)n;
+        P->seen_frame[b] = -1;
+        if (sk->bones[b].n_dof > 0)
+            P->dof_bones[nl++] = b;
+        if (lookup(P, name, n) >= 0)
+            continue;   /* a duplicate name: the first one wins, as in find_bone */
+        size_t i = name_hash(name, n) & P->mask;
+        while (P->hash[i])
+            i = (i + 1) & P->mask;
+        P->hash[i] = b + 1;
+    }
+    P->m->n_lines = nl;
+    return AMCIK_OK;
+}
+
+static int alloc_frames(amc_parser *P, long cap)
+{
+    amcik_motion *m = P->m;
+    size_t c = (size_t)cap, nl = (size_t)m->n_lines, nc = (size_t)m->n_channels;
+    if (alloc_array((void **)&m->frame_number, c, 1, sizeof *m->frame_number, 0) ||
+        alloc_array((void **)&m->frame_off, c + 1, 1, sizeof *m->frame_off, 0) ||
+        alloc_array((void **)&m->line_off, c, nl, sizeof *m->line_off, 0) ||
+        alloc_array((void **)&m->line_bone, c, nl, sizeof *m->line_bone, 0) ||
+        alloc_array((void **)&m->values, c, nc, sizeof *m->values, 0))
+        return nomem(P);
+    P->cap = cap;
+    return AMCIK_OK;
+}
+
+static int grow(void **p, size_t n, size_t size)
+{
+    if (n == 0)
+        return 0;
+    void *q = realloc(*p, n * size);
+    if (!q)
+        return -1;
+    *p = q;
+    return 0;
+}
+
+/* Only reached if the newline bound were wrong; kept so that a mistake there
+ * costs speed, not memory safety. */
+static int grow_frames(amc_parser *P)
+{
+    amcik_motion *m = P->m;
+    size_t c = 2 * (size_t)P->cap + 16, nl = (size_t)m->n_lines, nc = (size_t)m->n_channels;
+    if ((nl && c > SIZE_MAX / nl / sizeof(uint32_t)) || (nc && c > SIZE_MAX / nc / sizeof(double)) ||
+        grow((void **)&m->frame_number, c, sizeof *m->frame_number) ||
+        grow((void **)&m->frame_off, c + 1, sizeof *m->frame_off) ||
+        grow((void **)&m->line_off, c * nl, sizeof *m->line_off) ||
+        grow((void **)&m->line_bone, c * nl, sizeof *m->line_bone) ||
+        grow((void **)&m->values, c * nc, sizeof *m->values))
+        return nomem(P);
+    P->cap = (long)c;
+    return AMCIK_OK;
+}
+
+static int header_keyword(amc_parser *P, const char *q, int *unit, long *unit_line)
+{
+    size_t n = tok_len(q, P->ce);
+    int rad = -1;
+    if (n == 8) {
+        char up[9];
+        for (size_t i = 0; i < 8; i++)
+            up[i] = (char)(q[i] >= 'a' && q[i] <= 'z' ? q[i] - 'a' + 'A' : q[i]);
+        up[8] = '\0';
+        rad = strcmp(up, ":RADIANS") == 0 ? 1 : strcmp(up, ":DEGREES") == 0 ? 0 : -1;
+    }
+    if (rad < 0)
+        return AMCIK_OK;   /* :FULLY-SPECIFIED and vendor keywords: kept in the header */
+    if (*unit >= 0 && *unit != rad)
+        return fail_at(P, q, "'%s' contradicts '%s' on line %ld", show(q, n).s,
+                       rad ? ":DEGREES" : ":RADIANS", *unit_line);
+    *unit = rad;
+    *unit_line = P->lineno;
+    return AMCIK_OK;
+}
+
+static int missing_bone(amc_parser *P, long f, const char *at)
+{
+    const amcik_skeleton *sk = P->sk;
+    for (int i = 0; i < P->m->n_lines; i++) {
+        int b = P->dof_bones[i];
+        if (P->seen_frame[b] != f)
+            return fail_at(P, at, "frame %ld has no line for bone '%s'", P->m->frame_number[f],
+                           sk->bones[b].name);
+    }
+    return fail_at(P, at, "frame %ld is incomplete", P->m->frame_number[f]);   /* unreachable */
+}
+
+static int unknown_bone(amc_parser *P, const char *q, size_t n)
+{
+    const amcik_skeleton *sk = P->sk;
+    const char *z = memchr(q, '\0', n);
+    if (z)
+        return fail_at(P, z, "unexpected NUL byte");
+    char name[AMCIK_NAME_MAX];
+    const char *near = NULL;
+    if (n < sizeof name) {
+        memcpy(name, q, n);
+        name[n] = '\0';
+        near = amcik_nearest_name(name, sk->bones[0].name, (size_t)sk->n_bones, sizeof(amcik_bone));
+    }
+    if (near)
+        return fail_at(P, q, "bone '%s' is not in the skeleton (did you mean '%s'?)", show(q, n).s,
+                       near);
+    return fail_at(P, q, "bone '%s' is not in the skeleton", show(q, n).s);
+}
+
+static int count_tokens(const char *s, const char *ce)
+{
+    int n = 0;
+    while (s < ce) {
+        while (s < ce && is_ws(*s))
+            s++;
+        if (s == ce)
+            break;
+        n++;
+        s += tok_len(s, ce);
+    }
+    return n;
+}
+
+static int parse_lines(amc_parser *P)
+{
+    const amcik_skeleton *sk = P->sk;
+    amcik_motion *m = P->m;
+    const char *text = P->text, *end = P->end, *p = text;
+    const int nl = m->n_lines, nc = m->n_channels;
+    int unit = -1, any = 0;
+    long unit_line = 0, f = -1;
+    int k = 0;   /* bone lines so far in frame f */
+    const char *frame_start = text;
+
+    while (p < end) {
+        P->lineno++;
+        const char *nlp = memchr(p, '\n', (size_t)(end - p));
+        const char *next = nlp ? nlp + 1 : end;
+        const char *ce = nlp ? nlp : end;
+        if (ce > p && ce[-1] == '\r')
+            ce--;
+        P->line = p;
+        P->ce = ce;
+        if (ce - p > AMCIK_AMC_LINE_MAX)
+            return fail_at(P, p + AMCIK_AMC_LINE_MAX, "line is longer than %d bytes",
+                           AMCIK_AMC_LINE_MAX);
+        const char *q = p;
+        if (p == text && ce - p >= 3 && memcmp(p, "\xEF\xBB\xBF", 3) == 0)
+            q += 3;   /* a UTF-8 byte order mark: kept in the bytes, skipped as text */
+        while (q < ce && is_ws(*q))
+            q++;
+        if (q == ce || *q == '#') {
+            any |= q < ce;
+            p = next;
+            continue;
+        }
+        any = 1;
+        const char *t = q;
+        if ((unsigned)(*q - '0') < 10u) {
+            while (t < ce && (unsigned)(*t - '0') < 10u)
+                t++;
+            if (t == ce || is_ws(*t)) {
+                /* A frame number line. */
+                if (f >= 0 && k < nl)
+                    return missing_bone(P, f, q);
+                long num = 0;
+                for (const char *s = q; s < t; s++) {
+                    int d = *s - '0';
+                    if (num > (LONG_MAX - d) / 10)
+                        return fail_at(P, q, "frame number '%s' is out of range",
+                                       show(q, (size_t)(t - q)).s);
+                    num = num * 10 + d;
+                }
+                const char *s = t;
+                while (s < ce && is_ws(*s))
+                    s++;
+                if (s < ce)
+                    return bad_token(P, s, "expected end of line after the frame number, found '%s'");
+                if (f >= 0 && num <= m->frame_number[f])
+                    return fail_at(P, q, "frame number %ld does not increase (the previous frame is %ld)",
+                                   num, m->frame_number[f]);
+                if (++f >= P->cap) {
+                    int rc = grow_frames(P);
+                    if (rc)
+                        return rc;
+                }
+                m->frame_off[f] = (size_t)(p - text);
+                m->frame_number[f] = num;
+                frame_start = p;
+                k = 0;
+                p = next;
+                continue;
+            }
+        }
+        if (*q == ':') {
+            if (f >= 0)
+                return bad_token(P, q, "unexpected keyword '%s' after the first frame");
+            int rc = header_keyword(P, q, &unit, &unit_line);
+            if (rc)
+                return rc;
+            p = next;
+            continue;
+        }
+        /* A bone line. */
+        while (t < ce && !is_ws(*t))
+            t++;
+        size_t n = (size_t)(t - q);
+        int b = -1;
+        if (k < nl && f >= 0) {
+            int e = f > 0 ? m->line_bone[(size_t)(f - 1) * (size_t)nl + (size_t)k] : P->dof_bones[k];
+            if (P->name_len[e] == n && memcmp(sk->bones[e].name, q, n) == 0)
+                b = e;
+        }
+        if (b < 0)
+            b = lookup(P, q, n);
+        if (f < 0) {
+            if (b >= 0)
+                return fail_at(P, q, "bone '%s' appears before the first frame number",
+                               sk->bones[b].name);
+            return bad_token(P, q, "expected a frame number, found '%s'");
+        }
+        if (b < 0)
+            return unknown_bone(P, q, n);
+        const amcik_bone *bone = &sk->bones[b];
+        if (bone->n_dof == 0)
+            return fail_at(P, q, "bone '%s' has no dof and cannot appear in a frame", bone->name);
+        if (P->seen_frame[b] == f)
+            return fail_at(P, q, "bone '%s' appears twice in frame %ld (first on line %ld)",
+                           bone->name, m->frame_number[f], P->seen_line[b]);
+        P->seen_frame[b] = f;
+        P->seen_line[b] = P->lineno;
+        if ((size_t)(p - frame_start) > UINT32_MAX)
+            return fail_at(P, q, "frame %ld is longer than 4 GiB", m->frame_number[f]);
+        size_t idx = (size_t)f * (size_t)nl + (size_t)k++;
+        m->line_off[idx] = (uint32_t)(p - frame_start);
+        m->line_bone[idx] = (uint16_t)b;
+        double *v = m->values + (size_t)f * (size_t)nc + (size_t)bone->chan_offset;
+        const char *s = t;
+        for (int i = 0; i < bone->n_dof; i++) {
+            while (s < ce && is_ws(*s))
+                s++;
+            if (s == ce)
+                return fail_at(P, s, "bone '%s' has %d value%s but its dof lists %d", bone->name, i,
+                               i == 1 ? "" : "s", bone->n_dof);
+            const char *stop;
+            int st = amcik_scan_double(s, ce, &stop, &v[i]);
+            if (st != AMCIK_NUM_OK || (stop < ce && !is_ws(*stop))) {
+                if (st == AMCIK_NUM_RANGE && (stop == ce || is_ws(*stop)))
+                    return bad_token(P, s, "value '%s' is out of range");
+                if (st == AMCIK_NUM_LONG)
+                    return fail_at(P, s, "value '%s' is longer than %d characters",
+                                   show(s, tok_len(s, ce)).s, AMCIK_NUM_LEN_MAX);
+                return bad_value(P, s, bone->name);
+            }
+            s = stop;
+        }
+        while (s < ce && is_ws(*s))
+            s++;
+        if (s < ce) {
+            int extra = count_tokens(s, ce);
+            return fail_at(P, s, "bone '%s' has %d values but its dof lists %d", bone->name,
+                           bone->n_dof + extra, bone->n_dof);
+        }
+        p = next;
+    }
+    if (!any) {
+        at_eof(P);
+        return fail_at(P, P->line, "file is empty (expected an AMC header and frames)");
+    }
+    if (f >= 0 && k < nl) {
+        at_eof(P);
+        return missing_bone(P, f, P->ce);
+    }
+    m->n_frames = f + 1;
+    m->angle_rad = unit >= 0 ? unit : sk->angle_rad;
+    return AMCIK_OK;
+}
+
+static int bad_skeleton(const amcik_skeleton *sk, amcik_error *err)
+{
+    if (!sk || sk->n_bones < 1 || !sk->bones)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "skeleton has no bones");
+    if (sk->n_bones > UINT16_MAX)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "skeleton has more than %d bones", UINT16_MAX);
+    return AMCIK_OK;
+}
+
+int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                    const char *path, amcik_error *err)
+{
+    amcik_motion_init(m);
+    m->text = text;
+    m->text_len = len;
+    int rc = bad_skeleton(sk, err);
+    if (rc) {
+        amcik_motion_release(m);
+        return rc;
+    }
+    amc_parser P;
+    memset(&P, 0, sizeof P);
+    P.sk = sk;
+    P.m = m;
+    P.text = text;
+    P.end = text + len;
+    P.path = path ? path : "";
+    P.err = err;
+    P.line = P.ce = text;
+    m->n_bones = sk->n_bones;
+    m->n_channels = sk->n_channels;
+    rc = setup(&P);
+    if (!rc) {
+        size_t lines = 1;
+        for (const char *s = text; (s = memchr(s, '\n', (size_t)(P.end - s))) != NULL; s++)
+            lines++;
+        rc = alloc_frames(&P, (long)(lines / (size_t)(m->n_lines + 1) + 1));
+    }
+    if (!rc)
+        rc = parse_lines(&P);
+    if (!rc) {
+        size_t nf = (size_t)m->n_frames, nl = (size_t)m->n_lines, nb = (size_t)m->n_bones;
+        m->frame_off[nf] = len;
+        m->header_len = nf ? m->frame_off[0] : len;
+        m->header = malloc(m->header_len + 1);
+        if (!m->header || alloc_array((void **)&m->dirty, nf, nb, 1, 1)) {
+            rc = nomem(&P);
+        } else {
+            memcpy(m->header, text, m->header_len);
+            m->header[m->header_len] = '\0';
+            m->frame_number = shrink(m->frame_number, nf * sizeof *m->frame_number);
+            m->frame_off = shrink(m->frame_off, (nf + 1) * sizeof *m->frame_off);
+            m->line_off = shrink(m->line_off, nf * nl * sizeof *m->line_off);
+            m->line_bone = shrink(m->line_bone, nf * nl * sizeof *m->line_bone);
+            m->values = shrink(m->values, nf * (size_t)m->n_channels * sizeof *m->values);
+        }
+    }
+    free(P.name_len);
+    free(P.hash);
+    free(P.dof_bones);
+    free(P.seen_frame);
+    free(P.seen_line);
+    if (rc)
+        amcik_motion_release(m);
+    return rc;
+}
+
+int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path, amcik_error *err)
+{
+    char *text;
+    size_t len;
+    amcik_motion_init(m);
+    int rc = amcik_read_file(path, &text, &len, err);
+    if (rc)
+        return rc;
+    return amcik_amc_parse(m, sk, text, len, path, err);
+}
+
+/* ------------------------------------------------------------------------ */
+/* Motions in memory                                                         */
+
+int amcik_motion_create(amcik_motion *m, const amcik_skeleton *sk, long n_frames, long first,
+                        int angle_rad, const char *header, amcik_error *err)
+{
+    amcik_motion_init(m);
+    int rc = bad_skeleton(sk, err);
+    if (rc)
+        return rc;
+    if (n_frames < 0 || (n_frames > 0 && (first < 0 || first > LONG_MAX - (n_frames - 1))))
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "invalid frame range (%ld frames from %ld)",
+                          n_frames, first);
+    if (!header)
+        header = angle_rad ? ":FULLY-SPECIFIED\n:RADIANS\n" : ":FULLY-SPECIFIED\n:DEGREES\n";
+    m->header_len = strlen(header);
+    m->header = malloc(m->header_len + 1);
+    m->angle_rad = angle_rad != 0;
+    m->n_bones = sk->n_bones;
+    m->n_channels = sk->n_channels;
+    for (int b = 0; b < sk->n_bones; b++)
+        m->n_lines += sk->bones[b].n_dof > 0;
+    m->n_frames = n_frames;
+    if (!m->header ||
+        alloc_array((void **)&m->frame_number, (size_t)n_frames, 1, sizeof *m->frame_number, 0) ||
+        alloc_array((void **)&m->values, (size_t)n_frames, (size_t)sk->n_channels,
+                    sizeof *m->values, 1)) {
+        amcik_motion_release(m);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    memcpy(m->header, header, m->header_len + 1);
+    for (long f = 0; f < n_frames; f++)
+        m->frame_number[f] = first + f;
+    return AMCIK_OK;
+}
+
+static int dup_array(void **dst, const void *src, size_t a, size_t b, size_t size)
+{
+    if (!src || alloc_array(dst, a, b, size, 0))
+        return src ? -1 : 0;
+    if (*dst)
+        memcpy(*dst, src, a * b * size);
+    return 0;
+}
+
+int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *err)
+{
+    amcik_motion_init(dst);
+    *dst = *src;
+    dst->header = dst->text = NULL;
+    dst->frame_number = NULL;
+    dst->values = NULL;
+    dst->frame_off = NULL;
+    dst->line_off = NULL;
+    dst->line_bone = NULL;
+    dst->dirty = NULL;
+    size_t nf = (size_t)src->n_frames, nl = (size_t)src->n_lines;
+    int bad = dup_array((void **)&dst->header, src->header, src->header_len + 1, 1, 1) ||
+              dup_array((void **)&dst->frame_number, src->frame_number, nf, 1, sizeof(long)) ||
+              dup_array((void **)&dst->values, src->values, nf, (size_t)src->n_channels,
+                        sizeof(double)) ||
+              dup_array((void **)&dst->text, src->text, src->text_len + 1, 1, 1) ||
+              dup_array((void **)&dst->frame_off, src->frame_off, nf + 1, 1, sizeof(size_t)) ||
+              dup_array((void **)&dst->line_off, src->line_off, nf, nl, sizeof(uint32_t)) ||
+              dup_array((void **)&dst->line_bone, src->line_bone, nf, nl, sizeof(uint16_t)) ||
+              dup_array((void **)&dst->dirty, src->dirty, nf, (size_t)src->n_bones, 1);
+    if (bad) {
+        amcik_motion_release(dst);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    return AMCIK_OK;
+}
+
+void amcik_motion_set_bone(amcik_motion *m, const amcik_skeleton *sk, long f, int b,
+                           const double *vals)
+{
+    if (f < 0 || f >= m->n_frames || b < 0 || b >= sk->n_bones || sk->n_bones != m->n_bones)
+        return;
+    const amcik_bone *bone = &sk->bones[b];
+    double *v = amcik_motion_frame(m, f) + bone->chan_offset;
+    int changed = 0;
+    for (int k = 0; k < bone->n_dof; k++) {
+        /* Bitwise, so that -0 for 0 or a NaN payload counts as a change. */
+        if (memcmp(&v[k], &vals[k], sizeof v[k]) != 0) {
+            v[k] = vals[k];
+            changed = 1;
+        }
+    }
+    if (changed && m->dirty)
+        m->dirty[(size_t)f * (size_t)m->n_bones + (size_t)b] = 1;
+}
+
+long amcik_motion_find_frame(const amcik_motion *m, long num)
+{
+    long lo = 0, hi = m->n_frames - 1;
+    while (lo <= hi) {
+        long mid = lo + (hi - lo) / 2;
+        long x = m->frame_number[mid];
+        if (x == num)
+            return mid;
+        if (x < num)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return -1;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Writing                                                                   */
+
+/* "name v1 v2 ..." without a line end.  A negative zero is written "0": it
+ * is the same angle, and "-0" lines are noise in diffs. */
+static size_t format_line(char *buf, size_t cap, const amcik_bone *b, const double *v, int prec)
+{
+    size_t n = (size_t)snprintf(buf, cap, "%s", b->name);
+    for (int k = 0; k < b->n_dof && n < cap; k++) {
+        double x = v[k] == 0 ? 0.0 : v[k];
+        n += (size_t)snprintf(buf + n, cap - n, " %.*g", prec, x);
+    }
+    return n < cap ? n : cap - 1;
+}
+
+int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int precision,
+                    amcik_error *err)
+{
+    if (precision == 0)
+        precision = AMCIK_AMC_PRECISION;
+    if (precision < 1 || precision > 17)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "precision %d is not in 1..17", precision);
+    if (sk->n_bones != m->n_bones || sk->n_channels != m->n_channels)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                          "motion was read against another skeleton (%d bones, %d channels)",
+                          m->n_bones, m->n_channels);
+    /* name + 7 values of at most 24 characters each, with room to spare. */
+    char line[AMCIK_NAME_MAX + AMCIK_MAX_DOF * 32 + 8];
+    int ok = m->header_len == 0 || fwrite(m->header, 1, m->header_len, out) == m->header_len;
+    const size_t nl = (size_t)m->n_lines, nb = (size_t)m->n_bones;
+    if (m->text) {
+        size_t run = m->n_frames ? m->frame_off[0] : 0;   /* start of unchanged bytes not yet written */
+        for (long f = 0; f < m->n_frames && ok; f++) {
+            const unsigned char *d = m->dirty ? m->dirty + (size_t)f * nb : NULL;
+            if (!d || !memchr(d, 1, nb))
+                continue;
+            size_t base = m->frame_off[f], fend = m->frame_off[f + 1];
+            size_t first = nl ? base + m->line_off[(size_t)f * nl] : fend;
+            ok = fwrite(m->text + run, 1, first - run, out) == first - run;
+            for (size_t k = 0; k < nl && ok; k++) {
+                size_t start = base + m->line_off[(size_t)f * nl + k];
+                size_t stop = k + 1 < nl ? base + m->line_off[(size_t)f * nl + k + 1] : fend;
+                int b = m->line_bone[(size_t)f * nl + k];
+                if (!d[b]) {
+                    ok = fwrite(m->text + start, 1, stop - start, out) == stop - start;
+                    continue;
+                }
+                size_t n = format_line(line, sizeof line, &sk->bones[b],
+                                       amcik_motion_frame(m, f) + sk->bones[b].chan_offset, precision);
+                ok = fwrite(line, 1, n, out) == n;
+                /* The source line's own ending and whatever follows it. */
+                const char *nlp = memchr(m->text + start, '\n', stop - start);
+                if (nlp && ok) {
+                    size_t term = (size_t)(nlp - m->text);
+                    if (term > start && m->text[term - 1] == '\r')
+                        term--;
+                    ok = fwrite(m->text + term, 1, stop - term, out) == stop - term;
+                }
+            }
+            run = fend;
+        }
+        size_t tail = m->n_frames ? m->frame_off[m->n_frames] : 0;
+        if (ok && tail > run)
+            ok = fwrite(m->text + run, 1, tail - run, out) == tail - run;
+    } else {
+        for (long f = 0; f < m->n_frames && ok; f++) {
+            ok = fprintf(out, "%ld\n", m->frame_number[f]) > 0;
+            for (int b = 0; b < sk->n_bones && ok; b++) {
+                const amcik_bone *bone = &sk->bones[b];
+                if (bone->n_dof == 0)
+                    continue;
+                size_t n = format_line(line, sizeof line, bone,
+                                       amcik_motion_frame(m, f) + bone->chan_offset, precision);
+                line[n++] = '\n';
+                ok = fwrite(line, 1, n, out) == n;
+            }
+        }
+    }
+    if (!ok || fflush(out) != 0 || ferror(out))
+        return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+    return AMCIK_OK;
+}

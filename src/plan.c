@@ -1,0 +1,274 @@
+/*
+ * plan.c - what a constraint script asks of every frame: the effector
+ * targets of amcik_plan (solve.h), computed from the source motion before any
+ * solving, so that the solve itself is frame-independent and parallel.
+ *
+ * Per constraint, over the frames of its selection (maximal runs of
+ * consecutive selected frames are its "ranges"):
+ *   pin       the source effector at the first frame of each range (first),
+ *             or its mean over the range (mean), held for the whole range
+ *   position  the fixed point given
+ *   offset    the source effector of the frame plus the offset
+ *   keys      piecewise linear, or a C1 cubic Hermite spline whose tangents
+ *             are the centred differences of the keys (Catmull-Rom for
+ *             unevenly spaced keys; one-sided at the ends), held constant
+ *             before the first and after the last key
+ *   above     y >= floor, decided per frame by the solver after the other
+ *             targets are met (solve.c)
+ * orientation: source adds the source's global rotation of the effector bone.
+ * blend: N eases the target from the source position over the first and the
+ * last N frames of a range, with a smoothstep weight, so that switching a
+ * constraint on or off does not make the output jump; a range that starts at
+ * the first frame of the motion (or ends at its last) is not eased there,
+ * since nothing switches.
+ */
+#include "amcik/solve.h"
+#include "amcik/fk.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void amcik_plan_init(amcik_plan *p)
+{
+    memset(p, 0, sizeof *p);
+    amcik_ik_options_default(&p->opts);
+}
+
+void amcik_plan_release(amcik_plan *p)
+{
+    if (!p)
+        return;
+    for (int i = 0; i < p->n_eff; i++)
+        free(p->eff[i].chain);
+    free(p->eff);
+    free(p->t);
+    free(p->root_mask);
+    amcik_plan_init(p);
+}
+
+int amcik_plan_alloc(amcik_plan *p, int n_eff, long n_frames, int n_channels, amcik_error *err)
+{
+    amcik_plan_init(p);
+    p->eff = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof *p->eff);
+    p->t = calloc((size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_frames > 0 ? n_frames : 1), sizeof *p->t);
+    p->root_mask = calloc((size_t)(n_channels > 0 ? n_channels : 1), 1);
+    int ok = p->eff && p->t && p->root_mask;
+    if (ok) {
+        p->n_eff = n_eff;
+        for (int i = 0; i < n_eff && ok; i++) {
+            p->eff[i].weight = 1.0;
+            p->eff[i].chain = calloc((size_t)(n_channels > 0 ? n_channels : 1), 1);
+            ok = p->eff[i].chain != NULL;
+        }
+    }
+    p->n_frames = n_frames;
+    if (!ok) {
+        amcik_plan_release(p);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    return AMCIK_OK;
+}
+
+static double smoothstep(double x)
+{
+    x = x < 0 ? 0 : (x > 1 ? 1 : x);
+    return x * x * (3 - 2 * x);
+}
+
+static void keys_at(const amcik_constraint *c, double t, double out[3])
+{
+    const amcik_key *k = c->keys;
+    int n = c->n_keys;
+    if (n == 1 || t <= (double)k[0].frame) {
+        memcpy(out, k[0].position, 3 * sizeof(double));
+        return;
+    }
+    if (t >= (double)k[n - 1].frame) {
+        memcpy(out, k[n - 1].position, 3 * sizeof(double));
+        return;
+    }
+    int i = 0;
+    while (t > (double)k[i + 1].frame)
+        i++;
+    double t0 = (double)k[i].frame, t1 = (double)k[i + 1].frame, h = t1 - t0;
+    double s = (t - t0) / h;
+    for (int d = 0; d < 3; d++) {
+        double p0 = k[i].position[d], p1 = k[i + 1].position[d];
+        if (!c->smooth) {
+            out[d] = p0 + s * (p1 - p0);
+            continue;
+        }
+        double m0 = i > 0 ? (p1 - k[i - 1].position[d]) / (t1 - (double)k[i - 1].frame) : (p1 - p0) / h;
+        double m1 = i + 2 < n ? (k[i + 2].position[d] - p0) / ((double)k[i + 2].frame - t0)
+                              : (p1 - p0) / h;
+        double s2 = s * s, s3 = s2 * s;
+        out[d] = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * m0 +
+                 (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * h * m1;
+    }
+}
+
+static int frame_selected(const amcik_frameset *fs, long num)
+{
+    return fs->all || amcik_frameset_contains(fs, num);
+}
+
+/* Chain channels: every dof of the chain bones except the root's (the root
+ * moves only through the script's root: section). */
+static void chain_mask(const amcik_skeleton *sk, const amcik_constraint *c, unsigned char *mask)
+{
+    for (int k = 0; k < c->n_chain; k++) {
+        int b = c->chain[k];
+        if (b == 0)
+            continue;
+        for (int d = 0; d < sk->bones[b].n_dof; d++)
+            mask[sk->bones[b].chan_offset + d] = 1;
+    }
+}
+
+/* The source position of every constraint's effector point and rotation, per frame. */
+static int source_effectors(const amcik_skeleton *sk, const amcik_script *sc,
+                            const amcik_motion *src, double *pos, double *R, amcik_error *err)
+{
+    amcik_pose pose;
+    if (amcik_pose_init(&pose, sk, err) != AMCIK_OK)
+        return AMCIK_E_NOMEM;
+    double scale = src->angle_rad ? 1.0 : 3.14159265358979323846 / 180.0;
+    int nc = sc->n_constraints;
+    for (long f = 0; f < src->n_frames; f++) {
+        amcik_fk(sk, amcik_motion_frame(src, f), scale, &pose);
+        for (int i = 0; i < nc; i++) {
+            const amcik_constraint *c = &sc->constraints[i];
+            const double *G = pose.G + 9 * c->effector, *e = pose.end + 3 * c->effector;
+            double off[3] = {
+                G[0] * c->effector_offset[0] + G[1] * c->effector_offset[1] + G[2] * c->effector_offset[2],
+                G[3] * c->effector_offset[0] + G[4] * c->effector_offset[1] + G[5] * c->effector_offset[2],
+                G[6] * c->effector_offset[0] + G[7] * c->effector_offset[1] + G[8] * c->effector_offset[2]};
+            double *p = pos + 3 * ((size_t)f * nc + i);
+            for (int d = 0; d < 3; d++)
+                p[d] = e[d] + off[d];
+            memcpy(R + 9 * ((size_t)f * nc + i), G, 9 * sizeof(double));
+        }
+    }
+    amcik_pose_release(&pose);
+    return AMCIK_OK;
+}
+
+/* Targets of constraint i over one range [f0, f1] of frame indices. */
+static void range_targets(const amcik_constraint *c, int i, int nc, const amcik_motion *src,
+                          const double *pos, long f0, long f1, amcik_plan_target *t)
+{
+    double pin[3] = {0, 0, 0};
+    if (c->kind == AMCIK_TARGET_PIN) {
+        if (c->pin_mean) {
+            for (long f = f0; f <= f1; f++)
+                for (int d = 0; d < 3; d++)
+                    pin[d] += pos[3 * ((size_t)f * nc + i) + d];
+            for (int d = 0; d < 3; d++)
+                pin[d] /= (double)(f1 - f0 + 1);
+        } else {
+            memcpy(pin, pos + 3 * ((size_t)f0 * nc + i), sizeof pin);
+        }
+    }
+    for (long f = f0; f <= f1; f++) {
+        amcik_plan_target *tt = &t[(size_t)f * nc + i];
+        const double *sp = pos + 3 * ((size_t)f * nc + i);
+        double goal[3];
+        switch (c->kind) {
+        case AMCIK_TARGET_PIN:
+            memcpy(goal, pin, sizeof goal);
+            break;
+        case AMCIK_TARGET_POSITION:
+            memcpy(goal, c->position, sizeof goal);
+            break;
+        case AMCIK_TARGET_OFFSET:
+            for (int d = 0; d < 3; d++)
+                goal[d] = sp[d] + c->offset[d];
+            break;
+        case AMCIK_TARGET_KEYS:
+            keys_at(c, (double)src->frame_number[f], goal);
+            break;
+        default:   /* above: the solver clamps the solved pose */
+            memcpy(goal, sp, sizeof goal);
+            goal[1] = c->above;
+            break;
+        }
+        double w = 1.0;
+        if (c->blend > 0 && c->kind != AMCIK_TARGET_ABOVE) {
+            double b = (double)c->blend + 1.0;
+            if (f0 > 0)
+                w = fmin(w, smoothstep((double)(f - f0 + 1) / b));
+            if (f1 < src->n_frames - 1)
+                w = fmin(w, smoothstep((double)(f1 - f + 1) / b));
+        }
+        for (int d = 0; d < 3; d++)
+            tt->pos[d] = sp[d] + w * (goal[d] - sp[d]);
+        tt->active = 1;
+    }
+}
+
+int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_script *sc,
+                           const amcik_motion *src, amcik_error *err)
+{
+    int nc = sc->n_constraints;
+    int rc = amcik_plan_alloc(p, nc, src->n_frames, sk->n_channels, err);
+    if (rc)
+        return rc;
+    const amcik_solver_opts *so = &sc->solver;
+    p->opts.method = so->method == AMCIK_METHOD_PINV  ? AMCIK_LSQ_PINV
+                     : so->method == AMCIK_METHOD_DLS ? AMCIK_LSQ_DLS
+                                                      : AMCIK_LSQ_SDLS;
+    p->opts.tolerance = so->tolerance;
+    p->opts.max_iterations = so->max_iterations;
+    p->opts.damping = so->damping;
+    p->opts.joint_limits = so->joint_limits;
+    p->opts.stay_close = so->stay_close;
+    const amcik_bone *root = &sk->bones[0];
+    for (int d = 0; d < root->n_dof; d++) {
+        int ch = root->dof[d];
+        if ((ch <= AMCIK_CH_TZ && sc->root_translate[ch]) ||
+            (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ && sc->root_rotate))
+            p->root_mask[root->chan_offset + d] = 1;
+    }
+    size_t n = (size_t)(src->n_frames > 0 ? src->n_frames : 1) * (size_t)(nc > 0 ? nc : 1);
+    double *pos = malloc(n * 3 * sizeof *pos), *R = malloc(n * 9 * sizeof *R);
+    if (!pos || !R) {
+        free(pos);
+        free(R);
+        amcik_plan_release(p);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    rc = source_effectors(sk, sc, src, pos, R, err);
+    for (int i = 0; i < nc && rc == AMCIK_OK; i++) {
+        const amcik_constraint *c = &sc->constraints[i];
+        amcik_plan_effector *e = &p->eff[i];
+        snprintf(e->name, sizeof e->name, "%s", c->name);
+        e->bone = c->effector;
+        memcpy(e->point, c->effector_offset, sizeof e->point);
+        e->orientation = c->orientation_source;
+        e->weight = c->weight;
+        e->above = c->kind == AMCIK_TARGET_ABOVE;
+        e->floor = c->above;
+        chain_mask(sk, c, e->chain);
+        long f = 0;
+        while (f < src->n_frames) {
+            if (!frame_selected(&c->frames, src->frame_number[f])) {
+                f++;
+                continue;
+            }
+            long f1 = f;
+            while (f1 + 1 < src->n_frames && frame_selected(&c->frames, src->frame_number[f1 + 1]))
+                f1++;
+            range_targets(c, i, nc, src, pos, f, f1, p->t);
+            f = f1 + 1;
+        }
+        for (f = 0; f < src->n_frames; f++)
+            memcpy(p->t[(size_t)f * nc + i].R, R + 9 * ((size_t)f * nc + i), 9 * sizeof(double));
+    }
+    free(pos);
+    free(R);
+    if (rc)
+        amcik_plan_release(p);
+    return rc;
+}

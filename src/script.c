@@ -1,0 +1,1405 @@
+/*
+ * script.c - the YAML constraint script: libyaml events -> a small tree of
+ * nodes -> a validated amcik_script with bones resolved against a skeleton.
+ * The only file that includes <yaml.h>.  It reads, checks and copies out;
+ * it solves nothing and prints nothing.
+ *
+ * Schema (every key optional unless marked; defaults in brackets):
+ *
+ *   script     ::= { version: 1                  required; the only version
+ *                    solver: solver              [every default]
+ *                    frames: FRAMES              [all]; default of every constraint
+ *                    root: root                  [no root channel moves]
+ *                    constraints: [constraint*]  [none]
+ *                    retarget: retarget }        [absent]
+ *   solver     ::= { method: pinv|dls|sdls [sdls]   tolerance: NUM > 0 [1.0e-4]
+ *                    max_iterations: INT >= 1 [100] damping: NUM >= 0 [0.05]
+ *                    joint_limits: BOOL [true]      stay_close: NUM >= 0 [0.01] }
+ *   root       ::= { translate: BOOL | [x|y|z, ...] [false]   rotate: BOOL [false] }
+ *   constraint ::= { name: NAME                  required, unique
+ *                    effector: BONE              required; the END of the bone
+ *                    chain: BONE | [BONE, ...]   required
+ *                    point: VEC3                 [0, 0, 0], offset from the bone's end
+ *                    frames: FRAMES              [the script's frames]
+ *                    target                      required, exactly one of
+ *                      pin: first|mean | position: VEC3 | offset: VEC3 | above: NUM
+ *                      | keys: [{frame: INT >= 0, position: VEC3}, ...]  frames increasing
+ *                    interpolation: linear|smooth [linear]   only with keys
+ *                    orientation: source         [absent]
+ *                    blend: INT >= 0 [0]         weight: NUM > 0 [1] }
+ *   retarget   ::= { to: PATH                    relative to the script's folder
+ *                    map: {BONE: NAME, ...}      [{}]; target names distinct
+ *                    root_scale: auto | NUM > 0  [auto]
+ *                    follow: [BONE, ...]         [those of lfoot rfoot lhand rhand in sk]
+ *                    contacts: { feet: [BONE, ...] [those of ltoes rtoes in sk]
+ *                                floor: auto | NUM [auto]   height: auto | NUM > 0 [auto]
+ *                                speed: auto | NUM > 0 [auto]  min_frames: INT >= 1 [4] } }
+ *   FRAMES     ::= all | INT | "A-B" | "1,5,10-20" | [INT | "A-B", ...]   (see frames.c)
+ *   VEC3       ::= [NUM, NUM, NUM]
+ *
+ * The events become a tree of nodes first (a script is small): checks that
+ * span keys - one target per constraint, a chain that needs the effector,
+ * frames that default to the top-level ones - then do not depend on the
+ * order the keys were written in, and every node keeps its mark.
+ *
+ * Decisions:
+ * - A constraint must name its chain: no default could guess how much of
+ *   the body the user means to move.
+ * - The root's channels are governed by the root: section alone.  "chain:
+ *   root" means the whole path from the root's child on that side down to
+ *   the effector; a chain list may not name the root.
+ * - A quoted scalar is always a string.  NUM and INT are plain decimal
+ *   scalars, parsed whole and finite (1e999, .inf and .nan are refused, so
+ *   are YAML 1.1's 0x10 and 1_000); an INT has no point or exponent.  BOOL is true or false
+ *   (True, TRUE, False, FALSE too, as YAML 1.2): YAML 1.1's yes/no/on/off
+ *   are refused because "no" silently meaning false surprises people.
+ * - An empty value (or ~, null) for solver, root, retarget, contacts or map
+ *   means an empty mapping, so a section can be left with its keys
+ *   commented out.
+ * - Anchors, aliases, tags and multiple documents are refused.
+ * - Keys are checked in document order; the top-level sections are
+ *   processed as version, solver, frames, root, constraints, retarget,
+ *   because constraints use the frames and root settings.
+ */
+#include "amcik/script.h"
+#include "amcik/io.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <yaml.h>
+
+#define MAX_DEPTH 32   /* the schema nests 6 deep; this stops runaway input */
+
+/* ---- A tree of the document, built from events ------------------------ */
+
+typedef enum node_kind { NODE_SCALAR, NODE_LIST, NODE_MAP } node_kind;
+
+typedef struct node {
+    node_kind kind;
+    int plain;               /* plain scalar: may be a number, bool or null */
+    int quoted;              /* '...' or "...": the text starts one column in */
+    long line, column;       /* 1-based */
+    char *text;              /* scalar text, NUL-terminated; NULL otherwise */
+    int n, cap;              /* list items, or map keys and values alternating */
+    struct node *kids;
+} node;
+
+typedef struct ctx {
+    yaml_parser_t parser;
+    const char *path;
+    const char *text;
+    size_t len;
+    const amcik_skeleton *sk;
+    amcik_script *s;
+    amcik_error *err;
+    char found[80];          /* describe()'s buffer: one description per message */
+} ctx;
+
+static void node_free(node *n)
+{
+    for (int i = 0; i < n->n; i++)
+        node_free(&n->kids[i]);
+    free(n->kids);
+    free(n->text);
+}
+
+/* The one place where libyaml's 0-based marks become amcik's 1-based ones. */
+static void set_mark(node *n, yaml_mark_t mark)
+{
+    n->line = (long)mark.line + 1;
+    n->column = (long)mark.column + 1;
+}
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int fail(ctx *c, const node *at, const char *fmt, ...)
+{
+    char msg[sizeof c->err->msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return amcik_fail(c->err, AMCIK_E_DATA, c->path, at->line, at->column, "%s", msg);
+}
+
+static int no_memory(ctx *c)
+{
+    return amcik_fail(c->err, AMCIK_E_NOMEM, c->path, 0, 0, "out of memory reading the script");
+}
+
+/* libyaml's reader reports a byte offset, not a mark. */
+static void offset_position(const ctx *c, size_t off, node *at)
+{
+    at->line = 1;
+    at->column = 1;
+    for (size_t i = 0; i < off && i < c->len; i++) {
+        if (c->text[i] == '\n') {
+            at->line++;
+            at->column = 1;
+        } else {
+            at->column++;
+        }
+    }
+}
+
+static int syntax_error(ctx *c)
+{
+    const yaml_parser_t *p = &c->parser;
+    const char *problem = p->problem ? p->problem : "syntax error";
+    node at = {0}, where = {0};
+    if (p->error == YAML_MEMORY_ERROR)
+        return no_memory(c);
+    if (p->error == YAML_READER_ERROR) {
+        offset_position(c, p->problem_offset, &at);
+        if (p->problem_value != -1)
+            return fail(c, &at, "invalid YAML: %s (0x%X)", problem, (unsigned)p->problem_value);
+        return fail(c, &at, "invalid YAML: %s", problem);
+    }
+    set_mark(&at, p->problem_mark);
+    if (!p->context)
+        return fail(c, &at, "invalid YAML: %s", problem);
+    set_mark(&where, p->context_mark);
+    return fail(c, &at, "invalid YAML: %s (%s at line %ld, column %ld)", problem, p->context,
+                where.line, where.column);
+}
+
+/* Fills *ev; on failure *ev holds nothing that needs deleting. */
+static int next_event(ctx *c, yaml_event_t *ev)
+{
+    if (yaml_parser_parse(&c->parser, ev))
+        return AMCIK_OK;
+    yaml_event_delete(ev);
+    return syntax_error(c);
+}
+
+static node *add_kid(node *parent)
+{
+    if (parent->n == parent->cap) {
+        int cap = parent->cap ? parent->cap * 2 : 4;
+        node *k = realloc(parent->kids, (size_t)cap * sizeof *k);
+        if (!k)
+            return NULL;
+        parent->kids = k;
+        parent->cap = cap;
+    }
+    node *kid = &parent->kids[parent->n++];
+    memset(kid, 0, sizeof *kid);
+    return kid;
+}
+
+static int build_node(ctx *c, yaml_event_t *ev, node *out, int depth);
+
+/* A key just built at kids[n-1]: must be a scalar and new in the mapping. */
+static int check_key(ctx *c, const node *map)
+{
+    const node *key = &map->kids[map->n - 1];
+    if (key->kind != NODE_SCALAR)
+        return fail(c, key, "mapping keys must be names, found a %s",
+                    key->kind == NODE_LIST ? "list" : "mapping");
+    for (int i = 0; i + 1 < map->n; i += 2)
+        if (strcmp(map->kids[i].text, key->text) == 0)
+            return fail(c, key, "duplicate key '%s' (first at line %ld)", key->text,
+                        map->kids[i].line);
+    return AMCIK_OK;
+}
+
+/* Builds the items of a list or the pairs of a mapping up to its end event. */
+static int build_children(ctx *c, node *out, yaml_event_type_t end, int depth)
+{
+    for (;;) {
+        yaml_event_t kid;
+        int rc = next_event(c, &kid);
+        if (rc)
+            return rc;
+        if (kid.type == end) {
+            yaml_event_delete(&kid);
+            return AMCIK_OK;
+        }
+        node *slot = add_kid(out);
+        if (!slot) {
+            yaml_event_delete(&kid);
+            return no_memory(c);
+        }
+        rc = build_node(c, &kid, slot, depth + 1);
+        /* Mapping children alternate key, value: odd counts end on a key. */
+        if (!rc && out->kind == NODE_MAP && out->n % 2 == 1)
+            rc = check_key(c, out);
+        if (rc)
+            return rc;
+    }
+}
+
+static int build_scalar(ctx *c, const yaml_event_t *ev, node *out)
+{
+    const char *v = (const char *)ev->data.scalar.value;
+    size_t len = ev->data.scalar.length;
+    yaml_scalar_style_t style = ev->data.scalar.style;
+    out->kind = NODE_SCALAR;
+    out->plain = style == YAML_PLAIN_SCALAR_STYLE;
+    out->quoted = style == YAML_SINGLE_QUOTED_SCALAR_STYLE ||
+                  style == YAML_DOUBLE_QUOTED_SCALAR_STYLE;
+    if (memchr(v, '\0', len))
+        return fail(c, out, "strings must not contain NUL characters");
+    out->text = malloc(len + 1);
+    if (!out->text)
+        return no_memory(c);
+    memcpy(out->text, v, len);
+    out->text[len] = '\0';
+    return AMCIK_OK;
+}
+
+/* Turns the event, and for a collection the events up to its end, into
+ * *out.  Takes ownership of *ev.  On failure *out may be partly built; the
+ * caller frees it with the rest of the tree. */
+static int build_node(ctx *c, yaml_event_t *ev, node *out, int depth)
+{
+    int rc = AMCIK_OK;
+    const yaml_char_t *anchor = NULL, *tag = NULL;
+    set_mark(out, ev->start_mark);
+    switch (ev->type) {
+    case YAML_SCALAR_EVENT:
+        anchor = ev->data.scalar.anchor;
+        tag = ev->data.scalar.tag;
+        break;
+    case YAML_SEQUENCE_START_EVENT:
+        anchor = ev->data.sequence_start.anchor;
+        tag = ev->data.sequence_start.tag;
+        break;
+    case YAML_MAPPING_START_EVENT:
+        anchor = ev->data.mapping_start.anchor;
+        tag = ev->data.mapping_start.tag;
+        break;
+    case YAML_ALIAS_EVENT:
+        rc = fail(c, out, "aliases are not supported");
+        goto done;
+    default:   /* libyaml emits only nodes where a node is due */
+        rc = fail(c, out, "invalid YAML: unexpected event");
+        goto done;
+    }
+    if (anchor) {
+        rc = fail(c, out, "anchors are not supported");
+    } else if (tag) {
+        rc = fail(c, out, "tags are not supported");
+    } else if (depth > MAX_DEPTH) {
+        rc = fail(c, out, "the script nests too deeply (more than %d levels)", MAX_DEPTH);
+    } else if (ev->type == YAML_SCALAR_EVENT) {
+        rc = build_scalar(c, ev, out);
+    } else if (ev->type == YAML_SEQUENCE_START_EVENT) {
+        out->kind = NODE_LIST;
+        rc = build_children(c, out, YAML_SEQUENCE_END_EVENT, depth);
+    } else {
+        out->kind = NODE_MAP;
+        rc = build_children(c, out, YAML_MAPPING_END_EVENT, depth);
+    }
+done:
+    yaml_event_delete(ev);
+    return rc;
+}
+
+/* The stream must hold exactly one document.  Each event is deleted before
+ * the next is read; deleting one twice is harmless, as libyaml zeroes it. */
+static int read_tree(ctx *c, node *root)
+{
+    yaml_event_t ev;
+    node at = {0};
+    int rc;
+    memset(&ev, 0, sizeof ev);
+    if ((rc = next_event(c, &ev)))   /* stream start */
+        goto done;
+    yaml_event_delete(&ev);
+    if ((rc = next_event(c, &ev)))
+        goto done;
+    if (ev.type == YAML_STREAM_END_EVENT) {
+        set_mark(&at, ev.start_mark);
+        rc = fail(c, &at, "the script is empty");
+        goto done;
+    }
+    yaml_event_delete(&ev);   /* document start */
+    if ((rc = next_event(c, &ev)) || (rc = build_node(c, &ev, root, 0)))
+        goto done;
+    if ((rc = next_event(c, &ev)))   /* document end */
+        goto done;
+    yaml_event_delete(&ev);
+    if ((rc = next_event(c, &ev)))
+        goto done;
+    if (ev.type == YAML_DOCUMENT_START_EVENT) {
+        set_mark(&at, ev.start_mark);
+        rc = fail(c, &at, "multiple documents are not supported (a script is one document)");
+    }
+done:
+    yaml_event_delete(&ev);
+    return rc;
+}
+
+/* ---- Reading values --------------------------------------------------- */
+
+static int is_null(const node *n)
+{
+    static const char *const nulls[] = {"", "~", "null", "Null", "NULL"};
+    if (n->kind != NODE_SCALAR || !n->plain)
+        return 0;
+    for (size_t i = 0; i < sizeof nulls / sizeof nulls[0]; i++)
+        if (strcmp(n->text, nulls[i]) == 0)
+            return 1;
+    return 0;
+}
+
+/* How a value reads after "found". */
+static const char *describe(ctx *c, const node *n)
+{
+    if (n->kind == NODE_MAP)
+        return "a mapping";
+    if (n->kind == NODE_LIST) {
+        snprintf(c->found, sizeof c->found, "a list of %d item%s", n->n, n->n == 1 ? "" : "s");
+        return c->found;
+    }
+    if (n->plain && n->text[0] == '\0')
+        return "nothing";
+    int cut = strlen(n->text) > 40;
+    snprintf(c->found, sizeof c->found, "%s'%.*s%s'", n->quoted ? "the string " : "",
+             cut ? 37 : 40, n->text, cut ? "..." : "");
+    return c->found;
+}
+
+enum { NUM_OK, NUM_BAD, NUM_NONFINITE };
+
+static int nonfinite_word(const char *t)
+{
+    static const char *const words[] = {".inf", ".nan", "inf", "nan", "infinity"};
+    if (*t == '+' || *t == '-')
+        t++;
+    for (size_t i = 0; i < sizeof words / sizeof words[0]; i++)
+        if (strcasecmp(t, words[i]) == 0)
+            return 1;
+    return 0;
+}
+
+static int scalar_number(const node *n, double *out)
+{
+    if (n->kind != NODE_SCALAR || !n->plain)
+        return NUM_BAD;
+    const char *t = n->text;
+    if (nonfinite_word(t))
+        return NUM_NONFINITE;
+    /* strtod alone would take hex, "inf" and leading spaces. */
+    if (!*t || strspn(t, "0123456789+-.eE") != strlen(t))
+        return NUM_BAD;
+    char *end;
+    errno = 0;
+    double v = strtod(t, &end);
+    if (end == t || *end)
+        return NUM_BAD;
+    /* Overflow is refused; underflow to (nearly) zero is a fair reading. */
+    if (!isfinite(v) || (errno == ERANGE && fabs(v) > 1.0))
+        return NUM_NONFINITE;
+    *out = v;
+    return NUM_OK;
+}
+
+enum bound { ANY, NONNEG, POSITIVE };
+
+static int check_bound(ctx *c, const node *k, const node *v, enum bound b, double x)
+{
+    if (b == POSITIVE && !(x > 0))
+        return fail(c, v, "'%s' must be greater than 0, found %s", k->text, describe(c, v));
+    if (b == NONNEG && x < 0)
+        return fail(c, v, "'%s' must be at least 0, found %s", k->text, describe(c, v));
+    return AMCIK_OK;
+}
+
+static int get_number(ctx *c, const node *k, const node *v, enum bound b, double *out)
+{
+    double x = 0;
+    int st = scalar_number(v, &x);
+    if (st == NUM_BAD)
+        return fail(c, v, "'%s' must be a number, found %s", k->text, describe(c, v));
+    if (st == NUM_NONFINITE)
+        return fail(c, v, "'%s' must be a finite number, found %s", k->text, describe(c, v));
+    int rc = check_bound(c, k, v, b, x);
+    if (!rc)
+        *out = x;
+    return rc;
+}
+
+/* auto, or a number within bound b: *is_auto and *out are set accordingly. */
+static int get_auto_number(ctx *c, const node *k, const node *v, enum bound b, int *is_auto,
+                           double *out)
+{
+    double x = 0;
+    if (v->kind == NODE_SCALAR && strcmp(v->text, "auto") == 0) {
+        *is_auto = 1;
+        return AMCIK_OK;
+    }
+    int st = scalar_number(v, &x);
+    if (st == NUM_BAD)
+        return fail(c, v, "'%s' must be auto or a number, found %s", k->text, describe(c, v));
+    if (st == NUM_NONFINITE)
+        return fail(c, v, "'%s' must be auto or a finite number, found %s", k->text,
+                    describe(c, v));
+    int rc = check_bound(c, k, v, b, x);
+    if (!rc) {
+        *is_auto = 0;
+        *out = x;
+    }
+    return rc;
+}
+
+static int get_long(ctx *c, const node *k, const node *v, long min, long max, long *out)
+{
+    const char *t = v->kind == NODE_SCALAR ? v->text : "";
+    const char *digits = t + (*t == '+' || *t == '-');
+    if (!v->plain || !*digits || strspn(digits, "0123456789") != strlen(digits))
+        return fail(c, v, "'%s' must be an integer, found %s", k->text, describe(c, v));
+    errno = 0;
+    long x = strtol(t, NULL, 10);
+    if (x < min || (errno == ERANGE && x < 0))
+        return fail(c, v, "'%s' must be at least %ld, found %s", k->text, min, describe(c, v));
+    if (x > max || errno == ERANGE)
+        return fail(c, v, "'%s' must be at most %ld, found %s", k->text, max, describe(c, v));
+    *out = x;
+    return AMCIK_OK;
+}
+
+static int get_int(ctx *c, const node *k, const node *v, int min, int *out)
+{
+    long x;
+    int rc = get_long(c, k, v, min, INT_MAX, &x);
+    if (!rc)
+        *out = (int)x;
+    return rc;
+}
+
+/* Sets *out to 1 or 0 and returns 1 when v is a boolean, else returns 0. */
+static int scalar_bool(const node *v, int *out)
+{
+    static const char *const words[] = {"false", "False", "FALSE", "true", "True", "TRUE"};
+    if (v->kind != NODE_SCALAR || !v->plain)
+        return 0;
+    for (int i = 0; i < 6; i++)
+        if (strcmp(v->text, words[i]) == 0) {
+            *out = i >= 3;
+            return 1;
+        }
+    return 0;
+}
+
+static int get_bool(ctx *c, const node *k, const node *v, int *out)
+{
+    if (!scalar_bool(v, out))
+        return fail(c, v, "'%s' must be true or false, found %s", k->text, describe(c, v));
+    return AMCIK_OK;
+}
+
+static int get_enum(ctx *c, const node *k, const node *v, const char *const *names, int n,
+                    int *out)
+{
+    for (int i = 0; v->kind == NODE_SCALAR && i < n; i++)
+        if (strcmp(v->text, names[i]) == 0) {
+            *out = i;
+            return AMCIK_OK;
+        }
+    char list[128] = "";
+    for (int i = 0; i < n; i++) {
+        size_t used = strlen(list);
+        snprintf(list + used, sizeof list - used, "%s%s", i ? ", " : "", names[i]);
+    }
+    return fail(c, v, "'%s' must be one of %s, found %s", k->text, list, describe(c, v));
+}
+
+static int get_vec3(ctx *c, const node *k, const node *v, double out[3])
+{
+    double x[3];
+    if (v->kind != NODE_LIST || v->n != 3)
+        return fail(c, v, "'%s' must be a list of 3 numbers, found %s", k->text, describe(c, v));
+    for (int i = 0; i < 3; i++) {
+        const node *e = &v->kids[i];
+        int st = scalar_number(e, &x[i]);
+        if (st == NUM_BAD)
+            return fail(c, e, "'%s' must be a list of 3 numbers, found %s", k->text,
+                        describe(c, e));
+        if (st == NUM_NONFINITE)
+            return fail(c, e, "'%s' must be a list of 3 finite numbers, found %s", k->text,
+                        describe(c, e));
+    }
+    memcpy(out, x, sizeof x);
+    return AMCIK_OK;
+}
+
+/* A non-empty scalar that fits in size bytes; what names it ("a name"). */
+static int get_string(ctx *c, const node *k, const node *v, const char *what, char *out,
+                      size_t size)
+{
+    if (v->kind != NODE_SCALAR || is_null(v) || v->text[0] == '\0')
+        return fail(c, v, "'%s' must be %s, found %s", k->text, what, describe(c, v));
+    if (strlen(v->text) >= size)
+        return fail(c, v, "'%s' is too long (at most %zu characters)", k->text, size - 1);
+    memcpy(out, v->text, strlen(v->text) + 1);
+    return AMCIK_OK;
+}
+
+static int find_bone(ctx *c, const node *v, int *out)
+{
+    const amcik_skeleton *sk = c->sk;
+    int b = amcik_skeleton_find_bone(sk, v->text);
+    if (b >= 0) {
+        *out = b;
+        return AMCIK_OK;
+    }
+    const char *near = amcik_nearest_name(v->text, sk->bones[0].name, (size_t)sk->n_bones,
+                                          sizeof sk->bones[0]);
+    if (near)
+        return fail(c, v, "bone '%s' is not in the skeleton (did you mean '%s'?)", v->text, near);
+    return fail(c, v, "bone '%s' is not in the skeleton", v->text);
+}
+
+static int get_bone(ctx *c, const node *k, const node *v, int *out)
+{
+    char name[AMCIK_NAME_MAX];
+    int rc = get_string(c, k, v, "a bone name", name, sizeof name);
+    return rc ? rc : find_bone(c, v, out);
+}
+
+/* A list of distinct bones into a new array. */
+static int get_bone_list(ctx *c, const node *k, const node *v, int **out, int *n_out)
+{
+    if (v->kind != NODE_LIST)
+        return fail(c, v, "'%s' must be a list of bones, found %s", k->text, describe(c, v));
+    int *bones = malloc(((size_t)v->n + 1) * sizeof *bones);
+    if (!bones)
+        return no_memory(c);
+    for (int i = 0; i < v->n; i++) {
+        int rc = get_bone(c, k, &v->kids[i], &bones[i]);
+        for (int j = 0; !rc && j < i; j++)
+            if (bones[j] == bones[i])
+                rc = fail(c, &v->kids[i], "'%s' lists bone '%s' twice", k->text,
+                          v->kids[i].text);
+        if (rc) {
+            free(bones);
+            return rc;
+        }
+    }
+    *out = bones;
+    *n_out = v->n;
+    return AMCIK_OK;
+}
+
+static int frames_item(ctx *c, const node *v, amcik_frameset *fs)
+{
+    return amcik_frameset_parse(fs, v->text, c->path, v->line, v->column + v->quoted, c->err);
+}
+
+/* Replaces *fs by the selection v. */
+static int get_frames(ctx *c, const node *k, const node *v, amcik_frameset *fs)
+{
+    amcik_frameset_release(fs);
+    if (v->kind == NODE_SCALAR)
+        return frames_item(c, v, fs);
+    if (v->kind != NODE_LIST)
+        return fail(c, v, "'%s' must be all, frame numbers or ranges like '10-20', found %s",
+                    k->text, describe(c, v));
+    if (v->n == 0)
+        return fail(c, v, "'%s' is an empty list (write all, or frame numbers)", k->text);
+    for (int i = 0; i < v->n; i++) {
+        const node *e = &v->kids[i];
+        int rc = e->kind == NODE_SCALAR ? frames_item(c, e, fs)
+                                        : fail(c, e, "'%s' items must be frame numbers or "
+                                                     "ranges like '10-20', found %s",
+                                               k->text, describe(c, e));
+        if (rc)
+            return rc;
+    }
+    return AMCIK_OK;
+}
+
+/* ---- Mappings: a table of known keys per section ---------------------- */
+
+typedef int (*key_fn)(ctx *c, const node *k, const node *v, void *obj);
+
+typedef struct key_def {
+    char name[16];           /* inline, so that amcik_nearest_name can scan the table */
+    key_fn fn;
+} key_def;
+
+#define N_KEYS(t) (sizeof(t) / sizeof((t)[0]))
+
+/* The value of key name in map m (and the key in *key), or NULL. */
+static const node *map_get(const node *m, const char *name, const node **key)
+{
+    for (int i = 0; m->kind == NODE_MAP && i + 1 < m->n; i += 2)
+        if (strcmp(m->kids[i].text, name) == 0) {
+            if (key)
+                *key = &m->kids[i];
+            return &m->kids[i + 1];
+        }
+    return NULL;
+}
+
+/* Calls each key's handler in document order; where names the mapping in
+ * the unknown-key message ("in 'solver'"), NULL for the top level. */
+static int walk_map(ctx *c, const node *m, const char *where, const key_def *defs, size_t n,
+                    void *obj)
+{
+    for (int i = 0; i + 1 < m->n; i += 2) {
+        const node *k = &m->kids[i];
+        size_t d = 0;
+        while (d < n && strcmp(defs[d].name, k->text) != 0)
+            d++;
+        if (d < n) {
+            int rc = defs[d].fn(c, k, &m->kids[i + 1], obj);
+            if (rc)
+                return rc;
+            continue;
+        }
+        const char *near = amcik_nearest_name(k->text, defs[0].name, n, sizeof defs[0]);
+        char in[96] = "";
+        if (where)
+            snprintf(in, sizeof in, " in %s", where);
+        if (near)
+            return fail(c, k, "unknown key '%s'%s (did you mean '%s'?)", k->text, in, near);
+        return fail(c, k, "unknown key '%s'%s", k->text, in);
+    }
+    return AMCIK_OK;
+}
+
+/* A section that is a mapping, or empty (every default). */
+static int walk_section(ctx *c, const node *k, const node *v, const key_def *defs, size_t n,
+                        void *obj)
+{
+    char where[64];
+    if (is_null(v))
+        return AMCIK_OK;
+    if (v->kind != NODE_MAP)
+        return fail(c, v, "'%s' must be a mapping, found %s", k->text, describe(c, v));
+    snprintf(where, sizeof where, "'%s'", k->text);
+    return walk_map(c, v, where, defs, n, obj);
+}
+
+/* For keys read before the walk, which lists them only to know them. */
+static int key_done(ctx *c, const node *k, const node *v, void *obj)
+{
+    (void)c, (void)k, (void)v, (void)obj;
+    return AMCIK_OK;
+}
+
+/* ---- solver: and root: ------------------------------------------------ */
+
+static int solver_method(ctx *c, const node *k, const node *v, void *obj)
+{
+    static const char *const names[] = {"pinv", "dls", "sdls"};   /* amcik_method order */
+    int m;
+    int rc = get_enum(c, k, v, names, 3, &m);
+    if (!rc)
+        ((amcik_solver_opts *)obj)->method = (amcik_method)m;
+    return rc;
+}
+
+static int solver_tolerance(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_number(c, k, v, POSITIVE, &((amcik_solver_opts *)obj)->tolerance);
+}
+
+static int solver_max_iterations(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_int(c, k, v, 1, &((amcik_solver_opts *)obj)->max_iterations);
+}
+
+static int solver_damping(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_number(c, k, v, NONNEG, &((amcik_solver_opts *)obj)->damping);
+}
+
+static int solver_joint_limits(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_bool(c, k, v, &((amcik_solver_opts *)obj)->joint_limits);
+}
+
+static int solver_stay_close(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_number(c, k, v, NONNEG, &((amcik_solver_opts *)obj)->stay_close);
+}
+
+static const key_def solver_keys[] = {
+    {"method", solver_method},       {"tolerance", solver_tolerance},
+    {"max_iterations", solver_max_iterations}, {"damping", solver_damping},
+    {"joint_limits", solver_joint_limits}, {"stay_close", solver_stay_close},
+};
+
+static int root_translate(ctx *c, const node *k, const node *v, void *obj)
+{
+    int *axes = ((amcik_script *)obj)->root_translate;
+    int all, seen[3] = {0, 0, 0};
+    if (scalar_bool(v, &all)) {
+        axes[0] = axes[1] = axes[2] = all;
+        return AMCIK_OK;
+    }
+    if (v->kind != NODE_LIST)
+        return fail(c, v, "'%s' must be true, false or a list of axes like [x, z], found %s",
+                    k->text, describe(c, v));
+    for (int i = 0; i < v->n; i++) {
+        const node *e = &v->kids[i];
+        int a = e->kind == NODE_SCALAR && e->text[0] && !e->text[1] ? e->text[0] - 'x' : -1;
+        if (a < 0 || a > 2)
+            return fail(c, e, "'%s' axes are x, y and z, found %s", k->text, describe(c, e));
+        if (seen[a]++)
+            return fail(c, e, "'%s' lists axis '%s' twice", k->text, e->text);
+    }
+    for (int a = 0; a < 3; a++)
+        axes[a] = seen[a];
+    return AMCIK_OK;
+}
+
+static int root_rotate(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_bool(c, k, v, &((amcik_script *)obj)->root_rotate);
+}
+
+static const key_def root_keys[] = {{"translate", root_translate}, {"rotate", root_rotate}};
+
+/* ---- constraints: ----------------------------------------------------- */
+
+/* What a constraint's keys leave for the checks after its walk. */
+typedef struct cstate {
+    amcik_constraint *con;
+    const node *chain_key, *chain;   /* resolved once the effector is known */
+    const node *target;              /* the key that chose the target kind */
+    const node *interp;              /* the interpolation key */
+    int has_effector, has_frames;
+} cstate;
+
+static int set_target(ctx *c, cstate *st, const node *k, amcik_target_kind kind)
+{
+    if (st->target)
+        return fail(c, k, "constraint '%s' has two targets, '%s' and '%s' (it may have only one)",
+                    st->con->name, st->target->text, k->text);
+    st->target = k;
+    st->con->kind = kind;
+    return AMCIK_OK;
+}
+
+static int con_effector(ctx *c, const node *k, const node *v, void *obj)
+{
+    cstate *st = obj;
+    st->has_effector = 1;
+    return get_bone(c, k, v, &st->con->effector);
+}
+
+static int con_chain(ctx *c, const node *k, const node *v, void *obj)
+{
+    cstate *st = obj;
+    (void)c;
+    st->chain_key = k;
+    st->chain = v;
+    return AMCIK_OK;
+}
+
+static int con_point(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_vec3(c, k, v, ((cstate *)obj)->con->effector_offset);
+}
+
+static int con_frames(ctx *c, const node *k, const node *v, void *obj)
+{
+    cstate *st = obj;
+    st->has_frames = 1;
+    return get_frames(c, k, v, &st->con->frames);
+}
+
+static int con_pin(ctx *c, const node *k, const node *v, void *obj)
+{
+    static const char *const names[] = {"first", "mean"};
+    cstate *st = obj;
+    int rc = set_target(c, st, k, AMCIK_TARGET_PIN);
+    return rc ? rc : get_enum(c, k, v, names, 2, &st->con->pin_mean);
+}
+
+static int con_position(ctx *c, const node *k, const node *v, void *obj)
+{
+    cstate *st = obj;
+    int rc = set_target(c, st, k, AMCIK_TARGET_POSITION);
+    return rc ? rc : get_vec3(c, k, v, st->con->position);
+}
+
+static int con_offset(ctx *c, const node *k, const node *v, void *obj)
+{
+    cstate *st = obj;
+    int rc = set_target(c, st, k, AMCIK_TARGET_OFFSET);
+    return rc ? rc : get_vec3(c, k, v, st->con->offset);
+}
+
+static int con_above(ctx *c, const node *k, const node *v, void *obj)
+{
+    cstate *st = obj;
+    int rc = set_target(c, st, k, AMCIK_TARGET_ABOVE);
+    return rc ? rc : get_number(c, k, v, ANY, &st->con->above);
+}
+
+/* One {frame, position} key. */
+typedef struct kstate {
+    amcik_key *key;
+    const node *frame;
+    int has_position;
+} kstate;
+
+static int key_frame(ctx *c, const node *k, const node *v, void *obj)
+{
+    kstate *ks = obj;
+    ks->frame = v;
+    ks->key->line = v->line;
+    ks->key->column = v->column;
+    return get_long(c, k, v, 0, AMCIK_FRAME_MAX, &ks->key->frame);
+}
+
+static int key_position(ctx *c, const node *k, const node *v, void *obj)
+{
+    kstate *ks = obj;
+    ks->has_position = 1;
+    return get_vec3(c, k, v, ks->key->position);
+}
+
+static const key_def key_keys[] = {{"frame", key_frame}, {"position", key_position}};
+
+static int con_keys(ctx *c, const node *k, const node *v, void *obj)
+{
+    cstate *st = obj;
+    amcik_constraint *con = st->con;
+    int rc = set_target(c, st, k, AMCIK_TARGET_KEYS);
+    if (rc)
+        return rc;
+    if (v->kind != NODE_LIST)
+        return fail(c, v, "'%s' must be a list like [{frame: 1, position: [0, 0, 0]}], found %s",
+                    k->text, describe(c, v));
+    if (v->n == 0)
+        return fail(c, v, "'%s' must have at least one key", k->text);
+    con->keys = calloc((size_t)v->n, sizeof *con->keys);
+    if (!con->keys)
+        return no_memory(c);
+    for (int i = 0; i < v->n; i++) {
+        const node *e = &v->kids[i];
+        kstate ks = {&con->keys[i], NULL, 0};
+        if (e->kind != NODE_MAP)
+            return fail(c, e, "each key must be a mapping like {frame: 1, position: [0, 0, 0]}, "
+                              "found %s", describe(c, e));
+        if ((rc = walk_map(c, e, "a 'keys' item", key_keys, N_KEYS(key_keys), &ks)))
+            return rc;
+        if (!ks.frame || !ks.has_position)
+            return fail(c, e, "a key needs a '%s'", ks.frame ? "position" : "frame");
+        if (i > 0 && con->keys[i].frame <= con->keys[i - 1].frame)
+            return fail(c, ks.frame, "key frames must increase: frame %ld comes after frame %ld",
+                        con->keys[i].frame, con->keys[i - 1].frame);
+        con->n_keys = i + 1;
+    }
+    return AMCIK_OK;
+}
+
+static int con_interpolation(ctx *c, const node *k, const node *v, void *obj)
+{
+    static const char *const names[] = {"linear", "smooth"};
+    cstate *st = obj;
+    st->interp = k;
+    return get_enum(c, k, v, names, 2, &st->con->smooth);
+}
+
+static int con_orientation(ctx *c, const node *k, const node *v, void *obj)
+{
+    static const char *const names[] = {"source"};
+    int which;
+    int rc = get_enum(c, k, v, names, 1, &which);
+    if (!rc)
+        ((cstate *)obj)->con->orientation_source = 1;
+    return rc;
+}
+
+static int con_blend(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_int(c, k, v, 0, &((cstate *)obj)->con->blend);
+}
+
+static int con_weight(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_number(c, k, v, POSITIVE, &((cstate *)obj)->con->weight);
+}
+
+static const key_def constraint_keys[] = {
+    {"name", key_done},        {"effector", con_effector}, {"chain", con_chain},
+    {"point", con_point},      {"frames", con_frames},     {"pin", con_pin},
+    {"position", con_position}, {"offset", con_offset},    {"keys", con_keys},
+    {"above", con_above},      {"interpolation", con_interpolation},
+    {"orientation", con_orientation}, {"blend", con_blend}, {"weight", con_weight},
+};
+
+/* Marks in on[] the bones a chain value selects. */
+static int select_chain(ctx *c, const cstate *st, unsigned char *on)
+{
+    const amcik_skeleton *sk = c->sk;
+    const node *k = st->chain_key, *v = st->chain;
+    int eff = st->con->effector, single = v->kind == NODE_SCALAR;
+    int n = single ? 1 : v->n;
+    if (v->kind == NODE_MAP || (!single && n == 0))
+        return fail(c, v, "'%s' must be a bone or a list of bones, found %s", k->text,
+                    describe(c, v));
+    for (int i = 0; i < n; i++) {
+        const node *e = single ? v : &v->kids[i];
+        int b, rc = get_bone(c, k, e, &b);
+        if (rc)
+            return rc;
+        if (!amcik_skeleton_is_descendant(sk, eff, b))
+            return fail(c, e, "chain bone '%s' does not lead to effector '%s'", e->text,
+                        sk->bones[eff].name);
+        if (single) {
+            /* The root itself stays out: the root: section governs it. */
+            for (int p = eff; p != b && p > 0; p = sk->bones[p].parent)
+                on[p] = 1;
+            on[b] = b > 0;
+        } else if (b == 0) {
+            return fail(c, e, "chain bone '%s' cannot be listed: the 'root' section decides "
+                              "which root channels move", e->text);
+        } else if (on[b]++) {
+            return fail(c, e, "'%s' lists bone '%s' twice", k->text, e->text);
+        }
+    }
+    return AMCIK_OK;
+}
+
+/* The chain, root side first, from the bones on the effector's path. */
+static int resolve_chain(ctx *c, const cstate *st)
+{
+    const amcik_skeleton *sk = c->sk;
+    amcik_constraint *con = st->con;
+    int n = 0, dof = 0;
+    unsigned char *on = calloc((size_t)sk->n_bones, 1);
+    if (!on)
+        return no_memory(c);
+    int rc = select_chain(c, st, on);
+    for (int b = con->effector; !rc && b >= 0; b = sk->bones[b].parent)
+        if (on[b]) {
+            n++;
+            dof += sk->bones[b].n_dof;
+        }
+    if (!rc && n > 0 && !(con->chain = malloc((size_t)n * sizeof *con->chain)))
+        rc = no_memory(c);
+    if (!rc) {
+        con->n_chain = n;
+        for (int b = con->effector; b >= 0; b = sk->bones[b].parent)
+            if (on[b])
+                con->chain[--n] = b;
+    }
+    const amcik_script *s = c->s;
+    int root_moves = s->root_translate[0] || s->root_translate[1] || s->root_translate[2] ||
+                     s->root_rotate;
+    if (!rc && dof == 0 && !root_moves)
+        rc = fail(c, st->chain, "constraint '%s' can move nothing: its chain has no channels "
+                                "and the 'root' section frees none", con->name);
+    free(on);
+    return rc;
+}
+
+static void constraint_init(amcik_constraint *con)
+{
+    memset(con, 0, sizeof *con);
+    con->effector = -1;
+    con->weight = 1.0;
+    amcik_frameset_init(&con->frames);
+}
+
+static int parse_constraint(ctx *c, const node *m, int idx)
+{
+    amcik_constraint *con = &c->s->constraints[idx];
+    cstate st = {con, NULL, NULL, NULL, NULL, 0, 0};
+    const node *name_key, *name;
+    char where[AMCIK_NAME_MAX + 16];
+    if (m->kind != NODE_MAP)
+        return fail(c, m, "each constraint must be a mapping of keys, found %s", describe(c, m));
+    con->line = m->line;
+    con->column = m->column;
+    /* The name first, so that every later message can use it. */
+    if (!(name = map_get(m, "name", &name_key)))
+        return fail(c, m, "constraint %d has no 'name'", idx + 1);
+    int rc = get_string(c, name_key, name, "a non-empty string", con->name, sizeof con->name);
+    for (int j = 0; !rc && j < idx; j++)
+        if (strcmp(c->s->constraints[j].name, con->name) == 0)
+            rc = fail(c, name, "duplicate constraint name '%s' (first at line %ld)", con->name,
+                      c->s->constraints[j].line);
+    if (rc)
+        return rc;
+    snprintf(where, sizeof where, "constraint '%s'", con->name);
+    if ((rc = walk_map(c, m, where, constraint_keys, N_KEYS(constraint_keys), &st)))
+        return rc;
+    if (!st.has_effector)
+        return fail(c, m, "constraint '%s' needs an 'effector'", con->name);
+    if (!st.chain)
+        return fail(c, m, "constraint '%s' needs a 'chain'", con->name);
+    if (!st.target)
+        return fail(c, m, "constraint '%s' needs a target: one of pin, position, offset, keys, "
+                          "above", con->name);
+    if (st.interp && con->kind != AMCIK_TARGET_KEYS)
+        return fail(c, st.interp, "'interpolation' applies only to a 'keys' target");
+    if (!st.has_frames && (rc = amcik_frameset_copy(&con->frames, &c->s->frames, c->err)))
+        return rc;
+    return resolve_chain(c, &st);
+}
+
+static int parse_constraints(ctx *c, const node *k, const node *v)
+{
+    amcik_script *s = c->s;
+    if (v->kind != NODE_LIST)
+        return fail(c, v, "'%s' must be a list, found %s", k->text, describe(c, v));
+    if (v->n == 0)
+        return AMCIK_OK;
+    s->constraints = malloc((size_t)v->n * sizeof *s->constraints);
+    if (!s->constraints)
+        return no_memory(c);
+    s->n_constraints = v->n;
+    for (int i = 0; i < v->n; i++)
+        constraint_init(&s->constraints[i]);
+    for (int i = 0; i < v->n; i++) {
+        int rc = parse_constraint(c, &v->kids[i], i);
+        if (rc)
+            return rc;
+    }
+    return AMCIK_OK;
+}
+
+/* ---- retarget: -------------------------------------------------------- */
+
+typedef struct rstate {
+    amcik_retarget *r;
+    int has_follow, has_feet;
+} rstate;
+
+/* Relative to the script's folder; a script from stdin resolves against
+ * the current directory. */
+static int ret_to(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_retarget *r = ((rstate *)obj)->r;
+    int rc = get_string(c, k, v, "a path", r->to, sizeof r->to);
+    const char *slash = strrchr(c->s->path, '/');
+    if (rc || v->text[0] == '/' || !slash)
+        return rc;
+    int dir = (int)(slash - c->s->path) + 1;
+    if (snprintf(r->to, sizeof r->to, "%.*s%s", dir, c->s->path, v->text) >= (int)sizeof r->to)
+        return fail(c, v, "'%s' is too long (at most %zu characters)", k->text,
+                    sizeof r->to - 1);
+    return AMCIK_OK;
+}
+
+static int ret_map(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_retarget *r = ((rstate *)obj)->r;
+    if (is_null(v))
+        return AMCIK_OK;
+    if (v->kind != NODE_MAP)
+        return fail(c, v, "'%s' must be a mapping of source bone to target bone, found %s",
+                    k->text, describe(c, v));
+    int n = v->n / 2;
+    if (n == 0)
+        return AMCIK_OK;
+    r->map_from = malloc((size_t)n * sizeof *r->map_from);
+    r->map_to = malloc((size_t)n * sizeof *r->map_to);
+    if (!r->map_from || !r->map_to)
+        return no_memory(c);
+    for (int i = 0; i < n; i++) {
+        const node *from = &v->kids[2 * i], *to = &v->kids[2 * i + 1];
+        int b, rc;
+        if ((rc = get_bone(c, k, from, &b)) ||
+            (rc = get_string(c, from, to, "a bone name", r->map_to[i], sizeof r->map_to[i])))
+            return rc;
+        memcpy(r->map_from[i], from->text, strlen(from->text) + 1);
+        for (int j = 0; j < i; j++)
+            if (strcmp(r->map_to[j], r->map_to[i]) == 0)
+                return fail(c, to, "'%s' sends both '%s' and '%s' to '%s'", k->text,
+                            r->map_from[j], r->map_from[i], r->map_to[i]);
+        r->n_map = i + 1;
+    }
+    return AMCIK_OK;
+}
+
+static int ret_root_scale(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_retarget *r = ((rstate *)obj)->r;
+    return get_auto_number(c, k, v, POSITIVE, &r->root_scale_auto, &r->root_scale);
+}
+
+static int ret_follow(ctx *c, const node *k, const node *v, void *obj)
+{
+    rstate *st = obj;
+    st->has_follow = 1;
+    return get_bone_list(c, k, v, &st->r->follow, &st->r->n_follow);
+}
+
+static int contacts_feet(ctx *c, const node *k, const node *v, void *obj)
+{
+    rstate *st = obj;
+    st->has_feet = 1;
+    return get_bone_list(c, k, v, &st->r->feet, &st->r->n_feet);
+}
+
+static int contacts_floor(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_retarget *r = ((rstate *)obj)->r;
+    return get_auto_number(c, k, v, ANY, &r->floor_auto, &r->floor);
+}
+
+static int contacts_height(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_retarget *r = ((rstate *)obj)->r;
+    return get_auto_number(c, k, v, POSITIVE, &r->height_auto, &r->height);
+}
+
+static int contacts_speed(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_retarget *r = ((rstate *)obj)->r;
+    return get_auto_number(c, k, v, POSITIVE, &r->speed_auto, &r->speed);
+}
+
+static int contacts_min_frames(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_int(c, k, v, 1, &((rstate *)obj)->r->min_frames);
+}
+
+static const key_def contacts_keys[] = {
+    {"feet", contacts_feet},   {"floor", contacts_floor},           {"height", contacts_height},
+    {"speed", contacts_speed}, {"min_frames", contacts_min_frames},
+};
+
+static int ret_contacts(ctx *c, const node *k, const node *v, void *obj)
+{
+    return walk_section(c, k, v, contacts_keys, N_KEYS(contacts_keys), obj);
+}
+
+static const key_def retarget_keys[] = {
+    {"to", ret_to},         {"map", ret_map},           {"root_scale", ret_root_scale},
+    {"follow", ret_follow}, {"contacts", ret_contacts},
+};
+
+/* The bones of names that sk has, in that order, into a new array. */
+static int default_bones(ctx *c, const char *const *names, int n, int **out, int *n_out)
+{
+    *out = malloc((size_t)n * sizeof **out);
+    if (!*out)
+        return no_memory(c);
+    *n_out = 0;
+    for (int i = 0; i < n; i++) {
+        int b = amcik_skeleton_find_bone(c->sk, names[i]);
+        if (b >= 0)
+            (*out)[(*n_out)++] = b;
+    }
+    return AMCIK_OK;
+}
+
+static int parse_retarget(ctx *c, const node *k, const node *v)
+{
+    static const char *const follow[] = {"lfoot", "rfoot", "lhand", "rhand"};
+    static const char *const feet[] = {"ltoes", "rtoes"};
+    amcik_retarget *r = &c->s->retarget;
+    rstate st = {r, 0, 0};
+    r->present = 1;
+    int rc = walk_section(c, k, v, retarget_keys, N_KEYS(retarget_keys), &st);
+    if (!rc && !st.has_follow)
+        rc = default_bones(c, follow, 4, &r->follow, &r->n_follow);
+    if (!rc && !st.has_feet)
+        rc = default_bones(c, feet, 2, &r->feet, &r->n_feet);
+    return rc;
+}
+
+/* ---- The script ------------------------------------------------------- */
+
+static const key_def top_keys[] = {
+    {"version", key_done}, {"solver", key_done},      {"frames", key_done},
+    {"root", key_done},    {"constraints", key_done}, {"retarget", key_done},
+};
+
+static int parse_script(ctx *c, const node *root)
+{
+    amcik_script *s = c->s;
+    const node *k, *v;
+    long version;
+    int rc;
+    if (is_null(root))
+        return fail(c, root, "the script is empty");
+    if (root->kind != NODE_MAP)
+        return fail(c, root, "the script must be a mapping of keys like 'version: 1', found %s",
+                    describe(c, root));
+    /* The version first: a newer script's other keys would mislead. */
+    if (!(v = map_get(root, "version", &k)))
+        return fail(c, root, "the script has no 'version' (add 'version: 1')");
+    if ((rc = get_long(c, k, v, LONG_MIN, LONG_MAX, &version)))
+        return rc;
+    if (version != 1)
+        return fail(c, v, "unsupported version %ld (this program reads version 1)", version);
+    s->version = (int)version;
+    if ((rc = walk_map(c, root, NULL, top_keys, N_KEYS(top_keys), NULL)))
+        return rc;
+    if ((v = map_get(root, "solver", &k)) &&
+        (rc = walk_section(c, k, v, solver_keys, N_KEYS(solver_keys), &s->solver)))
+        return rc;
+    if ((v = map_get(root, "frames", &k)) && (rc = get_frames(c, k, v, &s->frames)))
+        return rc;
+    if ((v = map_get(root, "root", &k)) &&
+        (rc = walk_section(c, k, v, root_keys, N_KEYS(root_keys), s)))
+        return rc;
+    if ((v = map_get(root, "constraints", &k)) && (rc = parse_constraints(c, k, v)))
+        return rc;
+    if ((v = map_get(root, "retarget", &k)) && (rc = parse_retarget(c, k, v)))
+        return rc;
+    return AMCIK_OK;
+}
+
+/* Copies the offending line into err->context for the printer's excerpt. */
+static void set_context(const ctx *c)
+{
+    const char *p = c->text, *end = c->text + c->len;
+    if (!c->err || c->err->code != AMCIK_E_DATA || c->err->line < 1)
+        return;
+    for (long line = 1; line < c->err->line && p < end; p++)
+        if (*p == '\n')
+            line++;
+    if (p < end)
+        amcik_error_set_context(c->err, p, (size_t)(end - p));
+}
+
+void amcik_solver_opts_default(amcik_solver_opts *o)
+{
+    o->method = AMCIK_METHOD_SDLS;
+    o->tolerance = 1.0e-4;
+    o->max_iterations = 100;
+    o->damping = 0.05;
+    o->joint_limits = 1;
+    o->stay_close = 0.01;
+}
+
+void amcik_script_init(amcik_script *s)
+{
+    memset(s, 0, sizeof *s);
+    s->version = 1;
+    amcik_solver_opts_default(&s->solver);
+    amcik_frameset_init(&s->frames);
+    s->frames.all = 1;
+    s->retarget.root_scale_auto = 1;
+    s->retarget.root_scale = 1.0;
+    s->retarget.floor_auto = s->retarget.height_auto = s->retarget.speed_auto = 1;
+    s->retarget.min_frames = 4;
+}
+
+void amcik_script_release(amcik_script *s)
+{
+    if (!s)
+        return;
+    for (int i = 0; i < s->n_constraints; i++) {
+        free(s->constraints[i].chain);
+        free(s->constraints[i].keys);
+        amcik_frameset_release(&s->constraints[i].frames);
+    }
+    free(s->constraints);
+    amcik_frameset_release(&s->frames);
+    free(s->retarget.map_from);
+    free(s->retarget.map_to);
+    free(s->retarget.follow);
+    free(s->retarget.feet);
+    amcik_script_init(s);
+}
+
+int amcik_script_parse(amcik_script *s, const char *text, size_t len, const char *path,
+                       const amcik_skeleton *sk, amcik_error *err)
+{
+    ctx c;
+    node root;
+    int rc;
+    memset(&c, 0, sizeof c);
+    memset(&root, 0, sizeof root);
+    amcik_script_init(s);
+    if (snprintf(s->path, sizeof s->path, "%s", path ? path : "") >= (int)sizeof s->path)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "script path is too long");
+    c.path = s->path;
+    c.text = text;
+    c.len = len;
+    c.sk = sk;
+    c.s = s;
+    c.err = err;
+    if (!yaml_parser_initialize(&c.parser)) {
+        rc = no_memory(&c);
+        goto done;
+    }
+    yaml_parser_set_input_string(&c.parser, (const unsigned char *)text, len);
+    if (!(rc = read_tree(&c, &root)))
+        rc = parse_script(&c, &root);
+done:
+    node_free(&root);
+    yaml_parser_delete(&c.parser);   /* safe on a parser whose initialise failed */
+    if (rc) {
+        set_context(&c);
+        amcik_script_release(s);
+    }
+    return rc;
+}
+
+int amcik_script_load(amcik_script *s, const char *path, const amcik_skeleton *sk,
+                      amcik_error *err)
+{
+    char *text;
+    size_t len;
+    amcik_script_init(s);
+    int rc = amcik_read_file(path, &text, &len, err);
+    if (rc)
+        return rc;
+    rc = amcik_script_parse(s, text, len, path, sk, err);
+    free(text);
+    return rc;
+}
+
+/* ---- What needs the motion -------------------------------------------- */
+
+/* label is "" for a frame range, "key " for a key's frame. */
+static int check_range(const amcik_script *s, long first, long last, long line, long column,
+                       const char *label, const amcik_motion *m, amcik_error *err)
+{
+    char what[80];
+    if (first == last)
+        snprintf(what, sizeof what, "%sframe %ld is", label, first);
+    else
+        snprintf(what, sizeof what, "%sframes %ld-%ld are", label, first, last);
+    if (m->n_frames == 0)
+        return amcik_fail(err, AMCIK_E_DATA, s->path, line, column,
+                          "%s outside the motion (it has no frames)", what);
+    long lo = m->frame_number[0], hi = m->frame_number[m->n_frames - 1];
+    if (first >= lo && last <= hi)
+        return AMCIK_OK;
+    int partly = last >= lo && first <= hi;
+    return amcik_fail(err, AMCIK_E_DATA, s->path, line, column,
+                      "%s %soutside the motion (frames %ld-%ld)", what, partly ? "partly " : "",
+                      lo, hi);
+}
+
+static int check_frameset(const amcik_script *s, const amcik_frameset *fs,
+                          const amcik_motion *m, amcik_error *err)
+{
+    for (int i = 0; !fs->all && i < fs->n; i++) {
+        const amcik_frame_range *r = &fs->ranges[i];
+        int rc = check_range(s, r->first, r->last, r->line, r->column, "", m, err);
+        if (rc)
+            return rc;
+    }
+    return AMCIK_OK;
+}
+
+int amcik_script_check_motion(const amcik_script *s, const amcik_motion *m, amcik_error *err)
+{
+    /* The script's own frames first: constraints that inherit them carry
+     * the same positions, and the user wrote them once. */
+    int rc = check_frameset(s, &s->frames, m, err);
+    for (int i = 0; !rc && i < s->n_constraints; i++) {
+        const amcik_constraint *con = &s->constraints[i];
+        rc = check_frameset(s, &con->frames, m, err);
+        for (int j = 0; !rc && j < con->n_keys; j++) {
+            const amcik_key *key = &con->keys[j];
+            rc = check_range(s, key->frame, key->frame, key->line, key->column, "key ", m, err);
+        }
+    }
+    return rc;
+}

@@ -1,0 +1,360 @@
+/*
+ * solve.c - a plan solved over every frame (solve.h).
+ *
+ * Frames are independent: each starts from its own source pose, so they are
+ * handed out in chunks to a pool of pthreads through one atomic counter, each
+ * thread with its own IK problem (whose workspace is sized once), and every
+ * frame's statistics rows have a fixed place.  The output and the rows are
+ * therefore the same bytes for any thread count.
+ *
+ * A frame: the plan's active targets become effector targets, the union of
+ * their chains (plus the root channels the script frees) may move, one
+ * simultaneous solve.  Floors ("above") are checked on the solved pose and,
+ * where an effector dips below, added as a target at the floor and the frame
+ * is solved again from its source, so a floor acts only where it would be
+ * violated.
+ */
+#include "amcik/solve.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define CHUNK 16
+#define FLOOR_SLACK 1e-9   /* below the floor by more than this counts as a violation */
+
+typedef struct solve_job {
+    const amcik_skeleton *sk;
+    const amcik_plan *plan;
+    const amcik_motion *src;
+    amcik_motion *out;
+    const amcik_solve_options *o;
+    amcik_solve_row *rows;     /* n_frames * n_eff slots */
+    unsigned char *row_used;   /* n_frames * n_eff */
+    signed char *frame_status; /* n_frames: -1 unsolved, else amcik_ik_status */
+    atomic_long next;
+    atomic_long done;
+} solve_job;
+
+typedef struct worker {
+    solve_job *job;
+    int index;
+    amcik_ik_problem ik;
+    double *chan;              /* n_channels */
+    pthread_t thread;
+} worker;
+
+static int effector_in_range(const amcik_plan *plan, long f, int i)
+{
+    return plan->t[(size_t)f * plan->n_eff + i].active;
+}
+
+static void set_targets(worker *w, long f, const unsigned char *use_above, const double *above_pos)
+{
+    const amcik_plan *plan = w->job->plan;
+    amcik_ik_problem *ik = &w->ik;
+    for (int i = 0; i < plan->n_eff; i++) {
+        const amcik_plan_target *t = &plan->t[(size_t)f * plan->n_eff + i];
+        amcik_ik_effector *e = &ik->eff[i];
+        e->active = t->active && (!plan->eff[i].above || use_above[i]);
+        if (plan->eff[i].above && use_above[i])
+            memcpy(e->target, above_pos + 3 * i, 3 * sizeof(double));
+        else
+            memcpy(e->target, t->pos, sizeof e->target);
+        memcpy(e->target_R, t->R, sizeof e->target_R);
+    }
+    /* A variable may move when an active effector's chain, or the root mask, frees it. */
+    for (int j = 0; j < ik->n_var; j++) {
+        int c = ik->var_chan[j], on = plan->root_mask[c];
+        for (int i = 0; i < plan->n_eff && !on; i++)
+            on = ik->eff[i].active && plan->eff[i].chain[c];
+        ik->var_on[j] = (unsigned char)on;
+    }
+}
+
+/* Solves frame f into w->chan; returns 0 when nothing was active. */
+static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned char *use_above,
+                       double *above_pos)
+{
+    const amcik_plan *plan = w->job->plan;
+    const double *src = amcik_motion_frame(w->job->src, f);
+    int n_eff = plan->n_eff, any = 0, any_above = 0;
+    for (int i = 0; i < n_eff; i++) {
+        use_above[i] = 0;
+        if (!effector_in_range(plan, f, i))
+            continue;
+        if (plan->eff[i].above)
+            any_above = 1;
+        else
+            any = 1;
+    }
+    if (!any && !any_above)
+        return 0;
+    memcpy(w->chan, src, (size_t)w->job->sk->n_channels * sizeof(double));
+    *res = NULL;
+    if (any) {
+        set_targets(w, f, use_above, above_pos);
+        *res = amcik_ik_solve(&w->ik, src, w->chan, &plan->opts);
+    }
+    if (!any_above)
+        return 1;
+    int again = 0;
+    for (int i = 0; i < n_eff; i++) {
+        if (!plan->eff[i].above || !effector_in_range(plan, f, i))
+            continue;
+        double *p = above_pos + 3 * i;
+        amcik_ik_effector_position(&w->ik, w->chan, i, p);
+        if (p[1] < plan->eff[i].floor - FLOOR_SLACK) {
+            p[1] = plan->eff[i].floor;
+            use_above[i] = 1;
+            again = 1;
+        }
+    }
+    if (!again)
+        return any;
+    set_targets(w, f, use_above, above_pos);
+    *res = amcik_ik_solve(&w->ik, src, w->chan, &plan->opts);
+    return 1;
+}
+
+static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
+{
+    solve_job *job = w->job;
+    const amcik_plan *plan = job->plan;
+    const double *src = amcik_motion_frame(job->src, f);
+    for (int i = 0; i < plan->n_eff; i++) {
+        amcik_ik_effector *e = &w->ik.eff[i];
+        if (!e->active || (plan->eff[i].above && !use_above[i]))
+            continue;
+        size_t slot = (size_t)f * plan->n_eff + i;
+        amcik_solve_row *row = &job->rows[slot];
+        double before[3], d2b = 0, d2a = 0;
+        amcik_ik_effector_position(&w->ik, src, i, before);
+        amcik_ik_effector_position(&w->ik, w->chan, i, row->achieved);
+        for (int d = 0; d < 3; d++) {
+            row->target[d] = e->target[d];
+            d2b += (e->target[d] - before[d]) * (e->target[d] - before[d]);
+            d2a += (e->target[d] - row->achieved[d]) * (e->target[d] - row->achieved[d]);
+        }
+        row->frame = job->src->frame_number[f];
+        row->eff = i;
+        row->error_before = sqrt(d2b);
+        row->error_after = sqrt(d2a);
+        row->iterations = r->eff_iterations[i];
+        row->status = r->eff_status[i];
+        row->at_limits = r->at_limits;
+        row->max_delta_deg = r->max_delta_deg;
+        job->row_used[slot] = 1;
+    }
+    job->frame_status[f] = (signed char)r->status;
+    const amcik_skeleton *sk = job->sk;
+    for (int b = 0; b < sk->n_bones; b++)
+        if (sk->bones[b].n_dof)
+            amcik_motion_set_bone(job->out, sk, f, b, w->chan + sk->bones[b].chan_offset);
+}
+
+static void *work(void *arg)
+{
+    worker *w = arg;
+    solve_job *job = w->job;
+    long n = job->src->n_frames;
+    unsigned char use_above[64];
+    double above_pos[64 * 3];
+    for (;;) {
+        long f0 = atomic_fetch_add(&job->next, CHUNK);
+        if (f0 >= n)
+            break;
+        long f1 = f0 + CHUNK < n ? f0 + CHUNK : n;
+        for (long f = f0; f < f1; f++) {
+            if (job->o->frames && !amcik_frameset_contains(job->o->frames, job->src->frame_number[f]))
+                continue;
+            const amcik_ik_result *r = NULL;
+            if (solve_frame(w, f, &r, use_above, above_pos) && r)
+                record_frame(w, f, r, use_above);
+        }
+        long done = atomic_fetch_add(&job->done, f1 - f0) + (f1 - f0);
+        if (w->index == 0 && job->o->progress)
+            job->o->progress(job->o->progress_ctx, done, n);
+    }
+    return NULL;
+}
+
+static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
+{
+    const amcik_plan *plan = job->plan;
+    const amcik_skeleton *sk = job->sk;
+    memset(w, 0, sizeof *w);
+    w->job = job;
+    w->index = index;
+    unsigned char *movable = calloc((size_t)sk->n_channels, 1);
+    amcik_ik_effector *eff = calloc((size_t)(plan->n_eff > 0 ? plan->n_eff : 1), sizeof *eff);
+    w->chan = malloc((size_t)sk->n_channels * sizeof *w->chan);
+    if (!movable || !eff || !w->chan) {
+        free(movable);
+        free(eff);
+        free(w->chan);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    for (int c = 0; c < sk->n_channels; c++) {
+        movable[c] = plan->root_mask[c];
+        for (int i = 0; i < plan->n_eff; i++)
+            movable[c] |= plan->eff[i].chain[c];
+    }
+    for (int i = 0; i < plan->n_eff; i++) {
+        eff[i].bone = plan->eff[i].bone;
+        memcpy(eff[i].point, plan->eff[i].point, sizeof eff[i].point);
+        eff[i].orientation = plan->eff[i].orientation;
+        eff[i].weight = plan->eff[i].weight;
+    }
+    int rc = amcik_ik_problem_init(&w->ik, sk, plan->n_eff, eff, movable, job->src->angle_rad, err);
+    free(movable);
+    free(eff);
+    if (rc) {
+        free(w->chan);
+        w->chan = NULL;
+    }
+    return rc;
+}
+
+static void worker_release(worker *w)
+{
+    amcik_ik_problem_release(&w->ik);
+    free(w->chan);
+}
+
+void amcik_solve_report_release(amcik_solve_report *r)
+{
+    if (!r)
+        return;
+    free(r->rows);
+    memset(r, 0, sizeof *r);
+}
+
+double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
+                        long *frame, int *bone, int *dof)
+{
+    double worst = 0, to_deg = a->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    *frame = 0;
+    *bone = *dof = -1;
+    for (long f = 1; f < a->n_frames && f < b->n_frames; f++) {
+        const double *a0 = amcik_motion_frame(a, f - 1), *a1 = amcik_motion_frame(a, f);
+        const double *b0 = amcik_motion_frame(b, f - 1), *b1 = amcik_motion_frame(b, f);
+        for (int bi = 0; bi < sk->n_bones; bi++) {
+            const amcik_bone *bn = &sk->bones[bi];
+            for (int k = 0; k < bn->n_dof; k++) {
+                if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
+                    continue;
+                int c = bn->chan_offset + k;
+                double extra = (fabs(b1[c] - b0[c]) - fabs(a1[c] - a0[c])) * to_deg;
+                if (extra > worst) {
+                    worst = extra;
+                    *frame = b->frame_number[f];
+                    *bone = bi;
+                    *dof = k;
+                }
+            }
+        }
+    }
+    return worst;
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static int compact_rows(solve_job *job, amcik_solve_report *rep, amcik_error *err)
+{
+    size_t slots = (size_t)job->src->n_frames * (size_t)job->plan->n_eff, n = 0;
+    for (size_t s = 0; s < slots; s++)
+        n += job->row_used[s];
+    rep->rows = malloc((n > 0 ? n : 1) * sizeof *rep->rows);
+    if (!rep->rows)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    n = 0;
+    for (size_t s = 0; s < slots; s++)
+        if (job->row_used[s])
+            rep->rows[n++] = job->rows[s];
+    rep->n_rows = (long)n;
+    return AMCIK_OK;
+}
+
+int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
+                    amcik_motion *out, const amcik_solve_options *o, amcik_solve_report *rep,
+                    amcik_error *err)
+{
+    double t0 = now_seconds();
+    memset(rep, 0, sizeof *rep);
+    if (plan->n_eff > 64)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "at most 64 constraints, not %d", plan->n_eff);
+    int rc = amcik_motion_copy(out, src, err);
+    if (rc)
+        return rc;
+    int threads = o->threads < 1 ? 1 : o->threads;
+    size_t slots = (size_t)(src->n_frames > 0 ? src->n_frames : 1) * (size_t)(plan->n_eff > 0 ? plan->n_eff : 1);
+    solve_job job;
+    memset(&job, 0, sizeof job);
+    job.sk = sk;
+    job.plan = plan;
+    job.src = src;
+    job.out = out;
+    job.o = o;
+    job.rows = malloc(slots * sizeof *job.rows);
+    job.row_used = calloc(slots, 1);
+    job.frame_status = malloc((size_t)(src->n_frames > 0 ? src->n_frames : 1));
+    worker *ws = calloc((size_t)threads, sizeof *ws);
+    if (!job.rows || !job.row_used || !job.frame_status || !ws) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    memset(job.frame_status, -1, (size_t)(src->n_frames > 0 ? src->n_frames : 1));
+    atomic_init(&job.next, 0);
+    atomic_init(&job.done, 0);
+    int started = 0;
+    for (int t = 0; t < threads && rc == AMCIK_OK; t++) {
+        rc = worker_init(&ws[t], &job, t, err);
+        if (rc == AMCIK_OK)
+            started++;
+    }
+    if (rc == AMCIK_OK) {
+        int spawned = 1;
+        for (int t = 1; t < threads; t++) {
+            if (pthread_create(&ws[t].thread, NULL, work, &ws[t]) != 0)
+                break;
+            spawned++;
+        }
+        work(&ws[0]);
+        for (int t = 1; t < spawned; t++)
+            pthread_join(ws[t].thread, NULL);
+    }
+    for (int t = 0; t < started; t++)
+        worker_release(&ws[t]);
+    if (rc == AMCIK_OK)
+        rc = compact_rows(&job, rep, err);
+    if (rc == AMCIK_OK) {
+        rep->frames = src->n_frames;
+        for (long f = 0; f < src->n_frames; f++)
+            if (job.frame_status[f] >= 0) {
+                rep->frames_solved++;
+                rep->status_count[job.frame_status[f]]++;
+            }
+        rep->max_extra_jump_deg = amcik_extra_jump(sk, src, out, &rep->jump_frame, &rep->jump_bone,
+                                                   &rep->jump_dof);
+        rep->wall_seconds = now_seconds() - t0;
+    }
+done:
+    free(job.rows);
+    free(job.row_used);
+    free(job.frame_status);
+    free(ws);
+    if (rc) {
+        amcik_solve_report_release(rep);
+        amcik_motion_release(out);
+    }
+    return rc;
+}

@@ -1,0 +1,3 @@
+# error: 3:9: aliases are not supported
+version: 1
+solver: *defaults

@@ -1,0 +1,2 @@
+# The smallest valid script: every default.
+version: 1

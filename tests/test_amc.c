@@ -1,0 +1,763 @@
+/*
+ * test_amc.c - the AMC reader and writer: fixture values, bone line orders,
+ * angle units, exact output bytes after edits and for motions built in
+ * memory, byte-exact round trips of every real motion, and the number
+ * scanner against strtod() on every real value and on random strings.
+ * Malformed files are in test_corpus.c.
+ */
+#include "helpers.h"
+
+#include "amcik/amc.h"
+#include "amcik/asf.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const struct {
+    const char *asf, *amc;
+    long frames;
+} real[] = {
+    {"cmu/subject-a/skeleton.asf", "cmu/subject-a/walk.amc", 173},
+    {"cmu/subject-a/skeleton.asf", "cmu/subject-a/running.amc", 148},
+    {"cmu/subject-a/skeleton.asf", "cmu/subject-a/jump.amc", 410},
+    {"cmu/subject-a/skeleton.asf", "cmu/subject-a/shoot.amc", 329},
+    {"cmu/subject-a/skeleton.asf", "cmu/subject-a/gymnastics.amc", 481},
+    {"cmu/subject-a/skeleton.asf", "cmu/subject-a/acrobatics.amc", 2422},
+    {"cmu/subject-a/skeleton.asf", "cmu/subject-a/IK.amc", 1},
+    {"cmu/subject-131/131.asf", "cmu/subject-131/131_01.amc", 994},
+    {"cmu/subject-131/131.asf", "cmu/subject-131/131_02.amc", 1247},
+    {"cmu/subject-131/131.asf", "cmu/subject-131/131_03.amc", 1102},
+    {"cmu/subject-131/131.asf", "cmu/subject-131/131_04.amc", 1086},
+    {"cmu/subject-md/md.asf", "cmu/subject-md/md_walk.amc", 598},
+    {"cmu/subject-md/md.asf", "cmu/subject-md/md_03.amc", 434},
+    {"cmu/subject-walk/walk.asf", "cmu/subject-walk/walk_03.amc", 415},
+};
+
+static void show_error(int rc, const amcik_error *err)
+{
+    if (rc) {
+        char buf[512];
+        amcik_error_format(err, buf, sizeof buf);
+        print_error("%s\n  %s\n", buf, err->context);
+    }
+}
+
+static void load_skeleton(amcik_skeleton *sk, const char *path)
+{
+    amcik_error err;
+    int rc = amcik_asf_load(sk, path, NULL, NULL, &err);
+    show_error(rc, &err);
+    assert_int_equal(rc, AMCIK_OK);
+}
+
+/* Parses a copy of the string (the motion takes ownership of its text). */
+static void parse_string(amcik_motion *m, const amcik_skeleton *sk, const char *s, size_t len)
+{
+    char *text = malloc(len + 1);
+    assert_non_null(text);
+    memcpy(text, s, len);
+    text[len] = '\0';
+    amcik_error err;
+    int rc = amcik_amc_parse(m, sk, text, len, "mem.amc", &err);
+    show_error(rc, &err);
+    assert_int_equal(rc, AMCIK_OK);
+}
+
+static char *write_string(const amcik_motion *m, const amcik_skeleton *sk, int precision,
+                          size_t *len)
+{
+    char *buf = NULL;
+    FILE *fp = open_memstream(&buf, len);
+    assert_non_null(fp);
+    amcik_error err;
+    int rc = amcik_amc_write(m, sk, fp, precision, &err);
+    show_error(rc, &err);
+    assert_int_equal(rc, AMCIK_OK);
+    assert_int_equal(fclose(fp), 0);
+    return buf;
+}
+
+static void expect_output(const amcik_motion *m, const amcik_skeleton *sk, int precision,
+                          const char *expected)
+{
+    size_t len;
+    char *out = write_string(m, sk, precision, &len);
+    assert_int_equal(len, strlen(expected));
+    assert_string_equal(out, expected);
+    free(out);
+}
+
+static void expect_values(const amcik_motion *m, const amcik_skeleton *sk, long f,
+                          const char *bone, const double *want)
+{
+    int b = amcik_skeleton_find_bone(sk, bone);
+    assert_true(b >= 0);
+    const double *v = amcik_motion_frame(m, f) + sk->bones[b].chan_offset;
+    for (int k = 0; k < sk->bones[b].n_dof; k++)
+        if (memcmp(&v[k], &want[k], sizeof v[k]) != 0) {
+            print_error("frame %ld bone %s value %d: %.17g != %.17g\n", f, bone, k, v[k], want[k]);
+            fail();
+        }
+}
+
+typedef struct fixture {
+    amcik_skeleton sk;
+    amcik_motion m;
+    char *text;
+    size_t len;
+} fixture;
+
+static int setup_tiny(void **state)
+{
+    fixture *fx = calloc(1, sizeof *fx);
+    if (!fx)
+        return -1;
+    amcik_error err;
+    if (amcik_asf_load(&fx->sk, amcik_test_data("tiny.asf"), NULL, NULL, &err) ||
+        amcik_amc_load(&fx->m, &fx->sk, amcik_test_data("tiny.amc"), &err)) {
+        free(fx);
+        return -1;
+    }
+    fx->text = amcik_test_slurp(amcik_test_data("tiny.amc"), &fx->len);
+    *state = fx;
+    return 0;
+}
+
+static int teardown_tiny(void **state)
+{
+    fixture *fx = *state;
+    amcik_motion_release(&fx->m);
+    amcik_skeleton_release(&fx->sk);
+    free(fx->text);
+    free(fx);
+    return 0;
+}
+
+static void test_tiny_values(void **state)
+{
+    fixture *fx = *state;
+    const amcik_motion *m = &fx->m;
+    const amcik_skeleton *sk = &fx->sk;
+    assert_int_equal(m->n_frames, 3);
+    assert_int_equal(m->n_bones, 4);
+    assert_int_equal(m->n_channels, 11);
+    assert_int_equal(m->n_lines, 3);
+    assert_int_equal(m->angle_rad, 0);
+    assert_int_equal(m->header_len, strlen("#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n"));
+    assert_string_equal(m->header, "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n");
+    assert_int_equal(m->frame_number[0], 1);
+    assert_int_equal(m->frame_number[1], 2);
+    assert_int_equal(m->frame_number[2], 3);
+    expect_values(m, sk, 0, "root", (const double[]){1, 2, 3, 4, 5, 6});
+    expect_values(m, sk, 0, "leg", (const double[]){10, 20, 30});
+    expect_values(m, sk, 0, "foot", (const double[]){-6.12195e-015, 5});
+    expect_values(m, sk, 1, "foot", (const double[]){7, 8});
+    expect_values(m, sk, 1, "root", (const double[]){1.5, 2.5, 3.5, 4.5, 5.5, 6.5});
+    expect_values(m, sk, 1, "leg", (const double[]){11, 21, -31});
+    expect_values(m, sk, 2, "root", (const double[]){-0.0, 0.25, 100, -4, 5.5, 6});
+    expect_values(m, sk, 2, "leg", (const double[]){12, 22.5, 32});
+    expect_values(m, sk, 2, "foot", (const double[]){9, 10});
+    /* The exactness data: where each frame and line starts, in source order. */
+    assert_int_equal(m->text_len, fx->len);
+    assert_memory_equal(m->text, fx->text, fx->len);
+    assert_int_equal(m->frame_off[0], m->header_len);
+    assert_int_equal(m->frame_off[3], fx->len);
+    assert_memory_equal(m->text + m->frame_off[1], "2\nfoot 7 8\n", 11);
+    assert_int_equal(m->line_off[0], 2);
+    assert_int_equal(m->line_bone[0], 0);
+    assert_int_equal(m->line_bone[1], 2);
+    assert_int_equal(m->line_bone[2], 3);
+    assert_int_equal(m->line_bone[3], 3);   /* frame 2 starts with foot */
+    assert_int_equal(m->line_bone[4], 0);
+    assert_int_equal(m->line_bone[5], 2);
+    assert_memory_equal(m->text + m->frame_off[1] + m->line_off[4], "root 1.5", 8);
+    for (long i = 0; i < 3 * 4; i++)
+        assert_int_equal(m->dirty[i], 0);
+}
+
+static void test_unchanged_round_trip(void **state)
+{
+    fixture *fx = *state;
+    size_t len;
+    char *out = write_string(&fx->m, &fx->sk, 0, &len);
+    assert_int_equal(len, fx->len);
+    assert_memory_equal(out, fx->text, len);
+    free(out);
+}
+
+static void test_set_bone_write(void **state)
+{
+    fixture *fx = *state;
+    amcik_motion *m = &fx->m;
+    const amcik_skeleton *sk = &fx->sk;
+    int leg = amcik_skeleton_find_bone(sk, "leg"), root = 0;
+    amcik_motion_set_bone(m, sk, 1, leg, (const double[]){1.0 / 3, -0.0, 123456789});
+    /* Same values bit for bit: nothing to re-format. */
+    amcik_motion_set_bone(m, sk, 0, root, (const double[]){1, 2, 3, 4, 5, 6});
+    /* -0 to +0 is a change of bits; it prints "0" either way. */
+    amcik_motion_set_bone(m, sk, 2, root, (const double[]){0.0, 0.25, 100, -4, 5.5, 6});
+    assert_int_equal(m->dirty[1 * 4 + leg], 1);
+    assert_int_equal(m->dirty[0 * 4 + root], 0);
+    assert_int_equal(m->dirty[2 * 4 + root], 1);
+    expect_values(m, sk, 1, "leg", (const double[]){1.0 / 3, -0.0, 123456789});
+    expect_output(m, sk, 0,
+                  "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n"
+                  "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot -6.12195e-015 5\n"
+                  "2\nfoot 7 8\nroot 1.5 2.5 3.5 4.5 5.5 6.5\nleg 0.333333 0 1.23457e+08\n"
+                  "3\nroot 0 0.25 100 -4 5.5 6\nleg 12 22.5 32\nfoot 9 10\n");
+    expect_output(m, sk, 17,
+                  "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n"
+                  "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot -6.12195e-015 5\n"
+                  "2\nfoot 7 8\nroot 1.5 2.5 3.5 4.5 5.5 6.5\nleg 0.33333333333333331 0 123456789\n"
+                  "3\nroot 0 0.25 100 -4 5.5 6\nleg 12 22.5 32\nfoot 9 10\n");
+    expect_output(m, sk, 2,
+                  "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n"
+                  "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot -6.12195e-015 5\n"
+                  "2\nfoot 7 8\nroot 1.5 2.5 3.5 4.5 5.5 6.5\nleg 0.33 0 1.2e+08\n"
+                  "3\nroot 0 0.25 1e+02 -4 5.5 6\nleg 12 22.5 32\nfoot 9 10\n");
+    /* Out of range: ignored, no crash. */
+    amcik_motion_set_bone(m, sk, 3, leg, (const double[]){0, 0, 0});
+    amcik_motion_set_bone(m, sk, -1, leg, (const double[]){0, 0, 0});
+    amcik_motion_set_bone(m, sk, 0, 4, (const double[]){0, 0, 0});
+}
+
+static void test_bad_precision(void **state)
+{
+    fixture *fx = *state;
+    amcik_error err;
+    FILE *fp = fopen("/dev/null", "w");
+    assert_non_null(fp);
+    assert_int_equal(amcik_amc_write(&fx->m, &fx->sk, fp, 18, &err), AMCIK_E_ARG);
+    assert_int_equal(amcik_amc_write(&fx->m, &fx->sk, fp, -1, &err), AMCIK_E_ARG);
+    fclose(fp);
+}
+
+static void test_write_error(void **state)
+{
+    fixture *fx = *state;
+    FILE *fp = fopen("/dev/full", "w");
+    if (!fp)
+        skip();
+    amcik_error err;
+    assert_int_equal(amcik_amc_write(&fx->m, &fx->sk, fp, 0, &err), AMCIK_E_IO);
+    fclose(fp);
+}
+
+static void test_find_frame(void **state)
+{
+    fixture *fx = *state;
+    assert_int_equal(amcik_motion_find_frame(&fx->m, 1), 0);
+    assert_int_equal(amcik_motion_find_frame(&fx->m, 2), 1);
+    assert_int_equal(amcik_motion_find_frame(&fx->m, 3), 2);
+    assert_int_equal(amcik_motion_find_frame(&fx->m, 0), -1);
+    assert_int_equal(amcik_motion_find_frame(&fx->m, 4), -1);
+    amcik_motion empty;
+    amcik_motion_init(&empty);
+    assert_int_equal(amcik_motion_find_frame(&empty, 1), -1);
+}
+
+static void test_copy(void **state)
+{
+    fixture *fx = *state;
+    amcik_motion c;
+    amcik_error err;
+    assert_int_equal(amcik_motion_copy(&c, &fx->m, &err), AMCIK_OK);
+    amcik_motion_set_bone(&c, &fx->sk, 0, 3, (const double[]){1, 2});
+    size_t len;
+    char *out = write_string(&fx->m, &fx->sk, 0, &len);
+    assert_memory_equal(out, fx->text, len);   /* the original is untouched */
+    free(out);
+    expect_output(&c, &fx->sk, 0,
+                  "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n"
+                  "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot 1 2\n"
+                  "2\nfoot 7 8\nroot 1.5 2.5 3.5 4.5 5.5 6.5\nleg 11 21 -31\n"
+                  "3\nroot -0 0.25 1e2 -4 5.5 6\nleg 12 22.5 32\nfoot 9 10\n");
+    amcik_motion_release(&c);
+    amcik_motion_release(&c);   /* idempotent */
+    amcik_motion_release(NULL);
+}
+
+static void test_orders_and_units(void **state)
+{
+    (void)state;
+    amcik_skeleton deg, rad;
+    load_skeleton(&deg, amcik_test_data("tiny.asf"));
+    load_skeleton(&rad, amcik_test_data("odd.asf"));
+    static const char frames[] =
+        "1\nfoot 1 2\nleg 3 4 5\nroot 6 7 8 9 10 11\n"
+        "2\nleg 3 4 5\nroot 6 7 8 9 10 11\nfoot 1 2\n"
+        "10\n  root\t6  7 8 9 10\t11  \n\tfoot 1\t2\nleg 3 4 5\n";
+    amcik_motion m;
+    parse_string(&m, &deg, frames, strlen(frames));
+    assert_int_equal(m.n_frames, 3);
+    assert_int_equal(m.header_len, 0);
+    assert_int_equal(m.angle_rad, 0);   /* no keyword: the skeleton's unit */
+    for (long f = 0; f < 3; f++) {
+        expect_values(&m, &deg, f, "root", (const double[]){6, 7, 8, 9, 10, 11});
+        expect_values(&m, &deg, f, "leg", (const double[]){3, 4, 5});
+        expect_values(&m, &deg, f, "foot", (const double[]){1, 2});
+    }
+    assert_int_equal(m.frame_number[2], 10);
+    assert_int_equal(m.line_bone[6], 0);
+    assert_int_equal(m.line_bone[7], 3);
+    amcik_motion_release(&m);
+
+    static const char with_rad[] = ":FULLY-SPECIFIED\n:radians\n1\nfoot 1 2\nleg 3 4 5\nroot 6 7 8 9 10 11\n";
+    parse_string(&m, &deg, with_rad, strlen(with_rad));
+    assert_int_equal(m.angle_rad, 1);
+    amcik_motion_release(&m);
+
+    static const char with_deg[] = ":DEGREES\n1\nspine 1 2 3\nhead 4\nroot 1 2 3 4 5 6\n";
+    parse_string(&m, &rad, with_deg, strlen(with_deg));
+    assert_int_equal(m.angle_rad, 0);
+    amcik_motion_release(&m);
+    static const char no_unit[] = "# no unit keyword\n1\nspine 1 2 3\nhead 4\nroot 1 2 3 4 5 6\n";
+    parse_string(&m, &rad, no_unit, strlen(no_unit));
+    assert_int_equal(m.angle_rad, 1);   /* odd.asf says angle rad */
+    expect_values(&m, &rad, 0, "spine", (const double[]){1, 2, 3});
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&deg);
+    amcik_skeleton_release(&rad);
+}
+
+/* CRLF, blank and comment lines inside frames, trailing blanks and a last
+ * line without a line end: all kept, also around re-formatted lines. */
+static void test_exact_layout(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load_skeleton(&sk, amcik_test_data("tiny.asf"));
+    static const char text[] =
+        "#h\r\n:DEGREES\r\n1\r\nroot 1 2 3 4 5 6\r\n\r\nleg 1 2 3   \r\n# note\r\nfoot 1 2\r\n"
+        "2\r\nroot 1 2 3 4 5 6\r\nleg 1 2 3\r\nfoot 1 2";
+    amcik_motion m;
+    parse_string(&m, &sk, text, strlen(text));
+    assert_int_equal(m.n_frames, 2);
+    expect_output(&m, &sk, 0, text);
+    amcik_motion_set_bone(&m, &sk, 0, 2, (const double[]){4, 5, 6});
+    amcik_motion_set_bone(&m, &sk, 1, 3, (const double[]){7, 8.25});
+    expect_output(&m, &sk, 0,
+                  "#h\r\n:DEGREES\r\n1\r\nroot 1 2 3 4 5 6\r\n\r\nleg 4 5 6\r\n# note\r\nfoot 1 2\r\n"
+                  "2\r\nroot 1 2 3 4 5 6\r\nleg 1 2 3\r\nfoot 7 8.25");
+    amcik_motion_release(&m);
+
+    /* A byte order mark stays in the header bytes. */
+    static const char bom[] = "\xEF\xBB\xBF#h\n1\nroot 1 2 3 4 5 6\nleg 1 2 3\nfoot 1 2\n";
+    parse_string(&m, &sk, bom, strlen(bom));
+    assert_int_equal(m.n_frames, 1);
+    assert_int_equal(m.header_len, 6);
+    expect_output(&m, &sk, 0, bom);
+    amcik_motion_release(&m);
+
+    /* A header and no frame: a valid, empty motion written back as it was. */
+    static const char header_only[] = "# nothing yet\n:FULLY-SPECIFIED\n:DEGREES\n\n";
+    parse_string(&m, &sk, header_only, strlen(header_only));
+    assert_int_equal(m.n_frames, 0);
+    assert_int_equal(m.frame_off[0], strlen(header_only));
+    assert_int_equal(amcik_motion_find_frame(&m, 1), -1);
+    expect_output(&m, &sk, 0, header_only);
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+}
+
+static void test_create_write(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load_skeleton(&sk, amcik_test_data("tiny.asf"));
+    amcik_motion m;
+    amcik_error err;
+    assert_int_equal(amcik_motion_create(&m, &sk, 2, 5, 0, NULL, &err), AMCIK_OK);
+    assert_int_equal(m.n_frames, 2);
+    assert_int_equal(m.n_lines, 3);
+    assert_null(m.text);
+    amcik_motion_set_bone(&m, &sk, 0, 0, (const double[]){1, -2.5, 1e-7, 0.1, 90, -0.0});
+    amcik_motion_set_bone(&m, &sk, 1, 3, (const double[]){1.0 / 3, 2.0 / 3});
+    static const char expected[] =
+        ":FULLY-SPECIFIED\n:DEGREES\n"
+        "5\nroot 1 -2.5 1e-07 0.1 90 0\nleg 0 0 0\nfoot 0 0\n"
+        "6\nroot 0 0 0 0 0 0\nleg 0 0 0\nfoot 0.333333 0.666667\n";
+    expect_output(&m, &sk, 0, expected);
+    expect_output(&m, &sk, 3,
+                  ":FULLY-SPECIFIED\n:DEGREES\n"
+                  "5\nroot 1 -2.5 1e-07 0.1 90 0\nleg 0 0 0\nfoot 0 0\n"
+                  "6\nroot 0 0 0 0 0 0\nleg 0 0 0\nfoot 0.333 0.667\n");
+    assert_int_equal(amcik_motion_find_frame(&m, 6), 1);
+
+    /* What it writes reads back to the same values at full precision. */
+    size_t len;
+    char *out = write_string(&m, &sk, 17, &len);
+    amcik_motion back;
+    parse_string(&back, &sk, out, len);
+    assert_int_equal(back.n_frames, 2);
+    assert_true(back.frame_number[0] == 5 && back.frame_number[1] == 6);
+    for (long i = 0; i < 2 * m.n_channels; i++)
+        assert_true(back.values[i] == m.values[i]);
+    free(out);
+    amcik_motion_release(&back);
+
+    amcik_motion c;
+    assert_int_equal(amcik_motion_copy(&c, &m, &err), AMCIK_OK);
+    expect_output(&c, &sk, 0, expected);
+    amcik_motion_release(&c);
+    amcik_motion_release(&m);
+
+    assert_int_equal(amcik_motion_create(&m, &sk, 1, 0, 1, "# mine\n:RADIANS\n", &err), AMCIK_OK);
+    assert_int_equal(m.angle_rad, 1);
+    expect_output(&m, &sk, 0, "# mine\n:RADIANS\n0\nroot 0 0 0 0 0 0\nleg 0 0 0\nfoot 0 0\n");
+    amcik_motion_release(&m);
+    assert_int_equal(amcik_motion_create(&m, &sk, 0, 1, 1, NULL, &err), AMCIK_OK);
+    expect_output(&m, &sk, 0, ":FULLY-SPECIFIED\n:RADIANS\n");
+    amcik_motion_release(&m);
+    assert_int_equal(amcik_motion_create(&m, &sk, -1, 1, 0, NULL, &err), AMCIK_E_ARG);
+    amcik_skeleton_release(&sk);
+}
+
+/* ------------------------------------------------------------------------ */
+/* Real data                                                                 */
+
+static int shared_or_skip(void)
+{
+    if (amcik_test_shared(real[0].asf))
+        return 1;
+    print_message("skipping: ../shared/mocap is absent\n");
+    return 0;
+}
+
+/* Every .amc under ../shared/mocap/cmu, each with the one .asf of its
+ * folder: found by listing, so that a file added there is tested too. */
+typedef struct pair {
+    char asf[1024], amc[1024];
+} pair;
+
+static int list_real(pair *out, int max)
+{
+    char root[512];
+    snprintf(root, sizeof root, "%.300s", amcik_test_shared("cmu"));
+    DIR *top = opendir(root);
+    assert_non_null(top);
+    int n = 0;
+    for (struct dirent *d; (d = readdir(top)) != NULL;) {
+        if (d->d_name[0] == '.')
+            continue;
+        char dir[600], asf[1024] = "";
+        snprintf(dir, sizeof dir, "%.300s/%.200s", root, d->d_name);
+        DIR *sub = opendir(dir);
+        if (!sub)
+            continue;
+        int first = n;
+        for (struct dirent *e; (e = readdir(sub)) != NULL;) {
+            size_t len = strlen(e->d_name);
+            if (len > 4 && strcmp(e->d_name + len - 4, ".asf") == 0) {
+                assert_true(asf[0] == '\0');   /* one skeleton per subject */
+                snprintf(asf, sizeof asf, "%s/%.200s", dir, e->d_name);
+            } else if (len > 4 && strcmp(e->d_name + len - 4, ".amc") == 0 && n < max) {
+                snprintf(out[n++].amc, sizeof out->amc, "%s/%.200s", dir, e->d_name);
+            }
+        }
+        closedir(sub);
+        for (int i = first; i < n; i++)
+            snprintf(out[i].asf, sizeof out->asf, "%s", asf);
+    }
+    closedir(top);
+    return n;
+}
+
+static long expected_frames(const char *path)
+{
+    for (size_t i = 0; i < sizeof real / sizeof real[0]; i++) {
+        size_t a = strlen(path), b = strlen(real[i].amc);
+        if (a >= b && strcmp(path + a - b, real[i].amc) == 0)
+            return real[i].frames;
+    }
+    return -1;
+}
+
+static void test_real_round_trip(void **state)
+{
+    (void)state;
+    if (!shared_or_skip())
+        skip();
+    pair *files = calloc(256, sizeof *files);
+    assert_non_null(files);
+    int n = list_real(files, 256), known = 0;
+    for (int i = 0; i < n; i++) {
+        amcik_skeleton sk;
+        amcik_motion m;
+        amcik_error err;
+        assert_true(files[i].asf[0] != '\0');
+        load_skeleton(&sk, files[i].asf);
+        int rc = amcik_amc_load(&m, &sk, files[i].amc, &err);
+        show_error(rc, &err);
+        assert_int_equal(rc, AMCIK_OK);
+        long want = expected_frames(files[i].amc);
+        if (want >= 0) {
+            known++;
+            assert_int_equal(m.n_frames, want);
+            assert_int_equal(m.n_lines, 29);
+            assert_int_equal(m.frame_number[0], 1);
+            assert_int_equal(m.frame_number[m.n_frames - 1], want);
+        }
+        size_t flen;
+        char *file = amcik_test_slurp(files[i].amc, &flen);
+        size_t len;
+        char *out = write_string(&m, &sk, 0, &len);
+        if (len != flen || memcmp(out, file, len) != 0) {
+            print_error("%s: written motion differs from the file\n", files[i].amc);
+            fail();
+        }
+        free(out);
+
+        /* Edit one bone in every frame; only those lines change, and the
+         * result reads back to the edited values at the precision written. */
+        int lf = amcik_skeleton_find_bone(&sk, "lfemur");
+        assert_true(lf >= 0);
+        for (long f = 0; f < m.n_frames; f++) {
+            double v[3];
+            memcpy(v, amcik_motion_frame(&m, f) + sk.bones[lf].chan_offset, sizeof v);
+            v[0] += 1.0 / 3;
+            amcik_motion_set_bone(&m, &sk, f, lf, v);
+        }
+        out = write_string(&m, &sk, 9, &len);
+        amcik_motion back;
+        parse_string(&back, &sk, out, len);
+        assert_int_equal(back.n_frames, m.n_frames);
+        assert_int_equal(back.header_len, m.header_len);
+        for (long f = 0; f < m.n_frames; f++)
+            for (int c = 0; c < m.n_channels; c++) {
+                double a = amcik_motion_frame(&m, f)[c], b = amcik_motion_frame(&back, f)[c];
+                if (c >= sk.bones[lf].chan_offset && c < sk.bones[lf].chan_offset + 3)
+                    assert_near(b, a, 1e-8 * fabs(a) + 1e-300);
+                else
+                    assert_true(memcmp(&a, &b, sizeof a) == 0);
+            }
+        assert_memory_equal(back.line_bone, m.line_bone,
+                            (size_t)m.n_frames * (size_t)m.n_lines * sizeof *m.line_bone);
+        amcik_motion_release(&back);
+        free(out);
+        free(file);
+        amcik_motion_release(&m);
+        amcik_skeleton_release(&sk);
+    }
+    print_message("%d real motions written back byte for byte\n", n);
+    assert_int_equal(known, (int)(sizeof real / sizeof real[0]));
+    free(files);
+}
+
+/* The one frame of IK.amc: bone lines in a non-ASF order and lthumb far
+ * outside its limits (kept: limits are the IK's business, not the reader's). */
+static void test_real_ik(void **state)
+{
+    (void)state;
+    if (!shared_or_skip())
+        skip();
+    amcik_skeleton sk;
+    amcik_motion m;
+    amcik_error err;
+    load_skeleton(&sk, amcik_test_shared("cmu/subject-a/skeleton.asf"));
+    assert_int_equal(amcik_amc_load(&m, &sk, amcik_test_shared("cmu/subject-a/IK.amc"), &err),
+                     AMCIK_OK);
+    assert_string_equal(m.header, "#Unknow ASF file\n:FULLY-SPECIFIED\n:DEGREES\n");
+    expect_values(&m, &sk, 0, "lthumb", (const double[]){-1.31372, -286.656});
+    expect_values(&m, &sk, 0, "lclavicle", (const double[]){-6.12195e-015, -5.91384e-015});
+    expect_values(&m, &sk, 0, "root",
+                  (const double[]){0.590969, 17.2875, -16.0743, -1.10083, -4.485, -4.98517});
+    assert_int_equal(m.line_bone[1], amcik_skeleton_find_bone(&sk, "lfemur"));
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+}
+
+/* ------------------------------------------------------------------------ */
+/* The number scanner against strtod                                         */
+
+static long n_compared;
+
+/* The scanner on [s, s + n) must agree with strtod bit for bit: same value,
+ * whole token consumed; overflow where strtod gives infinity. */
+static void compare_strtod(const char *s, size_t n)
+{
+    char buf[AMCIK_NUM_LEN_MAX + 1];
+    assert_true(n <= AMCIK_NUM_LEN_MAX);
+    memcpy(buf, s, n);
+    buf[n] = '\0';
+    errno = 0;
+    char *end;
+    double want = strtod(buf, &end);
+    int range = errno == ERANGE && isinf(want);
+    const char *stop;
+    double got = 0;
+    int st = amcik_scan_double(s, s + n, &stop, &got);
+    n_compared++;
+    if (range) {
+        if (st != AMCIK_NUM_RANGE) {
+            print_error("'%s': expected an overflow, got status %d value %.17g\n", buf, st, got);
+            fail();
+        }
+        return;
+    }
+    if (st != AMCIK_NUM_OK || stop != s + n || end != buf + n ||
+        memcmp(&got, &want, sizeof got) != 0) {
+        print_error("'%s': status %d, consumed %d of %d, %a vs strtod %a\n", buf, st,
+                    (int)(stop - s), (int)n, got, want);
+        fail();
+    }
+}
+
+static void test_scan_real_values(void **state)
+{
+    (void)state;
+    if (!shared_or_skip())
+        skip();
+    n_compared = 0;
+    pair *files = calloc(256, sizeof *files);
+    assert_non_null(files);
+    int n_files = list_real(files, 256);
+    for (int i = 0; i < n_files; i++) {
+        size_t len;
+        char *text = amcik_test_slurp(files[i].amc, &len);
+        /* Every token after the first of a line that starts with a letter. */
+        for (char *line = text; line < text + len;) {
+            char *nl = memchr(line, '\n', (size_t)(text + len - line));
+            char *e = nl ? nl : text + len;
+            if (e > line && e[-1] == '\r')
+                e--;
+            if ((*line >= 'a' && *line <= 'z') || (*line >= 'A' && *line <= 'Z')) {
+                char *p = line;
+                while (p < e && *p != ' ')
+                    p++;
+                while (p < e) {
+                    while (p < e && *p == ' ')
+                        p++;
+                    char *t = p;
+                    while (p < e && *p != ' ')
+                        p++;
+                    if (p > t)
+                        compare_strtod(t, (size_t)(p - t));
+                }
+            }
+            line = nl ? nl + 1 : text + len;
+        }
+        free(text);
+    }
+    free(files);
+    print_message("compared %ld real values with strtod\n", n_compared);
+    assert_true(n_compared > 500000);
+}
+
+static uint64_t rng_state = 0x9e3779b97f4a7c15ULL;
+
+static uint64_t rng(void)
+{
+    /* xorshift64*: deterministic, so a failure reproduces. */
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return rng_state * 2685821657736338717ULL;
+}
+
+static unsigned rnd(unsigned n)
+{
+    return (unsigned)(rng() % n);
+}
+
+static size_t put_digits(char *s, unsigned n, int first_nonzero)
+{
+    for (unsigned i = 0; i < n; i++)
+        s[i] = (char)('0' + (i == 0 && first_nonzero ? 1 + rnd(9) : rnd(10)));
+    return n;
+}
+
+static size_t put_exponent(char *s, int lo, int hi, int pad)
+{
+    int e = lo + (int)rnd((unsigned)(hi - lo + 1));
+    const char *sign = e < 0 ? "-" : rnd(2) ? "+" : "";
+    return (size_t)sprintf(s, "%c%s%0*d", rnd(2) ? 'e' : 'E', sign, pad, e < 0 ? -e : e);
+}
+
+static void test_scan_random(void **state)
+{
+    (void)state;
+    char s[96];
+    n_compared = 0;
+    for (int i = 0; i < 100000; i++) {
+        size_t n = 0;
+        int kind = (int)rnd(6);
+        if (rnd(2))
+            s[n++] = rnd(4) ? '-' : '+';
+        switch (kind) {
+        case 0:   /* short decimals, as in motion files */
+            n += put_digits(s + n, 1 + rnd(4), 0);
+            s[n++] = '.';
+            n += put_digits(s + n, rnd(7), 0);
+            if (rnd(4) == 0)
+                n += put_exponent(s + n, -25, 25, (int)rnd(4));
+            break;
+        case 1: { /* long mantissas, 17-25 digits, the point anywhere */
+            unsigned d = 17 + rnd(9), point = rnd(d + 1);
+            char digits[32];
+            put_digits(digits, d, 1);
+            for (unsigned k = 0; k < d; k++) {
+                if (k == point)
+                    s[n++] = '.';
+                s[n++] = digits[k];
+            }
+            n += put_exponent(s + n, -320, 320, (int)rnd(4));
+            break;
+        }
+        case 2:   /* subnormals and the underflow edge */
+            n += put_digits(s + n, 1 + rnd(20), 1);
+            n += put_exponent(s + n, -345, -300, 0);
+            break;
+        case 3:   /* integers around 2^53 and 2^64 */
+            n += put_digits(s + n, 15 + rnd(6), 1);
+            break;
+        case 4:   /* the fast path's edge: exponents near +-22, 15-16 digits */
+            n += put_digits(s + n, 1 + rnd(16), 1);
+            n += put_exponent(s + n, -24, 24, 0);
+            break;
+        default:  /* overflow and the largest doubles */
+            n += put_digits(s + n, 1 + rnd(18), 1);
+            if (rnd(2)) {
+                s[n++] = '.';
+                n += put_digits(s + n, 1 + rnd(5), 0);
+            }
+            n += put_exponent(s + n, 290, 330, 0);
+            break;
+        }
+        compare_strtod(s, n);
+    }
+    /* Halfway cases that need the slow path to round correctly. */
+    compare_strtod("9007199254740993", 16);
+    compare_strtod("9007199254740995", 16);
+    compare_strtod("2.2250738585072011e-308", 23);
+    compare_strtod("2.4703282292062327e-324", 23);
+    compare_strtod("2.4703282292062328e-324", 23);
+    compare_strtod("1.7976931348623158e308", 22);
+    compare_strtod("1.7976931348623159e308", 22);
+    assert_int_equal(n_compared, 100007);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(test_tiny_values, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_unchanged_round_trip, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_set_bone_write, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_bad_precision, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_write_error, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_find_frame, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_copy, setup_tiny, teardown_tiny),
+        cmocka_unit_test(test_orders_and_units),
+        cmocka_unit_test(test_exact_layout),
+        cmocka_unit_test(test_create_write),
+        cmocka_unit_test(test_real_round_trip),
+        cmocka_unit_test(test_real_ik),
+        cmocka_unit_test(test_scan_real_values),
+        cmocka_unit_test(test_scan_random),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
