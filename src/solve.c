@@ -304,7 +304,7 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job.src = src;
     job.out = out;
     job.o = o;
-    job.rows = malloc(slots * sizeof *job.rows);
+    job.rows = calloc(slots, sizeof *job.rows);   /* zeroed padding: rows compare with memcmp */
     job.row_used = calloc(slots, 1);
     job.frame_status = malloc((size_t)(src->n_frames > 0 ? src->n_frames : 1));
     worker *ws = calloc((size_t)threads, sizeof *ws);
