@@ -843,19 +843,20 @@ const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, do
 
 int amcik_ik_jacobian(amcik_ik_problem *p, const double *chan, double *J, int ld)
 {
-    ik_ws w;
-    ws_layout(p, &w, p->ws);
-    memcpy(w.cur, chan, (size_t)p->sk->n_channels * sizeof(double));
-    pose_bones(p, p->rel, p->n_rel, w.cur);
+    pose_bones(p, p->rel, p->n_rel, chan);
     ik_comp all = {p->n_eff, p->all_eff, p->n_var, p->all_var, 0, NULL};
     return build_jacobian(p, &all, J, ld);
 }
 
 void amcik_ik_effector_position(amcik_ik_problem *p, const double *chan, int i, double pos[3])
 {
-    ik_ws w;
-    ws_layout(p, &w, p->ws);
-    memcpy(w.cur, chan, (size_t)p->sk->n_channels * sizeof(double));
-    pose_bones(p, p->rel, p->n_rel, w.cur);
+    pose_bones(p, p->rel, p->n_rel, chan);
     effector_point(p, i, pos);
+}
+
+void amcik_ik_effector_positions(amcik_ik_problem *p, const double *chan, double *pos)
+{
+    pose_bones(p, p->rel, p->n_rel, chan);
+    for (int i = 0; i < p->n_eff; i++)
+        effector_point(p, i, pos + 3 * i);
 }

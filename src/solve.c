@@ -44,6 +44,7 @@ typedef struct worker {
     int index;
     amcik_ik_problem ik;
     double *chan;              /* n_channels */
+    double *pos_before, *pos_after;   /* n_eff * 3: effector positions of the source, the result */
     pthread_t thread;
 } worker;
 
@@ -102,11 +103,12 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     if (!any_above)
         return 1;
     int again = 0;
+    amcik_ik_effector_positions(&w->ik, w->chan, w->pos_after);
     for (int i = 0; i < n_eff; i++) {
         if (!plan->eff[i].above || !effector_in_range(plan, f, i))
             continue;
         double *p = above_pos + 3 * i;
-        amcik_ik_effector_position(&w->ik, w->chan, i, p);
+        memcpy(p, w->pos_after + 3 * i, 3 * sizeof(double));
         if (p[1] < plan->eff[i].floor - FLOOR_SLACK) {
             p[1] = plan->eff[i].floor;
             use_above[i] = 1;
@@ -125,15 +127,17 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
     solve_job *job = w->job;
     const amcik_plan *plan = job->plan;
     const double *src = amcik_motion_frame(job->src, f);
+    amcik_ik_effector_positions(&w->ik, src, w->pos_before);
+    amcik_ik_effector_positions(&w->ik, w->chan, w->pos_after);
     for (int i = 0; i < plan->n_eff; i++) {
         amcik_ik_effector *e = &w->ik.eff[i];
         if (!e->active || (plan->eff[i].above && !use_above[i]))
             continue;
         size_t slot = (size_t)f * plan->n_eff + i;
         amcik_solve_row *row = &job->rows[slot];
-        double before[3], d2b = 0, d2a = 0;
-        amcik_ik_effector_position(&w->ik, src, i, before);
-        amcik_ik_effector_position(&w->ik, w->chan, i, row->achieved);
+        const double *before = w->pos_before + 3 * i;
+        double d2b = 0, d2a = 0;
+        memcpy(row->achieved, w->pos_after + 3 * i, sizeof row->achieved);
         for (int d = 0; d < 3; d++) {
             row->target[d] = e->target[d];
             d2b += (e->target[d] - before[d]) * (e->target[d] - before[d]);
@@ -192,10 +196,13 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     unsigned char *movable = calloc((size_t)sk->n_channels, 1);
     amcik_ik_effector *eff = calloc((size_t)(plan->n_eff > 0 ? plan->n_eff : 1), sizeof *eff);
     w->chan = malloc((size_t)sk->n_channels * sizeof *w->chan);
-    if (!movable || !eff || !w->chan) {
+    w->pos_before = malloc((size_t)(plan->n_eff > 0 ? plan->n_eff : 1) * 6 * sizeof(double));
+    w->pos_after = w->pos_before ? w->pos_before + 3 * (plan->n_eff > 0 ? plan->n_eff : 1) : NULL;
+    if (!movable || !eff || !w->chan || !w->pos_before) {
         free(movable);
         free(eff);
         free(w->chan);
+        free(w->pos_before);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
     for (int c = 0; c < sk->n_channels; c++) {
@@ -214,7 +221,9 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     free(eff);
     if (rc) {
         free(w->chan);
+        free(w->pos_before);
         w->chan = NULL;
+        w->pos_before = w->pos_after = NULL;
     }
     return rc;
 }
@@ -223,6 +232,7 @@ static void worker_release(worker *w)
 {
     amcik_ik_problem_release(&w->ik);
     free(w->chan);
+    free(w->pos_before);
 }
 
 void amcik_solve_report_release(amcik_solve_report *r)

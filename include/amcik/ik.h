@@ -118,7 +118,9 @@ const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, do
  * (rotation) or per unit (translation).  Returns the number of rows. */
 int amcik_ik_jacobian(amcik_ik_problem *p, const double *chan, double *J, int ld);
 
-/* Position of effector i at pose chan, by FK (for tests and statistics). */
+/* Position of effector i at pose chan, by FK of the bones it depends on. */
 void amcik_ik_effector_position(amcik_ik_problem *p, const double *chan, int i, double pos[3]);
+/* The positions of every effector (pos: n_eff * 3) for one posing. */
+void amcik_ik_effector_positions(amcik_ik_problem *p, const double *chan, double *pos);
 
 #endif
