@@ -4,8 +4,15 @@
  * (plan.c), solves every frame (solve.c) and writes the edited AMC, the
  * per-frame statistics CSV and the summary JSON, each atomically, plus a
  * short table on stderr.
+ *
+ * With a retarget: section or --to TARGET.asf the plan comes from
+ * retarget.c instead (the naive copy on the target skeleton plus follow,
+ * pin and floor targets, the script's constraints on top), the output is
+ * the target skeleton's AMC and the summary gains a "retarget" object;
+ * --contacts writes the contacts found.  The script is then optional.
  */
 #include "cli.h"
+#include "amcik/retarget.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
 #include "amcik/stats.h"
@@ -46,28 +53,43 @@ static int open_output(amcik_out *out, const char *path, const char *const *inpu
 
 typedef struct solve_args {
     const char *skel, *motion, *script, *out, *stats, *summary, *threads, *frames, *prec;
+    const char *to, *contacts;
     int quiet, strict;
 } solve_args;
 
+/* What a retarget adds to the outputs; all NULL for a plain solve. */
+typedef struct retarget_out {
+    const amcik_retargeting *rt;
+    const amcik_retarget_metrics *m;
+    const char *json;          /* the summary's "retarget" member */
+} retarget_out;
+
 static int write_outputs(const solve_args *a, const amcik_skeleton *sk, const amcik_plan *plan,
                          const amcik_motion *out_m, const amcik_solve_report *rep,
-                         const amcik_constraint_summary *sum, int precision)
+                         const amcik_constraint_summary *sum, int precision,
+                         const retarget_out *ro)
 {
-    const char *inputs[3] = {a->skel, a->motion, a->script};
-    amcik_out o_amc = {0}, o_stats = {0}, o_sum = {0};
+    const char *inputs[4] = {a->skel, a->motion, a->script ? a->script : a->skel,
+                             ro->rt ? ro->rt->target_skeleton : a->skel};
+    amcik_out o_amc = {0}, o_stats = {0}, o_sum = {0}, o_con = {0};
     amcik_error err;
     amcik_error_clear(&err);
-    int rc = open_output(&o_amc, a->out, inputs, 3);
+    int rc = open_output(&o_amc, a->out, inputs, 4);
     if (!rc && a->stats)
-        rc = open_output(&o_stats, a->stats, inputs, 3);
+        rc = open_output(&o_stats, a->stats, inputs, 4);
     if (!rc && a->summary)
-        rc = open_output(&o_sum, a->summary, inputs, 3);
+        rc = open_output(&o_sum, a->summary, inputs, 4);
+    if (!rc && a->contacts)
+        rc = open_output(&o_con, a->contacts, inputs, 4);
     if (!rc && amcik_amc_write(out_m, sk, o_amc.fp, precision, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && a->stats && amcik_stats_write_csv(o_stats.fp, plan, rep, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && a->summary &&
-        amcik_stats_write_json(o_sum.fp, sk, plan, rep, sum, NULL, &err) != AMCIK_OK)
+        amcik_stats_write_json(o_sum.fp, sk, plan, rep, sum, ro->json, &err) != AMCIK_OK)
+        rc = cli_report(&err);
+    if (!rc && a->contacts &&
+        amcik_retarget_write_contacts_csv(o_con.fp, ro->rt, ro->m, &err) != AMCIK_OK)
         rc = cli_report(&err);
     /* All or nothing: commit only when every output was written. */
     if (!rc)
@@ -78,18 +100,33 @@ static int write_outputs(const solve_args *a, const amcik_skeleton *sk, const am
         rc = cli_finish_output(&o_stats, rc);
     if (a->summary)
         rc = cli_finish_output(&o_sum, rc);
+    if (a->contacts)
+        rc = cli_finish_output(&o_con, rc);
     return rc;
+}
+
+/* The retarget's line of the stderr table. */
+static void retarget_table(const amcik_retargeting *rt, const amcik_retarget_metrics *m)
+{
+    fprintf(stderr, "retarget onto %s, root scale %.4g: %d contacts; skate %.4g -> %.4g (%.1f%% less); "
+                    "penetration %.3g -> %.3g; effectors within %g on >= %.2f%% of their frames\n",
+            rt->target_skeleton, rt->root_scale, rt->contacts.n, m->skate_total_naive,
+            m->skate_total_result, 100 * m->skate_cut, m->penetration_max_naive,
+            m->penetration_max_result, AMCIK_RETARGET_REACH_TOL, 100 * m->within_min);
 }
 
 static int check_args(solve_args *a, long *threads, long *precision)
 {
     const cli_cmd *cmd = &cli_cmd_solve;
-    if (!a->skel || !a->motion || !a->script)
-        return cli_usage_error(cmd, "needs -s SKEL.asf, -m MOTION.amc and -c SCRIPT.yaml");
+    if (!a->skel || !a->motion || (!a->script && !a->to))
+        return cli_usage_error(cmd, "needs -s SKEL.asf, -m MOTION.amc and -c SCRIPT.yaml "
+                                    "(or --to TARGET.asf)");
     int to_stdout = (strcmp(a->out, "-") == 0) + (a->stats && strcmp(a->stats, "-") == 0) +
-                    (a->summary && strcmp(a->summary, "-") == 0);
+                    (a->summary && strcmp(a->summary, "-") == 0) +
+                    (a->contacts && strcmp(a->contacts, "-") == 0);
     if (to_stdout > 1)
-        return cli_usage_error(cmd, "only one of -o, --stats and --summary may be '-' (stdout)");
+        return cli_usage_error(cmd, "only one of -o, --stats, --summary and --contacts may be "
+                                    "'-' (stdout)");
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     *threads = cores > 0 ? cores : 1;
     int rc = 0;
@@ -111,7 +148,8 @@ static int run(int argc, char **argv)
         {"stats", 0, &a.stats, NULL},        {"summary", 0, &a.summary, NULL},
         {"threads", 'j', &a.threads, NULL},  {"frames", 0, &a.frames, NULL},
         {"precision", 0, &a.prec, NULL},     {"quiet", 'q', NULL, &a.quiet},
-        {"strict", 0, NULL, &a.strict},
+        {"strict", 0, NULL, &a.strict},      {"to", 0, &a.to, NULL},
+        {"contacts", 0, &a.contacts, NULL},
     };
     const char *pos[1];
     int n_pos;
@@ -124,55 +162,99 @@ static int run(int argc, char **argv)
     amcik_frameset_init(&fs);
     if (a.frames && (rc = cli_frames(&cli_cmd_solve, &fs, a.frames)))
         return rc;
-    amcik_skeleton sk;
+    amcik_skeleton sk, dst;
     amcik_motion src, out_m;
     amcik_script sc;
     amcik_plan plan;
+    amcik_retargeting rt;
+    amcik_retarget_metrics rm;
     amcik_solve_report rep;
     amcik_constraint_summary *sum = NULL;
     amcik_error err;
+    char *extra = NULL;
     amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
+    amcik_skeleton_init(&dst);
     amcik_motion_init(&src);
     amcik_motion_init(&out_m);
     amcik_script_init(&sc);
     amcik_plan_init(&plan);
+    amcik_retarget_init(&rt);
+    memset(&rm, 0, sizeof rm);
     memset(&rep, 0, sizeof rep);
     rc = cli_load_skeleton(&sk, a.skel);
     if (!rc)
         rc = cli_load_motion(&src, &sk, a.motion);
-    if (!rc && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
-                amcik_script_check_motion(&sc, &src, &err) != AMCIK_OK ||
-                amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK))
+    if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
+                            amcik_script_check_motion(&sc, &src, &err) != AMCIK_OK))
         rc = cli_report(&err);
+    /* Which skeleton, plan and starting motion the solve works on. */
+    const amcik_skeleton *solve_sk = &sk;
+    const amcik_plan *solve_plan = &plan;
+    const amcik_motion *solve_src = &src;
+    int retarget = a.to || sc.retarget.present;
+    const char *to = a.to ? a.to : sc.retarget.to;
+    if (!rc && retarget && !to[0])
+        rc = cli_usage_error(&cli_cmd_solve, "the script's retarget: section has no 'to'; "
+                                             "give one there or --to TARGET.asf");
+    if (!rc && !retarget && a.contacts)
+        rc = cli_usage_error(&cli_cmd_solve, "--contacts needs a retarget (--to or a retarget: "
+                                             "section)");
+    if (!rc && retarget) {
+        rc = cli_load_skeleton(&dst, to);
+        amcik_retarget_options ropt;
+        amcik_retarget_options_default(&ropt);
+        ropt.source_motion = a.motion;
+        ropt.source_skeleton = a.skel;
+        ropt.target_skeleton = to;
+        ropt.producer = "amcik " AMCIK_VERSION;
+        if (!rc && amcik_retarget_prepare(&rt, &sk, &src, &dst, &sc, &ropt, &err) != AMCIK_OK)
+            rc = cli_report(&err);
+        solve_sk = &dst;
+        solve_plan = &rt.plan;
+        solve_src = &rt.naive;
+    } else if (!rc && amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK) {
+        rc = cli_report(&err);
+    }
     progress pr = {now()};
     amcik_solve_options so = {(int)threads, a.frames ? &fs : NULL, NULL, &pr};
     if (!a.quiet && isatty(STDERR_FILENO))
         so.progress = show_progress;
-    if (!rc && amcik_solve_run(&sk, &plan, &src, &out_m, &so, &rep, &err) != AMCIK_OK)
+    if (!rc && amcik_solve_run(solve_sk, solve_plan, solve_src, &out_m, &so, &rep, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (so.progress && !rc)
         fputc('\n', stderr);
     if (!rc) {
-        sum = calloc((size_t)(plan.n_eff > 0 ? plan.n_eff : 1), sizeof *sum);
-        if (!sum || amcik_stats_summarize(&plan, &rep, sum, &err) != AMCIK_OK)
+        sum = calloc((size_t)(solve_plan->n_eff > 0 ? solve_plan->n_eff : 1), sizeof *sum);
+        if (!sum || amcik_stats_summarize(solve_plan, &rep, sum, &err) != AMCIK_OK)
             rc = cli_report(&err);
     }
+    if (!rc && retarget && (amcik_retarget_evaluate(&rt, &out_m, &rep, &rm, &err) != AMCIK_OK ||
+                            amcik_retarget_summary_json(&rt, &rm, &extra, &err) != AMCIK_OK))
+        rc = cli_report(&err);
+    retarget_out ro = {retarget ? &rt : NULL, retarget ? &rm : NULL, extra};
     if (!rc)
-        rc = write_outputs(&a, &sk, &plan, &out_m, &rep, sum, (int)precision);
-    if (!rc && !a.quiet)
-        amcik_stats_write_table(stderr, &plan, &rep, sum);
+        rc = write_outputs(&a, solve_sk, solve_plan, &out_m, &rep, sum, (int)precision, &ro);
+    if (!rc && !a.quiet) {
+        amcik_stats_write_table(stderr, solve_plan, &rep, sum);
+        if (retarget)
+            retarget_table(&rt, &rm);
+    }
     if (!rc && a.strict && rep.status_count[AMCIK_IK_CONVERGED] != rep.frames_solved) {
         fprintf(stderr, "amcik: %ld of %ld solved frames did not converge (--strict)\n",
                 rep.frames_solved - rep.status_count[AMCIK_IK_CONVERGED], rep.frames_solved);
         rc = EXIT_UNSOLVED;
     }
+    free(extra);
     free(sum);
+    amcik_retarget_metrics_release(&rm);
     amcik_solve_report_release(&rep);
+    amcik_retarget_release(&rt);
     amcik_plan_release(&plan);
     amcik_script_release(&sc);
     amcik_motion_release(&out_m);
     amcik_motion_release(&src);
+    amcik_skeleton_release(&dst);
     amcik_skeleton_release(&sk);
     amcik_frameset_release(&fs);
     return rc;
@@ -183,11 +265,19 @@ const cli_cmd cli_cmd_solve = {
     "Usage: amcik solve -s SKEL.asf -m MOTION.amc -c SCRIPT.yaml [-o OUT.amc]\n"
     "                   [--stats STATS.csv] [--summary SUMMARY.json] [--threads N]\n"
     "                   [--frames SEL] [--precision N] [--quiet] [--strict]\n"
+    "                   [--to TARGET.asf] [--contacts CONTACTS.csv]\n"
     "\n"
     "Every frame: the script's active constraints become effector targets and one\n"
     "simultaneous IK solve moves their chains; the frame is written.  A frame with\n"
     "no active constraint is written unchanged, byte for byte, and in a changed\n"
     "frame only the changed bones' lines change.  See amcik-script(5).\n"
+    "\n"
+    "Retargeting (a retarget: section, or --to): the motion is copied onto the\n"
+    "target skeleton (same topology, other lengths), the root's path scaled; the\n"
+    "follow effectors track the scaled source, every foot contact found on the\n"
+    "source is pinned, the feet stay above the floor, and the script's own\n"
+    "constraints apply on top.  The output is the target's AMC; the summary gains\n"
+    "a \"retarget\" object (skate and penetration, naive copy vs result; reach).\n"
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
@@ -200,5 +290,8 @@ const cli_cmd cli_cmd_solve = {
     "      --frames SEL      solve only these frames (e.g. 1-100,200); others unchanged\n"
     "      --precision N     significant digits of changed values (default 6)\n"
     "  -q, --quiet           no progress line and no summary table on stderr\n"
-    "      --strict          exit 5 when any solved frame did not converge\n",
+    "      --strict          exit 5 when any solved frame did not converge\n"
+    "      --to FILE         retarget onto this ASF (overrides the script's retarget: to;\n"
+    "                        without -c, a retarget with every default)\n"
+    "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n",
 };

@@ -651,7 +651,8 @@ static void trial_point(const ik_comp *cp, ik_ws *w, double alpha, const amcik_i
     }
 }
 
-static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const amcik_ik_options *o)
+static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const double *start,
+                        const amcik_ik_options *o)
 {
     memcpy(w->cur, src, (size_t)p->sk->n_channels * sizeof(double));
     for (int j = 0; j < p->n_var; j++) {
@@ -670,6 +671,11 @@ static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const 
         if (!p->var_on[j]) {
             w->lo[j] = w->hi[j] = w->x[j];
             w->lo_f[j] = w->hi_f[j] = v;
+        } else if (start) {
+            double s = start[p->var_chan[j]];
+            s = s < w->lo_f[j] ? w->lo_f[j] : (s > w->hi_f[j] ? w->hi_f[j] : s);
+            w->cur[p->var_chan[j]] = s;
+            w->x[j] = w->trial[j] = rot ? s * p->angle_scale : s;
         }
         w->held[j] = 0;
     }
@@ -818,6 +824,13 @@ static ik_comp component(const amcik_ik_problem *p, int c)
 const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, double *out,
                                       const amcik_ik_options *o)
 {
+    return amcik_ik_solve_from(p, src, NULL, out, o);
+}
+
+const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *src,
+                                           const double *start, double *out,
+                                           const amcik_ik_options *o)
+{
     ik_ws w;
     ws_layout(p, &w, p->ws);
     amcik_ik_result *r = &p->result;
@@ -828,7 +841,7 @@ const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, do
     memset(r->eff_iterations, 0, n * sizeof(int));
     for (size_t i = 0; i < n; i++)
         r->eff_status[i] = AMCIK_IK_CONVERGED;
-    frame_setup(p, &w, src, o);
+    frame_setup(p, &w, src, start, o);
     for (int c = 0; c < p->n_comp; c++) {
         ik_comp cp = component(p, c);
         int any = 0;

@@ -34,6 +34,8 @@ void amcik_plan_init(amcik_plan *p)
 {
     memset(p, 0, sizeof *p);
     amcik_ik_options_default(&p->opts);
+    p->coherence = 8;
+    p->coherence_passes = 1;
 }
 
 void amcik_plan_release(amcik_plan *p)
@@ -116,10 +118,11 @@ static int frame_selected(const amcik_frameset *fs, long num)
 
 /* Chain channels: every dof of the chain bones except the root's (the root
  * moves only through the script's root: section). */
-static void chain_mask(const amcik_skeleton *sk, const amcik_constraint *c, unsigned char *mask)
+static void chain_mask(const amcik_skeleton *sk, const amcik_constraint *c, const int *map,
+                       unsigned char *mask)
 {
     for (int k = 0; k < c->n_chain; k++) {
-        int b = c->chain[k];
+        int b = map ? map[c->chain[k]] : c->chain[k];
         if (b == 0)
             continue;
         for (int d = 0; d < sk->bones[b].n_dof; d++)
@@ -128,7 +131,7 @@ static void chain_mask(const amcik_skeleton *sk, const amcik_constraint *c, unsi
 }
 
 /* The source position of every constraint's effector point and rotation, per frame. */
-static int source_effectors(const amcik_skeleton *sk, const amcik_script *sc,
+static int source_effectors(const amcik_skeleton *sk, const amcik_script *sc, const int *map,
                             const amcik_motion *src, double *pos, double *R, amcik_error *err)
 {
     amcik_pose pose;
@@ -140,7 +143,8 @@ static int source_effectors(const amcik_skeleton *sk, const amcik_script *sc,
         amcik_fk(sk, amcik_motion_frame(src, f), scale, &pose);
         for (int i = 0; i < nc; i++) {
             const amcik_constraint *c = &sc->constraints[i];
-            const double *G = pose.G + 9 * c->effector, *e = pose.end + 3 * c->effector;
+            int b = map ? map[c->effector] : c->effector;
+            const double *G = pose.G + 9 * b, *e = pose.end + 3 * b;
             double off[3] = {
                 G[0] * c->effector_offset[0] + G[1] * c->effector_offset[1] + G[2] * c->effector_offset[2],
                 G[3] * c->effector_offset[0] + G[4] * c->effector_offset[1] + G[5] * c->effector_offset[2],
@@ -208,14 +212,8 @@ static void range_targets(const amcik_constraint *c, int i, int nc, const amcik_
     }
 }
 
-int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_script *sc,
-                           const amcik_motion *src, amcik_error *err)
+void amcik_plan_set_solver(amcik_plan *p, const amcik_solver_opts *so)
 {
-    int nc = sc->n_constraints;
-    int rc = amcik_plan_alloc(p, nc, src->n_frames, sk->n_channels, err);
-    if (rc)
-        return rc;
-    const amcik_solver_opts *so = &sc->solver;
     p->opts.method = so->method == AMCIK_METHOD_PINV  ? AMCIK_LSQ_PINV
                      : so->method == AMCIK_METHOD_DLS ? AMCIK_LSQ_DLS
                                                       : AMCIK_LSQ_SDLS;
@@ -224,6 +222,21 @@ int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_
     p->opts.damping = so->damping;
     p->opts.joint_limits = so->joint_limits;
     p->opts.stay_close = so->stay_close;
+    p->coherence = so->coherence;
+    p->coherence_passes = so->coherence_passes;
+}
+
+int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
+                          const amcik_script *sc, const int *bone_map, const amcik_motion *src,
+                          amcik_error *err)
+{
+    int nc = sc->n_constraints, ne = p->n_eff;
+    if (first < 0 || first + nc > ne || p->n_frames != src->n_frames) {
+        amcik_plan_release(p);
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                          "plan of %d effectors over %ld frames has no room for %d constraints at %d",
+                          ne, p->n_frames, nc, first);
+    }
     const amcik_bone *root = &sk->bones[0];
     for (int d = 0; d < root->n_dof; d++) {
         int ch = root->dof[d];
@@ -231,26 +244,29 @@ int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_
             (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ && sc->root_rotate))
             p->root_mask[root->chan_offset + d] = 1;
     }
-    size_t n = (size_t)(src->n_frames > 0 ? src->n_frames : 1) * (size_t)(nc > 0 ? nc : 1);
+    if (nc == 0)
+        return AMCIK_OK;
+    /* Targets are computed per constraint (stride nc) and then placed at
+     * plan slot first + i (stride ne). */
+    size_t n = (size_t)(src->n_frames > 0 ? src->n_frames : 1) * (size_t)nc;
     double *pos = malloc(n * 3 * sizeof *pos), *R = malloc(n * 9 * sizeof *R);
-    if (!pos || !R) {
-        free(pos);
-        free(R);
-        amcik_plan_release(p);
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    }
-    rc = source_effectors(sk, sc, src, pos, R, err);
+    amcik_plan_target *t = calloc(n, sizeof *t);
+    int rc = AMCIK_OK;
+    if (!pos || !R || !t)
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    if (rc == AMCIK_OK)
+        rc = source_effectors(sk, sc, bone_map, src, pos, R, err);
     for (int i = 0; i < nc && rc == AMCIK_OK; i++) {
         const amcik_constraint *c = &sc->constraints[i];
-        amcik_plan_effector *e = &p->eff[i];
+        amcik_plan_effector *e = &p->eff[first + i];
         snprintf(e->name, sizeof e->name, "%s", c->name);
-        e->bone = c->effector;
+        e->bone = bone_map ? bone_map[c->effector] : c->effector;
         memcpy(e->point, c->effector_offset, sizeof e->point);
         e->orientation = c->orientation_source;
         e->weight = c->weight;
         e->above = c->kind == AMCIK_TARGET_ABOVE;
         e->floor = c->above;
-        chain_mask(sk, c, e->chain);
+        chain_mask(sk, c, bone_map, e->chain);
         long f = 0;
         while (f < src->n_frames) {
             if (!frame_selected(&c->frames, src->frame_number[f])) {
@@ -260,15 +276,29 @@ int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_
             long f1 = f;
             while (f1 + 1 < src->n_frames && frame_selected(&c->frames, src->frame_number[f1 + 1]))
                 f1++;
-            range_targets(c, i, nc, src, pos, f, f1, p->t);
+            range_targets(c, i, nc, src, pos, f, f1, t);
             f = f1 + 1;
         }
-        for (f = 0; f < src->n_frames; f++)
-            memcpy(p->t[(size_t)f * nc + i].R, R + 9 * ((size_t)f * nc + i), 9 * sizeof(double));
+        for (f = 0; f < src->n_frames; f++) {
+            amcik_plan_target *dst = &p->t[(size_t)f * ne + first + i];
+            *dst = t[(size_t)f * nc + i];
+            memcpy(dst->R, R + 9 * ((size_t)f * nc + i), 9 * sizeof(double));
+        }
     }
     free(pos);
     free(R);
+    free(t);
     if (rc)
         amcik_plan_release(p);
     return rc;
+}
+
+int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_script *sc,
+                           const amcik_motion *src, amcik_error *err)
+{
+    int rc = amcik_plan_alloc(p, sc->n_constraints, src->n_frames, sk->n_channels, err);
+    if (rc)
+        return rc;
+    amcik_plan_set_solver(p, &sc->solver);
+    return amcik_plan_add_script(p, 0, sk, sc, NULL, src, err);
 }

@@ -14,7 +14,8 @@
  *                    retarget: retarget }        [absent]
  *   solver     ::= { method: pinv|dls|sdls [sdls]   tolerance: NUM > 0 [1.0e-4]
  *                    max_iterations: INT >= 1 [100] damping: NUM >= 0 [0.05]
- *                    joint_limits: BOOL [true]      stay_close: NUM >= 0 [0.01] }
+ *                    joint_limits: BOOL [true]      stay_close: NUM >= 0 [0.01]
+ *                    coherence: INT >= 0 [8]        coherence_passes: INT >= 1 [1] }
  *   root       ::= { translate: BOOL | [x|y|z, ...] [false]   rotate: BOOL [false] }
  *   constraint ::= { name: NAME                  required, unique
  *                    effector: BONE              required; the END of the bone
@@ -61,6 +62,8 @@
  *   processed as version, solver, frames, root, constraints, retarget,
  *   because constraints use the frames and root settings.
  */
+#define COHERENCE_DEFAULT 8   /* see solve.c: the coherence passes */
+
 #include "amcik/script.h"
 #include "amcik/io.h"
 
@@ -623,7 +626,7 @@ static int get_frames(ctx *c, const node *k, const node *v, amcik_frameset *fs)
 typedef int (*key_fn)(ctx *c, const node *k, const node *v, void *obj);
 
 typedef struct key_def {
-    char name[16];           /* inline, so that amcik_nearest_name can scan the table */
+    char name[24];           /* inline, so that amcik_nearest_name can scan the table */
     key_fn fn;
 } key_def;
 
@@ -725,10 +728,21 @@ static int solver_stay_close(ctx *c, const node *k, const node *v, void *obj)
     return get_number(c, k, v, NONNEG, &((amcik_solver_opts *)obj)->stay_close);
 }
 
+static int solver_coherence(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_int(c, k, v, 0, &((amcik_solver_opts *)obj)->coherence);
+}
+
+static int solver_coherence_passes(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_int(c, k, v, 1, &((amcik_solver_opts *)obj)->coherence_passes);
+}
+
 static const key_def solver_keys[] = {
     {"method", solver_method},       {"tolerance", solver_tolerance},
     {"max_iterations", solver_max_iterations}, {"damping", solver_damping},
     {"joint_limits", solver_joint_limits}, {"stay_close", solver_stay_close},
+    {"coherence", solver_coherence}, {"coherence_passes", solver_coherence_passes},
 };
 
 static int root_translate(ctx *c, const node *k, const node *v, void *obj)
@@ -1272,6 +1286,8 @@ void amcik_solver_opts_default(amcik_solver_opts *o)
     o->damping = 0.05;
     o->joint_limits = 1;
     o->stay_close = 0.01;
+    o->coherence = COHERENCE_DEFAULT;
+    o->coherence_passes = 1;
 }
 
 void amcik_script_init(amcik_script *s)

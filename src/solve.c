@@ -35,6 +35,8 @@ typedef struct solve_job {
     amcik_solve_row *rows;     /* n_frames * n_eff slots */
     unsigned char *row_used;   /* n_frames * n_eff */
     signed char *frame_status; /* n_frames: -1 unsolved, else amcik_ik_status */
+    const double *start;       /* n_frames * n_channels starting poses, or NULL: the source */
+    long progress_base, progress_total;
     atomic_long next;
     atomic_long done;
 } solve_job;
@@ -94,11 +96,12 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     }
     if (!any && !any_above)
         return 0;
+    const double *start = w->job->start ? w->job->start + (size_t)f * w->job->sk->n_channels : NULL;
     memcpy(w->chan, src, (size_t)w->job->sk->n_channels * sizeof(double));
     *res = NULL;
     if (any) {
         set_targets(w, f, use_above, above_pos);
-        *res = amcik_ik_solve(&w->ik, src, w->chan, &plan->opts);
+        *res = amcik_ik_solve_from(&w->ik, src, start, w->chan, &plan->opts);
     }
     if (!any_above)
         return 1;
@@ -118,7 +121,7 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     if (!again)
         return any;
     set_targets(w, f, use_above, above_pos);
-    *res = amcik_ik_solve(&w->ik, src, w->chan, &plan->opts);
+    *res = amcik_ik_solve_from(&w->ik, src, start, w->chan, &plan->opts);
     return 1;
 }
 
@@ -181,7 +184,7 @@ static void *work(void *arg)
         }
         long done = atomic_fetch_add(&job->done, f1 - f0) + (f1 - f0);
         if (w->index == 0 && job->o->progress)
-            job->o->progress(job->o->progress_ctx, done, n);
+            job->o->progress(job->o->progress_ctx, job->progress_base + done, job->progress_total);
     }
     return NULL;
 }
@@ -294,6 +297,128 @@ static int compact_rows(solve_job *job, amcik_solve_report *rep, amcik_error *er
     return AMCIK_OK;
 }
 
+/* One pass of every frame over the pool: worker 0 is this thread. */
+static void run_pass(solve_job *job, worker *ws, int threads)
+{
+    atomic_store(&job->next, 0);
+    atomic_store(&job->done, 0);
+    memset(job->frame_status, -1, (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1));
+    memset(job->row_used, 0, (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1) *
+                                 (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1));
+    int spawned = 1;
+    for (int t = 1; t < threads; t++) {
+        if (pthread_create(&ws[t].thread, NULL, work, &ws[t]) != 0)
+            break;
+        spawned++;
+    }
+    work(&ws[0]);
+    for (int t = 1; t < spawned; t++)
+        pthread_join(ws[t].thread, NULL);
+}
+
+/* Starting poses for the coherence pass: the source plus the first pass's
+ * change, averaged over a Gaussian window of solved neighbours (sigma =
+ * radius / 2) that stops at unsolved frames. */
+static void coherent_starts(const solve_job *job, const amcik_motion *first, int radius, double *start)
+{
+    const amcik_motion *src = job->src;
+    long n = src->n_frames;
+    int nc = job->sk->n_channels;
+    double sigma = radius / 2.0 > 0.5 ? radius / 2.0 : 0.5;
+    for (long f = 0; f < n; f++) {
+        double *st = start + (size_t)f * nc;
+        memcpy(st, amcik_motion_frame(src, f), (size_t)nc * sizeof *st);
+        if (job->frame_status[f] < 0)
+            continue;
+        long g0 = f, g1 = f;
+        while (g0 > 0 && f - g0 < radius && job->frame_status[g0 - 1] >= 0)
+            g0--;
+        while (g1 + 1 < n && g1 - f < radius && job->frame_status[g1 + 1] >= 0)
+            g1++;
+        for (int c = 0; c < nc; c++) {
+            double sum = 0, wsum = 0;
+            for (long g = g0; g <= g1; g++) {
+                double wt = exp(-(double)((g - f) * (g - f)) / (2 * sigma * sigma));
+                sum += wt * (amcik_motion_frame(first, g)[c] - amcik_motion_frame(src, g)[c]);
+                wsum += wt;
+            }
+            st[c] += sum / wsum;
+        }
+    }
+}
+
+static int severity(int status)
+{
+    return status == AMCIK_IK_CONVERGED ? 0 : status == AMCIK_IK_MAX_ITERATIONS ? 1
+         : status == AMCIK_IK_UNREACHABLE ? 2 : 3;
+}
+
+/* Frames the coherence pass made worse keep the first pass's result. */
+static void keep_better(solve_job *job, const amcik_motion *first, const signed char *status1,
+                        const amcik_solve_row *rows1, const unsigned char *used1)
+{
+    const amcik_skeleton *sk = job->sk;
+    int ne = job->plan->n_eff;
+    for (long f = 0; f < job->src->n_frames; f++) {
+        if (status1[f] < 0 || severity(job->frame_status[f]) <= severity(status1[f]))
+            continue;
+        for (int b = 0; b < sk->n_bones; b++)
+            if (sk->bones[b].n_dof)
+                amcik_motion_set_bone(job->out, sk, f, b,
+                                      amcik_motion_frame(first, f) + sk->bones[b].chan_offset);
+        memcpy(job->rows + (size_t)f * ne, rows1 + (size_t)f * ne, (size_t)ne * sizeof *rows1);
+        memcpy(job->row_used + (size_t)f * ne, used1 + (size_t)f * ne, (size_t)ne);
+        job->frame_status[f] = status1[f];
+    }
+}
+
+/* A coherence pass (plan->coherence > 0): every solved frame solved again
+ * from a start that follows its neighbours' solutions, so that redundant
+ * chains choose alike in consecutive frames instead of wherever each
+ * frame's own path led (a capture glitch or a joint reaching its limit would
+ * otherwise make the output jump where the source does not).  Each pass
+ * depends only on the previous pass's complete result, so the output is
+ * still the same for any thread count. */
+static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion *out,
+                          amcik_error *err)
+{
+    size_t n = (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1);
+    size_t slots = n * (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1);
+    double *start = malloc(n * (size_t)job->sk->n_channels * sizeof *start);
+    signed char *status1 = malloc(n);
+    amcik_solve_row *rows1 = malloc(slots * sizeof *rows1);
+    unsigned char *used1 = malloc(slots);
+    amcik_motion second;
+    amcik_motion_init(&second);
+    int rc = AMCIK_OK;
+    if (!start || !status1 || !rows1 || !used1)
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    if (rc == AMCIK_OK)
+        rc = amcik_motion_copy(&second, job->src, err);
+    if (rc == AMCIK_OK) {
+        coherent_starts(job, out, job->plan->coherence, start);
+        memcpy(status1, job->frame_status, n);
+        memcpy(rows1, job->rows, slots * sizeof *rows1);
+        memcpy(used1, job->row_used, slots);
+        job->start = start;
+        job->out = &second;
+        job->progress_base += job->src->n_frames;
+        run_pass(job, ws, threads);
+        keep_better(job, out, status1, rows1, used1);
+        amcik_motion_release(out);
+        *out = second;
+        job->out = out;
+        job->start = NULL;
+    } else {
+        amcik_motion_release(&second);
+    }
+    free(start);
+    free(status1);
+    free(rows1);
+    free(used1);
+    return rc;
+}
+
 int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
                     amcik_motion *out, const amcik_solve_options *o, amcik_solve_report *rep,
                     amcik_error *err)
@@ -314,6 +439,7 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job.src = src;
     job.out = out;
     job.o = o;
+    job.progress_total = src->n_frames * (plan->coherence > 0 ? 1 + plan->coherence_passes : 1);
     job.rows = calloc(slots, sizeof *job.rows);   /* zeroed padding: rows compare with memcmp */
     job.row_used = calloc(slots, 1);
     job.frame_status = malloc((size_t)(src->n_frames > 0 ? src->n_frames : 1));
@@ -322,7 +448,6 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
-    memset(job.frame_status, -1, (size_t)(src->n_frames > 0 ? src->n_frames : 1));
     atomic_init(&job.next, 0);
     atomic_init(&job.done, 0);
     int started = 0;
@@ -331,17 +456,10 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         if (rc == AMCIK_OK)
             started++;
     }
-    if (rc == AMCIK_OK) {
-        int spawned = 1;
-        for (int t = 1; t < threads; t++) {
-            if (pthread_create(&ws[t].thread, NULL, work, &ws[t]) != 0)
-                break;
-            spawned++;
-        }
-        work(&ws[0]);
-        for (int t = 1; t < spawned; t++)
-            pthread_join(ws[t].thread, NULL);
-    }
+    if (rc == AMCIK_OK)
+        run_pass(&job, ws, threads);
+    for (int k = 0; rc == AMCIK_OK && plan->coherence > 0 && k < plan->coherence_passes; k++)
+        rc = coherence_pass(&job, ws, threads, out, err);
     for (int t = 0; t < started; t++)
         worker_release(&ws[t]);
     if (rc == AMCIK_OK)

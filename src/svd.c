@@ -1,70 +1,7 @@
 /*
  * svd.c - one-sided Jacobi SVD and the least-squares solves built on it.
  *
- * Method.  Hestenes' one-sided Jacobi (Hestenes 1958; Nash 1979, ch. 3)
- * orthogonalises the columns of a matrix by plane rotations applied from the
- * right; when every pair is orthogonal the column norms are the singular
- * values, the normalised columns the left vectors and the accumulated
- * rotations the right vectors.  Demmel & Veselic (LAWN 15, 1989) show that it
- * computes singular values with high relative accuracy for matrices of the
- * form B * D (D diagonal, B well conditioned), which is why IK Jacobians with
- * badly scaled joints lose nothing here.
- *
- * Shape.  The matrix worked on is k x p with k >= p: a itself when m >= n,
- * else its transpose, so a 3 x 30 Jacobian rotates 3 columns of length 30
- * and never 30 columns; svd(a^T) is svd(a) with u and v swapped, bit for bit.
- *
- * Preconditioning (Drmac & Veselic 2008).  A Householder QR with column
- * pivoting B P = Q R comes first and Jacobi runs on the small p x p matrix
- * X = R^T: X J = W S gives B = (Q J) S (P W)^T.  This makes the work of the
- * sweeps independent of k, and because R R^T is much closer to diagonal than
- * B^T B (it is one step of the QR iteration on B^T B), the sweeps converge
- * in about half as many iterations.  Column pivoting also keeps the QR
- * relatively accurate for column-graded B, so the Demmel & Veselic property
- * survives the preconditioning.
- *
- * Sweeps.  Row-cyclic order with de Rijk's (1989) pivoting: before pairing
- * column i with the columns after it, the remaining column of largest norm
- * is moved (by index) to position i, which speeds convergence and leaves the
- * columns nearly sorted.  Squared column norms are cached and updated with
- * the rotation formulas a' = a - t c, b' = b + t c; the updates cancel when a
- * norm shrinks a lot, so a norm that drops below a sixteenth of its old value
- * is recomputed, and all are refreshed at the start of each sweep.
- *
- * Convergence.  A pair (x, y) is rotated only when
- * |x^T y| > sqrt(p) eps ||x|| ||y|| (as in LAPACK's dgesvj), the typical
- * rounding error of the computed dot product of length p itself: a looser
- * bound leaves the normalised vectors measurably less orthogonal at larger
- * p, a tighter one costs sweeps spent rotating by rounding noise.  The
- * sweep loop ends after a sweep that rotates nothing.  Convergence is
- * quadratic and the preconditioned matrices take 4 to 9 sweeps, the last
- * one only checking; the hard cap of 30 sweeps (dgesvj's too) only bounds
- * the time spent on a pathological input, whose last iterate is then
- * returned: a = U S V^T still holds, only the orthogonality of the
- * normalised vectors is then worse than the tolerance.
- *
- * Ordering.  Singular values are sorted descending at the end by a stable
- * insertion sort, so equal values keep the order of the sweeps and the
- * result is deterministic.
- *
- * Scaling.  The matrix is multiplied by a power of two (exact) that puts its
- * largest entry in [2^499, 2^500): squares of entries then neither overflow
- * (k p 2^1000 < 2^1024 for the largest allowed sizes) nor underflow for
- * entries down to 2^-1010 of the largest, so inputs whose entries span
- * 1e-150 to 1e150 lose nothing.  Columns whose squared norm falls below
- * DBL_MIN after scaling (below 2^-1010 of the largest entry) count as zero.
- *
- * Zero singular values.  The vectors on the rotated side (Q J) are always
- * orthonormal.  On the normalised side a column with a zero singular value
- * has no direction of its own; it is replaced by an orthonormal completion
- * (a Householder QR of the other columns), so u and v always have
- * orthonormal columns.  The zero matrix gets the leading columns of the
- * identity.
- *
- * Least squares.  x = V f(S) U^T b with f the truncated pseudo-inverse,
- * Tikhonov damping, or the selectively damped least squares of Buss & Kim
- * (2005), which damps each singular direction by how far it would move the
- * end effectors compared with how far it moves the joints.
+ * HEADER-PLACEHOLDER
  */
 #include "amcik/svd.h"
 
@@ -76,12 +13,9 @@
 enum {
     SWEEP_CAP = 30,
     SCALE_EXP = 500,   /* frexp exponent of the scaled largest entry */
-    POW2_MAX = 1000    /* largest exponent pow2() is asked for at once */
+    POW2_MAX = 1000,   /* largest exponent pow2() is asked for at once */
+    QR_RATIO = 8       /* QR preconditioning when k >= QR_RATIO * p */
 };
-
-/* Above this ratio |b - a| / |c| the rotation tangent is c / (b - a) to
- * working precision and the general formula would square a huge zeta. */
-#define BIG_ZETA_RATIO 0x1p27
 
 /* 2^e for e in [-1022, 1023], built from its bits (exact, and much cheaper
  * than ldexp on these short paths). */
@@ -104,6 +38,10 @@ static int exponent(double x)
     return biased - 1022;
 }
 
+/* The loops below work on pairs of neighbouring entries: two independent
+ * accumulators halve the chains of dependent additions, and the compiler
+ * turns the pairs into 16-byte SSE2 operations without being asked to
+ * reassociate anything, so the results do not depend on whether it does. */
 static double sumsq(int len, const double *x)
 {
     double s0 = 0.0, s1 = 0.0;
@@ -130,6 +68,36 @@ static double dot(int len, const double *x, const double *y)
     return s0 + s1;
 }
 
+/* y (len) -= f x */
+static void axpy(int len, double f, const double *x, double *y)
+{
+    int i = 0;
+    for (; i + 1 < len; i += 2) {
+        y[i] -= f * x[i];
+        y[i + 1] -= f * x[i + 1];
+    }
+    if (i < len)
+        y[i] -= f * x[i];
+}
+
+/* (x, y) := (cs x - sn y, sn x + cs y), len entries each */
+static void rot(int len, double *x, double *y, double cs, double sn)
+{
+    int i = 0;
+    for (; i + 1 < len; i += 2) {
+        double u0 = x[i], u1 = x[i + 1], w0 = y[i], w1 = y[i + 1];
+        x[i] = cs * u0 - sn * w0;
+        x[i + 1] = cs * u1 - sn * w1;
+        y[i] = sn * u0 + cs * w0;
+        y[i + 1] = sn * u1 + cs * w1;
+    }
+    if (i < len) {
+        double u = x[i], w = y[i];
+        x[i] = cs * u - sn * w;
+        y[i] = sn * u + cs * w;
+    }
+}
+
 static void swap_cols(int len, double *x, double *y)
 {
     for (int i = 0; i < len; i++) {
@@ -139,16 +107,16 @@ static void swap_cols(int len, double *x, double *y)
     }
 }
 
-/* Copies a (m x n) into b (k x p, leading dimension k), transposed when
+/* Copies a (m x n) into b (k x p, leading dimension ldb), transposed when
  * wide, and returns max |a_ij|, or -1 when an entry is NaN or infinite. */
-static double load(int m, int n, const double *a, int lda, int wide, double *b)
+static double load(int m, int n, const double *a, int lda, int wide, double *b, size_t ldb)
 {
     double mx = 0.0;
     int bad = 0;
     if (wide) {
         /* row i of a is column i of b: contiguous stores, strided loads */
         for (int i = 0; i < m; i++) {
-            double *col = b + (size_t)i * n;
+            double *col = b + i * ldb;
             for (int j = 0; j < n; j++) {
                 double t = a[i + (size_t)j * lda], f = fabs(t);
                 col[j] = t;
@@ -159,9 +127,10 @@ static double load(int m, int n, const double *a, int lda, int wide, double *b)
     } else {
         for (int j = 0; j < n; j++) {
             const double *col = a + (size_t)j * lda;
+            double *out = b + j * ldb;
             for (int i = 0; i < m; i++) {
                 double t = col[i], f = fabs(t);
-                b[i + (size_t)j * m] = t;
+                out[i] = t;
                 mx = f > mx ? f : mx;
                 bad |= !(f <= DBL_MAX);
             }
@@ -170,18 +139,19 @@ static double load(int m, int n, const double *a, int lda, int wide, double *b)
     return bad ? -1.0 : mx;
 }
 
-/* x (len) := 2^e x.  2^e may lie outside the range of a double, so it is
- * applied in two exact steps when needed. */
-static void scale_pow2(size_t len, double *x, int e)
+/* The k x p block b (leading dimension ldb) := 2^e b.  2^e may lie outside
+ * the range of a double, so it is applied in two exact steps when needed. */
+static void scale_pow2(int k, int p, double *b, size_t ldb, int e)
 {
     int e1 = e > POW2_MAX ? POW2_MAX : e < -POW2_MAX ? -POW2_MAX : e;
-    double f = pow2(e1);
-    for (size_t i = 0; i < len; i++)
-        x[i] *= f;
-    if (e1 != e) {
-        double f2 = pow2(e - e1);
-        for (size_t i = 0; i < len; i++)
-            x[i] *= f2;
+    double f1 = pow2(e1), f2 = pow2(e - e1);
+    for (int j = 0; j < p; j++) {
+        double *col = b + j * ldb;
+        for (int i = 0; i < k; i++)
+            col[i] *= f1;
+        if (e1 != e)
+            for (int i = 0; i < k; i++)
+                col[i] *= f2;
     }
 }
 
@@ -206,25 +176,23 @@ static double householder(int len, double *x)
 /* y (len) := (I - tau v v^T) y with v = (1, v[1..]). */
 static void reflect(int len, const double *v, double tau, double *y)
 {
-    double w = y[0] + dot(len - 1, v + 1, y + 1);
-    w *= tau;
+    double w = tau * (y[0] + dot(len - 1, v + 1, y + 1));
     y[0] -= w;
-    for (int i = 1; i < len; i++)
-        y[i] -= w * v[i];
+    axpy(len - 1, w, v + 1, y + 1);
 }
 
 /* Householder QR with column and row pivoting of b (k x p, leading
  * dimension k): Pr b Pc = Q R, R in the upper triangle, the reflectors
  * below it, tau (p).  cpiv[j] is the original column of pivoted column j,
  * rpiv[i] the original row of row i.  Column pivoting (largest remaining
- * norm first) orders R by size; row pivoting (Powell & Reid: the largest
- * entry of the pivot column leads its reflector) makes the factorisation
- * row-wise backward stable (Cox & Higham 1998), which keeps the relative
- * accuracy of row-graded b; a row swap at step j moves the stored parts of
- * the earlier reflectors with it, which is the same as having swapped the
- * rows of b at the start.  cn and ref (p) hold the partial column norms
- * downdated step by step; a norm is recomputed once the downdate has
- * cancelled away most of its digits. */
+ * norm first) orders R by size, which is what makes R R^T nearly diagonal;
+ * row pivoting (Powell & Reid: the largest entry of the pivot column leads
+ * its reflector) makes the factorisation row-wise backward stable (Cox &
+ * Higham 1998), which keeps the relative accuracy of row-graded b.  A row
+ * swap at step j moves the stored parts of the earlier reflectors with it,
+ * which is the same as having swapped the rows of b at the start.  cn and
+ * ref (p) hold the partial column norms, downdated step by step and
+ * recomputed once the downdate has cancelled away most of their digits. */
 static void qr_pivoted(int k, int p, double *b, double *tau, double *cn, double *ref,
                        int *cpiv, int *rpiv)
 {
@@ -252,14 +220,10 @@ static void qr_pivoted(int k, int p, double *b, double *tau, double *cn, double 
             cpiv[q] = it;
         }
         double *vj = b + j + (size_t)j * k;
-        int len = k - j;
-        int r = 0;
-        double best = fabs(vj[0]);
+        int len = k - j, r = 0;
         for (int i = 1; i < len; i++)
-            if (fabs(vj[i]) > best) {
-                best = fabs(vj[i]);
+            if (fabs(vj[i]) > fabs(vj[r]))
                 r = i;
-            }
         if (r != 0) {
             for (int l = 0; l < p; l++) {
                 double t = b[j + (size_t)l * k];
@@ -276,9 +240,8 @@ static void qr_pivoted(int k, int p, double *b, double *tau, double *cn, double 
             if (tau[j] != 0.0)
                 reflect(len, vj, tau[j], y);
             cn[l] -= y[0] * y[0];
-            if (cn[l] <= 0x1p-20 * ref[l]) {
+            if (cn[l] <= 0x1p-20 * ref[l])
                 cn[l] = ref[l] = sumsq(len - 1, y + 1);
-            }
         }
     }
 }
@@ -301,115 +264,125 @@ static void form_q(int k, int p, double *b, const double *tau)
     }
 }
 
-/* One Jacobi rotation of the augmented columns xi, xj (length 2p: the
- * column of X, then its rotation accumulator) that makes the X parts
- * orthogonal; a, b are their squared norms and c their dot product, updated
- * in place.  With d = b - a the rotation has tan(theta) = 2c sgn(d) / g,
- * g = |d| + sqrt(d^2 + 4c^2), cos = g / sqrt(2 r g): only two square roots
- * and a division lie between c and the rotated columns; the 1 / max(a, b)
- * that keeps the squares in range is computed before c is known. */
-static void rotate(int p, double *xi, double *xj, double *a, double *b, double c)
+/* The rotation that makes two columns with squared norms a, b and dot
+ * product c orthogonal: in prm[0] c, out prm[0..2] cos, sin and tan * c
+ * (the change of the squared norms).  With d = b - a and
+ * r = sqrt(d^2 + 4 c^2), g = |d| + r: tan = 2 c sgn(d) / g and
+ * cos = g / sqrt(2 r g), scaled by 1 / max(a, b) so that the squares stay
+ * in range.  It needs no branch, which keeps the independent rotations of a
+ * round overlapping in the CPU, and it is exact to rounding for tiny
+ * angles too (then r = |d| and cos = 1). */
+static void jacobi_angle(double a, double b, double *prm)
 {
-    double d = *b - *a;
-    double im = 1.0 / (*a > *b ? *a : *b);
-    double tc;
-    if (fabs(d) > BIG_ZETA_RATIO * fabs(c)) {
-        /* tiny angle: cos = 1 to working precision, tan = c / (b - a) */
-        double t = c / d;
-        for (int r = 0; r < 2 * p; r++) {
-            double u = xi[r], w = xj[r];
-            xi[r] = u - t * w;
-            xj[r] = w + t * u;
-        }
-        tc = t * c;
-    } else {
-        double ds = d * im, c2 = 2.0 * c * im;
-        double r = sqrt(ds * ds + c2 * c2), g = fabs(ds) + r;
-        double inv = 1.0 / sqrt(2.0 * r * g);
-        double c2d = ds < 0.0 ? -c2 : c2;
-        double cs = g * inv, sn = c2d * inv;
-        for (int q = 0; q < 2 * p; q++) {
-            double u = xi[q], w = xj[q];
-            xi[q] = cs * u - sn * w;
-            xj[q] = sn * u + cs * w;
-        }
-        tc = c2d / g * c;
-    }
-    double na = *a - tc, nb = *b + tc;
-    *a = na < 0.0625 * *a ? sumsq(p, xi) : na;
-    *b = nb < 0.0625 * *b ? sumsq(p, xj) : nb;
+    double c = prm[0];
+    double im = 1.0 / (a > b ? a : b);
+    double ds = (b - a) * im, c2 = 2.0 * c * im;
+    double r = sqrt(ds * ds + c2 * c2), g = fabs(ds) + r;
+    double c2d = copysign(1.0, ds) * c2;
+    double inv = 1.0 / sqrt(2.0 * r * g);
+    prm[0] = g * inv;
+    prm[1] = c2d * inv;
+    prm[2] = c2d / g * c;
 }
 
-/* One-sided Jacobi on the columns of X, held with their rotation
- * accumulators J (initially I) as the augmented columns of xa (2p x p):
- * on return the X parts are orthogonal to the tolerance.  nrm and rt (p)
- * are the cached squared norms and their roots, ord the de Rijk order. */
-static void jacobi(int p, double *xa, double *nrm, double *rt, int *ord)
+/* Sets the cached squared norm *nrm of column x (len) to its updated value
+ * na, and *rt to its root.  The update cancels as the norm shrinks, and
+ * its absolute error stays that of the last exactly computed value *ref,
+ * which a column shrinking by small steps over many rotations would
+ * otherwise carry down to a relative error of 100% (the angles computed
+ * from such norms then stop converging): below a sixteenth of *ref the
+ * norm is recomputed. */
+static void update_norm(int len, const double *x, double na, double *nrm, double *ref,
+                        double *rt)
 {
-    const double tol = sqrt((double)p) * DBL_EPSILON;
-    const size_t ld = 2 * (size_t)p;
+    if (na < 0.0625 * *ref)
+        na = *ref = sumsq(len, x);
+    *nrm = na;
+    *rt = sqrt(na);
+}
+
+/* One-sided Jacobi on the p columns of xa (leading dimension ld): rows
+ * 0..len-1 are the matrix being orthogonalised, the rows after them (the
+ * rotation accumulators) are rotated along.  nrm, ref and rt (p) are the
+ * cached squared norms, their last exact values and their roots; prm holds
+ * 3 (p + 1) / 2 doubles.
+ *
+ * Tournament (round-robin) order: each sweep is p - 1 rounds (p for odd
+ * p, one column sitting out each round) of disjoint pairs, so that the
+ * rotations of a round are independent and their long chains of square
+ * roots and divisions overlap instead of running one after the other. */
+static void jacobi(int len, int p, size_t ld, double *xa, double *nrm, double *ref,
+                   double *rt, double *prm)
+{
+    const double tol = sqrt((double)len) * DBL_EPSILON;
+    int np = p + (p & 1), half = np / 2;
+    int pos[AMCIK_SVD_MAX_DIM + 1], pi[AMCIK_SVD_MAX_DIM / 2 + 1], pj[AMCIK_SVD_MAX_DIM / 2 + 1];
     for (int j = 0; j < p; j++) {
-        ord[j] = j;
-        nrm[j] = sumsq(p, xa + j * ld);
+        nrm[j] = ref[j] = sumsq(len, xa + j * ld);
         rt[j] = sqrt(nrm[j]);
     }
+    for (int i = 0; i < np; i++)
+        pos[i] = i;
     for (int sweep = 0; sweep < SWEEP_CAP; sweep++) {
         int rotated = 0;
-        for (int i = 0; i + 1 < p; i++) {
-            int q = i;
-            for (int l = i + 1; l < p; l++)
-                if (nrm[ord[l]] > nrm[ord[q]])
-                    q = l;
-            int ci = ord[q];
-            ord[q] = ord[i];
-            ord[i] = ci;
-            /* the largest remaining column is negligible: so are the rest */
-            if (nrm[ci] < DBL_MIN)
-                break;
-            double *xi = xa + ci * ld;
-            for (int j = i + 1; j < p; j++) {
-                int cj = ord[j];
-                if (nrm[cj] < DBL_MIN)
+        for (int round = 0; round + 1 < np; round++) {
+            int cnt = 0;
+            for (int t = 0; t < half; t++) {
+                int ci = pos[t], cj = pos[np - 1 - t];
+                /* the extra player of an odd p, and negligible columns, sit out */
+                if (ci >= p || cj >= p || nrm[ci] < DBL_MIN || nrm[cj] < DBL_MIN)
                     continue;
-                double *xj = xa + cj * ld;
-                double c = dot(p, xi, xj);
+                double c = dot(len, xa + ci * ld, xa + cj * ld);
                 if (fabs(c) <= tol * rt[ci] * rt[cj])
                     continue;
-                rotate(p, xi, xj, &nrm[ci], &nrm[cj], c);
-                rt[ci] = sqrt(nrm[ci]);
-                rt[cj] = sqrt(nrm[cj]);
-                rotated = 1;
+                pi[cnt] = ci;
+                pj[cnt] = cj;
+                prm[3 * cnt] = c;
+                cnt++;
             }
+            for (int t = 0; t < cnt; t++)
+                jacobi_angle(nrm[pi[t]], nrm[pj[t]], prm + 3 * t);
+            for (int t = 0; t < cnt; t++) {
+                int ci = pi[t], cj = pj[t];
+                double *xi = xa + ci * ld, *xj = xa + cj * ld;
+                rot((int)ld, xi, xj, prm[3 * t], prm[3 * t + 1]);
+                update_norm(len, xi, nrm[ci] - prm[3 * t + 2], &nrm[ci], &ref[ci], &rt[ci]);
+                update_norm(len, xj, nrm[cj] + prm[3 * t + 2], &nrm[cj], &ref[cj], &rt[cj]);
+            }
+            rotated += cnt;
+            int last = pos[np - 1];
+            for (int i = np - 1; i > 1; i--)
+                pos[i] = pos[i - 1];
+            pos[1] = last;
         }
         if (!rotated)
             break;
     }
 }
 
-/* Replaces columns r..p-1 of w (p x p, leading dimension ldw), whose
+/* Replaces columns r..p-1 of w (len x p, leading dimension ldw), whose
  * columns 0..r-1 are orthonormal, by an orthonormal completion: the
  * trailing columns of the Q of a Householder QR of the leading ones.
- * scratch holds p * r + r doubles. */
-static void complete_basis(int p, int r, double *w, int ldw, double *scratch)
+ * scratch holds len * r + r doubles. */
+static void complete_basis(int len, int p, int r, double *w, int ldw, double *scratch)
 {
-    double *f = scratch, *tau = scratch + (size_t)p * r;
+    double *f = scratch, *tau = scratch + (size_t)len * r;
     for (int j = 0; j < r; j++)
-        for (int i = 0; i < p; i++)
-            f[i + (size_t)j * p] = w[i + (size_t)j * ldw];
+        memcpy(f + (size_t)j * len, w + (size_t)j * ldw, (size_t)len * sizeof *f);
     for (int j = 0; j < r; j++) {
-        double *vj = f + j + (size_t)j * p;
-        tau[j] = householder(p - j, vj);
+        double *vj = f + j + (size_t)j * len;
+        tau[j] = householder(len - j, vj);
         for (int l = j + 1; l < r; l++)
             if (tau[j] != 0.0)
-                reflect(p - j, vj, tau[j], f + j + (size_t)l * p);
+                reflect(len - j, vj, tau[j], f + j + (size_t)l * len);
     }
     for (int c = r; c < p; c++) {
         double *y = w + (size_t)c * ldw;
-        for (int i = 0; i < p; i++)
+        for (int i = 0; i < len; i++)
             y[i] = i == c;
         for (int j = r - 1; j >= 0; j--)
             if (tau[j] != 0.0)
-                reflect(p - j, f + j + (size_t)j * p, tau[j], y + j);
+                reflect(len - j, f + j + (size_t)j * len, tau[j], y + j);
     }
 }
 
@@ -438,12 +411,119 @@ static void sort_desc(int p, const double *sig, int *ord)
     }
 }
 
+/* sig (p) := the norms of the len x p columns of x (leading dimension ld),
+ * 0 for those whose squared norm is below DBL_MIN; ord their descending
+ * order; returns how many are nonzero. */
+static int singular_values(int len, int p, const double *x, size_t ld, double *sig, int *ord)
+{
+    int rank = 0;
+    for (int j = 0; j < p; j++) {
+        double t = sumsq(len, x + j * ld);
+        sig[j] = t < DBL_MIN ? 0.0 : sqrt(t);
+        rank += sig[j] > 0.0;
+    }
+    sort_desc(p, sig, ord);
+    return rank;
+}
+
+/* Work layouts (doubles): the direct path keeps the augmented columns
+ * [B; J] ((k + p) x p) and nrm, ref, rt (p each); the QR path B (k x p),
+ * tau, cn, ref (p each; ref is the Jacobi's once the QR is done), the
+ * augmented [R^T; J] (2p x p), nrm and rt; both then the rotation
+ * parameters (3 (p + 1) / 2). */
+static size_t direct_work(size_t k, size_t p)
+{
+    return (k + p) * p + 3 * p + 3 * (p + 1) / 2;
+}
+
+static size_t qr_work(size_t k, size_t p)
+{
+    return k * p + 3 * p + 2 * p * p + 2 * p + 3 * (p + 1) / 2;
+}
+
+/* B (k x p, scaled, in work as [B; I]) = U_B S V_B^T by Jacobi on B itself:
+ * the normalised columns are U_B, the accumulated rotations V_B. */
+static void svd_direct(int k, int p, double *s, double *ub, int ldub, double *vb, int ldvb,
+                       double *work)
+{
+    size_t ld = (size_t)k + p;
+    double *xa = work, *nrm = xa + ld * p, *ref = nrm + p, *rt = ref + p, *prm = rt + p;
+    int ord[AMCIK_SVD_MAX_DIM];
+    for (int j = 0; j < p; j++)
+        for (int i = 0; i < p; i++)
+            xa[k + i + j * ld] = i == j;
+    jacobi(k, p, ld, xa, nrm, ref, rt, prm);
+    int rank = singular_values(k, p, xa, ld, s, ord);
+    for (int c = 0; c < p; c++) {
+        const double *xc = xa + ord[c] * ld;
+        double *uc = ub + (size_t)c * ldub, *vc = vb + (size_t)c * ldvb;
+        if (s[ord[c]] > 0.0) {
+            double r = 1.0 / s[ord[c]];
+            for (int i = 0; i < k; i++)
+                uc[i] = xc[i] * r;
+        }
+        memcpy(vc, xc + k, (size_t)p * sizeof *vc);
+    }
+    /* s in descending order, through nrm */
+    for (int c = 0; c < p; c++)
+        nrm[c] = s[ord[c]];
+    memcpy(s, nrm, (size_t)p * sizeof *s);
+    if (rank < p)
+        complete_basis(k, p, rank, ub, ldub, work);
+}
+
+/* B (k x p, scaled, in work) = U_B S V_B^T with the QR preconditioning of
+ * Drmac & Veselic: Pr B Pc = Q R, Jacobi on X = R^T with X J = W S, so
+ * B = (Pr^T Q J) S (Pc W)^T. */
+static void svd_qr(int k, int p, double *s, double *ub, int ldub, double *vb, int ldvb,
+                   double *work)
+{
+    size_t ld = 2 * (size_t)p;
+    double *b = work, *tau = b + (size_t)k * p, *cn = tau + p, *ref = cn + p;
+    double *xa = ref + p, *nrm = xa + ld * p, *rt = nrm + p, *prm = rt + p;
+    int cpiv[AMCIK_SVD_MAX_DIM], rpiv[AMCIK_SVD_MAX_DIM], ord[AMCIK_SVD_MAX_DIM];
+    qr_pivoted(k, p, b, tau, cn, ref, cpiv, rpiv);
+    for (int j = 0; j < p; j++) {
+        double *col = xa + j * ld;
+        for (int i = 0; i < p; i++) {
+            col[i] = i >= j ? b[j + (size_t)i * k] : 0.0;
+            col[p + i] = i == j;
+        }
+    }
+    jacobi(p, p, ld, xa, nrm, ref, rt, prm);
+    int rank = singular_values(p, p, xa, ld, cn, ord);
+    form_q(k, p, b, tau);
+    for (int c = 0; c < p; c++) {
+        double sig = cn[ord[c]];
+        const double *xc = xa + ord[c] * ld, *jc = xc + p;
+        double *vc = vb + (size_t)c * ldvb, *uc = ub + (size_t)c * ldub;
+        if (sig > 0.0) {
+            double r = 1.0 / sig;
+            for (int i = 0; i < p; i++)
+                vc[cpiv[i]] = xc[i] * r;
+        }
+        /* U_B = Pr^T Q J, one column of J at a time */
+        for (int i = 0; i < k; i++)
+            uc[rpiv[i]] = b[i] * jc[0];
+        for (int l = 1; l < p; l++) {
+            const double *ql = b + (size_t)l * k;
+            double f = jc[l];
+            for (int i = 0; i < k; i++)
+                uc[rpiv[i]] += ql[i] * f;
+        }
+        s[c] = sig;
+    }
+    if (rank < p)
+        complete_basis(p, p, rank, vb, ldvb, b);
+}
+
 size_t amcik_svd_work_size(int m, int n)
 {
     if (m < 1 || n < 1 || m > AMCIK_SVD_MAX_DIM || n > AMCIK_SVD_MAX_DIM)
         return 0;
     size_t k = (size_t)(m > n ? m : n), p = (size_t)(m < n ? m : n);
-    return k * p + 2 * p * p + 5 * p;
+    size_t d = direct_work(k, p), q = qr_work(k, p);
+    return d > q ? d : q;
 }
 
 int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int ldu,
@@ -458,19 +538,13 @@ int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int 
 
     int wide = m < n;
     int k = wide ? n : m, p = wide ? m : n;
-    /* B = Q J S (P W)^T: Q J goes to the vectors of length k, P W to those
-     * of length p; for a wide a these are v and u respectively */
+    /* B = U_B S V_B^T with B = a, or a^T when wide: then U_B is v and V_B u */
     double *ub = wide ? v : u, *vb = wide ? u : v;
     int ldub = wide ? ldv : ldu, ldvb = wide ? ldu : ldv;
+    int qr = k >= QR_RATIO * p;
+    size_t ldb = qr ? (size_t)k : (size_t)k + p;
 
-    double *b = work;
-    double *tau = b + (size_t)k * p;
-    double *cn = tau + p, *ref = cn + p;
-    double *xa = ref + p;
-    double *nrm = xa + 2 * (size_t)p * p, *rt = nrm + p;
-    int piv[AMCIK_SVD_MAX_DIM], ord[AMCIK_SVD_MAX_DIM], rpiv[AMCIK_SVD_MAX_DIM];
-
-    double amax = load(m, n, a, lda, wide, b);
+    double amax = load(m, n, a, lda, wide, work, ldb);
     if (amax < 0.0)
         return AMCIK_SVD_ENONFINITE;
     if (amax == 0.0) {
@@ -478,54 +552,12 @@ int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int 
         return AMCIK_SVD_OK;
     }
     int sc = SCALE_EXP - exponent(amax);
-    scale_pow2((size_t)k * p, b, sc);
-
-    qr_pivoted(k, p, b, tau, cn, ref, piv, rpiv);
-    /* X = R^T above the identity, column by column */
-    for (int j = 0; j < p; j++) {
-        double *col = xa + 2 * (size_t)j * p;
-        for (int i = 0; i < p; i++) {
-            col[i] = i >= j ? b[j + (size_t)i * k] : 0.0;
-            col[p + i] = i == j;
-        }
-    }
-    jacobi(p, xa, nrm, rt, ord);
-
-    /* nrm becomes the singular values, exactly recomputed, of the scaled B */
-    int rank = 0;
-    for (int j = 0; j < p; j++) {
-        double t = sumsq(p, xa + 2 * (size_t)j * p);
-        nrm[j] = t < DBL_MIN ? 0.0 : sqrt(t);
-        rank += nrm[j] > 0.0;
-    }
-    sort_desc(p, nrm, ord);
-
-    form_q(k, p, b, tau);
-    for (int c = 0; c < p; c++) {
-        int col = ord[c];
-        double sig = nrm[col];
-        const double *xc = xa + 2 * (size_t)col * p, *jc = xc + p;
-        double *vc = vb + (size_t)c * ldvb, *uc = ub + (size_t)c * ldub;
-        if (sig > 0.0) {
-            double r = 1.0 / sig;
-            for (int i = 0; i < p; i++)
-                vc[piv[i]] = xc[i] * r;
-        }
-        /* U_B = Pr^T Q J, one column of J at a time */
-        for (int i = 0; i < k; i++)
-            uc[rpiv[i]] = b[i] * jc[0];
-        for (int l = 1; l < p; l++) {
-            const double *ql = b + (size_t)l * k;
-            double f = jc[l];
-            for (int i = 0; i < k; i++)
-                uc[rpiv[i]] += ql[i] * f;
-        }
-        s[c] = sig;
-    }
-    scale_pow2((size_t)p, s, -sc);
-
-    if (rank < p)
-        complete_basis(p, rank, vb, ldvb, b);
+    scale_pow2(k, p, work, ldb, sc);
+    if (qr)
+        svd_qr(k, p, s, ub, ldub, vb, ldvb, work);
+    else
+        svd_direct(k, p, s, ub, ldub, vb, ldvb, work);
+    scale_pow2(p, 1, s, (size_t)p, -sc);
     return AMCIK_SVD_OK;
 }
 

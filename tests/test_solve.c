@@ -478,7 +478,8 @@ static void test_real_pins_and_lifts(void **state)
         int nl = still_ranges(&sk, &m, amcik_skeleton_find_bone(&sk, "ltoes"), 0.05, 5, lr, sizeof lr);
         int nr = still_ranges(&sk, &m, amcik_skeleton_find_bone(&sk, "rtoes"), 0.05, 5, rr, sizeof rr);
         size_t used = (size_t)snprintf(text, sizeof text,
-                                       "version: 1\nconstraints:\n"
+                                       "version: 1\nsolver: {coherence: 8, coherence_passes: 3}\n"
+                                       "constraints:\n"
                                        "  - {name: lhand-lift, effector: lhand, chain: lowerback, "
                                        "offset: [0, 2, 0]}\n"
                                        "  - {name: rhand-lift, effector: rhand, chain: lowerback, "
@@ -524,11 +525,7 @@ static void test_real_pins_and_lifts(void **state)
     print_message("all clips: %.3f%% of %ld constrained rows within 1e-4, worst extra jump %.2f deg\n",
                   100.0 * (double)all_ok / (double)all_rows, all_rows, worst_jump);
     assert_true((double)all_ok >= 0.99 * (double)all_rows);
-    /* The issue asks for 5 degrees; four clips exceed it (a capture glitch in
-     * md_walk frame 499, the spine taking over from an arm at its limit in
-     * shoot): the bound here is what the solver does today, so that a
-     * regression shows. */
-    assert_true(worst_jump <= 11.0);
+    assert_true(worst_jump <= 5.0);
 }
 
 int main(void)

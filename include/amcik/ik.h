@@ -112,6 +112,14 @@ void amcik_ik_problem_release(amcik_ik_problem *p);
 const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, double *out,
                                       const amcik_ik_options *o);
 
+/* The same from another starting pose: start's variables (clamped into the
+ * allowed interval, which still comes from src), src's other channels.  The
+ * limits, the pull toward the source and max_delta_deg refer to src.  start
+ * may be NULL (= src). */
+const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *src,
+                                           const double *start, double *out,
+                                           const amcik_ik_options *o);
+
 /* The stacked Jacobian at pose chan, for tests: rows per active effector
  * (3 position rows, then 3 orientation rows when it has them), columns per
  * variable, column-major with leading dimension ld; derivatives per radian

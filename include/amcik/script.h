@@ -23,6 +23,8 @@ typedef struct amcik_solver_opts {
     double damping;          /* 0.05, lambda of dls */
     int joint_limits;        /* 1 */
     double stay_close;       /* 0.01, pull toward the source pose */
+    int coherence;           /* 8: frames each side of the coherence passes; 0 turns them off */
+    int coherence_passes;    /* 1 */
 } amcik_solver_opts;
 
 typedef enum amcik_target_kind {

@@ -41,6 +41,9 @@ typedef struct amcik_plan {
     amcik_plan_target *t;      /* n_frames * n_eff */
     unsigned char *root_mask;  /* n_channels: root channels that may move in every solved frame */
     amcik_ik_options opts;
+    int coherence;             /* > 0: passes from neighbour-smoothed starts over this many
+                                  frames each side (solve.c); 0: none */
+    int coherence_passes;      /* how many such passes */
 } amcik_plan;
 
 void amcik_plan_init(amcik_plan *p);
@@ -55,6 +58,21 @@ int amcik_plan_alloc(amcik_plan *p, int n_eff, long n_frames, int n_channels, am
  * amcik-script(5)). */
 int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_script *sc,
                            const amcik_motion *src, amcik_error *err);
+
+/* The solver options of a script (solver: section) into p->opts. */
+void amcik_plan_set_solver(amcik_plan *p, const amcik_solver_opts *so);
+
+/* Fills plan effectors first .. first + sc->n_constraints - 1 of an allocated
+ * plan (amcik_plan_alloc over src's frames) with the script's constraints,
+ * their targets computed on src as amcik_plan_from_script() does, and adds
+ * the script's root: section to p->root_mask.  bone_map, when not NULL,
+ * turns the bone indices of the skeleton the script was read against into
+ * bones of sk (retargeting: the script names source bones, the plan is on
+ * the target skeleton); NULL when sk is that skeleton.  The plan's other
+ * effectors are left alone.  On failure the plan is released. */
+int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
+                          const amcik_script *sc, const int *bone_map, const amcik_motion *src,
+                          amcik_error *err);
 
 /* One row of the statistics. */
 typedef struct amcik_solve_row {

@@ -1,0 +1,134 @@
+/*
+ * retarget.h - a clip recorded on one skeleton made to play on another of
+ * the same topology (bone names through an optional map, different lengths
+ * and directions), feet planted where the source planted them and hands
+ * reaching where the source reached, scaled.  The classic recipe: copy the
+ * joint angles, scale the root's path, then enforce end-effector
+ * constraints frame by frame with IK (Choi & Ko, "Online motion
+ * retargetting", J. Visualization and Computer Animation 11(5), 2000;
+ * Kovar, Schreiner & Gleicher, "Footskate cleanup for motion capture
+ * editing", SCA 2002).
+ *
+ * Use: amcik_retarget_prepare() builds the naive copy on the target skeleton
+ * and the plan of per-frame targets (solve.h); amcik_solve_run(dst, &rt.plan,
+ * &rt.naive, ...) solves it like any script; amcik_retarget_evaluate() then
+ * measures skate, penetration and reach on the naive copy and the result,
+ * and amcik_retarget_summary_json() / amcik_retarget_write_contacts_csv()
+ * report them.  What each step decides is written at the top of
+ * src/retarget.c.
+ *
+ * Ownership: an amcik_retargeting borrows the two skeletons (they must
+ * outlive it) and owns everything else; amcik_retarget_release() frees it.
+ */
+#ifndef AMCIK_RETARGET_H
+#define AMCIK_RETARGET_H
+
+#include <stdio.h>
+#include "amcik/amc.h"
+#include "amcik/contacts.h"
+#include "amcik/script.h"
+#include "amcik/solve.h"
+
+#define AMCIK_RETARGET_BLEND 8         /* default frames of easing into and out of a pin */
+#define AMCIK_RETARGET_REACH_TOL 1e-3  /* an effector "reaches" within this (length units) */
+
+typedef struct amcik_retarget_options {
+    const char *source_motion;     /* names for the AMC header and the summary; may be NULL */
+    const char *source_skeleton;
+    const char *target_skeleton;   /* also the path in skeleton-matching errors */
+    const char *producer;          /* e.g. "amcik 0.1.0"; NULL for "amcik" */
+    int blend;                     /* frames of easing; < 0 for AMCIK_RETARGET_BLEND */
+} amcik_retarget_options;
+
+void amcik_retarget_options_default(amcik_retarget_options *o);
+
+typedef struct amcik_retargeting {
+    const amcik_skeleton *src_sk, *dst_sk;   /* borrowed */
+    int *bone_map;             /* src_sk->n_bones: the target bone of each source bone */
+    double hip_src, hip_dst;   /* rest-pose hip heights (amcik_hip_height) */
+    double root_scale;
+    int root_scale_auto;
+    double offset[3];          /* source point p lands at root_scale * p + offset */
+    amcik_motion naive;        /* the naive copy, on dst_sk */
+    int n_follow;
+    int *follow;               /* n_follow target bones */
+    int n_feet;
+    int *feet_src, *feet_dst;  /* n_feet: the contact points' bones */
+    amcik_contact_params contact_params;   /* as resolved: body = hip_src */
+    amcik_contacts contacts;   /* found on the source */
+    double *floor;             /* n_feet: target floor heights (the source's, scaled) */
+    double *pins;              /* contacts.n * 3: where each contact is held on the target */
+    int blend;
+    amcik_plan plan;           /* on dst_sk over naive */
+    int eff_follow, eff_pin, eff_floor, eff_script;   /* first plan effector of each group */
+    char source_motion[256], source_skeleton[256], target_skeleton[256];
+} amcik_retargeting;
+
+void amcik_retarget_init(amcik_retargeting *rt);
+void amcik_retarget_release(amcik_retargeting *rt);   /* accepts NULL; idempotent */
+
+/* The rest-pose (every channel 0) height of the root's end above the lowest
+ * end of the feet bones (all bones when n_feet is 0): the "hip height"
+ * whose ratio is root_scale: auto. */
+double amcik_hip_height(const amcik_skeleton *sk, const int *feet, int n_feet);
+
+/* Fills map[b] (src->n_bones entries) with the target bone of every source
+ * bone: its name through r's map (r may be NULL), the root to the root.
+ * Fails with AMCIK_E_DATA, naming the bones and dst_path, when a name is
+ * missing from the target, two bones land on one, a bone hangs from a
+ * different parent, or the target has bones the source lacks. */
+int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
+                         const amcik_retarget *r, const char *dst_path, int *map,
+                         amcik_error *err);
+
+/* The naive copy and the plan.  sc is the script read against src_sk: its
+ * retarget: section (defaults when absent), solver: options, root: section
+ * and constraints (which then apply on the target, through the map, with
+ * targets computed on the naive copy).  rt is initialised by the call and,
+ * on failure, released. */
+int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
+                           const amcik_motion *src, const amcik_skeleton *dst_sk,
+                           const amcik_script *sc, const amcik_retarget_options *o,
+                           amcik_error *err);
+
+typedef struct amcik_retarget_reach {
+    long frames;               /* rows of the effector in the solve */
+    long within;               /* of them with error_after <= AMCIK_RETARGET_REACH_TOL */
+    double error_max;
+} amcik_retarget_reach;
+
+typedef struct amcik_retarget_metrics {
+    int n_feet, n_contacts, n_reach;
+    double *skate_naive, *skate_result;             /* n_feet: summed over its contacts */
+    double *penetration_naive, *penetration_result; /* n_feet: worst floor - y, 0 if never below */
+    double *contact_skate_naive, *contact_skate_result;   /* n_contacts */
+    amcik_retarget_reach *reach;   /* n_reach: the follow and pin effectors, plan order */
+    double skate_total_naive, skate_total_result;
+    double skate_cut;              /* 1 - result / naive; 1 when both are 0 */
+    double penetration_max_naive, penetration_max_result;
+    double within_min;             /* lowest within / frames over effectors with rows; 1 if none */
+    double max_extra_jump_deg;     /* of the report */
+} amcik_retarget_metrics;
+
+void amcik_retarget_metrics_release(amcik_retarget_metrics *m);
+
+/* Measures the naive copy and out (the solved motion on dst_sk) by forward
+ * kinematics: skate of each planted point over its contacts (the horizontal
+ * drift summed, as contacts.h), penetration below the floor over every
+ * frame, and from rep the share of frames on which each follow and pin
+ * effector came within AMCIK_RETARGET_REACH_TOL.  m is initialised. */
+int amcik_retarget_evaluate(const amcik_retargeting *rt, const amcik_motion *out,
+                            const amcik_solve_report *rep, amcik_retarget_metrics *m,
+                            amcik_error *err);
+
+/* The summary's "retarget" member, "\"retarget\": {...}", as a new string
+ * (the caller frees it), for amcik_stats_write_json()'s extra. */
+int amcik_retarget_summary_json(const amcik_retargeting *rt, const amcik_retarget_metrics *m,
+                                char **json, amcik_error *err);
+
+/* CSV: foot,first,last,frames,pin_x,pin_y,pin_z,skate_naive,skate_result,
+ * one row per contact, AMC frame numbers, 10 significant digits. */
+int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
+                                      const amcik_retarget_metrics *m, amcik_error *err);
+
+#endif

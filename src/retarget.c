@@ -1,0 +1,828 @@
+/*
+ * retarget.c - retargeting a clip onto another skeleton (retarget.h): the
+ * classic recipe of Choi & Ko ("Online motion retargetting", 2000) - copy
+ * the joint angles, scale the root's path, enforce end-effector targets
+ * with IK frame by frame - with the contacts of footskate cleanup (Kovar,
+ * Schreiner & Gleicher, SCA 2002) held as pins.  This file only builds data:
+ * the naive copy, the plan of targets, and afterwards the measurements;
+ * solve.c does the solving.
+ *
+ * Decisions, step by step:
+ *  - Matching: every source bone goes to the target bone of its name, or of
+ *    the name retarget: map gives it; the root goes to the root.  The two
+ *    trees must then be the same: same parents, no bone left over on either
+ *    side.  Errors name the bones and the target file.
+ *  - Root scale s: the number given, or (auto) hip_dst / hip_src with
+ *    amcik_hip_height(): the rest-pose height of the root above the lowest
+ *    end of the feet bones.  Every source point p lands at s * p + offset,
+ *    offset = position_dst - s * position_src (the :root position presets),
+ *    which is exactly where the target's root goes when its translation
+ *    channels are the source's times s.  The floor scales the same way.
+ *  - Naive copy: per target bone, per channel, the source bone's channel of
+ *    the same kind (rx, ry, ...) whatever its place in the dof list, angles
+ *    converted when the units differ, 0 for a kind the source lacks; the
+ *    root's tx ty tz times s.  Values are copied as they are: the CMU
+ *    subjects share their axis frames, and where two skeletons' `axis`
+ *    differ the copy is what the issue calls naive.
+ *  - Follow effectors (default lfoot rfoot lhand rhand): the end of the
+ *    target bone is sent to s * p + offset, p the source bone's end, every
+ *    frame.  That is the source's position relative to its root, scaled,
+ *    placed at the target's root.
+ *  - Contacts: found on the source's feet points (contacts.h), thresholds
+ *    from the script or auto with body = the source's hip height.  Each
+ *    becomes a pin: the mean of the contact's scaled points (never below the
+ *    floor), held for the whole contact and eased in before and out after
+ *    over `blend` frames (smoothstep from the scaled source path); between
+ *    two close contacts of one foot the gap is split, so eases never
+ *    overlap, and nothing is eased at the clip's ends.
+ *  - A follow effector on the same limb as a foot point (one bone the
+ *    ancestor of the other, lfoot over ltoes) is switched off while that
+ *    foot is pinned or easing: two targets on one rigid foot of other
+ *    proportions cannot both be met, and the planted point is what matters.
+ *  - Floors: one `above` effector per foot point at its scaled floor, every
+ *    frame (solve.c acts on it only where the solved pose dips below).
+ *  - Chains: an effector may move the bones from itself up to, not
+ *    including, the deepest bone it shares with another retarget effector
+ *    of another limb (its lowest common ancestor; effectors on its own limb
+ *    do not count), or up to the root.  On the CMU skeleton: lhipjoint ..
+ *    lfoot for a foot (they meet the other leg at the root), lclavicle ..
+ *    lhand for a hand (they meet the other hand at thorax).  No hard-coded
+ *    names; the root's channels move only as the script's root: says.
+ *  - The script's own constraints apply on top, on the target through the
+ *    map, their targets computed on the naive copy (plan.c).
+ *  - Measurements: skate = horizontal drift of the planted point summed
+ *    over every contact (contacts.h), on the naive copy and on the result,
+ *    both by FK on the target; penetration = the worst floor - y of the
+ *    points over all frames; reach = rows of the solve within
+ *    AMCIK_RETARGET_REACH_TOL.  They are computed from the motions in
+ *    memory, before the AMC writer rounds values to its precision.
+ */
+#include "amcik/retarget.h"
+#include "amcik/fk.h"
+#include "amcik/rot.h"
+#include "amcik/stats.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_EFFECTORS 64   /* what amcik_solve_run() takes */
+
+void amcik_retarget_options_default(amcik_retarget_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->blend = -1;
+}
+
+void amcik_retarget_init(amcik_retargeting *rt)
+{
+    memset(rt, 0, sizeof *rt);
+    amcik_motion_init(&rt->naive);
+    amcik_contacts_init(&rt->contacts);
+    amcik_plan_init(&rt->plan);
+    amcik_contact_params_default(&rt->contact_params);
+}
+
+void amcik_retarget_release(amcik_retargeting *rt)
+{
+    if (!rt)
+        return;
+    free(rt->bone_map);
+    free(rt->follow);
+    free(rt->feet_src);
+    free(rt->feet_dst);
+    free(rt->floor);
+    free(rt->pins);
+    amcik_motion_release(&rt->naive);
+    amcik_contacts_release(&rt->contacts);
+    amcik_plan_release(&rt->plan);
+    amcik_retarget_init(rt);
+}
+
+/* Rest pose: every channel 0 makes every G the identity, so a bone's end is
+ * the root position plus the bone vectors on its path. */
+static double rest_height(const amcik_skeleton *sk, int b)
+{
+    double y = sk->root_position[1];
+    for (; b > 0; b = sk->bones[b].parent)
+        y += sk->bones[b].unit_dir[1] * sk->bones[b].length;
+    return y;
+}
+
+double amcik_hip_height(const amcik_skeleton *sk, const int *feet, int n_feet)
+{
+    double low = HUGE_VAL;
+    int n = n_feet > 0 ? n_feet : sk->n_bones;
+    for (int i = 0; i < n; i++) {
+        double y = rest_height(sk, n_feet > 0 ? feet[i] : i);
+        if (y < low)
+            low = y;
+    }
+    return sk->root_position[1] - low;
+}
+
+static const char *mapped_name(const amcik_retarget *r, const char *name, int *via_map)
+{
+    *via_map = 0;
+    for (int i = 0; r && i < r->n_map; i++)
+        if (strcmp(r->map_from[i], name) == 0) {
+            *via_map = 1;
+            return r->map_to[i];
+        }
+    return name;
+}
+
+int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
+                         const amcik_retarget *r, const char *dst_path, int *map,
+                         amcik_error *err)
+{
+    const char *path = dst_path ? dst_path : "";
+    map[0] = 0;
+    for (int b = 1; b < src->n_bones; b++) {
+        int via;
+        const char *name = mapped_name(r, src->bones[b].name, &via);
+        int d = amcik_skeleton_find_bone(dst, name);
+        if (d <= 0) {
+            if (via)
+                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                                  "retarget map sends bone '%s' to '%s', which is not in the "
+                                  "target skeleton", src->bones[b].name, name);
+            const char *near = amcik_nearest_name(name, dst->bones[0].name, (size_t)dst->n_bones,
+                                                  sizeof dst->bones[0]);
+            if (near)
+                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                                  "source bone '%s' is not in the target skeleton (did you mean "
+                                  "'%s'? map it under retarget: map)", name, near);
+            return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                              "source bone '%s' is not in the target skeleton (map it under "
+                              "retarget: map)", name);
+        }
+        for (int a = 1; a < b; a++)
+            if (map[a] == d)
+                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                                  "source bones '%s' and '%s' both go to target bone '%s'",
+                                  src->bones[a].name, src->bones[b].name, name);
+        map[b] = d;
+    }
+    for (int b = 1; b < src->n_bones; b++) {
+        int p = src->bones[b].parent, dp = dst->bones[map[b]].parent;
+        if (dp != map[p])
+            return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                              "the skeletons differ: bone '%s' hangs from '%s' in the source, "
+                              "but target bone '%s' hangs from '%s'", src->bones[b].name,
+                              src->bones[p].name, dst->bones[map[b]].name,
+                              dp >= 0 ? dst->bones[dp].name : "nothing");
+    }
+    if (dst->n_bones != src->n_bones) {
+        for (int d = 1; d < dst->n_bones; d++) {
+            int found = 0;
+            for (int b = 1; b < src->n_bones && !found; b++)
+                found = map[b] == d;
+            if (!found)
+                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                                  "the skeletons differ: target bone '%s' has no source bone",
+                                  dst->bones[d].name);
+        }
+    }
+    return AMCIK_OK;
+}
+
+/* ---- The naive copy ------------------------------------------------------ */
+
+/* Appends s to buf (of size cap, at *len), control characters replaced. */
+static void put_clean(char *buf, size_t cap, size_t *len, const char *s)
+{
+    for (; s && *s && *len + 1 < cap; s++)
+        buf[(*len)++] = (unsigned char)*s < 0x20 ? '?' : *s;
+    buf[*len] = '\0';
+}
+
+static void put_text(char *buf, size_t cap, size_t *len, const char *fmt, double v)
+{
+    if (*len + 1 >= cap)
+        return;
+    int n = snprintf(buf + *len, cap - *len, fmt, v);
+    if (n > 0)
+        *len += (size_t)n < cap - *len ? (size_t)n : cap - *len - 1;
+}
+
+static void make_header(const amcik_retargeting *rt, const amcik_retarget_options *o, char *buf,
+                        size_t cap)
+{
+    size_t len = 0;
+    buf[0] = '\0';
+    put_clean(buf, cap, &len, "# retargeted by ");
+    put_clean(buf, cap, &len, o->producer ? o->producer : "amcik");
+    put_clean(buf, cap, &len, "\n# source motion: ");
+    put_clean(buf, cap, &len, rt->source_motion[0] ? rt->source_motion : "(unnamed)");
+    put_clean(buf, cap, &len, "\n# source skeleton: ");
+    put_clean(buf, cap, &len, rt->source_skeleton[0] ? rt->source_skeleton : "(unnamed)");
+    put_clean(buf, cap, &len, "\n# target skeleton: ");
+    put_clean(buf, cap, &len, rt->target_skeleton[0] ? rt->target_skeleton : "(unnamed)");
+    put_text(buf, cap, &len, "\n# root scale: %.9g", rt->root_scale);
+    if (rt->root_scale_auto) {
+        put_text(buf, cap, &len, " (auto: hip height %.9g", rt->hip_dst);
+        put_text(buf, cap, &len, " / %.9g)", rt->hip_src);
+    }
+    put_clean(buf, cap, &len, rt->dst_sk->angle_rad ? "\n:FULLY-SPECIFIED\n:RADIANS\n"
+                                                    : "\n:FULLY-SPECIFIED\n:DEGREES\n");
+}
+
+static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char *header,
+                      amcik_error *err)
+{
+    const amcik_skeleton *ss = rt->src_sk, *ds = rt->dst_sk;
+    long n = src->n_frames;
+    int rc = amcik_motion_create(&rt->naive, ds, n, n > 0 ? src->frame_number[0] : 1,
+                                 ds->angle_rad, header, err);
+    if (rc)
+        return rc;
+    for (long f = 0; f < n; f++)
+        rt->naive.frame_number[f] = src->frame_number[f];
+    int nc = ds->n_channels;
+    int *from = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *from);
+    double *mult = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mult);
+    if (!from || !mult) {
+        free(from);
+        free(mult);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    double angle = src->angle_rad == ds->angle_rad ? 1.0
+                   : src->angle_rad                ? 180.0 / AMCIK_PI
+                                                   : AMCIK_PI / 180.0;
+    for (int c = 0; c < nc; c++)
+        from[c] = -1;
+    for (int b = 0; b < ss->n_bones; b++) {
+        const amcik_bone *sb = &ss->bones[b], *db = &ds->bones[rt->bone_map[b]];
+        for (int k = 0; k < db->n_dof; k++) {
+            int c = db->chan_offset + k, kind = db->dof[k];
+            for (int j = 0; j < sb->n_dof; j++)
+                if (sb->dof[j] == kind)
+                    from[c] = sb->chan_offset + j;
+            mult[c] = kind >= AMCIK_CH_RX && kind <= AMCIK_CH_RZ ? angle
+                      : b == 0 && kind <= AMCIK_CH_TZ        ? rt->root_scale
+                                                              : 1.0;
+        }
+    }
+    for (long f = 0; f < n; f++) {
+        const double *in = amcik_motion_frame(src, f);
+        double *out = amcik_motion_frame(&rt->naive, f);
+        for (int c = 0; c < nc; c++)
+            out[c] = from[c] >= 0 ? in[from[c]] * mult[c] : 0.0;
+    }
+    free(from);
+    free(mult);
+    return AMCIK_OK;
+}
+
+/* ---- The plan -------------------------------------------------------------- */
+
+static int depth_of(const amcik_skeleton *sk, int b)
+{
+    int d = 0;
+    for (; b > 0; b = sk->bones[b].parent)
+        d++;
+    return d;
+}
+
+static int common_ancestor(const amcik_skeleton *sk, int a, int b)
+{
+    int da = depth_of(sk, a), db = depth_of(sk, b);
+    for (; da > db; da--)
+        a = sk->bones[a].parent;
+    for (; db > da; db--)
+        b = sk->bones[b].parent;
+    while (a != b) {
+        a = sk->bones[a].parent;
+        b = sk->bones[b].parent;
+    }
+    return a;
+}
+
+static int same_limb(const amcik_skeleton *sk, int a, int b)
+{
+    return amcik_skeleton_is_descendant(sk, a, b) || amcik_skeleton_is_descendant(sk, b, a);
+}
+
+/* The chain of effector bone e among the retarget effectors all[] (see the
+ * file header), as a channel mask. */
+static void chain_for(const amcik_skeleton *sk, int e, const int *all, int n_all,
+                      unsigned char *mask)
+{
+    int stop = 0, stop_depth = 0;
+    for (int i = 0; i < n_all; i++) {
+        if (same_limb(sk, e, all[i]))
+            continue;
+        int l = common_ancestor(sk, e, all[i]), d = depth_of(sk, l);
+        if (d > stop_depth) {
+            stop = l;
+            stop_depth = d;
+        }
+    }
+    for (int b = e; b != stop && b > 0; b = sk->bones[b].parent)
+        for (int k = 0; k < sk->bones[b].n_dof; k++)
+            mask[sk->bones[b].chan_offset + k] = 1;
+}
+
+static void scaled(const amcik_retargeting *rt, const double *p, double *out)
+{
+    for (int k = 0; k < 3; k++)
+        out[k] = rt->root_scale * p[k] + rt->offset[k];
+}
+
+static double smoothstep(double x)
+{
+    x = x < 0 ? 0 : (x > 1 ? 1 : x);
+    return x * x * (3 - 2 * x);
+}
+
+/* Pin targets of foot j over its contacts and their eases; window marks
+ * the frames (n_frames * n_feet) where the foot is pinned or easing. */
+static void pin_targets(amcik_retargeting *rt, int j, const double *feet_pos,
+                        unsigned char *window)
+{
+    const amcik_contacts *cs = &rt->contacts;
+    amcik_plan *p = &rt->plan;
+    int nt = rt->n_feet, ne = p->n_eff, e = rt->eff_pin + j;
+    long n = cs->n_frames;
+    for (int k = 0; k < cs->n; k++) {
+        const amcik_contact *c = &cs->c[k];
+        if (c->foot != j)
+            continue;
+        /* Neighbouring contacts of the same foot, to split the gaps. */
+        long prev_last = -1, next_first = n;
+        for (int q = 0; q < cs->n; q++) {
+            const amcik_contact *o = &cs->c[q];
+            if (o->foot != j || q == k)
+                continue;
+            if (o->last < c->first && o->last > prev_last)
+                prev_last = o->last;
+            if (o->first > c->last && o->first < next_first)
+                next_first = o->first;
+        }
+        long gap_in = c->first - prev_last - 1, gap_out = next_first - c->last - 1;
+        long b_in = c->first == 0 ? 0 : (prev_last < 0 ? rt->blend : gap_in - gap_in / 2);
+        long b_out = c->last == n - 1 ? 0 : (next_first >= n ? rt->blend : gap_out / 2);
+        if (b_in > rt->blend)
+            b_in = rt->blend;
+        if (b_out > rt->blend)
+            b_out = rt->blend;
+        if (b_in > c->first)
+            b_in = c->first;
+        if (b_out > n - 1 - c->last)
+            b_out = n - 1 - c->last;
+        const double *pin = rt->pins + 3 * k;
+        for (long f = c->first - b_in; f <= c->last + b_out; f++) {
+            double w = 1.0;
+            if (f < c->first)
+                w = smoothstep((double)(f - (c->first - b_in) + 1) / (double)(b_in + 1));
+            else if (f > c->last)
+                w = smoothstep((double)(c->last + b_out - f + 1) / (double)(b_out + 1));
+            double free_pt[3];
+            scaled(rt, feet_pos + 3 * ((size_t)f * nt + j), free_pt);
+            amcik_plan_target *t = &p->t[(size_t)f * ne + e];
+            t->active = 1;
+            for (int d = 0; d < 3; d++)
+                t->pos[d] = free_pt[d] + w * (pin[d] - free_pt[d]);
+            window[(size_t)f * nt + j] = 1;
+        }
+    }
+}
+
+static int build_plan(amcik_retargeting *rt, const amcik_script *sc, const double *fol_pos,
+                      const double *feet_pos, amcik_error *err)
+{
+    const amcik_skeleton *ds = rt->dst_sk;
+    int nf = rt->n_follow, nt = rt->n_feet, nc = sc->n_constraints;
+    int ne = nf + 2 * nt + nc;
+    long n = rt->naive.n_frames;
+    if (ne > MAX_EFFECTORS)
+        return amcik_fail(err, AMCIK_E_DATA, sc->path, 0, 0,
+                          "a retarget of %d follow effectors, %d feet and %d constraints needs "
+                          "%d effectors, more than %d", nf, nt, nc, ne, MAX_EFFECTORS);
+    int rc = amcik_plan_alloc(&rt->plan, ne, n, ds->n_channels, err);
+    if (rc)
+        return rc;
+    amcik_plan *p = &rt->plan;
+    amcik_plan_set_solver(p, &sc->solver);
+    rt->eff_follow = 0;
+    rt->eff_pin = nf;
+    rt->eff_floor = nf + nt;
+    rt->eff_script = nf + 2 * nt;
+    int *all = malloc((size_t)(nf + nt > 0 ? nf + nt : 1) * sizeof *all);
+    unsigned char *window = calloc((size_t)(n > 0 ? n : 1) * (size_t)(nt > 0 ? nt : 1), 1);
+    if (!all || !window) {
+        free(all);
+        free(window);
+        amcik_plan_release(p);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    memcpy(all, rt->follow, (size_t)nf * sizeof *all);
+    memcpy(all + nf, rt->feet_dst, (size_t)nt * sizeof *all);
+    for (int i = 0; i < nf; i++) {
+        amcik_plan_effector *e = &p->eff[rt->eff_follow + i];
+        snprintf(e->name, sizeof e->name, "follow-%.56s", ds->bones[rt->follow[i]].name);
+        e->bone = rt->follow[i];
+        chain_for(ds, e->bone, all, nf + nt, e->chain);
+        for (long f = 0; f < n; f++) {
+            amcik_plan_target *t = &p->t[(size_t)f * ne + rt->eff_follow + i];
+            t->active = 1;
+            scaled(rt, fol_pos + 3 * ((size_t)f * nf + i), t->pos);
+        }
+    }
+    for (int j = 0; j < nt; j++) {
+        amcik_plan_effector *pin = &p->eff[rt->eff_pin + j], *fl = &p->eff[rt->eff_floor + j];
+        snprintf(pin->name, sizeof pin->name, "pin-%.59s", ds->bones[rt->feet_dst[j]].name);
+        snprintf(fl->name, sizeof fl->name, "floor-%.57s", ds->bones[rt->feet_dst[j]].name);
+        pin->bone = fl->bone = rt->feet_dst[j];
+        chain_for(ds, pin->bone, all, nf + nt, pin->chain);
+        memcpy(fl->chain, pin->chain, (size_t)ds->n_channels);
+        fl->above = 1;
+        fl->floor = rt->floor[j];
+        for (long f = 0; f < n; f++) {
+            amcik_plan_target *t = &p->t[(size_t)f * ne + rt->eff_floor + j];
+            t->active = 1;
+            scaled(rt, feet_pos + 3 * ((size_t)f * nt + j), t->pos);
+            t->pos[1] = rt->floor[j];
+        }
+        pin_targets(rt, j, feet_pos, window);
+    }
+    /* A follow effector gives way on its limb while the foot is pinned. */
+    for (int i = 0; i < nf; i++)
+        for (int j = 0; j < nt; j++) {
+            if (!same_limb(ds, rt->follow[i], rt->feet_dst[j]))
+                continue;
+            for (long f = 0; f < n; f++)
+                if (window[(size_t)f * nt + j])
+                    p->t[(size_t)f * ne + rt->eff_follow + i].active = 0;
+        }
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    for (long f = 0; f < n; f++)
+        for (int i = 0; i < rt->eff_script; i++)
+            memcpy(p->t[(size_t)f * ne + i].R, I, sizeof I);
+    free(all);
+    free(window);
+    return amcik_plan_add_script(p, rt->eff_script, ds, sc, rt->bone_map, &rt->naive, err);
+}
+
+/* ---- Preparing ------------------------------------------------------------- */
+
+static int pick_bones(const amcik_skeleton *sk, int present, const int *given, int n_given,
+                      const char *const *names, int n_names, int **out, int *n_out)
+{
+    int n = present ? n_given : n_names;
+    *out = malloc((size_t)(n > 0 ? n : 1) * sizeof **out);
+    if (!*out)
+        return -1;
+    *n_out = 0;
+    for (int i = 0; i < n; i++) {
+        int b = present ? given[i] : amcik_skeleton_find_bone(sk, names[i]);
+        int dup = 0;
+        for (int k = 0; k < *n_out; k++)
+            dup |= (*out)[k] == b;
+        if (b >= 0 && !dup)
+            (*out)[(*n_out)++] = b;
+    }
+    return 0;
+}
+
+static void copy_name(char *dst, size_t cap, const char *s)
+{
+    snprintf(dst, cap, "%s", s ? s : "");
+}
+
+int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
+                           const amcik_motion *src, const amcik_skeleton *dst_sk,
+                           const amcik_script *sc, const amcik_retarget_options *o,
+                           amcik_error *err)
+{
+    static const char *const follow_names[] = {"lfoot", "rfoot", "lhand", "rhand"};
+    static const char *const feet_names[] = {"ltoes", "rtoes"};
+    amcik_retarget_options dflt;
+    if (!o) {
+        amcik_retarget_options_default(&dflt);
+        o = &dflt;
+    }
+    const amcik_retarget *r = &sc->retarget;
+    amcik_retarget_init(rt);
+    rt->src_sk = src_sk;
+    rt->dst_sk = dst_sk;
+    rt->blend = o->blend >= 0 ? o->blend : AMCIK_RETARGET_BLEND;
+    copy_name(rt->source_motion, sizeof rt->source_motion, o->source_motion);
+    copy_name(rt->source_skeleton, sizeof rt->source_skeleton, o->source_skeleton);
+    copy_name(rt->target_skeleton, sizeof rt->target_skeleton, o->target_skeleton);
+    long n = src->n_frames;
+    double *fol_pos = NULL, *feet_pos = NULL;
+    char *header = NULL;
+    amcik_pose pose = {0};
+    int rc = AMCIK_OK, *follow_src = NULL;
+    rt->bone_map = malloc((size_t)src_sk->n_bones * sizeof *rt->bone_map);
+    if (!rt->bone_map) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    if ((rc = amcik_retarget_match(src_sk, dst_sk, r->present ? r : NULL, o->target_skeleton,
+                                   rt->bone_map, err)))
+        goto done;
+    if (pick_bones(src_sk, r->present, r->follow, r->n_follow, follow_names, 4, &follow_src,
+                   &rt->n_follow) ||
+        pick_bones(src_sk, r->present, r->feet, r->n_feet, feet_names, 2, &rt->feet_src,
+                   &rt->n_feet)) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    int nf = rt->n_follow, nt = rt->n_feet;
+    rt->follow = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *rt->follow);
+    rt->feet_dst = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *rt->feet_dst);
+    rt->floor = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *rt->floor);
+    size_t n1 = (size_t)(n > 0 ? n : 1);
+    fol_pos = malloc(n1 * (size_t)(nf > 0 ? nf : 1) * 3 * sizeof *fol_pos);
+    feet_pos = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * 3 * sizeof *feet_pos);
+    header = malloc(4096);
+    if (!rt->follow || !rt->feet_dst || !rt->floor || !fol_pos || !feet_pos || !header) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    for (int i = 0; i < nf; i++)
+        rt->follow[i] = rt->bone_map[follow_src[i]];
+    for (int j = 0; j < nt; j++)
+        rt->feet_dst[j] = rt->bone_map[rt->feet_src[j]];
+
+    /* Root scale and the affine map of source points. */
+    rt->hip_src = amcik_hip_height(src_sk, rt->feet_src, nt);
+    rt->hip_dst = amcik_hip_height(dst_sk, rt->feet_dst, nt);
+    rt->root_scale_auto = r->root_scale_auto;
+    if (r->root_scale_auto) {
+        if (!(rt->hip_src > 0) || !(rt->hip_dst > 0)) {
+            rc = amcik_fail(err, AMCIK_E_DATA, sc->path, 0, 0,
+                            "root_scale: auto needs the root above the feet in the rest pose "
+                            "(hip heights %g and %g); give a number", rt->hip_src, rt->hip_dst);
+            goto done;
+        }
+        rt->root_scale = rt->hip_dst / rt->hip_src;
+    } else {
+        rt->root_scale = r->root_scale;
+    }
+    for (int k = 0; k < 3; k++)
+        rt->offset[k] = dst_sk->root_position[k] - rt->root_scale * src_sk->root_position[k];
+
+    /* The source's effector and feet points, every frame. */
+    if ((rc = amcik_pose_init(&pose, src_sk, err)))
+        goto done;
+    double ang = src->angle_rad ? 1.0 : AMCIK_PI / 180.0;
+    for (long f = 0; f < n; f++) {
+        amcik_fk(src_sk, amcik_motion_frame(src, f), ang, &pose);
+        for (int i = 0; i < nf; i++)
+            memcpy(fol_pos + 3 * ((size_t)f * nf + i), pose.end + 3 * follow_src[i], 3 * sizeof(double));
+        for (int j = 0; j < nt; j++)
+            memcpy(feet_pos + 3 * ((size_t)f * nt + j), pose.end + 3 * rt->feet_src[j],
+                   3 * sizeof(double));
+    }
+
+    /* Contacts on the source, pins and floors on the target. */
+    amcik_contact_params_from_script(&rt->contact_params, r);
+    rt->contact_params.body = rt->hip_src;
+    if ((rc = amcik_contacts_find(&rt->contacts, feet_pos, n, nt, &rt->contact_params, err)))
+        goto done;
+    for (int j = 0; j < nt; j++)
+        rt->floor[j] = rt->root_scale * rt->contacts.feet[j].floor + rt->offset[1];
+    rt->pins = malloc((size_t)(rt->contacts.n > 0 ? rt->contacts.n : 1) * 3 * sizeof *rt->pins);
+    if (!rt->pins) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    for (int k = 0; k < rt->contacts.n; k++) {
+        double *pin = rt->pins + 3 * k;
+        scaled(rt, rt->contacts.c[k].mean, pin);
+        if (pin[1] < rt->floor[rt->contacts.c[k].foot])
+            pin[1] = rt->floor[rt->contacts.c[k].foot];
+    }
+
+    make_header(rt, o, header, 4096);
+    if ((rc = naive_copy(rt, src, header, err)))
+        goto done;
+    rc = build_plan(rt, sc, fol_pos, feet_pos, err);
+done:
+    amcik_pose_release(&pose);
+    free(follow_src);
+    free(fol_pos);
+    free(feet_pos);
+    free(header);
+    if (rc)
+        amcik_retarget_release(rt);
+    return rc;
+}
+
+/* ---- Measuring ------------------------------------------------------------- */
+
+void amcik_retarget_metrics_release(amcik_retarget_metrics *m)
+{
+    if (!m)
+        return;
+    free(m->skate_naive);
+    free(m->skate_result);
+    free(m->penetration_naive);
+    free(m->penetration_result);
+    free(m->contact_skate_naive);
+    free(m->contact_skate_result);
+    free(m->reach);
+    memset(m, 0, sizeof *m);
+}
+
+static double cut(double naive, double result)
+{
+    if (naive > 0)
+        return 1.0 - result / naive;
+    return result > 0 ? 0.0 : 1.0;
+}
+
+int amcik_retarget_evaluate(const amcik_retargeting *rt, const amcik_motion *out,
+                            const amcik_solve_report *rep, amcik_retarget_metrics *m,
+                            amcik_error *err)
+{
+    memset(m, 0, sizeof *m);
+    int nt = rt->n_feet, nk = rt->contacts.n, nr = rt->eff_floor - rt->eff_follow;
+    long n = rt->naive.n_frames;
+    if (out->n_frames != n || out->n_channels != rt->dst_sk->n_channels)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                          "the result has %ld frames of %d channels, the naive copy %ld of %d",
+                          out->n_frames, out->n_channels, n, rt->dst_sk->n_channels);
+    size_t nt1 = (size_t)(nt > 0 ? nt : 1), n1 = (size_t)(n > 0 ? n : 1);
+    m->n_feet = nt;
+    m->n_contacts = nk;
+    m->n_reach = nr;
+    m->skate_naive = calloc(nt1, sizeof(double));
+    m->skate_result = calloc(nt1, sizeof(double));
+    m->penetration_naive = calloc(nt1, sizeof(double));
+    m->penetration_result = calloc(nt1, sizeof(double));
+    m->contact_skate_naive = calloc((size_t)(nk > 0 ? nk : 1), sizeof(double));
+    m->contact_skate_result = calloc((size_t)(nk > 0 ? nk : 1), sizeof(double));
+    m->reach = calloc((size_t)(nr > 0 ? nr : 1), sizeof *m->reach);
+    double *pn = malloc(n1 * nt1 * 3 * sizeof *pn), *pr = malloc(n1 * nt1 * 3 * sizeof *pr);
+    int rc = AMCIK_OK;
+    if (!m->skate_naive || !m->skate_result || !m->penetration_naive || !m->penetration_result ||
+        !m->contact_skate_naive || !m->contact_skate_result || !m->reach || !pn || !pr)
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    if (rc == AMCIK_OK)
+        rc = amcik_feet_positions(rt->dst_sk, &rt->naive, rt->feet_dst, nt, pn, err);
+    if (rc == AMCIK_OK)
+        rc = amcik_feet_positions(rt->dst_sk, out, rt->feet_dst, nt, pr, err);
+    if (rc) {
+        free(pn);
+        free(pr);
+        amcik_retarget_metrics_release(m);
+        return rc;
+    }
+    for (int k = 0; k < nk; k++) {
+        const amcik_contact *c = &rt->contacts.c[k];
+        m->contact_skate_naive[k] = amcik_skate(pn, nt, c->foot, c->first, c->last);
+        m->contact_skate_result[k] = amcik_skate(pr, nt, c->foot, c->first, c->last);
+        m->skate_naive[c->foot] += m->contact_skate_naive[k];
+        m->skate_result[c->foot] += m->contact_skate_result[k];
+    }
+    for (int j = 0; j < nt; j++) {
+        for (long f = 0; f < n; f++) {
+            double dn = rt->floor[j] - pn[3 * ((size_t)f * nt + j) + 1];
+            double dr = rt->floor[j] - pr[3 * ((size_t)f * nt + j) + 1];
+            if (dn > m->penetration_naive[j])
+                m->penetration_naive[j] = dn;
+            if (dr > m->penetration_result[j])
+                m->penetration_result[j] = dr;
+        }
+        m->skate_total_naive += m->skate_naive[j];
+        m->skate_total_result += m->skate_result[j];
+        if (m->penetration_naive[j] > m->penetration_max_naive)
+            m->penetration_max_naive = m->penetration_naive[j];
+        if (m->penetration_result[j] > m->penetration_max_result)
+            m->penetration_max_result = m->penetration_result[j];
+    }
+    m->skate_cut = cut(m->skate_total_naive, m->skate_total_result);
+    for (long i = 0; i < rep->n_rows; i++) {
+        const amcik_solve_row *row = &rep->rows[i];
+        int e = row->eff - rt->eff_follow;
+        if (e < 0 || e >= nr)
+            continue;
+        amcik_retarget_reach *a = &m->reach[e];
+        a->frames++;
+        a->within += row->error_after <= AMCIK_RETARGET_REACH_TOL;
+        if (row->error_after > a->error_max)
+            a->error_max = row->error_after;
+    }
+    m->within_min = 1.0;
+    for (int e = 0; e < nr; e++)
+        if (m->reach[e].frames > 0) {
+            double w = (double)m->reach[e].within / (double)m->reach[e].frames;
+            if (w < m->within_min)
+                m->within_min = w;
+        }
+    m->max_extra_jump_deg = rep->max_extra_jump_deg;
+    free(pn);
+    free(pr);
+    return AMCIK_OK;
+}
+
+/* ---- Reporting ------------------------------------------------------------- */
+
+static void json_vec(FILE *fp, const double *v)
+{
+    fprintf(fp, "[%.10g, %.10g, %.10g]", v[0] + 0.0, v[1] + 0.0, v[2] + 0.0);
+}
+
+static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_metrics *m)
+{
+    const amcik_skeleton *ds = rt->dst_sk;
+    const long *num = rt->naive.frame_number;
+    fputs("\"retarget\": {\n    \"source_motion\": ", fp);
+    amcik_json_string(fp, rt->source_motion);
+    fputs(",\n    \"source_skeleton\": ", fp);
+    amcik_json_string(fp, rt->source_skeleton);
+    fputs(",\n    \"target_skeleton\": ", fp);
+    amcik_json_string(fp, rt->target_skeleton);
+    fprintf(fp, ",\n    \"root_scale\": %.10g, \"root_scale_auto\": %s, "
+                "\"hip_height\": {\"source\": %.10g, \"target\": %.10g},\n",
+            rt->root_scale, rt->root_scale_auto ? "true" : "false", rt->hip_src, rt->hip_dst);
+    fprintf(fp, "    \"blend_frames\": %d, \"min_frames\": %d, \"reach_tolerance\": %g,\n",
+            rt->blend, rt->contact_params.min_frames, AMCIK_RETARGET_REACH_TOL);
+    fprintf(fp, "    \"skate\": {\"naive\": %.6g, \"result\": %.6g, \"cut\": %.6g},\n",
+            m->skate_total_naive, m->skate_total_result, m->skate_cut);
+    fprintf(fp, "    \"penetration\": {\"naive\": %.6g, \"result\": %.6g},\n",
+            m->penetration_max_naive, m->penetration_max_result);
+    fprintf(fp, "    \"within_tolerance_min\": %.6g,\n", m->within_min);
+    fprintf(fp, "    \"max_extra_jump_deg\": %.6g,\n", m->max_extra_jump_deg);
+    fputs("    \"feet\": [", fp);
+    for (int j = 0; j < rt->n_feet; j++) {
+        const amcik_contact_foot *ft = &rt->contacts.feet[j];
+        long count = 0;
+        for (int k = 0; k < rt->contacts.n; k++)
+            count += rt->contacts.c[k].foot == j;
+        fputs(j ? ",\n      {\"foot\": " : "\n      {\"foot\": ", fp);
+        amcik_json_string(fp, ds->bones[rt->feet_dst[j]].name);
+        fprintf(fp, ", \"contacts\": %ld, \"contact_frames\": %ld, "
+                    "\"source_floor\": %.10g, \"height\": %.10g, \"speed\": %.10g, "
+                    "\"floor\": %.10g,\n       \"skate_naive\": %.6g, \"skate_result\": %.6g, "
+                    "\"skate_cut\": %.6g, \"penetration_naive\": %.6g, \"penetration_result\": %.6g}",
+                count, ft->frames, ft->floor + 0.0, ft->height, ft->speed, rt->floor[j] + 0.0,
+                m->skate_naive[j], m->skate_result[j], cut(m->skate_naive[j], m->skate_result[j]),
+                m->penetration_naive[j], m->penetration_result[j]);
+    }
+    fputs(rt->n_feet ? "\n    ],\n" : "],\n", fp);
+    fputs("    \"effectors\": [", fp);
+    for (int e = 0; e < m->n_reach; e++) {
+        const amcik_retarget_reach *a = &m->reach[e];
+        fputs(e ? ",\n      {\"name\": " : "\n      {\"name\": ", fp);
+        amcik_json_string(fp, rt->plan.eff[rt->eff_follow + e].name);
+        fprintf(fp, ", \"frames\": %ld, \"within_tolerance\": %ld, \"fraction\": %.6g, "
+                    "\"error_max\": %.6g}",
+                a->frames, a->within, a->frames ? (double)a->within / (double)a->frames : 1.0,
+                a->error_max);
+    }
+    fputs(m->n_reach ? "\n    ],\n" : "],\n", fp);
+    fputs("    \"contacts\": [", fp);
+    for (int k = 0; k < rt->contacts.n; k++) {
+        const amcik_contact *c = &rt->contacts.c[k];
+        fputs(k ? ",\n      {\"foot\": " : "\n      {\"foot\": ", fp);
+        amcik_json_string(fp, ds->bones[rt->feet_dst[c->foot]].name);
+        fprintf(fp, ", \"first\": %ld, \"last\": %ld, \"frames\": %ld, \"pin\": ",
+                num[c->first], num[c->last], c->last - c->first + 1);
+        json_vec(fp, rt->pins + 3 * k);
+        fprintf(fp, ", \"skate_naive\": %.6g, \"skate_result\": %.6g}",
+                m->contact_skate_naive[k], m->contact_skate_result[k]);
+    }
+    fputs(rt->contacts.n ? "\n    ]\n  }" : "]\n  }", fp);
+}
+
+int amcik_retarget_summary_json(const amcik_retargeting *rt, const amcik_retarget_metrics *m,
+                                char **json, amcik_error *err)
+{
+    size_t len = 0;
+    *json = NULL;
+    FILE *fp = open_memstream(json, &len);
+    if (!fp)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    summary(fp, rt, m);
+    int bad = ferror(fp);
+    if (fclose(fp) != 0 || bad) {
+        free(*json);
+        *json = NULL;
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    return AMCIK_OK;
+}
+
+int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
+                                      const amcik_retarget_metrics *m, amcik_error *err)
+{
+    const long *num = rt->naive.frame_number;
+    fputs("foot,first,last,frames,pin_x,pin_y,pin_z,skate_naive,skate_result\n", fp);
+    for (int k = 0; k < rt->contacts.n; k++) {
+        const amcik_contact *c = &rt->contacts.c[k];
+        const double *pin = rt->pins + 3 * k;
+        fprintf(fp, "%s,%ld,%ld,%ld,%.10g,%.10g,%.10g,%.10g,%.10g\n",
+                rt->dst_sk->bones[rt->feet_dst[c->foot]].name, num[c->first], num[c->last],
+                c->last - c->first + 1, pin[0] + 0.0, pin[1] + 0.0, pin[2] + 0.0,
+                m->contact_skate_naive[k], m->contact_skate_result[k]);
+    }
+    if (ferror(fp))
+        return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "error writing the contacts");
+    return AMCIK_OK;
+}
