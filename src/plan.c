@@ -16,6 +16,10 @@
  *   above     y >= floor, decided per frame by the solver after the other
  *             targets are met (solve.c)
  * orientation: source adds the source's global rotation of the effector bone.
+ * A floor is a hard limit: where another target of the same effector point
+ * lies below a floor active in the same frame (a pin set down where the
+ * capture sank into the ground), it is lifted onto the floor rather than
+ * left to fight it (amcik_plan_floor_targets).
  * blend: N eases the target from the source position over the first and the
  * last N frames of a range, with a smoothstep weight, so that switching a
  * constraint on or off does not make the output jump; a range that starts at
@@ -300,5 +304,27 @@ int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_
     if (rc)
         return rc;
     amcik_plan_set_solver(p, &sc->solver);
-    return amcik_plan_add_script(p, 0, sk, sc, NULL, src, err);
+    rc = amcik_plan_add_script(p, 0, sk, sc, NULL, src, err);
+    if (rc == AMCIK_OK)
+        amcik_plan_floor_targets(p);
+    return rc;
+}
+
+void amcik_plan_floor_targets(amcik_plan *p)
+{
+    for (int a = 0; a < p->n_eff; a++) {
+        const amcik_plan_effector *fl = &p->eff[a];
+        if (!fl->above)
+            continue;
+        for (int i = 0; i < p->n_eff; i++) {
+            const amcik_plan_effector *e = &p->eff[i];
+            if (e->above || e->bone != fl->bone || memcmp(e->point, fl->point, sizeof e->point) != 0)
+                continue;
+            for (long f = 0; f < p->n_frames; f++) {
+                amcik_plan_target *t = &p->t[(size_t)f * p->n_eff + i];
+                if (t->active && p->t[(size_t)f * p->n_eff + a].active && t->pos[1] < fl->floor)
+                    t->pos[1] = fl->floor;
+            }
+        }
+    }
 }

@@ -1,12 +1,12 @@
 #!/bin/sh
 # demo.sh - `make demo`: the main job on the bundled sample.  Solves the walk
-# with feet planted and hands lifted, writes out/ (the edited AMC, the
+# with feet planted over their stance phases, toes above the floor and hands lifted, writes out/ (the edited AMC, the
 # statistics and the summary) and prints the summary.
 set -eu
 AMCIK=${1:-./amcik}
 mkdir -p out
-echo "amcik: solving motions/walk.amc with configs/plant-feet-lift-hands.yaml"
-"$AMCIK" solve -s motions/sample.asf -m motions/walk.amc -c configs/plant-feet-lift-hands.yaml \
+echo "amcik: solving motions/walk.amc with configs/demo-walk.yaml"
+"$AMCIK" solve -s motions/sample.asf -m motions/walk.amc -c configs/demo-walk.yaml \
     -o out/walk-solved.amc --stats out/walk-stats.csv --summary out/walk-summary.json
 echo
 echo "amcik: wrote out/walk-solved.amc, out/walk-stats.csv and out/walk-summary.json"

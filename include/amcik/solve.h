@@ -74,6 +74,10 @@ int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
                           const amcik_script *sc, const int *bone_map, const amcik_motion *src,
                           amcik_error *err);
 
+/* Lifts every target that lies below a floor ("above") of the same
+ * effector point active in the same frame onto that floor. */
+void amcik_plan_floor_targets(amcik_plan *p);
+
 /* One row of the statistics. */
 typedef struct amcik_solve_row {
     long frame;               /* AMC frame number */
