@@ -36,6 +36,8 @@ typedef struct solve_job {
     unsigned char *row_used;   /* n_frames * n_eff */
     signed char *frame_status; /* n_frames: -1 unsolved, else amcik_ik_status */
     const double *start;       /* n_frames * n_channels starting poses, or NULL: the source */
+    double *src_pos;           /* n_frames * n_eff * 3: source effector positions, once known */
+    unsigned char *src_pos_known;  /* n_frames */
     long progress_base, progress_total;
     atomic_long next;
     atomic_long done;
@@ -46,7 +48,7 @@ typedef struct worker {
     int index;
     amcik_ik_problem ik;
     double *chan;              /* n_channels */
-    double *pos_before, *pos_after;   /* n_eff * 3: effector positions of the source, the result */
+    double *pos_after;         /* n_eff * 3: effector positions of the result */
     pthread_t thread;
 } worker;
 
@@ -129,8 +131,11 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
 {
     solve_job *job = w->job;
     const amcik_plan *plan = job->plan;
-    const double *src = amcik_motion_frame(job->src, f);
-    amcik_ik_effector_positions(&w->ik, src, w->pos_before);
+    double *pos_before = job->src_pos + (size_t)f * plan->n_eff * 3;
+    if (!job->src_pos_known[f]) {
+        amcik_ik_effector_positions(&w->ik, amcik_motion_frame(job->src, f), pos_before);
+        job->src_pos_known[f] = 1;
+    }
     amcik_ik_effector_positions(&w->ik, w->chan, w->pos_after);
     for (int i = 0; i < plan->n_eff; i++) {
         amcik_ik_effector *e = &w->ik.eff[i];
@@ -138,7 +143,7 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
             continue;
         size_t slot = (size_t)f * plan->n_eff + i;
         amcik_solve_row *row = &job->rows[slot];
-        const double *before = w->pos_before + 3 * i;
+        const double *before = pos_before + 3 * i;
         double d2b = 0, d2a = 0;
         memcpy(row->achieved, w->pos_after + 3 * i, sizeof row->achieved);
         for (int d = 0; d < 3; d++) {
@@ -199,13 +204,12 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     unsigned char *movable = calloc((size_t)sk->n_channels, 1);
     amcik_ik_effector *eff = calloc((size_t)(plan->n_eff > 0 ? plan->n_eff : 1), sizeof *eff);
     w->chan = malloc((size_t)sk->n_channels * sizeof *w->chan);
-    w->pos_before = malloc((size_t)(plan->n_eff > 0 ? plan->n_eff : 1) * 6 * sizeof(double));
-    w->pos_after = w->pos_before ? w->pos_before + 3 * (plan->n_eff > 0 ? plan->n_eff : 1) : NULL;
-    if (!movable || !eff || !w->chan || !w->pos_before) {
+    w->pos_after = malloc((size_t)(plan->n_eff > 0 ? plan->n_eff : 1) * 3 * sizeof(double));
+    if (!movable || !eff || !w->chan || !w->pos_after) {
         free(movable);
         free(eff);
         free(w->chan);
-        free(w->pos_before);
+        free(w->pos_after);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
     for (int c = 0; c < sk->n_channels; c++) {
@@ -224,9 +228,9 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     free(eff);
     if (rc) {
         free(w->chan);
-        free(w->pos_before);
+        free(w->pos_after);
         w->chan = NULL;
-        w->pos_before = w->pos_after = NULL;
+        w->pos_after = NULL;
     }
     return rc;
 }
@@ -235,7 +239,7 @@ static void worker_release(worker *w)
 {
     amcik_ik_problem_release(&w->ik);
     free(w->chan);
-    free(w->pos_before);
+    free(w->pos_after);
 }
 
 void amcik_solve_report_release(amcik_solve_report *r)
@@ -353,8 +357,8 @@ static int severity(int status)
          : status == AMCIK_IK_UNREACHABLE ? 2 : 3;
 }
 
-/* Frames the coherence pass made worse keep the first pass's result. */
-static void keep_better(solve_job *job, const amcik_motion *first, const signed char *status1,
+/* Frames the coherence pass made worse keep the previous pass's result. */
+static void keep_better(solve_job *job, const double *prev, const signed char *status1,
                         const amcik_solve_row *rows1, const unsigned char *used1)
 {
     const amcik_skeleton *sk = job->sk;
@@ -365,7 +369,7 @@ static void keep_better(solve_job *job, const amcik_motion *first, const signed 
         for (int b = 0; b < sk->n_bones; b++)
             if (sk->bones[b].n_dof)
                 amcik_motion_set_bone(job->out, sk, f, b,
-                                      amcik_motion_frame(first, f) + sk->bones[b].chan_offset);
+                                      prev + (size_t)f * sk->n_channels + sk->bones[b].chan_offset);
         memcpy(job->rows + (size_t)f * ne, rows1 + (size_t)f * ne, (size_t)ne * sizeof *rows1);
         memcpy(job->row_used + (size_t)f * ne, used1 + (size_t)f * ne, (size_t)ne);
         job->frame_status[f] = status1[f];
@@ -378,41 +382,39 @@ static void keep_better(solve_job *job, const amcik_motion *first, const signed 
  * frame's own path led (a capture glitch or a joint reaching its limit would
  * otherwise make the output jump where the source does not).  Each pass
  * depends only on the previous pass's complete result, so the output is
- * still the same for any thread count. */
+ * still the same for any thread count.  The output motion is reset to the
+ * source and written again, so only lines this pass changes are dirty. */
 static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion *out,
                           amcik_error *err)
 {
     size_t n = (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1);
     size_t slots = n * (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1);
-    double *start = malloc(n * (size_t)job->sk->n_channels * sizeof *start);
+    size_t values = n * (size_t)job->sk->n_channels;
+    double *start = malloc(values * sizeof *start), *prev = malloc(values * sizeof *prev);
     signed char *status1 = malloc(n);
     amcik_solve_row *rows1 = malloc(slots * sizeof *rows1);
     unsigned char *used1 = malloc(slots);
-    amcik_motion second;
-    amcik_motion_init(&second);
     int rc = AMCIK_OK;
-    if (!start || !status1 || !rows1 || !used1)
+    if (!start || !prev || !status1 || !rows1 || !used1) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    if (rc == AMCIK_OK)
-        rc = amcik_motion_copy(&second, job->src, err);
-    if (rc == AMCIK_OK) {
+    } else {
         coherent_starts(job, out, job->plan->coherence, start);
+        memcpy(prev, out->values, values * sizeof *prev);
         memcpy(status1, job->frame_status, n);
         memcpy(rows1, job->rows, slots * sizeof *rows1);
         memcpy(used1, job->row_used, slots);
+        if (job->src->n_frames > 0) {
+            memcpy(out->values, job->src->values, values * sizeof *prev);
+            memset(out->dirty, 0, n * (size_t)out->n_bones);
+        }
         job->start = start;
-        job->out = &second;
         job->progress_base += job->src->n_frames;
         run_pass(job, ws, threads);
-        keep_better(job, out, status1, rows1, used1);
-        amcik_motion_release(out);
-        *out = second;
-        job->out = out;
+        keep_better(job, prev, status1, rows1, used1);
         job->start = NULL;
-    } else {
-        amcik_motion_release(&second);
     }
     free(start);
+    free(prev);
     free(status1);
     free(rows1);
     free(used1);
@@ -443,8 +445,10 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job.rows = calloc(slots, sizeof *job.rows);   /* zeroed padding: rows compare with memcmp */
     job.row_used = calloc(slots, 1);
     job.frame_status = malloc((size_t)(src->n_frames > 0 ? src->n_frames : 1));
+    job.src_pos = malloc(slots * 3 * sizeof *job.src_pos);
+    job.src_pos_known = calloc((size_t)(src->n_frames > 0 ? src->n_frames : 1), 1);
     worker *ws = calloc((size_t)threads, sizeof *ws);
-    if (!job.rows || !job.row_used || !job.frame_status || !ws) {
+    if (!job.rows || !job.row_used || !job.frame_status || !job.src_pos || !job.src_pos_known || !ws) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -479,6 +483,8 @@ done:
     free(job.rows);
     free(job.row_used);
     free(job.frame_status);
+    free(job.src_pos);
+    free(job.src_pos_known);
     free(ws);
     if (rc) {
         amcik_solve_report_release(rep);
