@@ -1125,8 +1125,9 @@ static void test_configs(void **state)
     DIR *d = opendir(dir);
     assert_non_null(d);
     int n = 0, failed = 0, combined = 0;
-    amcik_motion walk;
+    amcik_motion walk, sample;
     fake_motion(&walk, 148, 1);   /* the shortest CMU walk or run in ../shared */
+    fake_motion(&sample, 360, 1); /* motions/walk.amc, which demo-*.yaml are written for */
     for (struct dirent *e; (e = readdir(d));) {
         if (!has_suffix(e->d_name, ".yaml"))
             continue;
@@ -1136,7 +1137,7 @@ static void test_configs(void **state)
         snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
         int rc = amcik_script_load(&s, path, sk, &err);
         if (!rc)
-            rc = amcik_script_check_motion(&s, &walk, &err);
+            rc = amcik_script_check_motion(&s, strncmp(e->d_name, "demo-", 5) ? &walk : &sample, &err);
         if (rc) {
             char buf[512];
             amcik_error_format(&err, buf, sizeof buf);
@@ -1154,6 +1155,7 @@ static void test_configs(void **state)
     }
     closedir(d);
     free(walk.frame_number);
+    free(sample.frame_number);
     assert_false(failed);
     assert_true(combined);
     assert_true(n >= 7);
