@@ -4,7 +4,7 @@
 #   make check      every test (unit, malformed-input corpus, CLI, real data)
 #   make demo       the main job on the bundled sample, output in out/
 #   make bench      the benchmark program's figures
-#   make install    PREFIX=/usr/local DESTDIR=  (binary and man page)
+#   make install    PREFIX=/usr/local DESTDIR=  (binary and man pages)
 #   make clean
 #
 # SAN=1 builds everything with AddressSanitizer and UBSan under build-san/.
@@ -109,9 +109,10 @@ bench: $(BENCH_BIN) $(BIN)
 	$(BENCH_BIN)
 
 install: $(BIN)
-	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/man/man5
 	install -m 755 $(BIN) $(DESTDIR)$(PREFIX)/bin/amcik
 	install -m 644 man/amcik.1 $(DESTDIR)$(PREFIX)/share/man/man1/amcik.1
+	install -m 644 man/amcik-script.5 $(DESTDIR)$(PREFIX)/share/man/man5/amcik-script.5
 
 clean:
 	rm -rf build build-san amcik out
