@@ -140,19 +140,6 @@ static int nomem(amc_parser *P)
     return amcik_fail(P->err, AMCIK_E_NOMEM, P->path, 0, 0, "out of memory");
 }
 
-typedef struct shown {
-    char s[48];
-} shown;
-
-static shown show(const char *s, size_t n)
-{
-    shown q;
-    if (n < sizeof q.s)
-        snprintf(q.s, sizeof q.s, "%.*s", (int)n, s);
-    else
-        snprintf(q.s, sizeof q.s, "%.*s...", (int)(sizeof q.s - 4), s);
-    return q;
-}
 
 static int is_ws(int c)
 {
@@ -176,7 +163,7 @@ static int bad_token(amc_parser *P, const char *s, const char *fmt)
     const char *z = memchr(s, '\0', n);
     if (z)
         return fail_at(P, z, "unexpected NUL byte");
-    return fail_at(P, s, fmt, show(s, n).s);
+    return fail_at(P, s, fmt, amcik_show(s, n).s);
 }
 
 /* Like bad_token(), with the bone's name kept out of the format string. */
@@ -186,7 +173,7 @@ static int bad_value(amc_parser *P, const char *s, const char *bone)
     const char *z = memchr(s, '\0', n);
     if (z)
         return fail_at(P, z, "unexpected NUL byte");
-    return fail_at(P, s, "expected a number for bone '%s', found '%s'", bone, show(s, n).s);
+    return fail_at(P, s, "expected a number for bone '%s', found '%s'", bone, amcik_show(s, n).s);
 }
 
 static size_t name_hash(const char *s, size_t n)
@@ -297,7 +284,7 @@ static int header_keyword(amc_parser *P, const char *q, int *unit, long *unit_li
     if (rad < 0)
         return AMCIK_OK;   /* :FULLY-SPECIFIED and vendor keywords: kept in the header */
     if (*unit >= 0 && *unit != rad)
-        return fail_at(P, q, "'%s' contradicts '%s' on line %ld", show(q, n).s,
+        return fail_at(P, q, "'%s' contradicts '%s' on line %ld", amcik_show(q, n).s,
                        rad ? ":DEGREES" : ":RADIANS", *unit_line);
     *unit = rad;
     *unit_line = P->lineno;
@@ -330,9 +317,9 @@ static int unknown_bone(amc_parser *P, const char *q, size_t n)
         near = amcik_nearest_name(name, sk->bones[0].name, (size_t)sk->n_bones, sizeof(amcik_bone));
     }
     if (near)
-        return fail_at(P, q, "bone '%s' is not in the skeleton (did you mean '%s'?)", show(q, n).s,
+        return fail_at(P, q, "bone '%s' is not in the skeleton (did you mean '%s'?)", amcik_show(q, n).s,
                        near);
-    return fail_at(P, q, "bone '%s' is not in the skeleton", show(q, n).s);
+    return fail_at(P, q, "bone '%s' is not in the skeleton", amcik_show(q, n).s);
 }
 
 static int count_tokens(const char *s, const char *ce)
@@ -396,7 +383,7 @@ static int parse_lines(amc_parser *P)
                     int d = *s - '0';
                     if (num > (LONG_MAX - d) / 10)
                         return fail_at(P, q, "frame number '%s' is out of range",
-                                       show(q, (size_t)(t - q)).s);
+                                       amcik_show(q, (size_t)(t - q)).s);
                     num = num * 10 + d;
                 }
                 const char *s = t;
@@ -477,7 +464,7 @@ static int parse_lines(amc_parser *P)
                     return bad_token(P, s, "value '%s' is out of range");
                 if (st == AMCIK_NUM_LONG)
                     return fail_at(P, s, "value '%s' is longer than %d characters",
-                                   show(s, tok_len(s, ce)).s, AMCIK_NUM_LEN_MAX);
+                                   amcik_show(s, tok_len(s, ce)).s, AMCIK_NUM_LEN_MAX);
                 return bad_value(P, s, bone->name);
             }
             s = stop;

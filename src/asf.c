@@ -250,23 +250,10 @@ static int tok_is(tok t, const char *word)
 
 /* A token for a message: long ones are cut with "..." so that the message
  * keeps its end. */
-typedef struct shown {
-    char s[48];
-} shown;
 
-static shown show(const char *s, size_t n)
+static amcik_shown show_tok(tok t)
 {
-    shown q;
-    if (n < sizeof q.s)
-        snprintf(q.s, sizeof q.s, "%.*s", (int)n, s);
-    else
-        snprintf(q.s, sizeof q.s, "%.*s...", (int)(sizeof q.s - 4), s);
-    return q;
-}
-
-static shown show_tok(tok t)
-{
-    return show(t.s, t.n);
+    return amcik_show(t.s, t.n);
 }
 
 #define SHOW(t) (show_tok(t).s)
@@ -703,7 +690,7 @@ static int finish_bone(parser *P, amcik_bone *b, const keys *seen, const mark *m
         return fail_mark(r, &mk[K_DIR], "bone '%s' has a zero or non-finite direction", b->name);
     if (b->length < 0)
         return fail_mark(r, &mk[K_LEN], "bone '%s' has a negative length '%s'", b->name,
-                         show(mk[K_LEN].at, mk[K_LEN].at_len).s);
+                         amcik_show(mk[K_LEN].at, mk[K_LEN].at_len).s);
     if (seen->line[K_LIMITS]) {
         if (n_lim % 2)
             return fail_mark(r, &mk[K_LIMITS], "bone '%s' has an odd number of limit values (%d)",
@@ -715,8 +702,8 @@ static int finish_bone(parser *P, amcik_bone *b, const keys *seen, const mark *m
             if (lim[2 * k] > lim[2 * k + 1])
                 return fail_mark(r, &lim_at[2 * k],
                                  "bone '%s' limit (%s %s) has its minimum above its maximum",
-                                 b->name, show(lim_at[2 * k].at, lim_at[2 * k].at_len).s,
-                                 show(lim_at[2 * k + 1].at, lim_at[2 * k + 1].at_len).s);
+                                 b->name, amcik_show(lim_at[2 * k].at, lim_at[2 * k].at_len).s,
+                                 amcik_show(lim_at[2 * k + 1].at, lim_at[2 * k + 1].at_len).s);
             b->limits[k][0] = lim[2 * k];
             b->limits[k][1] = lim[2 * k + 1];
         }

@@ -56,6 +56,16 @@ size_t amcik_error_format(const amcik_error *err, char *buf, size_t size)
     return n < 0 ? 0 : (size_t)n;
 }
 
+amcik_shown amcik_show(const char *s, size_t n)
+{
+    amcik_shown q;
+    if (n < sizeof q.s)
+        snprintf(q.s, sizeof q.s, "%.*s", (int)n, s);
+    else
+        snprintf(q.s, sizeof q.s, "%.*s...", (int)(sizeof q.s - 4), s);
+    return q;
+}
+
 /* Levenshtein distance, capped: names longer than the buffer never match. */
 static size_t edit_distance(const char *a, const char *b)
 {

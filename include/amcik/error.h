@@ -56,6 +56,14 @@ void amcik_error_set_context(amcik_error *err, const char *line, size_t len);
  * terminated; returns the length it would have had, like snprintf. */
 size_t amcik_error_format(const amcik_error *err, char *buf, size_t size);
 
+/* A token of n bytes (not NUL-terminated) made fit for a message: copied
+ * whole, or cut with "..." when long.  Returned by value so that several can
+ * stand in one printf. */
+typedef struct amcik_shown {
+    char s[48];
+} amcik_shown;
+amcik_shown amcik_show(const char *s, size_t n);
+
 /* The closest of n candidate names to name by edit distance, or NULL when
  * none is close enough to be a plausible typo ("did you mean ...?").  The
  * candidates are NUL-terminated strings at first, first + stride, ... so that
