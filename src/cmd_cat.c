@@ -38,6 +38,11 @@ static int run(int argc, char **argv)
     if (!rc && amcik_out_open(&out, out_path, inputs, 2, &err) != AMCIK_OK)
         rc = cli_report(&err);
     else if (!rc) {
+        /* With --precision every line is re-formatted: a normaliser. */
+        if (precision > 0)
+            for (long f = 0; f < m.n_frames; f++)
+                for (int b = 0; b < sk.n_bones; b++)
+                    m.dirty[(size_t)f * (size_t)m.n_bones + (size_t)b] = sk.bones[b].n_dof > 0;
         if (amcik_amc_write(&m, &sk, out.fp, (int)precision, &err) != AMCIK_OK)
             rc = cli_report(&err);
         rc = cli_finish_output(&out, rc);
@@ -51,11 +56,12 @@ const cli_cmd cli_cmd_cat = {
     "cat", run, "read a motion and write it back (the identity pipeline)",
     "Usage: amcik cat -s SKEL.asf -m MOTION.amc [-o OUT.amc] [--precision N]\n"
     "\n"
-    "Reads the motion, checks it against the skeleton and writes it back.  An\n"
-    "unchanged motion is written byte for byte as it was read.\n"
+    "Reads the motion, checks it against the skeleton and writes it back.  The\n"
+    "motion is written byte for byte as it was read; with --precision every bone\n"
+    "line is re-formatted with N significant digits instead (a normaliser).\n"
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
     "  -o, --output FILE     where to write (default '-', stdout)\n"
-    "      --precision N     significant digits of re-formatted values (default 6)\n",
+    "      --precision N     re-format every value with N significant digits (1-17)\n",
 };

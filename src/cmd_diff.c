@@ -228,10 +228,12 @@ static int report(const amcik_skeleton *sk, int inferred, const amcik_motion *a,
     else
         printf("motions agree within %g on every channel of %ld frames (largest difference %.3g)\n",
                tol, a->n_frames, r->worst);
-    if (positions)
+    if (positions && r->worst_pos > 0)
         printf("positions: %ld bone position%s differ by more than %g; largest %.6g at frame %ld, %s\n",
                r->pos_diffs, r->pos_diffs == 1 ? "" : "s", tol, r->worst_pos, r->worst_pos_frame,
                sk->bones[r->worst_pos_bone].name);
+    else if (positions)
+        printf("positions: every bone position is the same in both motions\n");
     return r->values || r->pos_diffs ? EXIT_DIFFERENT : EXIT_OK;
 }
 

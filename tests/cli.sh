@@ -124,9 +124,23 @@ fi
 if [ -w /dev/full ]; then
     expect 4 "$AMCIK" cat -s $TINY -m $TINYM -o /dev/full
 fi
-# --precision re-formats nothing when nothing changed.
+# --precision re-formats every line (source order and line ends kept).
 expect 0 "$AMCIK" cat -s $TINY -m $TINYM --precision 3
-same_file "$T/out" $TINYM
+same_text "$T/out" "#!OML:ASF tiny.asf
+:FULLY-SPECIFIED
+:DEGREES
+1
+root 1 2 3 4 5 6
+leg 10 20 30
+foot -6.12e-15 5
+2
+foot 7 8
+root 1.5 2.5 3.5 4.5 5.5 6.5
+leg 11 21 -31
+3
+root 0 0.25 100 -4 5.5 6
+leg 12 22.5 32
+foot 9 10"
 
 # --- fk --------------------------------------------------------------------
 expect 0 "$AMCIK" fk -s $TINY -m $TINYM --frames 1 --bones root,hip

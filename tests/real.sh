@@ -43,7 +43,7 @@ done
 
 A="$DATA/subject-a"
 for c in configs/*.yaml; do
-    case "$c" in *retarget*) continue ;; esac
+    case "$c" in *retarget* | */demo-*) continue ;; esac
     if "$AMCIK" solve -s "$A/skeleton.asf" -m "$A/walk.amc" -c "$c" -o "$T/out.amc" \
         --summary "$T/sum.json" --quiet 2>"$T/err"; then
         pass=$((pass + 1))

@@ -17,7 +17,8 @@
 typedef struct amcik_constraint_summary {
     char name[AMCIK_NAME_MAX];
     long frames;               /* rows of this constraint */
-    long converged, unreachable, max_iterations, singular;   /* by the frame's status */
+    long converged, unreachable, max_iterations, singular;   /* by the status of the part of
+                                                                the solve this constraint was in */
     double error_mean, error_rms, error_p95, error_max;      /* error_after */
     double iterations_mean;
     int iterations_max;
