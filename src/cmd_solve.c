@@ -191,7 +191,6 @@ static int run(int argc, char **argv)
     /* Which skeleton, plan and starting motion the solve works on. */
     const amcik_skeleton *solve_sk = &sk;
     const amcik_plan *solve_plan = &plan;
-    const amcik_motion *solve_src = &src;
     int retarget = a.to || sc.retarget.present;
     const char *to = a.to ? a.to : sc.retarget.to;
     if (!rc && retarget && !to[0])
@@ -212,7 +211,6 @@ static int run(int argc, char **argv)
             rc = cli_report(&err);
         solve_sk = &dst;
         solve_plan = &rt.plan;
-        solve_src = &rt.naive;
     } else if (!rc && amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK) {
         rc = cli_report(&err);
     }
@@ -220,7 +218,8 @@ static int run(int argc, char **argv)
     amcik_solve_options so = {(int)threads, a.frames ? &fs : NULL, NULL, &pr};
     if (!a.quiet && isatty(STDERR_FILENO))
         so.progress = show_progress;
-    if (!rc && amcik_solve_run(solve_sk, solve_plan, solve_src, &out_m, &so, &rep, &err) != AMCIK_OK)
+    if (!rc && (retarget ? amcik_retarget_solve(&rt, &so, &out_m, &rep, &err)
+                         : amcik_solve_run(&sk, &plan, &src, &out_m, &so, &rep, &err)) != AMCIK_OK)
         rc = cli_report(&err);
     if (so.progress && !rc)
         fputc('\n', stderr);

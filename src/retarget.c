@@ -41,13 +41,16 @@
  *    proportions cannot both be met, and the planted point is what matters.
  *  - Floors: one `above` effector per foot point at its scaled floor, every
  *    frame (solve.c acts on it only where the solved pose dips below).
- *  - Chains: an effector may move the bones from itself up to, not
- *    including, the deepest bone it shares with another retarget effector
- *    of another limb (its lowest common ancestor; effectors on its own limb
- *    do not count), or up to the root.  On the CMU skeleton: lhipjoint ..
- *    lfoot for a foot (they meet the other leg at the root), lclavicle ..
- *    lhand for a hand (they meet the other hand at thorax).  No hard-coded
- *    names; the root's channels move only as the script's root: says.
+ *  - Chains: an effector may move every bone on its path from the root's
+ *    child down to it, what a script's "chain: root" means: lhipjoint ..
+ *    lfoot for a foot, lowerback .. lhand for a hand on the CMU skeleton,
+ *    with no names hard-coded.  Measured on the CMU pairs, letting the spine
+ *    help the hands beats stopping at the clavicle (the branch below the
+ *    hands' common ancestor): another subject's shorter forearm then
+ *    reaches the scaled source's hand by small changes spread over many
+ *    joints instead of straightening the elbow and pinning the clavicle at
+ *    its limit, and the hands meet their targets on every frame.  The
+ *    root's channels move only as the script's root: section says.
  *  - The script's own constraints apply on top, on the target through the
  *    map, their targets computed on the naive copy (plan.c).
  *  - Measurements: skate = horizontal drift of the planted point summed
@@ -65,6 +68,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define MAX_EFFECTORS 64   /* what amcik_solve_run() takes */
 
@@ -80,6 +84,7 @@ void amcik_retarget_init(amcik_retargeting *rt)
     amcik_motion_init(&rt->naive);
     amcik_contacts_init(&rt->contacts);
     amcik_plan_init(&rt->plan);
+    amcik_plan_init(&rt->plan1);
     amcik_contact_params_default(&rt->contact_params);
 }
 
@@ -93,9 +98,14 @@ void amcik_retarget_release(amcik_retargeting *rt)
     free(rt->feet_dst);
     free(rt->floor);
     free(rt->pins);
+    free(rt->pin_w);
+    free(rt->pin_of);
+    free(rt->root_shift);
+    free(rt->pass2);
     amcik_motion_release(&rt->naive);
     amcik_contacts_release(&rt->contacts);
     amcik_plan_release(&rt->plan);
+    amcik_plan_release(&rt->plan1);
     amcik_retarget_init(rt);
 }
 
@@ -189,12 +199,23 @@ int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
 
 /* ---- The naive copy ------------------------------------------------------ */
 
-/* Appends s to buf (of size cap, at *len), control characters replaced. */
-static void put_clean(char *buf, size_t cap, size_t *len, const char *s)
+/* Appends s to buf (of size cap, at *len); put_clean replaces control
+ * characters, so a file name cannot end the comment line. */
+static void put_str(char *buf, size_t cap, size_t *len, const char *s, int clean)
 {
     for (; s && *s && *len + 1 < cap; s++)
-        buf[(*len)++] = (unsigned char)*s < 0x20 ? '?' : *s;
+        buf[(*len)++] = clean && (unsigned char)*s < 0x20 ? '?' : *s;
     buf[*len] = '\0';
+}
+
+static void put_raw(char *buf, size_t cap, size_t *len, const char *s)
+{
+    put_str(buf, cap, len, s, 0);
+}
+
+static void put_clean(char *buf, size_t cap, size_t *len, const char *s)
+{
+    put_str(buf, cap, len, s, 1);
 }
 
 static void put_text(char *buf, size_t cap, size_t *len, const char *fmt, double v)
@@ -209,23 +230,24 @@ static void put_text(char *buf, size_t cap, size_t *len, const char *fmt, double
 static void make_header(const amcik_retargeting *rt, const amcik_retarget_options *o, char *buf,
                         size_t cap)
 {
+    static const char *const label[] = {"\n# source motion: ", "\n# source skeleton: ",
+                                        "\n# target skeleton: "};
+    const char *name[] = {rt->source_motion, rt->source_skeleton, rt->target_skeleton};
     size_t len = 0;
     buf[0] = '\0';
-    put_clean(buf, cap, &len, "# retargeted by ");
+    put_raw(buf, cap, &len, "# retargeted by ");
     put_clean(buf, cap, &len, o->producer ? o->producer : "amcik");
-    put_clean(buf, cap, &len, "\n# source motion: ");
-    put_clean(buf, cap, &len, rt->source_motion[0] ? rt->source_motion : "(unnamed)");
-    put_clean(buf, cap, &len, "\n# source skeleton: ");
-    put_clean(buf, cap, &len, rt->source_skeleton[0] ? rt->source_skeleton : "(unnamed)");
-    put_clean(buf, cap, &len, "\n# target skeleton: ");
-    put_clean(buf, cap, &len, rt->target_skeleton[0] ? rt->target_skeleton : "(unnamed)");
+    for (int i = 0; i < 3; i++) {
+        put_raw(buf, cap, &len, label[i]);
+        put_clean(buf, cap, &len, name[i][0] ? name[i] : "(unnamed)");
+    }
     put_text(buf, cap, &len, "\n# root scale: %.9g", rt->root_scale);
     if (rt->root_scale_auto) {
         put_text(buf, cap, &len, " (auto: hip height %.9g", rt->hip_dst);
         put_text(buf, cap, &len, " / %.9g)", rt->hip_src);
     }
-    put_clean(buf, cap, &len, rt->dst_sk->angle_rad ? "\n:FULLY-SPECIFIED\n:RADIANS\n"
-                                                    : "\n:FULLY-SPECIFIED\n:DEGREES\n");
+    put_raw(buf, cap, &len, rt->dst_sk->angle_rad ? "\n:FULLY-SPECIFIED\n:RADIANS\n"
+                                                  : "\n:FULLY-SPECIFIED\n:DEGREES\n");
 }
 
 static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char *header,
@@ -277,49 +299,16 @@ static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char
 
 /* ---- The plan -------------------------------------------------------------- */
 
-static int depth_of(const amcik_skeleton *sk, int b)
-{
-    int d = 0;
-    for (; b > 0; b = sk->bones[b].parent)
-        d++;
-    return d;
-}
-
-static int common_ancestor(const amcik_skeleton *sk, int a, int b)
-{
-    int da = depth_of(sk, a), db = depth_of(sk, b);
-    for (; da > db; da--)
-        a = sk->bones[a].parent;
-    for (; db > da; db--)
-        b = sk->bones[b].parent;
-    while (a != b) {
-        a = sk->bones[a].parent;
-        b = sk->bones[b].parent;
-    }
-    return a;
-}
-
 static int same_limb(const amcik_skeleton *sk, int a, int b)
 {
     return amcik_skeleton_is_descendant(sk, a, b) || amcik_skeleton_is_descendant(sk, b, a);
 }
 
-/* The chain of effector bone e among the retarget effectors all[] (see the
- * file header), as a channel mask. */
-static void chain_for(const amcik_skeleton *sk, int e, const int *all, int n_all,
-                      unsigned char *mask)
+/* The chain of effector bone e: every channel on the path from the root's
+ * child down to e (see the file header). */
+static void chain_for(const amcik_skeleton *sk, int e, unsigned char *mask)
 {
-    int stop = 0, stop_depth = 0;
-    for (int i = 0; i < n_all; i++) {
-        if (same_limb(sk, e, all[i]))
-            continue;
-        int l = common_ancestor(sk, e, all[i]), d = depth_of(sk, l);
-        if (d > stop_depth) {
-            stop = l;
-            stop_depth = d;
-        }
-    }
-    for (int b = e; b != stop && b > 0; b = sk->bones[b].parent)
+    for (int b = e; b > 0; b = sk->bones[b].parent)
         for (int k = 0; k < sk->bones[b].n_dof; k++)
             mask[sk->bones[b].chan_offset + k] = 1;
 }
@@ -336,20 +325,20 @@ static double smoothstep(double x)
     return x * x * (3 - 2 * x);
 }
 
-/* Pin targets of foot j over its contacts and their eases; window marks
- * the frames (n_frames * n_feet) where the foot is pinned or easing. */
-static void pin_targets(amcik_retargeting *rt, int j, const double *feet_pos,
-                        unsigned char *window)
+/* Pin weights of every foot: 1 over its contacts, easing over the blend
+ * frames before and after (the gap to a neighbouring contact of the same
+ * foot split in two, nothing eased at the clip's ends), 0 elsewhere; and
+ * the contact each weighted frame belongs to. */
+static void pin_weights(amcik_retargeting *rt)
 {
     const amcik_contacts *cs = &rt->contacts;
-    amcik_plan *p = &rt->plan;
-    int nt = rt->n_feet, ne = p->n_eff, e = rt->eff_pin + j;
+    int nt = rt->n_feet;
     long n = cs->n_frames;
+    for (size_t i = 0; i < (size_t)n * (size_t)nt; i++)
+        rt->pin_of[i] = -1;
     for (int k = 0; k < cs->n; k++) {
         const amcik_contact *c = &cs->c[k];
-        if (c->foot != j)
-            continue;
-        /* Neighbouring contacts of the same foot, to split the gaps. */
+        int j = c->foot;
         long prev_last = -1, next_first = n;
         for (int q = 0; q < cs->n; q++) {
             const amcik_contact *o = &cs->c[q];
@@ -361,8 +350,8 @@ static void pin_targets(amcik_retargeting *rt, int j, const double *feet_pos,
                 next_first = o->first;
         }
         long gap_in = c->first - prev_last - 1, gap_out = next_first - c->last - 1;
-        long b_in = c->first == 0 ? 0 : (prev_last < 0 ? rt->blend : gap_in - gap_in / 2);
-        long b_out = c->last == n - 1 ? 0 : (next_first >= n ? rt->blend : gap_out / 2);
+        long b_in = prev_last < 0 ? rt->blend : gap_in - gap_in / 2;
+        long b_out = next_first >= n ? rt->blend : gap_out / 2;
         if (b_in > rt->blend)
             b_in = rt->blend;
         if (b_out > rt->blend)
@@ -371,26 +360,184 @@ static void pin_targets(amcik_retargeting *rt, int j, const double *feet_pos,
             b_in = c->first;
         if (b_out > n - 1 - c->last)
             b_out = n - 1 - c->last;
-        const double *pin = rt->pins + 3 * k;
         for (long f = c->first - b_in; f <= c->last + b_out; f++) {
             double w = 1.0;
             if (f < c->first)
                 w = smoothstep((double)(f - (c->first - b_in) + 1) / (double)(b_in + 1));
             else if (f > c->last)
                 w = smoothstep((double)(c->last + b_out - f + 1) / (double)(b_out + 1));
-            double free_pt[3];
-            scaled(rt, feet_pos + 3 * ((size_t)f * nt + j), free_pt);
-            amcik_plan_target *t = &p->t[(size_t)f * ne + e];
-            t->active = 1;
-            for (int d = 0; d < 3; d++)
-                t->pos[d] = free_pt[d] + w * (pin[d] - free_pt[d]);
-            window[(size_t)f * nt + j] = 1;
+            rt->pin_w[(size_t)f * nt + j] = w;
+            rt->pin_of[(size_t)f * nt + j] = k;
         }
     }
 }
 
-static int build_plan(amcik_retargeting *rt, const amcik_script *sc, const double *fol_pos,
-                      const double *feet_pos, amcik_error *err)
+/* The pin target of foot j in frame f, eased from base (the foot point's
+ * own path there). */
+static void pin_target(const amcik_retargeting *rt, long f, int j, const double *base, double *t)
+{
+    size_t i = (size_t)f * rt->n_feet + j;
+    const double *pin = rt->pins + 3 * rt->pin_of[i];
+    double w = rt->pin_w[i];
+    for (int d = 0; d < 3; d++)
+        t[d] = w >= 1.0 ? pin[d] : base[d] + w * (pin[d] - base[d]);
+    if (t[1] < rt->floor[j])
+        t[1] = rt->floor[j];
+}
+
+/* The first bone with channels on the path from the root's child to b,
+ * where the limb's motion starts, or -1. */
+static int limb_base(const amcik_skeleton *sk, int b)
+{
+    int base = -1;
+    for (; b > 0; b = sk->bones[b].parent)
+        if (sk->bones[b].n_dof)
+            base = b;
+    return base;
+}
+
+/* Root adjustment (Kovar et al.'s, in its simplest form): where a pinned
+ * point lies beyond its leg's reach from the hip the naive copy puts there,
+ * the root moves toward it by the excess.  The raw shifts (the smallest
+ * ones meeting every pinned foot, found by cyclic projection) are spread
+ * by a running maximum over `blend` frames each side and then smoothed by
+ * a window of the same width, so the root's path stays smooth and the peak
+ * shift is kept in full. */
+static int root_adjust(amcik_retargeting *rt, const amcik_motion *m1, amcik_error *err)
+{
+    const amcik_skeleton *ds = rt->dst_sk;
+    int nt = rt->n_feet;
+    long n = rt->naive.n_frames;
+    size_t n1 = (size_t)(n > 0 ? n : 1);
+    double *raw = calloc(n1 * 3, sizeof *raw), *wide = calloc(n1 * 3, sizeof *wide);
+    int *hip = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *hip);
+    double *reach = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *reach);
+    amcik_pose pose = {0};
+    int rc = AMCIK_OK;
+    if (!raw || !wide || !hip || !reach || amcik_pose_init(&pose, ds, err) != AMCIK_OK) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    for (int j = 0; j < nt; j++) {
+        int base = limb_base(ds, rt->feet_dst[j]);
+        reach[j] = 0;
+        hip[j] = base > 0 ? ds->bones[base].parent : -1;
+        for (int b = rt->feet_dst[j]; base > 0 && b > 0; b = ds->bones[b].parent) {
+            reach[j] += ds->bones[b].length;
+            if (b == base)
+                break;
+        }
+        reach[j] *= AMCIK_RETARGET_REACH_MARGIN;
+    }
+    double ang = m1->angle_rad ? 1.0 : AMCIK_PI / 180.0;
+    for (long f = 0; f < n; f++) {
+        int any = 0;
+        for (int j = 0; j < nt; j++)
+            any |= rt->pin_of[(size_t)f * nt + j] >= 0 && hip[j] >= 0;
+        if (!any)
+            continue;
+        amcik_fk(ds, amcik_motion_frame(m1, f), ang, &pose);
+        double *dl = raw + 3 * f;
+        for (int sweep = 0; sweep < 4; sweep++)
+            for (int j = 0; j < nt; j++) {
+                if (rt->pin_of[(size_t)f * nt + j] < 0 || hip[j] < 0)
+                    continue;
+                const double *t = rt->plan.t[(size_t)f * rt->plan.n_eff + rt->eff_pin + j].pos;
+                double d[3];
+                for (int k = 0; k < 3; k++)
+                    d[k] = t[k] - (pose.end[3 * hip[j] + k] + dl[k]);
+                double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                if (len > reach[j])
+                    for (int k = 0; k < 3; k++)
+                        dl[k] += (len - reach[j]) * d[k] / len;
+            }
+    }
+    long r = rt->blend > 0 ? rt->blend : 1;
+    for (long f = 0; f < n; f++) {
+        double best = 0;
+        for (long g = f - r; g <= f + r; g++) {
+            if (g < 0 || g >= n)
+                continue;
+            const double *v = raw + 3 * g;
+            double m = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+            if (m > best) {
+                best = m;
+                memcpy(wide + 3 * f, v, 3 * sizeof *v);
+            }
+        }
+    }
+    rt->root_shift_max = 0;
+    for (long f = 0; f < n; f++) {
+        double sum[3] = {0, 0, 0}, wsum = 0;
+        for (long g = f - r; g <= f + r; g++) {
+            if (g < 0 || g >= n)
+                continue;
+            double wt = 1.0 + cos(AMCIK_PI * (double)(g - f) / (double)(r + 1));   /* Hann */
+            for (int k = 0; k < 3; k++)
+                sum[k] += wt * wide[3 * g + k];
+            wsum += wt;
+        }
+        double *out = rt->root_shift + 3 * f;
+        for (int k = 0; k < 3; k++)
+            out[k] = sum[k] / wsum;
+        double m = sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
+        if (m > rt->root_shift_max)
+            rt->root_shift_max = m;
+    }
+done:
+    amcik_pose_release(&pose);
+    free(raw);
+    free(wide);
+    free(hip);
+    free(reach);
+    return rc;
+}
+
+/* Pass 2 starts from pass 1's result with the root shifted, and its follow
+ * targets move with the root (they are placed relative to it); frames the
+ * shift reaches beyond the pinned ones join pass 2 with pass 1's targets. */
+static void apply_shift(amcik_retargeting *rt, amcik_motion *m)
+{
+    const amcik_bone *root = &rt->dst_sk->bones[0];
+    amcik_plan *p1 = &rt->plan1, *p2 = &rt->plan;
+    int ne = p2->n_eff;
+    for (long f = 0; f < m->n_frames; f++) {
+        const double *shift = rt->root_shift + 3 * f;
+        if (shift[0] == 0 && shift[1] == 0 && shift[2] == 0)
+            continue;
+        if (!rt->pass2[f]) {
+            for (int i = 0; i < ne; i++)
+                p2->t[(size_t)f * ne + i] = p1->t[(size_t)f * ne + i];
+            rt->pass2[f] = 1;
+            rt->frames_pass2++;
+        }
+        double *v = amcik_motion_frame(m, f);
+        for (int k = 0; k < root->n_dof; k++)
+            if (root->dof[k] <= AMCIK_CH_TZ)
+                v[root->chan_offset + k] += shift[root->dof[k]];
+        for (int i = 0; i < rt->n_follow; i++)
+            for (int d = 0; d < 3; d++)
+                p2->t[(size_t)f * ne + rt->eff_follow + i].pos[d] += shift[d];
+    }
+}
+
+/* Defines effector i of both plans. */
+static void define(amcik_retargeting *rt, int i, const char *kind, int bone, int above,
+                   double floor_y)
+{
+    amcik_plan *both[2] = {&rt->plan1, &rt->plan};
+    for (int k = 0; k < 2; k++) {
+        amcik_plan_effector *e = &both[k]->eff[i];
+        snprintf(e->name, sizeof e->name, "%s-%.48s", kind, rt->dst_sk->bones[bone].name);
+        e->bone = bone;
+        e->above = above;
+        e->floor = floor_y;
+        chain_for(rt->dst_sk, bone, e->chain);
+    }
+}
+
+static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const double *fol_pos,
+                       const double *feet_free, amcik_error *err)
 {
     const amcik_skeleton *ds = rt->dst_sk;
     int nf = rt->n_follow, nt = rt->n_feet, nc = sc->n_constraints;
@@ -400,69 +547,72 @@ static int build_plan(amcik_retargeting *rt, const amcik_script *sc, const doubl
         return amcik_fail(err, AMCIK_E_DATA, sc->path, 0, 0,
                           "a retarget of %d follow effectors, %d feet and %d constraints needs "
                           "%d effectors, more than %d", nf, nt, nc, ne, MAX_EFFECTORS);
-    int rc = amcik_plan_alloc(&rt->plan, ne, n, ds->n_channels, err);
+    int rc = amcik_plan_alloc(&rt->plan1, ne, n, ds->n_channels, err);
+    if (rc == AMCIK_OK && (rc = amcik_plan_alloc(&rt->plan, ne, n, ds->n_channels, err)))
+        amcik_plan_release(&rt->plan1);
     if (rc)
         return rc;
-    amcik_plan *p = &rt->plan;
-    amcik_plan_set_solver(p, &sc->solver);
+    amcik_plan *p1 = &rt->plan1, *p2 = &rt->plan;
+    amcik_plan_set_solver(p1, &sc->solver);
+    amcik_plan_set_solver(p2, &sc->solver);
     rt->eff_follow = 0;
     rt->eff_pin = nf;
     rt->eff_floor = nf + nt;
     rt->eff_script = nf + 2 * nt;
-    int *all = malloc((size_t)(nf + nt > 0 ? nf + nt : 1) * sizeof *all);
-    unsigned char *window = calloc((size_t)(n > 0 ? n : 1) * (size_t)(nt > 0 ? nt : 1), 1);
-    if (!all || !window) {
-        free(all);
-        free(window);
-        amcik_plan_release(p);
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    }
-    memcpy(all, rt->follow, (size_t)nf * sizeof *all);
-    memcpy(all + nf, rt->feet_dst, (size_t)nt * sizeof *all);
-    for (int i = 0; i < nf; i++) {
-        amcik_plan_effector *e = &p->eff[rt->eff_follow + i];
-        snprintf(e->name, sizeof e->name, "follow-%.56s", ds->bones[rt->follow[i]].name);
-        e->bone = rt->follow[i];
-        chain_for(ds, e->bone, all, nf + nt, e->chain);
-        for (long f = 0; f < n; f++) {
-            amcik_plan_target *t = &p->t[(size_t)f * ne + rt->eff_follow + i];
-            t->active = 1;
-            scaled(rt, fol_pos + 3 * ((size_t)f * nf + i), t->pos);
-        }
-    }
-    for (int j = 0; j < nt; j++) {
-        amcik_plan_effector *pin = &p->eff[rt->eff_pin + j], *fl = &p->eff[rt->eff_floor + j];
-        snprintf(pin->name, sizeof pin->name, "pin-%.59s", ds->bones[rt->feet_dst[j]].name);
-        snprintf(fl->name, sizeof fl->name, "floor-%.57s", ds->bones[rt->feet_dst[j]].name);
-        pin->bone = fl->bone = rt->feet_dst[j];
-        chain_for(ds, pin->bone, all, nf + nt, pin->chain);
-        memcpy(fl->chain, pin->chain, (size_t)ds->n_channels);
-        fl->above = 1;
-        fl->floor = rt->floor[j];
-        for (long f = 0; f < n; f++) {
-            amcik_plan_target *t = &p->t[(size_t)f * ne + rt->eff_floor + j];
-            t->active = 1;
-            scaled(rt, feet_pos + 3 * ((size_t)f * nt + j), t->pos);
-            t->pos[1] = rt->floor[j];
-        }
-        pin_targets(rt, j, feet_pos, window);
-    }
-    /* A follow effector gives way on its limb while the foot is pinned. */
     for (int i = 0; i < nf; i++)
-        for (int j = 0; j < nt; j++) {
-            if (!same_limb(ds, rt->follow[i], rt->feet_dst[j]))
-                continue;
-            for (long f = 0; f < n; f++)
-                if (window[(size_t)f * nt + j])
-                    p->t[(size_t)f * ne + rt->eff_follow + i].active = 0;
+        define(rt, rt->eff_follow + i, "follow", rt->follow[i], 0, 0);
+    for (int j = 0; j < nt; j++) {
+        define(rt, rt->eff_pin + j, "pin", rt->feet_dst[j], 0, 0);
+        define(rt, rt->eff_floor + j, "floor", rt->feet_dst[j], 1, rt->floor[j]);
+    }
+    rt->frames_pass2 = 0;
+    for (long f = 0; f < n; f++) {
+        int pinned = 0;
+        for (int j = 0; j < nt; j++)
+            pinned |= rt->pin_of[(size_t)f * nt + j] >= 0;
+        rt->pass2[f] = (unsigned char)pinned;
+        rt->frames_pass2 += pinned;
+        for (int i = 0; i < nf; i++) {
+            size_t s = (size_t)f * ne + rt->eff_follow + i;
+            scaled(rt, fol_pos + 3 * ((size_t)f * nf + i), p1->t[s].pos);
+            p1->t[s].active = 1;
+            p2->t[s] = p1->t[s];
+            /* A follow effector gives way on its limb while the foot is pinned. */
+            for (int j = 0; j < nt; j++)
+                if (rt->pin_of[(size_t)f * nt + j] >= 0 && same_limb(ds, rt->follow[i], rt->feet_dst[j]))
+                    p2->t[s].active = 0;
         }
+        for (int j = 0; j < nt; j++) {
+            size_t s = (size_t)f * ne + rt->eff_floor + j, sp = (size_t)f * ne + rt->eff_pin + j;
+            memcpy(p1->t[s].pos, feet_free + 3 * ((size_t)f * nt + j), 3 * sizeof(double));
+            p1->t[s].pos[1] = rt->floor[j];
+            p1->t[s].active = 1;
+            p2->t[s] = p1->t[s];
+            if (rt->pin_of[(size_t)f * nt + j] >= 0) {
+                /* Eased from the scaled source until pass 1 gives the real path. */
+                pin_target(rt, f, j, feet_free + 3 * ((size_t)f * nt + j), p2->t[sp].pos);
+                p2->t[sp].active = 1;
+            }
+        }
+    }
     static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     for (long f = 0; f < n; f++)
-        for (int i = 0; i < rt->eff_script; i++)
-            memcpy(p->t[(size_t)f * ne + i].R, I, sizeof I);
-    free(all);
-    free(window);
-    return amcik_plan_add_script(p, rt->eff_script, ds, sc, rt->bone_map, &rt->naive, err);
+        for (int i = 0; i < rt->eff_script; i++) {
+            memcpy(p1->t[(size_t)f * ne + i].R, I, sizeof I);
+            memcpy(p2->t[(size_t)f * ne + i].R, I, sizeof I);
+        }
+    if ((rc = amcik_plan_add_script(p1, rt->eff_script, ds, sc, rt->bone_map, &rt->naive, err)))
+        return rc;
+    if ((rc = amcik_plan_add_script(p2, rt->eff_script, ds, sc, rt->bone_map, &rt->naive, err)))
+        return rc;
+    /* The second pass solves only the pinned frames; the others keep pass 1's. */
+    for (long f = 0; f < n; f++)
+        if (!rt->pass2[f])
+            for (int i = 0; i < ne; i++)
+                p2->t[(size_t)f * ne + i].active = 0;
+    amcik_plan_floor_targets(p1);
+    amcik_plan_floor_targets(p2);
+    return AMCIK_OK;
 }
 
 /* ---- Preparing ------------------------------------------------------------- */
@@ -598,10 +748,25 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
             pin[1] = rt->floor[rt->contacts.c[k].foot];
     }
 
+    rt->pin_w = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->pin_w);
+    rt->pin_of = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * sizeof *rt->pin_of);
+    rt->root_shift = calloc(n1 * 3, sizeof *rt->root_shift);
+    rt->pass2 = calloc(n1, 1);
+    if (!rt->pin_w || !rt->pin_of || !rt->root_shift || !rt->pass2) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    /* From here on the feet points are the scaled source's (in place). */
+    for (size_t i = 0; i < n1 * (size_t)nt && n > 0; i++) {
+        double q[3];
+        scaled(rt, feet_pos + 3 * i, q);
+        memcpy(feet_pos + 3 * i, q, sizeof q);
+    }
+    pin_weights(rt);
     make_header(rt, o, header, 4096);
     if ((rc = naive_copy(rt, src, header, err)))
         goto done;
-    rc = build_plan(rt, sc, fol_pos, feet_pos, err);
+    rc = build_plans(rt, sc, fol_pos, feet_pos, err);
 done:
     amcik_pose_release(&pose);
     free(follow_src);
@@ -611,6 +776,142 @@ done:
     if (rc)
         amcik_retarget_release(rt);
     return rc;
+}
+
+/* ---- Solving --------------------------------------------------------------- */
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static int severity(amcik_ik_status s)
+{
+    return s == AMCIK_IK_CONVERGED ? 0 : s == AMCIK_IK_MAX_ITERATIONS ? 1
+         : s == AMCIK_IK_UNREACHABLE ? 2 : 3;
+}
+
+/* The pins of pass 2, eased from where pass 1 put the feet points: at the
+ * edge of an ease the target is exactly pass 1's point, so switching from
+ * the follow target to the pin does not move the foot. */
+static int ease_from(amcik_retargeting *rt, const amcik_motion *m1, amcik_error *err)
+{
+    int nt = rt->n_feet, ne = rt->plan.n_eff;
+    long n = m1->n_frames;
+    double *pos = malloc((size_t)(n > 0 ? n : 1) * (size_t)(nt > 0 ? nt : 1) * 3 * sizeof *pos);
+    if (!pos)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    int rc = amcik_feet_positions(rt->dst_sk, m1, rt->feet_dst, nt, pos, err);
+    for (long f = 0; rc == AMCIK_OK && f < n; f++)
+        for (int j = 0; j < nt; j++)
+            if (rt->pin_of[(size_t)f * nt + j] >= 0)
+                pin_target(rt, f, j, pos + 3 * ((size_t)f * nt + j),
+                           rt->plan.t[(size_t)f * ne + rt->eff_pin + j].pos);
+    free(pos);
+    return rc;
+}
+
+/* Position of plan effector i at the pose (the bone's end plus its point). */
+static void effector_at(const amcik_plan *p, int i, const amcik_pose *pose, double *out)
+{
+    const amcik_plan_effector *e = &p->eff[i];
+    const double *G = pose->G + 9 * e->bone;
+    amcik_mat3_vec(G, e->point, out);
+    for (int d = 0; d < 3; d++)
+        out[d] += pose->end[3 * e->bone + d];
+}
+
+/* Each frame's rows from the last pass that solved it; statistics of the
+ * whole against the naive copy. */
+static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
+                 const amcik_solve_report *r2, const amcik_motion *out, amcik_solve_report *rep,
+                 amcik_error *err)
+{
+    const amcik_motion *nv = &rt->naive;
+    memset(rep, 0, sizeof *rep);
+    rep->rows = malloc((size_t)(r1->n_rows + r2->n_rows > 0 ? r1->n_rows + r2->n_rows : 1) *
+                       sizeof *rep->rows);
+    amcik_pose pose = {0};
+    if (!rep->rows || amcik_pose_init(&pose, rt->dst_sk, err) != AMCIK_OK) {
+        free(rep->rows);
+        rep->rows = NULL;
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    double ang = nv->angle_rad ? 1.0 : AMCIK_PI / 180.0;
+    long i1 = 0, i2 = 0;
+    for (long f = 0; f < nv->n_frames; f++) {
+        long num = nv->frame_number[f], a1 = i1, a2 = i2;
+        while (i1 < r1->n_rows && r1->rows[i1].frame == num)
+            i1++;
+        while (i2 < r2->n_rows && r2->rows[i2].frame == num)
+            i2++;
+        const amcik_solve_row *rows = i2 > a2 ? r2->rows + a2 : r1->rows + a1;
+        long k = i2 > a2 ? i2 - a2 : i1 - a1;
+        if (k == 0)
+            continue;
+        amcik_fk(rt->dst_sk, amcik_motion_frame(nv, f), ang, &pose);
+        amcik_ik_status worst = AMCIK_IK_CONVERGED;
+        for (long r = 0; r < k; r++) {
+            amcik_solve_row *row = &rep->rows[rep->n_rows++];
+            double before[3], d2 = 0;
+            *row = rows[r];
+            effector_at(&rt->plan, row->eff, &pose, before);
+            for (int d = 0; d < 3; d++)
+                d2 += (row->target[d] - before[d]) * (row->target[d] - before[d]);
+            row->error_before = sqrt(d2);
+            if (severity(row->status) > severity(worst))
+                worst = row->status;
+        }
+        rep->frames_solved++;
+        rep->status_count[worst]++;
+    }
+    amcik_pose_release(&pose);
+    rep->frames = nv->n_frames;
+    rep->max_extra_jump_deg = amcik_extra_jump(rt->dst_sk, nv, out, &rep->jump_frame,
+                                               &rep->jump_bone, &rep->jump_dof);
+    return AMCIK_OK;
+}
+
+int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, amcik_motion *out,
+                         amcik_solve_report *rep, amcik_error *err)
+{
+    double t0 = now_seconds();
+    amcik_motion m1;
+    amcik_solve_report r1, r2;
+    memset(rep, 0, sizeof *rep);
+    memset(&r2, 0, sizeof r2);
+    amcik_motion_init(out);
+    if (rt->solved)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "a retarget is solved only once");
+    rt->solved = 1;
+    int rc = amcik_solve_run(rt->dst_sk, &rt->plan1, &rt->naive, &m1, o, &r1, err);
+    if (rc)
+        return rc;
+    if (rt->frames_pass2 == 0) {
+        *out = m1;
+    } else {
+        rc = ease_from(rt, &m1, err);
+        if (rc == AMCIK_OK)
+            rc = root_adjust(rt, &m1, err);
+        if (rc == AMCIK_OK) {
+            apply_shift(rt, &m1);
+            rc = amcik_solve_run(rt->dst_sk, &rt->plan, &m1, out, o, &r2, err);
+        }
+        amcik_motion_release(&m1);
+    }
+    if (rc == AMCIK_OK)
+        rc = merge(rt, &r1, &r2, out, rep, err);
+    amcik_solve_report_release(&r1);
+    amcik_solve_report_release(&r2);
+    if (rc) {
+        amcik_motion_release(out);
+        amcik_solve_report_release(rep);
+        return rc;
+    }
+    rep->wall_seconds = now_seconds() - t0;
+    return AMCIK_OK;
 }
 
 /* ---- Measuring ------------------------------------------------------------- */

@@ -405,7 +405,8 @@ static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion 
         memcpy(used1, job->row_used, slots);
         if (job->src->n_frames > 0) {
             memcpy(out->values, job->src->values, values * sizeof *prev);
-            memset(out->dirty, 0, n * (size_t)out->n_bones);
+            if (out->dirty)   /* a motion built in memory has no dirty marks */
+                memset(out->dirty, 0, n * (size_t)out->n_bones);
         }
         job->start = start;
         job->progress_base += job->src->n_frames;

@@ -13,8 +13,7 @@
 enum {
     SWEEP_CAP = 30,
     SCALE_EXP = 500,   /* frexp exponent of the scaled largest entry */
-    POW2_MAX = 1000,   /* largest exponent pow2() is asked for at once */
-    QR_RATIO = 8       /* QR preconditioning when k >= QR_RATIO * p */
+    POW2_MAX = 1000    /* largest exponent pow2() is asked for at once */
 };
 
 /* 2^e for e in [-1022, 1023], built from its bits (exact, and much cheaper
@@ -55,17 +54,21 @@ static double sumsq(int len, const double *x)
     return s0 + s1;
 }
 
+/* Four accumulators here: the dot products are on the critical path of
+ * every rotation. */
 static double dot(int len, const double *x, const double *y)
 {
-    double s0 = 0.0, s1 = 0.0;
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
     int i = 0;
-    for (; i + 1 < len; i += 2) {
+    for (; i + 3 < len; i += 4) {
         s0 += x[i] * y[i];
         s1 += x[i + 1] * y[i + 1];
+        s2 += x[i + 2] * y[i + 2];
+        s3 += x[i + 3] * y[i + 3];
     }
-    if (i < len)
+    for (; i < len; i++)
         s0 += x[i] * y[i];
-    return s0 + s1;
+    return (s0 + s2) + (s1 + s3);
 }
 
 /* y (len) -= f x */
@@ -98,6 +101,37 @@ static void rot(int len, double *x, double *y, double cs, double sn)
     }
 }
 
+/* rot() of x and y (len entries) that also returns the dot product of the
+ * new y (want_y) or new x with z over the first zlen entries: the next
+ * pair's dot product in the cyclic order, which then costs neither a pass
+ * of its own nor its latency after the rotation. */
+static double rot_dot(int len, double *x, double *y, double cs, double sn, int zlen,
+                      const double *z, int want_y)
+{
+    double s0 = 0.0, s1 = 0.0;
+    int i = 0;
+    for (; i + 1 < zlen; i += 2) {
+        double u0 = x[i], u1 = x[i + 1], w0 = y[i], w1 = y[i + 1];
+        double x0 = cs * u0 - sn * w0, x1 = cs * u1 - sn * w1;
+        double y0 = sn * u0 + cs * w0, y1 = sn * u1 + cs * w1;
+        x[i] = x0;
+        x[i + 1] = x1;
+        y[i] = y0;
+        y[i + 1] = y1;
+        s0 += (want_y ? y0 : x0) * z[i];
+        s1 += (want_y ? y1 : x1) * z[i + 1];
+    }
+    if (i < zlen) {
+        double u = x[i], w = y[i];
+        x[i] = cs * u - sn * w;
+        y[i] = sn * u + cs * w;
+        s0 += (want_y ? y[i] : x[i]) * z[i];
+        i++;
+    }
+    rot(len - i, x + i, y + i, cs, sn);
+    return s0 + s1;
+}
+
 static void swap_cols(int len, double *x, double *y)
 {
     for (int i = 0; i < len; i++) {
@@ -107,36 +141,46 @@ static void swap_cols(int len, double *x, double *y)
     }
 }
 
+/* Appends n entries of stride inc from x to the contiguous out, keeping
+ * the largest magnitude in mx[0..1] (two chains: the loop is bound by
+ * their latency) and in *bad whether any is NaN or infinite. */
+static void copy_scan(int n, const double *x, size_t inc, double *out, double *mx, int *bad)
+{
+    double m0 = mx[0], m1 = mx[1];
+    int b = *bad, j = 0;
+    for (; j + 1 < n; j += 2) {
+        double t0 = x[j * inc], t1 = x[(j + 1) * inc], f0 = fabs(t0), f1 = fabs(t1);
+        out[j] = t0;
+        out[j + 1] = t1;
+        m0 = f0 > m0 ? f0 : m0;
+        m1 = f1 > m1 ? f1 : m1;
+        b |= !(f0 <= DBL_MAX) | !(f1 <= DBL_MAX);
+    }
+    if (j < n) {
+        double t = x[j * inc], f = fabs(t);
+        out[j] = t;
+        m0 = f > m0 ? f : m0;
+        b |= !(f <= DBL_MAX);
+    }
+    mx[0] = m0;
+    mx[1] = m1;
+    *bad = b;
+}
+
 /* Copies a (m x n) into b (k x p, leading dimension ldb), transposed when
  * wide, and returns max |a_ij|, or -1 when an entry is NaN or infinite. */
 static double load(int m, int n, const double *a, int lda, int wide, double *b, size_t ldb)
 {
-    double mx = 0.0;
+    double mx[2] = {0.0, 0.0};
     int bad = 0;
-    if (wide) {
-        /* row i of a is column i of b: contiguous stores, strided loads */
-        for (int i = 0; i < m; i++) {
-            double *col = b + i * ldb;
-            for (int j = 0; j < n; j++) {
-                double t = a[i + (size_t)j * lda], f = fabs(t);
-                col[j] = t;
-                mx = f > mx ? f : mx;
-                bad |= !(f <= DBL_MAX);
-            }
-        }
-    } else {
-        for (int j = 0; j < n; j++) {
-            const double *col = a + (size_t)j * lda;
-            double *out = b + j * ldb;
-            for (int i = 0; i < m; i++) {
-                double t = col[i], f = fabs(t);
-                out[i] = t;
-                mx = f > mx ? f : mx;
-                bad |= !(f <= DBL_MAX);
-            }
-        }
-    }
-    return bad ? -1.0 : mx;
+    if (wide)
+        /* row i of a is column i of b */
+        for (int i = 0; i < m; i++)
+            copy_scan(n, a + i, (size_t)lda, b + i * ldb, mx, &bad);
+    else
+        for (int j = 0; j < n; j++)
+            copy_scan(m, a + (size_t)j * lda, 1, b + j * ldb, mx, &bad);
+    return bad ? -1.0 : mx[0] > mx[1] ? mx[0] : mx[1];
 }
 
 /* The k x p block b (leading dimension ldb) := 2^e b.  2^e may lie outside
@@ -221,9 +265,12 @@ static void qr_pivoted(int k, int p, double *b, double *tau, double *cn, double 
         }
         double *vj = b + j + (size_t)j * k;
         int len = k - j, r = 0;
+        double best = fabs(vj[0]);
         for (int i = 1; i < len; i++)
-            if (fabs(vj[i]) > fabs(vj[r]))
+            if (fabs(vj[i]) > best) {
+                best = fabs(vj[i]);
                 r = i;
+            }
         if (r != 0) {
             for (int l = 0; l < p; l++) {
                 double t = b[j + (size_t)l * k];
@@ -266,17 +313,26 @@ static void form_q(int k, int p, double *b, const double *tau)
 
 /* The rotation that makes two columns with squared norms a, b and dot
  * product c orthogonal: in prm[0] c, out prm[0..2] cos, sin and tan * c
- * (the change of the squared norms).  With d = b - a and
+ * (the change of the squared norms).  Everything is scaled by 1 / max(a, b)
+ * first so that the squares below stay in range.  With d = b - a and
  * r = sqrt(d^2 + 4 c^2), g = |d| + r: tan = 2 c sgn(d) / g and
- * cos = g / sqrt(2 r g), scaled by 1 / max(a, b) so that the squares stay
- * in range.  It needs no branch, which keeps the independent rotations of a
- * round overlapping in the CPU, and it is exact to rounding for tiny
- * angles too (then r = |d| and cos = 1). */
+ * cos = g / sqrt(2 r g), two square roots and a division in sequence.  A
+ * small angle, |c| <= |d| / 2^14 (most rotations of the last sweeps), is
+ * cheaper: tan = c d / (d^2 + c^2) and cos = 1 - tan^2 / 2 are exact to
+ * rounding there (the neglected terms are below 2^-55). */
 static void jacobi_angle(double a, double b, double *prm)
 {
     double c = prm[0];
     double im = 1.0 / (a > b ? a : b);
-    double ds = (b - a) * im, c2 = 2.0 * c * im;
+    double ds = (b - a) * im, cs = c * im;
+    if (fabs(ds) >= 0x1p14 * fabs(cs)) {
+        double t = cs * ds / (ds * ds + cs * cs);
+        prm[0] = 1.0 - 0.5 * t * t;
+        prm[1] = t * prm[0];
+        prm[2] = t * c;
+        return;
+    }
+    double c2 = 2.0 * cs;
     double r = sqrt(ds * ds + c2 * c2), g = fabs(ds) + r;
     double c2d = copysign(1.0, ds) * c2;
     double inv = 1.0 / sqrt(2.0 * r * g);
@@ -301,63 +357,129 @@ static void update_norm(int len, const double *x, double na, double *nrm, double
     *rt = sqrt(na);
 }
 
-/* One-sided Jacobi on the p columns of xa (leading dimension ld): rows
- * 0..len-1 are the matrix being orthogonalised, the rows after them (the
- * rotation accumulators) are rotated along.  nrm, ref and rt (p) are the
- * cached squared norms, their last exact values and their roots; prm holds
- * 3 (p + 1) / 2 doubles.
- *
- * Tournament (round-robin) order: each sweep is p - 1 rounds (p for odd
- * p, one column sitting out each round) of disjoint pairs, so that the
- * rotations of a round are independent and their long chains of square
- * roots and divisions overlap instead of running one after the other. */
-static void jacobi(int len, int p, size_t ld, double *xa, double *nrm, double *ref,
-                   double *rt, double *prm)
+/* The state of one Jacobi run: p columns of xa (leading dimension ld)
+ * whose rows 0..len-1 are the matrix being orthogonalised and whose rows
+ * after them (the rotation accumulators) are rotated along; the cached
+ * squared norms, their last exact values and their roots (p each); the
+ * rotation parameters of a round (3 per pair). */
+typedef struct jacobi_state {
+    int len, p;
+    size_t ld;
+    double tol;
+    double *xa, *nrm, *ref, *rt, *prm;
+    double cnext;    /* sweep_cyclic's dot product for the next pair */
+    int have_next;
+} jacobi_state;
+
+/* Whether columns i and j are to be rotated: neither is negligible and
+ * |x_i^T x_j| > tol ||x_i|| ||x_j||; *c gets the dot product. */
+static int needs_rotation(const jacobi_state *js, int i, int j, double *c)
 {
-    const double tol = sqrt((double)len) * DBL_EPSILON;
-    int np = p + (p & 1), half = np / 2;
-    int pos[AMCIK_SVD_MAX_DIM + 1], pi[AMCIK_SVD_MAX_DIM / 2 + 1], pj[AMCIK_SVD_MAX_DIM / 2 + 1];
-    for (int j = 0; j < p; j++) {
-        nrm[j] = ref[j] = sumsq(len, xa + j * ld);
-        rt[j] = sqrt(nrm[j]);
+    if (js->nrm[i] < DBL_MIN || js->nrm[j] < DBL_MIN)
+        return 0;
+    *c = dot(js->len, js->xa + i * js->ld, js->xa + j * js->ld);
+    return fabs(*c) > js->tol * js->rt[i] * js->rt[j];
+}
+
+/* Rotates columns i and j by prm (from jacobi_angle) and updates their
+ * norms. */
+static void apply_rotation(jacobi_state *js, int i, int j, const double *prm)
+{
+    double *xi = js->xa + i * js->ld, *xj = js->xa + j * js->ld;
+    rot((int)js->ld, xi, xj, prm[0], prm[1]);
+    update_norm(js->len, xi, js->nrm[i] - prm[2], &js->nrm[i], &js->ref[i], &js->rt[i]);
+    update_norm(js->len, xj, js->nrm[j] + prm[2], &js->nrm[j], &js->ref[j], &js->rt[j]);
+}
+
+/* One cyclic sweep (pairs (0,1), (0,2), (1,2)) for p <= 3, where every
+ * pair shares a column with the next and nothing could overlap anyway;
+ * returns the number of rotations.  For p = 3 each rotation also computes
+ * the dot product of the next pair (its shared column is the one being
+ * rotated), carried in js->cnext, also from one sweep to the next. */
+static int sweep_cyclic(jacobi_state *js)
+{
+    static const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+    int npairs = js->p == 3 ? 3 : js->p - 1, rotated = 0;
+    for (int k = 0; k < npairs; k++) {
+        int i = pairs[k][0], j = pairs[k][1];
+        double *prm = js->prm;
+        if (js->have_next) {
+            prm[0] = js->cnext;
+            js->have_next = 0;
+            if (fabs(prm[0]) <= js->tol * js->rt[i] * js->rt[j])
+                continue;
+        } else if (!needs_rotation(js, i, j, &prm[0])) {
+            continue;
+        }
+        jacobi_angle(js->nrm[i], js->nrm[j], prm);
+        double *xi = js->xa + i * js->ld, *xj = js->xa + j * js->ld;
+        if (npairs == 3) {
+            /* the next pair: (0,2) after (0,1), (1,2) after (0,2), (0,1)
+             * after (1,2): z its column not rotated now */
+            int n0 = pairs[(k + 1) % 3][0], n1 = pairs[(k + 1) % 3][1];
+            int z = n0 == i || n0 == j ? n1 : n0, want_y = n0 == j || n1 == j;
+            js->cnext = rot_dot((int)js->ld, xi, xj, prm[0], prm[1], js->len,
+                                js->xa + z * js->ld, want_y);
+            /* a negligible column never meets the test above */
+            js->have_next = js->nrm[z] >= DBL_MIN;
+        } else {
+            rot((int)js->ld, xi, xj, prm[0], prm[1]);
+        }
+        update_norm(js->len, xi, js->nrm[i] - prm[2], &js->nrm[i], &js->ref[i], &js->rt[i]);
+        update_norm(js->len, xj, js->nrm[j] + prm[2], &js->nrm[j], &js->ref[j], &js->rt[j]);
+        rotated++;
     }
-    for (int i = 0; i < np; i++)
-        pos[i] = i;
-    for (int sweep = 0; sweep < SWEEP_CAP; sweep++) {
-        int rotated = 0;
-        for (int round = 0; round + 1 < np; round++) {
-            int cnt = 0;
-            for (int t = 0; t < half; t++) {
-                int ci = pos[t], cj = pos[np - 1 - t];
-                /* the extra player of an odd p, and negligible columns, sit out */
-                if (ci >= p || cj >= p || nrm[ci] < DBL_MIN || nrm[cj] < DBL_MIN)
-                    continue;
-                double c = dot(len, xa + ci * ld, xa + cj * ld);
-                if (fabs(c) <= tol * rt[ci] * rt[cj])
-                    continue;
-                pi[cnt] = ci;
-                pj[cnt] = cj;
-                prm[3 * cnt] = c;
+    return rotated;
+}
+
+/* One tournament (round-robin) sweep: p - 1 rounds (p for odd p, one
+ * column sitting out each round) of disjoint pairs, so that the rotations
+ * of a round are independent: their dot products, their long chains of
+ * square roots and divisions and their updates each run as a batch that
+ * the CPU overlaps.  pos (p rounded up to even) is the seating, advanced
+ * round by round with pos[0] fixed; returns the number of rotations. */
+static int sweep_tournament(jacobi_state *js, int *pos)
+{
+    int np = js->p + (js->p & 1), half = np / 2, rotated = 0;
+    int pi[AMCIK_SVD_MAX_DIM / 2], pj[AMCIK_SVD_MAX_DIM / 2];
+    for (int round = 0; round + 1 < np; round++) {
+        int cnt = 0;
+        for (int t = 0; t < half; t++) {
+            int i = pos[t], j = pos[np - 1 - t];
+            /* np - 1 is the empty seat of an odd p */
+            if (i < js->p && j < js->p && needs_rotation(js, i, j, &js->prm[3 * cnt])) {
+                pi[cnt] = i;
+                pj[cnt] = j;
                 cnt++;
             }
-            for (int t = 0; t < cnt; t++)
-                jacobi_angle(nrm[pi[t]], nrm[pj[t]], prm + 3 * t);
-            for (int t = 0; t < cnt; t++) {
-                int ci = pi[t], cj = pj[t];
-                double *xi = xa + ci * ld, *xj = xa + cj * ld;
-                rot((int)ld, xi, xj, prm[3 * t], prm[3 * t + 1]);
-                update_norm(len, xi, nrm[ci] - prm[3 * t + 2], &nrm[ci], &ref[ci], &rt[ci]);
-                update_norm(len, xj, nrm[cj] + prm[3 * t + 2], &nrm[cj], &ref[cj], &rt[cj]);
-            }
-            rotated += cnt;
-            int last = pos[np - 1];
-            for (int i = np - 1; i > 1; i--)
-                pos[i] = pos[i - 1];
-            pos[1] = last;
         }
-        if (!rotated)
-            break;
+        for (int t = 0; t < cnt; t++)
+            jacobi_angle(js->nrm[pi[t]], js->nrm[pj[t]], js->prm + 3 * t);
+        for (int t = 0; t < cnt; t++)
+            apply_rotation(js, pi[t], pj[t], js->prm + 3 * t);
+        rotated += cnt;
+        int last = pos[np - 1];
+        for (int i = np - 1; i > 1; i--)
+            pos[i] = pos[i - 1];
+        pos[1] = last;
     }
+    return rotated;
+}
+
+/* One-sided Jacobi until a sweep rotates nothing or SWEEP_CAP sweeps. */
+static void jacobi(jacobi_state *js)
+{
+    int pos[AMCIK_SVD_MAX_DIM + 1];
+    js->tol = sqrt((double)js->len) * DBL_EPSILON;
+    for (int j = 0; j < js->p; j++) {
+        js->nrm[j] = js->ref[j] = sumsq(js->len, js->xa + j * js->ld);
+        js->rt[j] = sqrt(js->nrm[j]);
+    }
+    for (int i = 0; i <= js->p; i++)
+        pos[i] = i;
+    for (int sweep = 0; sweep < SWEEP_CAP; sweep++)
+        if ((js->p <= 3 ? sweep_cyclic(js) : sweep_tournament(js, pos)) == 0)
+            break;
 }
 
 /* Replaces columns r..p-1 of w (len x p, leading dimension ldw), whose
@@ -452,7 +574,8 @@ static void svd_direct(int k, int p, double *s, double *ub, int ldub, double *vb
     for (int j = 0; j < p; j++)
         for (int i = 0; i < p; i++)
             xa[k + i + j * ld] = i == j;
-    jacobi(k, p, ld, xa, nrm, ref, rt, prm);
+    jacobi_state js = {k, p, ld, 0.0, xa, nrm, ref, rt, prm, 0.0, 0};
+    jacobi(&js);
     int rank = singular_values(k, p, xa, ld, s, ord);
     for (int c = 0; c < p; c++) {
         const double *xc = xa + ord[c] * ld;
@@ -490,7 +613,8 @@ static void svd_qr(int k, int p, double *s, double *ub, int ldub, double *vb, in
             col[p + i] = i == j;
         }
     }
-    jacobi(p, p, ld, xa, nrm, ref, rt, prm);
+    jacobi_state js = {p, p, ld, 0.0, xa, nrm, ref, rt, prm, 0.0, 0};
+    jacobi(&js);
     int rank = singular_values(p, p, xa, ld, cn, ord);
     form_q(k, p, b, tau);
     for (int c = 0; c < p; c++) {
@@ -541,7 +665,9 @@ int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int 
     /* B = U_B S V_B^T with B = a, or a^T when wide: then U_B is v and V_B u */
     double *ub = wide ? v : u, *vb = wide ? u : v;
     int ldub = wide ? ldv : ldu, ldvb = wide ? ldu : ldv;
-    int qr = k >= QR_RATIO * p;
+    /* measured crossover: the QR pays for itself from 8 columns when they
+     * are 3 times longer, and always from 16 */
+    int qr = p >= 16 || (p >= 8 && k >= 3 * p);
     size_t ldb = qr ? (size_t)k : (size_t)k + p;
 
     double amax = load(m, n, a, lda, wide, work, ldb);

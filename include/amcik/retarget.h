@@ -10,8 +10,8 @@
  * editing", SCA 2002).
  *
  * Use: amcik_retarget_prepare() builds the naive copy on the target skeleton
- * and the plan of per-frame targets (solve.h); amcik_solve_run(dst, &rt.plan,
- * &rt.naive, ...) solves it like any script; amcik_retarget_evaluate() then
+ * and the plans of per-frame targets (solve.h); amcik_retarget_solve() solves
+ * them with amcik_solve_run(); amcik_retarget_evaluate() then
  * measures skate, penetration and reach on the naive copy and the result,
  * and amcik_retarget_summary_json() / amcik_retarget_write_contacts_csv()
  * report them.  What each step decides is written at the top of
@@ -31,6 +31,7 @@
 
 #define AMCIK_RETARGET_BLEND 8         /* default frames of easing into and out of a pin */
 #define AMCIK_RETARGET_REACH_TOL 1e-3  /* an effector "reaches" within this (length units) */
+#define AMCIK_RETARGET_REACH_MARGIN 0.98  /* a pin is kept within this share of its leg's length */
 
 typedef struct amcik_retarget_options {
     const char *source_motion;     /* names for the AMC header and the summary; may be NULL */
@@ -59,8 +60,16 @@ typedef struct amcik_retargeting {
     double *floor;             /* n_feet: target floor heights (the source's, scaled) */
     double *pins;              /* contacts.n * 3: where each contact is held on the target */
     int blend;
-    amcik_plan plan;           /* on dst_sk over naive */
-    int eff_follow, eff_pin, eff_floor, eff_script;   /* first plan effector of each group */
+    double *pin_w;             /* n_frames * n_feet: weight of the pin, 0 when none */
+    int *pin_of;               /* n_frames * n_feet: its contact, -1 when none */
+    double *root_shift;        /* n_frames * 3: the root adjustment of pass 2 */
+    double root_shift_max;     /* its largest length */
+    amcik_plan plan1;          /* pass 1: follow targets and floors on every frame */
+    amcik_plan plan;           /* pass 2: pins, on the frames with a pin, from pass 1's result */
+    unsigned char *pass2;      /* n_frames: frames of pass 2 */
+    long frames_pass2;
+    int solved;                /* amcik_retarget_solve() was called */
+    int eff_follow, eff_pin, eff_floor, eff_script;   /* first effector of each group, both plans */
     char source_motion[256], source_skeleton[256], target_skeleton[256];
 } amcik_retargeting;
 
@@ -90,6 +99,18 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
                            const amcik_motion *src, const amcik_skeleton *dst_sk,
                            const amcik_script *sc, const amcik_retarget_options *o,
                            amcik_error *err);
+
+/* Solves the retarget in two passes of amcik_solve_run() (see
+ * src/retarget.c): pass 1 over every frame from rt->naive with the follow
+ * targets, floors and the script's constraints; pass 2 over the frames with
+ * a pin, from pass 1's result, the pins eased from the path pass 1 gave the
+ * feet.  out (initialised here) is the motion on rt->dst_sk; rep merges the
+ * passes (each frame's rows from its last pass, error_before measured on
+ * the naive copy, the extra jump against the naive copy, the wall time of
+ * both).  It completes rt->plan (the pins' eases, the root adjustment), so
+ * it may be called once per prepared retarget (AMCIK_E_ARG after). */
+int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, amcik_motion *out,
+                         amcik_solve_report *rep, amcik_error *err);
 
 typedef struct amcik_retarget_reach {
     long frames;               /* rows of the effector in the solve */
