@@ -1,7 +1,81 @@
 /*
  * svd.c - one-sided Jacobi SVD and the least-squares solves built on it.
  *
- * HEADER-PLACEHOLDER
+ * Method.  Hestenes' one-sided Jacobi (Hestenes 1958; Nash 1979, ch. 3)
+ * orthogonalises the columns of a matrix by plane rotations applied from
+ * the right; once every pair is orthogonal the column norms are the
+ * singular values, the normalised columns the left vectors and the
+ * accumulated rotations the right ones.  Demmel & Veselic (LAWN 15, 1989)
+ * show that it gets the singular values of B = C D (D diagonal, C well
+ * conditioned) to high relative accuracy, and since the rotations mix
+ * entries within a row only, rows scaled differently (B = D C) keep their
+ * accuracy too: IK Jacobians with badly scaled joints or effectors lose
+ * nothing.
+ *
+ * Shape.  The matrix worked on is B, k x p with k >= p: a itself when
+ * m >= n, else its transpose, so a 3 x 30 Jacobian rotates 3 columns of
+ * length 30, never 30 columns.  For m != n, svd(a^T) is svd(a) with u and v
+ * swapped, bit for bit.
+ *
+ * Two paths.  Short and few columns (p < 8, or p < 16 with k < 3p: the
+ * IK shapes) run Jacobi on B itself, with the rotation accumulators kept
+ * under each column so that one pass rotates both.  There everything is
+ * bound by the latency of each rotation, and a preconditioner is only
+ * serial work in front of it.  Otherwise the QR preconditioning of Drmac &
+ * Veselic (2008) comes first: a Householder QR with column and row
+ * pivoting, Pr B Pc = Q R, then Jacobi on the small p x p X = R^T with
+ * X J = W S, so B = (Pr^T Q J) S (Pc W)^T.  The sweeps then cost O(p^3)
+ * whatever k is, and R R^T is much closer to diagonal than B^T B (one step
+ * of the QR algorithm on B^T B), which halves the sweeps on rank-deficient
+ * matrices.  The crossover was measured on the machine this was written
+ * on (2-core x86-64, gcc 12 -O2).
+ *
+ * Sweeps.  With p <= 3 the pairs are taken cyclically.  With more, each
+ * sweep is a tournament: p - 1 rounds of disjoint pairs whose rotations are
+ * independent, so their dot products, square roots and divisions overlap in
+ * the CPU instead of waiting for one another; that more than pays for the
+ * 10-40% more rotations it takes than the row-cyclic order with de Rijk's
+ * (1989) pivoting (largest remaining column first), which was measured
+ * slower here for every size.  Squared column norms are cached and updated
+ * by the rotation formulas (a' = a - t c, b' = b + t c), and recomputed
+ * when they fall below a sixteenth of their last exact value.
+ *
+ * Convergence.  A pair (x, y) is rotated only when
+ * |x^T y| > sqrt(len) eps ||x|| ||y|| (len the column length; as in LAPACK's
+ * dgesvj), the size of the rounding error of the computed dot product
+ * itself: a looser bound leaves the normalised vectors measurably less
+ * orthogonal, a tighter one spends sweeps rotating by rounding noise.  The
+ * loop ends after a sweep that rotates nothing.  Convergence is quadratic:
+ * 4 to 8 sweeps on random matrices, at most 13 on the rank-deficient,
+ * graded and clustered constructions of the tests (the last sweep only
+ * checks).  The hard cap of 30 sweeps (dgesvj's too) only bounds the time
+ * on a pathological input, whose last iterate is then returned: a = U S V^T
+ * still holds, only the orthogonality of the normalised vectors is then
+ * worse than the tolerance.
+ *
+ * Ordering.  The singular values are sorted descending at the end by a
+ * stable insertion sort, so equal values keep the order of the sweeps.  All
+ * orders are fixed, nothing depends on the work array's contents or the
+ * leading dimensions: the same input gives the same bits.
+ *
+ * Scaling.  B is multiplied by a power of two (exact) that puts its largest
+ * entry in [2^499, 2^500): squares then neither overflow (k p 2^1000 is far
+ * below 2^1024 for the largest sizes) nor underflow for entries down to
+ * 2^-1010 of the largest, so entries from 1e-150 to 1e150 in one matrix lose
+ * nothing.  A column whose squared norm falls below DBL_MIN after the
+ * scaling (2^-1010 of the largest entry) counts as zero.
+ *
+ * Zero singular values.  The vectors on the accumulated side (V_B, or Q J)
+ * are always orthonormal.  On the normalised side a column with a zero
+ * singular value has no direction of its own: it is replaced by an
+ * orthonormal completion (a Householder QR of the other columns), so u and
+ * v always have orthonormal columns.  The zero matrix gets the leading
+ * columns of the identity.
+ *
+ * Least squares.  x = V f(S) U^T b with f the truncated pseudo-inverse,
+ * Tikhonov damping, or the selectively damped least squares of Buss & Kim
+ * (2005), which damps each singular direction by how much its joint
+ * changes cancel out in the end-effector motion.
  */
 #include "amcik/svd.h"
 
@@ -101,37 +175,6 @@ static void rot(int len, double *x, double *y, double cs, double sn)
     }
 }
 
-/* rot() of x and y (len entries) that also returns the dot product of the
- * new y (want_y) or new x with z over the first zlen entries: the next
- * pair's dot product in the cyclic order, which then costs neither a pass
- * of its own nor its latency after the rotation. */
-static double rot_dot(int len, double *x, double *y, double cs, double sn, int zlen,
-                      const double *z, int want_y)
-{
-    double s0 = 0.0, s1 = 0.0;
-    int i = 0;
-    for (; i + 1 < zlen; i += 2) {
-        double u0 = x[i], u1 = x[i + 1], w0 = y[i], w1 = y[i + 1];
-        double x0 = cs * u0 - sn * w0, x1 = cs * u1 - sn * w1;
-        double y0 = sn * u0 + cs * w0, y1 = sn * u1 + cs * w1;
-        x[i] = x0;
-        x[i + 1] = x1;
-        y[i] = y0;
-        y[i + 1] = y1;
-        s0 += (want_y ? y0 : x0) * z[i];
-        s1 += (want_y ? y1 : x1) * z[i + 1];
-    }
-    if (i < zlen) {
-        double u = x[i], w = y[i];
-        x[i] = cs * u - sn * w;
-        y[i] = sn * u + cs * w;
-        s0 += (want_y ? y[i] : x[i]) * z[i];
-        i++;
-    }
-    rot(len - i, x + i, y + i, cs, sn);
-    return s0 + s1;
-}
-
 static void swap_cols(int len, double *x, double *y)
 {
     for (int i = 0; i < len; i++) {
@@ -141,7 +184,7 @@ static void swap_cols(int len, double *x, double *y)
     }
 }
 
-/* Appends n entries of stride inc from x to the contiguous out, keeping
+/* Copies n entries of stride inc from x to the contiguous out, keeping
  * the largest magnitude in mx[0..1] (two chains: the loop is bound by
  * their latency) and in *bad whether any is NaN or infinite. */
 static void copy_scan(int n, const double *x, size_t inc, double *out, double *mx, int *bad)
@@ -367,8 +410,6 @@ typedef struct jacobi_state {
     size_t ld;
     double tol;
     double *xa, *nrm, *ref, *rt, *prm;
-    double cnext;    /* sweep_cyclic's dot product for the next pair */
-    int have_next;
 } jacobi_state;
 
 /* Whether columns i and j are to be rotated: neither is negligible and
@@ -393,42 +434,17 @@ static void apply_rotation(jacobi_state *js, int i, int j, const double *prm)
 
 /* One cyclic sweep (pairs (0,1), (0,2), (1,2)) for p <= 3, where every
  * pair shares a column with the next and nothing could overlap anyway;
- * returns the number of rotations.  For p = 3 each rotation also computes
- * the dot product of the next pair (its shared column is the one being
- * rotated), carried in js->cnext, also from one sweep to the next. */
+ * returns the number of rotations. */
 static int sweep_cyclic(jacobi_state *js)
 {
-    static const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
-    int npairs = js->p == 3 ? 3 : js->p - 1, rotated = 0;
-    for (int k = 0; k < npairs; k++) {
-        int i = pairs[k][0], j = pairs[k][1];
-        double *prm = js->prm;
-        if (js->have_next) {
-            prm[0] = js->cnext;
-            js->have_next = 0;
-            if (fabs(prm[0]) <= js->tol * js->rt[i] * js->rt[j])
-                continue;
-        } else if (!needs_rotation(js, i, j, &prm[0])) {
-            continue;
-        }
-        jacobi_angle(js->nrm[i], js->nrm[j], prm);
-        double *xi = js->xa + i * js->ld, *xj = js->xa + j * js->ld;
-        if (npairs == 3) {
-            /* the next pair: (0,2) after (0,1), (1,2) after (0,2), (0,1)
-             * after (1,2): z its column not rotated now */
-            int n0 = pairs[(k + 1) % 3][0], n1 = pairs[(k + 1) % 3][1];
-            int z = n0 == i || n0 == j ? n1 : n0, want_y = n0 == j || n1 == j;
-            js->cnext = rot_dot((int)js->ld, xi, xj, prm[0], prm[1], js->len,
-                                js->xa + z * js->ld, want_y);
-            /* a negligible column never meets the test above */
-            js->have_next = js->nrm[z] >= DBL_MIN;
-        } else {
-            rot((int)js->ld, xi, xj, prm[0], prm[1]);
-        }
-        update_norm(js->len, xi, js->nrm[i] - prm[2], &js->nrm[i], &js->ref[i], &js->rt[i]);
-        update_norm(js->len, xj, js->nrm[j] + prm[2], &js->nrm[j], &js->ref[j], &js->rt[j]);
-        rotated++;
-    }
+    int rotated = 0;
+    for (int i = 0; i + 1 < js->p; i++)
+        for (int j = i + 1; j < js->p; j++)
+            if (needs_rotation(js, i, j, &js->prm[0])) {
+                jacobi_angle(js->nrm[i], js->nrm[j], js->prm);
+                apply_rotation(js, i, j, js->prm);
+                rotated++;
+            }
     return rotated;
 }
 
@@ -574,23 +590,22 @@ static void svd_direct(int k, int p, double *s, double *ub, int ldub, double *vb
     for (int j = 0; j < p; j++)
         for (int i = 0; i < p; i++)
             xa[k + i + j * ld] = i == j;
-    jacobi_state js = {k, p, ld, 0.0, xa, nrm, ref, rt, prm, 0.0, 0};
+    jacobi_state js = {k, p, ld, 0.0, xa, nrm, ref, rt, prm};
     jacobi(&js);
-    int rank = singular_values(k, p, xa, ld, s, ord);
+    int rank = singular_values(k, p, xa, ld, nrm, ord);
     for (int c = 0; c < p; c++) {
+        double sig = nrm[ord[c]];
         const double *xc = xa + ord[c] * ld;
         double *uc = ub + (size_t)c * ldub, *vc = vb + (size_t)c * ldvb;
-        if (s[ord[c]] > 0.0) {
-            double r = 1.0 / s[ord[c]];
+        if (sig > 0.0) {
+            double r = 1.0 / sig;
             for (int i = 0; i < k; i++)
                 uc[i] = xc[i] * r;
         }
-        memcpy(vc, xc + k, (size_t)p * sizeof *vc);
+        for (int i = 0; i < p; i++)
+            vc[i] = xc[k + i];
+        s[c] = sig;
     }
-    /* s in descending order, through nrm */
-    for (int c = 0; c < p; c++)
-        nrm[c] = s[ord[c]];
-    memcpy(s, nrm, (size_t)p * sizeof *s);
     if (rank < p)
         complete_basis(k, p, rank, ub, ldub, work);
 }
@@ -613,7 +628,7 @@ static void svd_qr(int k, int p, double *s, double *ub, int ldub, double *vb, in
             col[p + i] = i == j;
         }
     }
-    jacobi_state js = {p, p, ld, 0.0, xa, nrm, ref, rt, prm, 0.0, 0};
+    jacobi_state js = {p, p, ld, 0.0, xa, nrm, ref, rt, prm};
     jacobi(&js);
     int rank = singular_values(p, p, xa, ld, cn, ord);
     form_q(k, p, b, tau);
@@ -709,20 +724,16 @@ static void clamp_max_abs(int len, double *w, double d)
     }
 }
 
-/* Euclidean norm of len entries at stride inc, safe from overflow and
- * underflow of the squares (the blocks are short, so two passes are cheap). */
-static double norm_strided(int len, const double *x, int inc)
+/* Euclidean norm of x (len), safe from overflow and underflow of the
+ * squares (the blocks are short, so two passes are cheap). */
+static double block_norm(int len, const double *x)
 {
-    double mx = 0.0;
-    for (int i = 0; i < len; i++)
-        mx = fabs(x[(size_t)i * inc]) > mx ? fabs(x[(size_t)i * inc]) : mx;
+    double mx = max_abs(len, x);
     if (mx == 0.0)
         return 0.0;
     double r = 1.0 / mx, ss = 0.0;
-    for (int i = 0; i < len; i++) {
-        double t = x[(size_t)i * inc] * r;
-        ss += t * t;
-    }
+    for (int i = 0; i < len; i++)
+        ss += (x[i] * r) * (x[i] * r);
     return mx * sqrt(ss);
 }
 
@@ -775,9 +786,13 @@ size_t amcik_lsq_work_size(int m, int n)
 }
 
 /* SDLS (Buss & Kim 2005): x = ClampMaxAbs(sum_i phi_i, gamma_max) with
- * phi_i = ClampMaxAbs(coef_i / s_i v_i, gamma_i); gamma_i shrinks when
- * direction i moves the joints (M_i) much more than the end effectors
- * (N_i), which is where a plain pseudo-inverse step blows up. */
+ * phi_i = ClampMaxAbs(coef_i / s_i v_i, gamma_i).  Per unit of coef_i,
+ * direction i moves the end effectors by N_i = sum over blocks of
+ * ||u_i||, while its joint changes, taken one by one without their
+ * cancellations, could move them by up to M_i = sum_j |v_ji| rho_j / s_i
+ * (rho_j: how far joint j moves all effectors); gamma_i = min(1, N_i / M_i)
+ * gamma_max damps exactly the directions where M_i >> N_i, near
+ * singularities, where a plain pseudo-inverse step blows up. */
 static void sdls(int m, int n, int r, const double *a, int lda, const double *s,
                  const double *u, int ldu, const double *v, int ldv, const double *coef,
                  double cut, const amcik_lsq_params *p, double *x, double *rho, double *phi)
@@ -786,7 +801,7 @@ static void sdls(int m, int n, int r, const double *a, int lda, const double *s,
     for (int j = 0; j < n; j++) {
         double t = 0.0;
         for (int l = 0; l < nb; l++)
-            t += norm_strided(br, a + (size_t)l * br + (size_t)j * lda, 1);
+            t += block_norm(br, a + (size_t)l * br + (size_t)j * lda);
         rho[j] = t;
     }
     for (int j = 0; j < n; j++)
@@ -797,7 +812,7 @@ static void sdls(int m, int n, int r, const double *a, int lda, const double *s,
         const double *ui = u + (size_t)i * ldu, *vi = v + (size_t)i * ldv;
         double ni = 0.0, mi = 0.0;
         for (int l = 0; l < nb; l++)
-            ni += norm_strided(br, ui + (size_t)l * br, 1);
+            ni += block_norm(br, ui + (size_t)l * br);
         for (int j = 0; j < n; j++)
             mi += fabs(vi[j]) * rho[j];
         /* min(1, N_i / M_i) with M_i = mi / s_i, never dividing by zero */

@@ -17,7 +17,6 @@
 #include "helpers.h"
 #include "amcik/svd.h"
 
-#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -282,6 +281,16 @@ static void check_random(rng *r, int m, int n)
     free(a);
 }
 
+/* Shuffles x (n) in place. */
+static void shuffle(rng *r, int n, int *x)
+{
+    for (int i = n - 1; i > 0; i--) {
+        int j = below(r, i + 1), t = x[i];
+        x[i] = x[j];
+        x[j] = t;
+    }
+}
+
 /* ---- decompositions ------------------------------------------------------ */
 
 /* Random matrices, well-conditioned constructions, clustered singular
@@ -357,16 +366,8 @@ static void test_diagonal(void **state)
                 int rows[12], cols[12];
                 for (int i = 0; i < 12; i++)
                     rows[i] = cols[i] = i;
-                for (int i = m - 1; i > 0; i--) {
-                    int x = below(&r, i + 1), t = rows[i];
-                    rows[i] = rows[x];
-                    rows[x] = t;
-                }
-                for (int i = n - 1; i > 0; i--) {
-                    int y = below(&r, i + 1), t = cols[i];
-                    cols[i] = cols[y];
-                    cols[y] = t;
-                }
+                shuffle(&r, m, rows);
+                shuffle(&r, n, cols);
                 for (int i = 0; i < k; i++) {
                     d[i] = (uniform(&r) < 0.5 ? -1.0 : 1.0) * pow(10.0, -6.0 * uniform(&r));
                     if (rep == 2 && i % 2 == 1)
@@ -383,66 +384,68 @@ static void test_diagonal(void **state)
             }
 }
 
-/* Graded matrices whose singular values (1 down to 1e-12) are determined
- * to high relative accuracy by the entries: columns of an orthonormal Q
- * scaled by D (one-sided Jacobi's home ground, Demmel & Veselic), and rows
- * of an orthonormal Q^T scaled by D, with rows or columns permuted and
- * zero rows or columns scattered in.  General U diag V^T with the same
- * singular values only determines them to ||A|| eps absolutely, which is
- * what is checked for those. */
+/* One graded m x n matrix whose singular values d (1 down to 1e-12, in a
+ * shuffled order) are determined to high relative accuracy by its
+ * entries: kind 0 is Q D (a k x k orthonormal Q with columns scaled, one-
+ * sided Jacobi's home ground, Demmel & Veselic), kind 1 D Q^T (rows
+ * scaled), both scattered into random rows (tall) or columns (wide) of an
+ * otherwise zero matrix; kind 2 a dense Q D (tall, Q m x k) or D Q^T
+ * (wide). */
+static void check_graded(rng *r, int m, int n, int kind)
+{
+    int k = m < n ? m : n, big = m > n ? m : n;
+    double *d = alloc((size_t)k), *q = alloc((size_t)big * k), *a = alloc((size_t)m * n);
+    int *perm = calloc((size_t)big, sizeof *perm), *dord = calloc((size_t)k, sizeof *dord);
+    assert_true(perm && dord);
+    for (int i = 0; i < k; i++)
+        dord[i] = i;
+    shuffle(r, k, dord);
+    for (int i = 0; i < k; i++)
+        d[i] = k == 1 ? 1.0 : pow(10.0, -12.0 * dord[i] / (k - 1));
+    for (int i = 0; i < big; i++)
+        perm[i] = i;
+    shuffle(r, big, perm);
+    if (kind < 2) {
+        random_orthonormal(r, k, k, q);
+        for (int i = 0; i < k; i++)
+            for (int j = 0; j < k; j++) {
+                double core = kind == 1 ? d[i] * q[j + (size_t)i * k] : q[i + (size_t)j * k] * d[j];
+                int ai = m >= n ? perm[i] : i, aj = m >= n ? j : perm[j];
+                a[ai + (size_t)aj * m] = core;
+            }
+    } else {
+        random_orthonormal(r, big, k, q);
+        for (int i = 0; i < m; i++)
+            for (int j = 0; j < n; j++)
+                a[i + (size_t)j * m] = m >= n ? q[i + (size_t)j * m] * d[j]
+                                              : d[i] * q[j + (size_t)i * n];
+    }
+    result res = svd_checked(m, n, a, m);
+    assert_sigma(&res, d, GRADED_TOL);
+    result_free(&res);
+    free(d);
+    free(q);
+    free(a);
+    free(perm);
+    free(dord);
+}
+
+/* Graded matrices on every shape up to 14 x 14 and on shapes that take
+ * the QR-preconditioned path, singular values within 1e-12 relative.
+ * General U diag(10^0 .. 10^-12) V^T only determines its singular values to
+ * ||A|| eps absolutely, which is what is checked for those. */
 static void test_graded(void **state)
 {
     (void)state;
     rng r = {4};
     for (int m = 1; m <= 14; m++)
         for (int n = 1; n <= 14; n++)
-            for (int rep = 0; rep < 3; rep++) {
-                int k = m < n ? m : n, big = m > n ? m : n;
-                double d[14];
-                for (int i = 0; i < k; i++)
-                    d[i] = k == 1 ? 1.0 : pow(10.0, -12.0 * i / (k - 1));
-                /* shuffle the grading order */
-                for (int i = k - 1; i > 0; i--) {
-                    int j = below(&r, i + 1);
-                    double t = d[i];
-                    d[i] = d[j];
-                    d[j] = t;
-                }
-                double *q = alloc((size_t)big * k), *a = alloc((size_t)m * n);
-                int perm[14];
-                for (int i = 0; i < big; i++)
-                    perm[i] = i;
-                for (int i = big - 1; i > 0; i--) {
-                    int j = below(&r, i + 1), t = perm[i];
-                    perm[i] = perm[j];
-                    perm[j] = t;
-                }
-                random_orthonormal(&r, k, k, q);
-                /* a = E1 (Q D or D Q^T) E2 with the k x k core scattered
-                 * into rows perm[0..k-1] (tall) or columns (wide) */
-                for (int i = 0; i < k; i++)
-                    for (int j = 0; j < k; j++) {
-                        double core = rep == 1 ? d[i] * q[j + (size_t)i * k]
-                                               : q[i + (size_t)j * k] * d[j];
-                        int ai = m >= n ? perm[i] : i, aj = m >= n ? j : perm[j];
-                        a[ai + (size_t)aj * m] = core;
-                    }
-                if (rep == 2) {
-                    /* a dense graded m x n: Q (big x k) D placed as columns
-                     * or its transpose D Q^T */
-                    random_orthonormal(&r, big, k, q);
-                    for (int i = 0; i < m; i++)
-                        for (int j = 0; j < n; j++)
-                            a[i + (size_t)j * m] = m >= n ? q[i + (size_t)j * m] * d[j]
-                                                          : d[i] * q[j + (size_t)i * n];
-                }
-                result res = svd_checked(m, n, a, m);
-                assert_sigma(&res, d, GRADED_TOL);
-                result_free(&res);
-                free(q);
-                free(a);
-            }
-    /* U diag(10^0 .. 10^-12) V^T: normwise accuracy */
+            for (int kind = 0; kind < 3; kind++)
+                check_graded(&r, m, n, kind);
+    static const int qr_shapes[][2] = {{40, 10}, {10, 40}, {20, 20}, {64, 16}, {16, 64}};
+    for (size_t t = 0; t < sizeof qr_shapes / sizeof qr_shapes[0]; t++)
+        for (int kind = 0; kind < 3; kind++)
+            check_graded(&r, qr_shapes[t][0], qr_shapes[t][1], kind);
     for (int m = 2; m <= 12; m++)
         for (int n = 2; n <= 12; n++) {
             int k = m < n ? m : n;
@@ -498,62 +501,67 @@ static void test_hilbert(void **state)
         }
 }
 
-/* Matrices with structurally zero or repeated rows and columns. */
+/* The zero matrix (s = 0, u and v the leading identity columns), a single
+ * nonzero entry, every other column (or row) zero with one repeated, and a
+ * rank-one matrix, all m x n. */
+static void check_zero_and_repeated(rng *r, int m, int n)
+{
+    int k = m < n ? m : n;
+    double *a = alloc((size_t)m * n);
+    result z = svd_checked(m, n, a, m);
+    for (int i = 0; i < k; i++)
+        assert_true(z.s[i] == 0.0);
+    for (int j = 0; j < k; j++) {
+        for (int i = 0; i < m; i++)
+            assert_true(z.u[i + (size_t)j * m] == (i == j));
+        for (int i = 0; i < n; i++)
+            assert_true(z.v[i + (size_t)j * n] == (i == j));
+    }
+    result_free(&z);
+    a[below(r, m) + (size_t)below(r, n) * m] = -2.5;
+    result one = svd_checked(m, n, a, m);
+    assert_true(one.s[0] == 2.5);
+    for (int i = 1; i < k; i++)
+        assert_true(one.s[i] == 0.0);
+    result_free(&one);
+    for (int i = 0; i < m * n; i++)
+        a[i] = 2.0 * uniform(r) - 1.0;
+    for (int j = 1; j < n; j += 2)
+        for (int i = 0; i < m; i++)
+            a[i + (size_t)j * m] = 0.0;
+    if (n > 2)
+        memcpy(a + 2 * (size_t)m, a, (size_t)m * sizeof *a);
+    result res = svd_checked(m, n, a, m);
+    result_free(&res);
+    for (int i = 0; i < m * n; i++)
+        a[i] = 2.0 * uniform(r) - 1.0;
+    for (int j = 0; j < n; j++) {
+        for (int i = 1; i < m; i += 2)
+            a[i + (size_t)j * m] = 0.0;
+        if (m > 2)
+            a[2 + (size_t)j * m] = a[(size_t)j * m];
+    }
+    res = svd_checked(m, n, a, m);
+    result_free(&res);
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < m; i++)
+            a[i + (size_t)j * m] = (i + 1.0) * (1.0 - 0.3 * j);
+    res = svd_checked(m, n, a, m);
+    result_free(&res);
+    free(a);
+}
+
+/* Every shape up to 10 x 10, and shapes that take the QR path. */
 static void test_zero_and_repeated(void **state)
 {
     (void)state;
     rng r = {5};
     for (int m = 1; m <= 10; m++)
-        for (int n = 1; n <= 10; n++) {
-            int k = m < n ? m : n;
-            double *a = alloc((size_t)m * n);
-            /* the zero matrix: s = 0, u and v the leading identity columns */
-            result z = svd_checked(m, n, a, m);
-            for (int i = 0; i < k; i++)
-                assert_true(z.s[i] == 0.0);
-            for (int j = 0; j < k; j++) {
-                for (int i = 0; i < m; i++)
-                    assert_true(z.u[i + (size_t)j * m] == (i == j));
-                for (int i = 0; i < n; i++)
-                    assert_true(z.v[i + (size_t)j * n] == (i == j));
-            }
-            result_free(&z);
-            /* one nonzero entry */
-            a[below(&r, m) + (size_t)below(&r, n) * m] = -2.5;
-            result one = svd_checked(m, n, a, m);
-            assert_true(one.s[0] == 2.5);
-            for (int i = 1; i < k; i++)
-                assert_true(one.s[i] == 0.0);
-            result_free(&one);
-            /* random with every other column zero and one column repeated */
-            for (int i = 0; i < m * n; i++)
-                a[i] = 2.0 * uniform(&r) - 1.0;
-            for (int j = 1; j < n; j += 2)
-                for (int i = 0; i < m; i++)
-                    a[i + (size_t)j * m] = 0.0;
-            if (n > 2)
-                memcpy(a + 2 * (size_t)m, a, (size_t)m * sizeof *a);
-            result res = svd_checked(m, n, a, m);
-            result_free(&res);
-            /* the same for rows */
-            for (int i = 0; i < m * n; i++)
-                a[i] = 2.0 * uniform(&r) - 1.0;
-            for (int j = 0; j < n; j++) {
-                for (int i = 1; i < m; i += 2)
-                    a[i + (size_t)j * m] = 0.0;
-                if (m > 2)
-                    a[2 + (size_t)j * m] = a[(size_t)j * m];
-            }
-            res = svd_checked(m, n, a, m);
-            result_free(&res);
-            /* a rank-one matrix x y^T */
-            for (int j = 0; j < n; j++)
-                for (int i = 0; i < m; i++)
-                    a[i + (size_t)j * m] = (i + 1.0) * (1.0 - 0.3 * j);
-            res = svd_checked(m, n, a, m);
-            result_free(&res);
-            free(a);
-        }
+        for (int n = 1; n <= 10; n++)
+            check_zero_and_repeated(&r, m, n);
+    static const int qr_shapes[][2] = {{40, 10}, {10, 40}, {20, 20}, {48, 16}};
+    for (size_t t = 0; t < sizeof qr_shapes / sizeof qr_shapes[0]; t++)
+        check_zero_and_repeated(&r, qr_shapes[t][0], qr_shapes[t][1]);
 }
 
 /* ---- scaling ------------------------------------------------------------ */
@@ -573,7 +581,8 @@ static void test_extreme_scaling(void **state)
 {
     (void)state;
     rng r = {6};
-    static const int shapes[][2] = {{3, 21}, {6, 6}, {12, 5}, {1, 7}, {8, 1}, {45, 6}};
+    static const int shapes[][2] = {{3, 21}, {6, 6}, {12, 5}, {1, 7}, {8, 1}, {45, 6},
+                                    {40, 10}, {20, 20}};
     static const double factors[] = {1e-150, 1e150, 1e-300, 1e300, 0x1p-900, 0x1p900};
     for (size_t t = 0; t < sizeof shapes / sizeof shapes[0]; t++) {
         int m = shapes[t][0], n = shapes[t][1], k = m < n ? m : n;
@@ -606,8 +615,9 @@ static void test_extreme_scaling(void **state)
     }
 }
 
-/* Entries from 1e-150 to 1e150 in one matrix: diagonal and a graded
- * D Q^T whose rows are 1e150, 1 and 1e-150 times orthonormal rows. */
+/* Entries from 1e-150 to 1e150 in one matrix: diagonal, graded D Q^T
+ * whose rows are 1e150 down to 1e-150 times orthonormal rows, and
+ * subnormal entries. */
 static void test_mixed_magnitudes(void **state)
 {
     (void)state;
@@ -632,6 +642,30 @@ static void test_mixed_magnitudes(void **state)
         result_free(&res);
         free(q);
         free(a);
+    }
+
+    /* the same through the QR path: ten rows from 1e150 down to 1e-150 */
+    double d10[10];
+    for (int i = 0; i < 10; i++)
+        d10[i] = pow(10.0, 150.0 - 300.0 * i / 9);
+    for (int rep = 0; rep < 5; rep++) {
+        double *q = alloc(40 * 10), *a = alloc(10 * 40), *at = alloc(40 * 10);
+        random_orthonormal(&r, 40, 10, q);
+        for (int i = 0; i < 10; i++)
+            for (int j = 0; j < 40; j++) {
+                a[i + (size_t)j * 10] = d10[i] * q[j + (size_t)i * 40];
+                at[j + (size_t)i * 40] = a[i + (size_t)j * 10];
+            }
+        res = svd_checked(10, 40, a, 10);
+        assert_sigma(&res, d10, GRADED_TOL);
+        assert_true(all_normal_or_zero(10, res.s));
+        result_free(&res);
+        res = svd_checked(40, 10, at, 40);
+        assert_sigma(&res, d10, GRADED_TOL);
+        result_free(&res);
+        free(q);
+        free(a);
+        free(at);
     }
 
     /* subnormal input: exact powers of two survive exactly */
