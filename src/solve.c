@@ -25,6 +25,7 @@
 
 #define CHUNK 16
 #define FLOOR_SLACK 1e-9   /* below the floor by more than this counts as a violation */
+#define COHERENCE_JUMP 1.0 /* degrees of extra change a frame that make a step rough */
 
 typedef struct solve_job {
     const amcik_skeleton *sk;
@@ -36,6 +37,7 @@ typedef struct solve_job {
     unsigned char *row_used;   /* n_frames * n_eff */
     signed char *frame_status; /* n_frames: -1 unsolved, else amcik_ik_status */
     const double *start;       /* n_frames * n_channels starting poses, or NULL: the source */
+    const unsigned char *todo; /* n_frames: frames this pass solves, or NULL: every frame */
     double *src_pos;           /* n_frames * n_eff * 3: source effector positions, once known */
     unsigned char *src_pos_known;  /* n_frames */
     long progress_base, progress_total;
@@ -182,6 +184,8 @@ static void *work(void *arg)
         long f1 = f0 + CHUNK < n ? f0 + CHUNK : n;
         for (long f = f0; f < f1; f++) {
             if (job->o->frames && !amcik_frameset_contains(job->o->frames, job->src->frame_number[f]))
+                continue;
+            if (job->todo && !job->todo[f])
                 continue;
             const amcik_ik_result *r = NULL;
             if (solve_frame(w, f, &r, use_above, above_pos) && r)
@@ -357,68 +361,111 @@ static int severity(int status)
          : status == AMCIK_IK_UNREACHABLE ? 2 : 3;
 }
 
-/* Frames the coherence pass made worse keep the previous pass's result. */
+/* After a coherence pass: frames it did not solve, and frames it made
+ * worse, keep the previous pass's result. */
 static void keep_better(solve_job *job, const double *prev, const signed char *status1,
                         const amcik_solve_row *rows1, const unsigned char *used1)
 {
     const amcik_skeleton *sk = job->sk;
     int ne = job->plan->n_eff;
     for (long f = 0; f < job->src->n_frames; f++) {
-        if (status1[f] < 0 || severity(job->frame_status[f]) <= severity(status1[f]))
+        if (status1[f] < 0)
             continue;
-        for (int b = 0; b < sk->n_bones; b++)
-            if (sk->bones[b].n_dof)
-                amcik_motion_set_bone(job->out, sk, f, b,
-                                      prev + (size_t)f * sk->n_channels + sk->bones[b].chan_offset);
+        if (job->todo[f] && severity(job->frame_status[f]) <= severity(status1[f]))
+            continue;
+        if (job->todo[f])
+            for (int b = 0; b < sk->n_bones; b++)
+                if (sk->bones[b].n_dof)
+                    amcik_motion_set_bone(job->out, sk, f, b,
+                                          prev + (size_t)f * sk->n_channels + sk->bones[b].chan_offset);
         memcpy(job->rows + (size_t)f * ne, rows1 + (size_t)f * ne, (size_t)ne * sizeof *rows1);
         memcpy(job->row_used + (size_t)f * ne, used1 + (size_t)f * ne, (size_t)ne);
         job->frame_status[f] = status1[f];
     }
 }
 
-/* A coherence pass (plan->coherence > 0): every solved frame solved again
- * from a start that follows its neighbours' solutions, so that redundant
- * chains choose alike in consecutive frames instead of wherever each
- * frame's own path led (a capture glitch or a joint reaching its limit would
- * otherwise make the output jump where the source does not).  Each pass
- * depends only on the previous pass's complete result, so the output is
- * still the same for any thread count.  The output motion is reset to the
- * source and written again, so only lines this pass changes are dirty. */
+/* Frames within radius of a step where some rotation channel of out moves
+ * more than COHERENCE_JUMP degrees beyond the source's own change: where the
+ * previous pass left the output rough.  Returns how many. */
+static long rough_frames(const solve_job *job, const amcik_motion *out, int radius,
+                         unsigned char *todo)
+{
+    const amcik_skeleton *sk = job->sk;
+    const amcik_motion *src = job->src;
+    long n = src->n_frames, count = 0;
+    double to_deg = src->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    memset(todo, 0, (size_t)(n > 0 ? n : 1));
+    for (long f = 1; f < n; f++) {
+        if (job->frame_status[f] < 0 && job->frame_status[f - 1] < 0)
+            continue;
+        const double *a0 = amcik_motion_frame(src, f - 1), *a1 = amcik_motion_frame(src, f);
+        const double *b0 = amcik_motion_frame(out, f - 1), *b1 = amcik_motion_frame(out, f);
+        int rough = 0;
+        for (int b = 0; b < sk->n_bones && !rough; b++)
+            for (int k = 0; k < sk->bones[b].n_dof && !rough; k++) {
+                int c = sk->bones[b].chan_offset + k, ch = sk->bones[b].dof[k];
+                if (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ)
+                    rough = (fabs(b1[c] - b0[c]) - fabs(a1[c] - a0[c])) * to_deg > COHERENCE_JUMP;
+            }
+        if (!rough)
+            continue;
+        for (long g = f - radius; g < f + radius; g++)
+            if (g >= 0 && g < n && job->frame_status[g] >= 0 && !todo[g]) {
+                todo[g] = 1;
+                count++;
+            }
+    }
+    return count;
+}
+
+/* A coherence pass (plan->coherence > 0): the frames around rough steps
+ * solved again from a start that follows their neighbours' solutions, so
+ * that redundant chains choose alike in consecutive frames instead of
+ * wherever each frame's own path led (a capture glitch or a joint reaching
+ * its limit would otherwise make the output jump where the source does not).
+ * Each pass depends only on the previous pass's complete result, so the
+ * output is still the same for any thread count.  Re-solved frames are reset
+ * to the source first, so only lines this pass changes are dirty. */
 static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion *out,
                           amcik_error *err)
 {
     size_t n = (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1);
     size_t slots = n * (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1);
-    size_t values = n * (size_t)job->sk->n_channels;
+    int nc = job->sk->n_channels;
+    size_t values = n * (size_t)nc;
     double *start = malloc(values * sizeof *start), *prev = malloc(values * sizeof *prev);
     signed char *status1 = malloc(n);
     amcik_solve_row *rows1 = malloc(slots * sizeof *rows1);
-    unsigned char *used1 = malloc(slots);
+    unsigned char *used1 = malloc(slots), *todo = malloc(n);
     int rc = AMCIK_OK;
-    if (!start || !prev || !status1 || !rows1 || !used1) {
+    if (!start || !prev || !status1 || !rows1 || !used1 || !todo) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    } else {
+    } else if (rough_frames(job, out, job->plan->coherence, todo) > 0) {
         coherent_starts(job, out, job->plan->coherence, start);
         memcpy(prev, out->values, values * sizeof *prev);
         memcpy(status1, job->frame_status, n);
         memcpy(rows1, job->rows, slots * sizeof *rows1);
         memcpy(used1, job->row_used, slots);
-        if (job->src->n_frames > 0) {
-            memcpy(out->values, job->src->values, values * sizeof *prev);
-            if (out->dirty)   /* a motion built in memory has no dirty marks */
-                memset(out->dirty, 0, n * (size_t)out->n_bones);
-        }
+        for (long f = 0; f < job->src->n_frames; f++)
+            if (todo[f]) {
+                memcpy(amcik_motion_frame(out, f), amcik_motion_frame(job->src, f),
+                       (size_t)nc * sizeof(double));
+                memset(out->dirty + (size_t)f * (size_t)out->n_bones, 0, (size_t)out->n_bones);
+            }
         job->start = start;
+        job->todo = todo;
         job->progress_base += job->src->n_frames;
         run_pass(job, ws, threads);
         keep_better(job, prev, status1, rows1, used1);
         job->start = NULL;
+        job->todo = NULL;
     }
     free(start);
     free(prev);
     free(status1);
     free(rows1);
     free(used1);
+    free(todo);
     return rc;
 }
 
