@@ -70,7 +70,7 @@ static double time_fk(const amcik_skeleton *sk, const amcik_motion *m)
     amcik_pose pose;
     amcik_error err;
     amcik_pose_init(&pose, sk, &err);
-    double scale = m->angle_rad ? 1.0 : 3.14159265358979323846 / 180.0, t[RUNS], sink = 0;
+    double scale = amcik_motion_angle_scale(m), t[RUNS], sink = 0;
     int reps = 20;
     for (int r = 0; r < RUNS; r++) {
         double t0 = bench_now();

@@ -189,8 +189,8 @@ static int compare_positions(const amcik_skeleton *sk, const amcik_motion *a,
         amcik_pose_release(&pa);
         return cli_report(&err);
     }
-    double sa = a->angle_rad ? 1.0 : 3.14159265358979323846 / 180.0;
-    double sb = b->angle_rad ? 1.0 : 3.14159265358979323846 / 180.0;
+    double sa = amcik_motion_angle_scale(a);
+    double sb = amcik_motion_angle_scale(b);
     for (long f = 0; f < a->n_frames; f++) {
         amcik_fk(sk, amcik_motion_frame(a, f), sa, &pa);
         amcik_fk(sk, amcik_motion_frame(b, f), sb, &pb);

@@ -45,7 +45,7 @@ static void write_csv(FILE *fp, const amcik_skeleton *sk, const amcik_motion *m,
                       const amcik_frameset *fs, const unsigned char *sel, double scale, int prec,
                       amcik_pose *pose)
 {
-    double ang = m->angle_rad ? 1.0 : 3.14159265358979323846 / 180.0;
+    double ang = amcik_motion_angle_scale(m);
     fputs("frame,bone,x,y,z\n", fp);
     for (long f = 0; f < m->n_frames; f++) {
         if (!amcik_frameset_contains(fs, m->frame_number[f]))
@@ -65,7 +65,7 @@ static void write_json(FILE *fp, const amcik_skeleton *sk, const amcik_motion *m
                        const amcik_frameset *fs, const unsigned char *sel, double scale, int prec,
                        const char *units, amcik_pose *pose)
 {
-    double ang = m->angle_rad ? 1.0 : 3.14159265358979323846 / 180.0;
+    double ang = amcik_motion_angle_scale(m);
     fprintf(fp, "{\"units\": \"%s\", \"bones\": [", units);
     int first = 1;
     for (int b = 0; b < sk->n_bones; b++)

@@ -57,6 +57,12 @@ const char *amcik_ik_status_name(amcik_ik_status s)
     }
 }
 
+int amcik_ik_status_severity(amcik_ik_status s)
+{
+    return s == AMCIK_IK_CONVERGED ? 0 : s == AMCIK_IK_MAX_ITERATIONS ? 1
+         : s == AMCIK_IK_UNREACHABLE ? 2 : 3;
+}
+
 void amcik_ik_options_default(amcik_ik_options *o)
 {
     o->method = AMCIK_LSQ_SDLS;
@@ -768,12 +774,6 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
     }
 }
 
-/* Severity for the frame's overall status: the worst component decides. */
-static int severity(amcik_ik_status s)
-{
-    return s == AMCIK_IK_CONVERGED ? 0 : s == AMCIK_IK_MAX_ITERATIONS ? 1
-         : s == AMCIK_IK_UNREACHABLE ? 2 : 3;
-}
 
 static void finish_result(amcik_ik_problem *p, ik_ws *w, double *out)
 {
@@ -796,7 +796,7 @@ static void finish_result(amcik_ik_problem *p, ik_ws *w, double *out)
     for (int i = 0; i < p->n_eff; i++) {
         if (!p->eff[i].active)
             continue;
-        if (severity(r->eff_status[i]) > severity(r->status))
+        if (amcik_ik_status_severity(r->eff_status[i]) > amcik_ik_status_severity(r->status))
             r->status = r->eff_status[i];
         if (r->eff_iterations[i] > r->iterations)
             r->iterations = r->eff_iterations[i];

@@ -141,7 +141,7 @@ static int source_effectors(const amcik_skeleton *sk, const amcik_script *sc, co
     amcik_pose pose;
     if (amcik_pose_init(&pose, sk, err) != AMCIK_OK)
         return AMCIK_E_NOMEM;
-    double scale = src->angle_rad ? 1.0 : 3.14159265358979323846 / 180.0;
+    double scale = amcik_motion_angle_scale(src);
     int nc = sc->n_constraints;
     for (long f = 0; f < src->n_frames; f++) {
         amcik_fk(sk, amcik_motion_frame(src, f), scale, &pose);

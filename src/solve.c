@@ -257,7 +257,7 @@ void amcik_solve_report_release(amcik_solve_report *r)
 double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
                         long *frame, int *bone, int *dof)
 {
-    double worst = 0, to_deg = a->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    double worst = 0, to_deg = amcik_motion_angle_scale(a) * (180.0 / 3.14159265358979323846);
     *frame = 0;
     *bone = *dof = -1;
     for (long f = 1; f < a->n_frames && f < b->n_frames; f++) {
@@ -355,11 +355,6 @@ static void coherent_starts(const solve_job *job, const amcik_motion *first, int
     }
 }
 
-static int severity(int status)
-{
-    return status == AMCIK_IK_CONVERGED ? 0 : status == AMCIK_IK_MAX_ITERATIONS ? 1
-         : status == AMCIK_IK_UNREACHABLE ? 2 : 3;
-}
 
 /* After a coherence pass: frames it did not solve, and frames it made
  * worse, keep the previous pass's result. */
@@ -371,7 +366,8 @@ static void keep_better(solve_job *job, const double *prev, const signed char *s
     for (long f = 0; f < job->src->n_frames; f++) {
         if (status1[f] < 0)
             continue;
-        if (job->todo[f] && severity(job->frame_status[f]) <= severity(status1[f]))
+        if (job->todo[f] && amcik_ik_status_severity(job->frame_status[f]) <=
+                               amcik_ik_status_severity(status1[f]))
             continue;
         if (job->todo[f])
             for (int b = 0; b < sk->n_bones; b++)
@@ -393,7 +389,7 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
     const amcik_skeleton *sk = job->sk;
     const amcik_motion *src = job->src;
     long n = src->n_frames, count = 0;
-    double to_deg = src->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    double to_deg = amcik_motion_angle_scale(src) * (180.0 / 3.14159265358979323846);
     memset(todo, 0, (size_t)(n > 0 ? n : 1));
     for (long f = 1; f < n; f++) {
         if (job->frame_status[f] < 0 && job->frame_status[f - 1] < 0)

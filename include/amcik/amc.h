@@ -90,6 +90,12 @@ static inline double *amcik_motion_frame(const amcik_motion *m, long f)
     return m->values + (size_t)f * (size_t)m->n_channels;
 }
 
+/* Multiplier turning the motion's angle values into radians. */
+static inline double amcik_motion_angle_scale(const amcik_motion *m)
+{
+    return m->angle_rad ? 1.0 : 3.14159265358979323846 / 180.0;
+}
+
 /* Sets bone b's values in frame f from vals (bones[b].n_dof of them) and
  * marks its line dirty when any value differs from the stored one. */
 void amcik_motion_set_bone(amcik_motion *m, const amcik_skeleton *sk, long f, int b,

@@ -29,6 +29,10 @@ typedef enum amcik_ik_status {
 
 const char *amcik_ik_status_name(amcik_ik_status s);   /* "converged", ... */
 
+/* How bad a status is, for the worst of several: converged 0 < max_iterations
+ * 1 < unreachable 2 < singular 3. */
+int amcik_ik_status_severity(amcik_ik_status s);
+
 typedef struct amcik_ik_options {
     amcik_lsq_method method;   /* default SDLS */
     double tolerance;          /* 1e-4: position error, skeleton units; orientation, radians */
