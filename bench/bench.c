@@ -51,7 +51,7 @@ int main(int argc, char **argv)
 {
     static const struct { const char *name; void (*run)(void); } parts[] = {
         {"io", amcik_bench_io}, {"svd", amcik_bench_svd}, {"ik", amcik_bench_ik},
-        {"solve", amcik_bench_solve},
+        {"solve", amcik_bench_solve}, {"retarget", amcik_bench_retarget},
     };
     const int n = (int)(sizeof parts / sizeof parts[0]);
     setvbuf(stdout, NULL, _IOLBF, 0);

@@ -108,11 +108,13 @@ static int write_outputs(const solve_args *a, const amcik_skeleton *sk, const am
 /* The retarget's line of the stderr table. */
 static void retarget_table(const amcik_retargeting *rt, const amcik_retarget_metrics *m)
 {
-    fprintf(stderr, "retarget onto %s, root scale %.4g: %d contacts; skate %.4g -> %.4g (%.1f%% less); "
-                    "penetration %.3g -> %.3g; effectors within %g on >= %.2f%% of their frames\n",
+    fprintf(stderr, "retarget onto %s, root scale %.4g: %d contacts; skate %.4g -> %.4g (%.2f%% less); "
+                    "penetration %.3g -> %.3g; effectors within %g on >= %.2f%% of their frames; "
+                    "feet lifted up to %.3g, root shifted up to %.3g\n",
             rt->target_skeleton, rt->root_scale, rt->contacts.n, m->skate_total_naive,
             m->skate_total_result, 100 * m->skate_cut, m->penetration_max_naive,
-            m->penetration_max_result, AMCIK_RETARGET_REACH_TOL, 100 * m->within_min);
+            m->penetration_max_result, AMCIK_RETARGET_REACH_TOL, 100 * m->within_min, rt->lift_max,
+            rt->root_shift_max);
 }
 
 static int check_args(solve_args *a, long *threads, long *precision)

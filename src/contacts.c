@@ -15,13 +15,16 @@
  * foot that is slow but lifted (held in the air, or at the top of a kick).
  * Real captures are not flat: a walk that climbs, a jump onto a step.  The
  * height threshold is therefore generous and the speed test does the work.
+ * The hysteresis forgives one frame only: a classic Schmitt band (stay in
+ * while below 1.5 x the thresholds) let a running toe stay "planted" for
+ * three or four frames of lift-off, and holding it there cost the retarget
+ * ankle steps of 9 degrees a frame on subject-a's running clip.
  *
  * Not done here: heel/toe roll (each point is tested alone) and the frame
  * rate (speeds are per frame).
  */
 #include "amcik/contacts.h"
 #include "amcik/fk.h"
-#include "amcik/rot.h"
 #include "amcik/stats.h"
 
 #include <float.h>
@@ -208,14 +211,25 @@ int amcik_contacts_find(amcik_contacts *out, const double *pos, long n_frames, i
         ft->floor = floor_y;
         ft->height = p->height_auto ? height_threshold(pos, n_frames, n_feet, i, floor_y, p->body, v)
                                     : p->height;
+        /* A frame is "in" when it passes both tests, "near" when it fails one
+         * but stays within the hysteresis band (AMCIK_CONTACT_HYSTERESIS times
+         * both thresholds).  A contact starts at an "in" frame and goes on
+         * through "in" frames and through single "near" frames followed by
+         * an "in" one: noise around a threshold does not split a contact,
+         * while a foot that starts to move ends it at once (a longer tail
+         * would hold a lifting toe and make the ankle pay for it). */
         double k = AMCIK_CONTACT_HYSTERESIS;
         long start = -1;
         for (long f = 0; f <= n_frames; f++) {
             int in = 0;
             if (f < n_frames) {
                 double h = pos[3 * ((size_t)f * n_feet + i) + 1] - ft->floor;
-                in = start >= 0 ? vi[f] < k * ft->speed && h < k * ft->height
-                                : vi[f] < ft->speed && h < ft->height;
+                in = vi[f] < ft->speed && h < ft->height;
+                if (!in && start >= 0 && f + 1 < n_frames && vi[f] < k * ft->speed &&
+                    h < k * ft->height) {
+                    double h1 = pos[3 * ((size_t)(f + 1) * n_feet + i) + 1] - ft->floor;
+                    in = vi[f + 1] < ft->speed && h1 < ft->height;
+                }
             }
             if (in && start < 0)
                 start = f;
@@ -242,7 +256,7 @@ int amcik_feet_positions(const amcik_skeleton *sk, const amcik_motion *m, const 
     amcik_pose pose;
     if (amcik_pose_init(&pose, sk, err) != AMCIK_OK)
         return AMCIK_E_NOMEM;
-    double scale = m->angle_rad ? 1.0 : AMCIK_PI / 180.0;
+    double scale = amcik_motion_angle_scale(m);
     for (long f = 0; f < m->n_frames; f++) {
         amcik_fk(sk, amcik_motion_frame(m, f), scale, &pose);
         for (int i = 0; i < n_feet; i++)

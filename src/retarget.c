@@ -1,11 +1,13 @@
 /*
  * retarget.c - retargeting a clip onto another skeleton (retarget.h): the
- * classic recipe of Choi & Ko ("Online motion retargetting", 2000) - copy
- * the joint angles, scale the root's path, enforce end-effector targets
- * with IK frame by frame - with the contacts of footskate cleanup (Kovar,
- * Schreiner & Gleicher, SCA 2002) held as pins.  This file only builds data:
- * the naive copy, the plan of targets, and afterwards the measurements;
- * solve.c does the solving.
+ * classic recipe of Choi & Ko ("Online motion retargetting", J. Visual. and
+ * Comput. Animation 11(5), 2000) - copy the joint angles, scale the root's
+ * path, enforce end-effector targets with IK frame by frame - with the
+ * contacts, pins, root adjustment and offset blending of footskate cleanup
+ * (Kovar, Schreiner & Gleicher, "Footskate cleanup for motion capture
+ * editing", SCA 2002).  This file builds the data - the naive copy, the
+ * plans of targets, the measurements - and runs the two passes through
+ * amcik_solve_run(); solve.c and ik.c do the solving.
  *
  * Decisions, step by step:
  *  - Matching: every source bone goes to the target bone of its name, or of
@@ -13,11 +15,11 @@
  *    trees must then be the same: same parents, no bone left over on either
  *    side.  Errors name the bones and the target file.
  *  - Root scale s: the number given, or (auto) hip_dst / hip_src with
- *    amcik_hip_height(): the rest-pose height of the root above the lowest
- *    end of the feet bones.  Every source point p lands at s * p + offset,
- *    offset = position_dst - s * position_src (the :root position presets),
- *    which is exactly where the target's root goes when its translation
- *    channels are the source's times s.  The floor scales the same way.
+ *    amcik_hip_height(): the rest-pose (all channels 0) height of the root
+ *    above the lowest end of the feet bones.  Every source point p lands at
+ *    s * p + offset, offset = position_dst - s * position_src (the :root
+ *    position presets), exactly where the target's root goes when its
+ *    translation channels are the source's times s.  The floor scales alike.
  *  - Naive copy: per target bone, per channel, the source bone's channel of
  *    the same kind (rx, ry, ...) whatever its place in the dof list, angles
  *    converted when the units differ, 0 for a kind the source lacks; the
@@ -26,39 +28,55 @@
  *    differ the copy is what the issue calls naive.
  *  - Follow effectors (default lfoot rfoot lhand rhand): the end of the
  *    target bone is sent to s * p + offset, p the source bone's end, every
- *    frame.  That is the source's position relative to its root, scaled,
- *    placed at the target's root.
+ *    frame - the source's position relative to its root, scaled, placed at
+ *    the target's root.
  *  - Contacts: found on the source's feet points (contacts.h), thresholds
  *    from the script or auto with body = the source's hip height.  Each
- *    becomes a pin: the mean of the contact's scaled points (never below the
- *    floor), held for the whole contact and eased in before and out after
- *    over `blend` frames (smoothstep from the scaled source path); between
- *    two close contacts of one foot the gap is split, so eases never
- *    overlap, and nothing is eased at the clip's ends.
+ *    becomes a pin: the mean of the contact's scaled points (never below
+ *    the floor), held for the whole contact and eased in before and out
+ *    after over `blend` frames with a smoothstep weight w.  The ease blends
+ *    the offset, not the position (pin_target): the target is the foot's
+ *    own path plus w times the offset the pin makes at the contact's nearer
+ *    end, so a foot swinging in is not drawn to its landing spot early.
+ *    Between two close contacts of one foot the gap is split; nothing is
+ *    eased at the clip's ends.
  *  - A follow effector on the same limb as a foot point (one bone the
- *    ancestor of the other, lfoot over ltoes) is switched off while that
- *    foot is pinned or easing: two targets on one rigid foot of other
- *    proportions cannot both be met, and the planted point is what matters.
- *  - Floors: one `above` effector per foot point at its scaled floor, every
- *    frame (solve.c acts on it only where the solved pose dips below).
+ *    ancestor of the other, lfoot over ltoes) gives way while that foot is
+ *    pinned or easing: two targets on one rigid foot of other proportions
+ *    cannot both be met, and the planted point is what matters.
+ *  - Floors: one `above` effector per foot point at its scaled floor (solve.c
+ *    acts on it only where the solved pose dips below), and a sinking foot
+ *    is lifted whole (pass2_plan).
  *  - Chains: an effector may move every bone on its path from the root's
  *    child down to it, what a script's "chain: root" means: lhipjoint ..
  *    lfoot for a foot, lowerback .. lhand for a hand on the CMU skeleton,
  *    with no names hard-coded.  Measured on the CMU pairs, letting the spine
- *    help the hands beats stopping at the clavicle (the branch below the
- *    hands' common ancestor): another subject's shorter forearm then
- *    reaches the scaled source's hand by small changes spread over many
- *    joints instead of straightening the elbow and pinning the clavicle at
- *    its limit, and the hands meet their targets on every frame.  The
+ *    help the hands beats stopping at the clavicle: another subject's
+ *    shorter forearm then reaches the scaled source's hand by small changes
+ *    spread over many joints instead of straightening the elbow and pinning
+ *    the clavicle at its limit (subject-a's jump onto subject-md: 44% of the
+ *    frames within 1e-3 with clavicle chains, all with spine chains).  The
  *    root's channels move only as the script's root: section says.
+ *  - Two passes (amcik_retarget_solve): pass 1 solves the follow targets
+ *    (and the script's constraints) on every frame from the naive copy;
+ *    pass 2 starts from pass 1's result and solves only the frames that
+ *    have a pin, a lift or a root shift, with the pins eased from where
+ *    pass 1 put the feet.  At the edge of an ease the pin's target is then
+ *    exactly where the foot already is, so handing a foot from its follow
+ *    target to its pin cannot make the output jump - which one pass, easing
+ *    from the scaled source, did (up to 22 degrees a frame on the running
+ *    clip).  Follow effectors whose chains nothing in pass 2 moves keep
+ *    pass 1's solution (no second solve of hands out of reach).
  *  - The script's own constraints apply on top, on the target through the
- *    map, their targets computed on the naive copy (plan.c).
+ *    map, their targets computed on the naive copy (plan.c), in both passes.
  *  - Measurements: skate = horizontal drift of the planted point summed
  *    over every contact (contacts.h), on the naive copy and on the result,
  *    both by FK on the target; penetration = the worst floor - y of the
  *    points over all frames; reach = rows of the solve within
  *    AMCIK_RETARGET_REACH_TOL.  They are computed from the motions in
  *    memory, before the AMC writer rounds values to its precision.
+ * Nothing here allocates per frame inside a loop; the solve's hot loops
+ * are solve.c's, sized once.
  */
 #include "amcik/retarget.h"
 #include "amcik/fk.h"
@@ -101,7 +119,9 @@ void amcik_retarget_release(amcik_retargeting *rt)
     free(rt->pin_w);
     free(rt->pin_of);
     free(rt->root_shift);
+    free(rt->lift);
     free(rt->pass2);
+    free(rt->carry);
     amcik_motion_release(&rt->naive);
     amcik_contacts_release(&rt->contacts);
     amcik_plan_release(&rt->plan);
@@ -129,6 +149,36 @@ double amcik_hip_height(const amcik_skeleton *sk, const int *feet, int n_feet)
             low = y;
     }
     return sk->root_position[1] - low;
+}
+
+void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark)
+{
+    double root_y = sk->root_position[1];
+    for (int c = sk->bones[0].first_child; c >= 0; c = sk->bones[c].next_sibling) {
+        double low = HUGE_VAL;
+        for (int b = 1; b < sk->n_bones; b++)
+            if (amcik_skeleton_is_descendant(sk, b, c))
+                low = fmin(low, rest_height(sk, b));
+        if (!(low < root_y))
+            continue;
+        for (int b = 1; b < sk->n_bones; b++)
+            if (sk->bones[b].n_dof && amcik_skeleton_is_descendant(sk, b, c))
+                mark[b] = 1;
+    }
+}
+
+int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *err)
+{
+    for (int b = 0; b < sk->n_bones; b++)
+        if (!(factor[b] > 0) || !isfinite(factor[b]))
+            return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                              "scale factor %g for bone '%s' is not a positive number", factor[b],
+                              sk->bones[b].name);
+    for (int k = 0; k < 3; k++)
+        sk->root_position[k] *= factor[0];
+    for (int b = 1; b < sk->n_bones; b++)
+        sk->bones[b].length *= factor[b];
+    return amcik_skeleton_finish(sk, NULL, err);
 }
 
 static const char *mapped_name(const amcik_retarget *r, const char *name, int *via_map)
@@ -261,6 +311,12 @@ static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char
         return rc;
     for (long f = 0; f < n; f++)
         rt->naive.frame_number[f] = src->frame_number[f];
+    /* Dirty marks, as a motion read from text has: the solver resets and
+     * sets them per frame (the writer formats every line of a motion built
+     * in memory whatever they say). */
+    rt->naive.dirty = calloc((size_t)(n > 0 ? n : 1) * (size_t)ds->n_bones, 1);
+    if (!rt->naive.dirty)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     int nc = ds->n_channels;
     int *from = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *from);
     double *mult = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mult);
@@ -372,15 +428,32 @@ static void pin_weights(amcik_retargeting *rt)
     }
 }
 
-/* The pin target of foot j in frame f, eased from base (the foot point's
- * own path there). */
-static void pin_target(const amcik_retargeting *rt, long f, int j, const double *base, double *t)
+/* The pin target of foot j in frame f.  path is the foot point's own path
+ * (n_frames * n_feet * 3), plus offs (the same layout) when not NULL.  Over
+ * the contact the target is the pin; in an ease it is the path plus w times
+ * the offset from the path to the pin at the contact's nearer end: the
+ * offset is blended in, not the position, so a foot swinging in to land is
+ * not drawn toward its landing spot early (which the joints would pay for
+ * in speed), and the target still meets the pin when the contact starts. */
+static void pin_target(const amcik_retargeting *rt, long f, int j, const double *path,
+                       const double *offs, double *t)
 {
-    size_t i = (size_t)f * rt->n_feet + j;
+    int nt = rt->n_feet;
+    size_t i = (size_t)f * nt + j;
+    const amcik_contact *c = &rt->contacts.c[rt->pin_of[i]];
     const double *pin = rt->pins + 3 * rt->pin_of[i];
-    double w = rt->pin_w[i];
-    for (int d = 0; d < 3; d++)
-        t[d] = w >= 1.0 ? pin[d] : base[d] + w * (pin[d] - base[d]);
+    if (f >= c->first && f <= c->last) {
+        memcpy(t, pin, 3 * sizeof *t);
+    } else {
+        long g = f < c->first ? c->first : c->last;
+        double w = rt->pin_w[i];
+        for (int d = 0; d < 3; d++) {
+            size_t ig = (size_t)g * nt + j;
+            double bf = path[3 * i + d] + (offs ? offs[3 * i + d] : 0);
+            double bg = path[3 * ig + d] + (offs ? offs[3 * ig + d] : 0);
+            t[d] = bf + w * (pin[d] - bg);
+        }
+    }
     if (t[1] < rt->floor[j])
         t[1] = rt->floor[j];
 }
@@ -396,65 +469,14 @@ static int limb_base(const amcik_skeleton *sk, int b)
     return base;
 }
 
-/* Root adjustment (Kovar et al.'s, in its simplest form): where a pinned
- * point lies beyond its leg's reach from the hip the naive copy puts there,
- * the root moves toward it by the excess.  The raw shifts (the smallest
- * ones meeting every pinned foot, found by cyclic projection) are spread
- * by a running maximum over `blend` frames each side and then smoothed by
- * a window of the same width, so the root's path stays smooth and the peak
- * shift is kept in full. */
-static int root_adjust(amcik_retargeting *rt, const amcik_motion *m1, amcik_error *err)
+/* Spreads raw (n * 3) over r frames each side into out: a running maximum
+ * (by length) and then a Hann window of the same width, so that a shift
+ * needed at one frame is kept in full there and reached smoothly. */
+static void spread(const double *raw, long n, long r, double *wide, double *out)
 {
-    const amcik_skeleton *ds = rt->dst_sk;
-    int nt = rt->n_feet;
-    long n = rt->naive.n_frames;
-    size_t n1 = (size_t)(n > 0 ? n : 1);
-    double *raw = calloc(n1 * 3, sizeof *raw), *wide = calloc(n1 * 3, sizeof *wide);
-    int *hip = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *hip);
-    double *reach = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *reach);
-    amcik_pose pose = {0};
-    int rc = AMCIK_OK;
-    if (!raw || !wide || !hip || !reach || amcik_pose_init(&pose, ds, err) != AMCIK_OK) {
-        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-        goto done;
-    }
-    for (int j = 0; j < nt; j++) {
-        int base = limb_base(ds, rt->feet_dst[j]);
-        reach[j] = 0;
-        hip[j] = base > 0 ? ds->bones[base].parent : -1;
-        for (int b = rt->feet_dst[j]; base > 0 && b > 0; b = ds->bones[b].parent) {
-            reach[j] += ds->bones[b].length;
-            if (b == base)
-                break;
-        }
-        reach[j] *= AMCIK_RETARGET_REACH_MARGIN;
-    }
-    double ang = m1->angle_rad ? 1.0 : AMCIK_PI / 180.0;
-    for (long f = 0; f < n; f++) {
-        int any = 0;
-        for (int j = 0; j < nt; j++)
-            any |= rt->pin_of[(size_t)f * nt + j] >= 0 && hip[j] >= 0;
-        if (!any)
-            continue;
-        amcik_fk(ds, amcik_motion_frame(m1, f), ang, &pose);
-        double *dl = raw + 3 * f;
-        for (int sweep = 0; sweep < 4; sweep++)
-            for (int j = 0; j < nt; j++) {
-                if (rt->pin_of[(size_t)f * nt + j] < 0 || hip[j] < 0)
-                    continue;
-                const double *t = rt->plan.t[(size_t)f * rt->plan.n_eff + rt->eff_pin + j].pos;
-                double d[3];
-                for (int k = 0; k < 3; k++)
-                    d[k] = t[k] - (pose.end[3 * hip[j] + k] + dl[k]);
-                double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                if (len > reach[j])
-                    for (int k = 0; k < 3; k++)
-                        dl[k] += (len - reach[j]) * d[k] / len;
-            }
-    }
-    long r = rt->blend > 0 ? rt->blend : 1;
     for (long f = 0; f < n; f++) {
         double best = 0;
+        memset(wide + 3 * f, 0, 3 * sizeof *wide);
         for (long g = f - r; g <= f + r; g++) {
             if (g < 0 || g >= n)
                 continue;
@@ -466,59 +488,221 @@ static int root_adjust(amcik_retargeting *rt, const amcik_motion *m1, amcik_erro
             }
         }
     }
-    rt->root_shift_max = 0;
     for (long f = 0; f < n; f++) {
         double sum[3] = {0, 0, 0}, wsum = 0;
         for (long g = f - r; g <= f + r; g++) {
             if (g < 0 || g >= n)
                 continue;
-            double wt = 1.0 + cos(AMCIK_PI * (double)(g - f) / (double)(r + 1));   /* Hann */
+            double wt = 1.0 + cos(AMCIK_PI * (double)(g - f) / (double)(r + 1));
             for (int k = 0; k < 3; k++)
                 sum[k] += wt * wide[3 * g + k];
             wsum += wt;
         }
-        double *out = rt->root_shift + 3 * f;
         for (int k = 0; k < 3; k++)
-            out[k] = sum[k] / wsum;
-        double m = sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
-        if (m > rt->root_shift_max)
-            rt->root_shift_max = m;
+            out[3 * f + k] = sum[k] / wsum;
     }
-done:
-    amcik_pose_release(&pose);
-    free(raw);
-    free(wide);
-    free(hip);
-    free(reach);
-    return rc;
 }
 
-/* Pass 2 starts from pass 1's result with the root shifted, and its follow
- * targets move with the root (they are placed relative to it); frames the
- * shift reaches beyond the pinned ones join pass 2 with pass 1's targets. */
-static void apply_shift(amcik_retargeting *rt, amcik_motion *m)
+/* Pass 2 from pass 1's result m1: its frames, its targets, and m1 turned
+ * into its starting motion.
+ *  - Lift: where m1 put a foot point below its floor (pass 1 has no floors),
+ *    the follow targets of that limb rise by the depth, spread (spread())
+ *    so the foot eases up and down: the foot is lifted whole, as footskate
+ *    cleanup lifts a foot that sinks, instead of leaving a follow target and
+ *    the floor to fight.  The floor effectors then hold what remains.
+ *  - Pins ease from where m1 put the feet points (lifted): at the edge of an
+ *    ease the target is m1's own point, so handing the foot from its follow
+ *    target to the pin does not move it.
+ *  - Root adjustment: where a pinned target lies beyond its leg's reach
+ *    (AMCIK_RETARGET_REACH_MARGIN of the summed bone lengths from the leg's
+ *    first moving bone) from the hip m1 puts there, the root moves toward it
+ *    by the excess - Kovar et al.'s root adjustment in its simplest form -
+ *    and the body with it: the unpinned paths and the follow targets shift
+ *    by the same amount.  The shifts needed (cyclic projection over the
+ *    pinned feet of a frame) are spread as the lift is; three rounds catch
+ *    what spreading leaves.
+ * Pass 2 solves the frames with a pin, a lift or a shift; the others keep
+ * m1's pose. */
+static int pass2_plan(amcik_retargeting *rt, amcik_motion *m1, amcik_error *err)
 {
-    const amcik_bone *root = &rt->dst_sk->bones[0];
+    const amcik_skeleton *ds = rt->dst_sk;
+    int nt = rt->n_feet, ne = rt->plan.n_eff;
+    long n = m1->n_frames;
+    size_t n1 = (size_t)(n > 0 ? n : 1), nt1 = (size_t)(nt > 0 ? nt : 1);
+    double *base = malloc(n1 * nt1 * 3 * sizeof *base), *hips = calloc(n1 * nt1 * 3, sizeof *hips);
+    double *offs = calloc(n1 * nt1 * 3, sizeof *offs);
+    double *raw = calloc(n1 * 3, sizeof *raw), *wide = malloc(n1 * 3 * sizeof *wide);
+    double *add = malloc(n1 * 3 * sizeof *add), *reach = malloc(nt1 * sizeof *reach);
+    int *hip = malloc(nt1 * sizeof *hip);
+    unsigned char *shares = malloc((size_t)ne * (size_t)ne), *drives = malloc((size_t)ne);
+    amcik_pose pose = {0};
+    int rc = AMCIK_OK;
+    if (!base || !hips || !offs || !raw || !wide || !add || !reach || !hip || !shares || !drives ||
+        amcik_pose_init(&pose, ds, err) != AMCIK_OK) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    for (int j = 0; j < nt; j++) {
+        int first = limb_base(ds, rt->feet_dst[j]);
+        reach[j] = 0;
+        hip[j] = first > 0 ? ds->bones[first].parent : -1;
+        for (int b = rt->feet_dst[j]; first > 0 && b > 0; b = ds->bones[b].parent) {
+            reach[j] += ds->bones[b].length;
+            if (b == first)
+                break;
+        }
+        reach[j] *= AMCIK_RETARGET_REACH_MARGIN;
+    }
+    double ang = amcik_motion_angle_scale(m1);
+    for (long f = 0; f < n; f++) {
+        amcik_fk(ds, amcik_motion_frame(m1, f), ang, &pose);
+        for (int j = 0; j < nt; j++) {
+            memcpy(base + 3 * ((size_t)f * nt + j), pose.end + 3 * rt->feet_dst[j], 3 * sizeof(double));
+            if (hip[j] >= 0)
+                memcpy(hips + 3 * ((size_t)f * nt + j), pose.end + 3 * hip[j], 3 * sizeof(double));
+        }
+    }
+    long r = rt->blend > 0 ? rt->blend : 1;
+
+    /* The lift of every foot. */
+    for (int j = 0; j < nt; j++) {
+        for (long f = 0; f < n; f++) {
+            raw[3 * f] = raw[3 * f + 2] = 0;
+            /* Deeper than the solver's tolerance only: the rest is round-off. */
+            double depth = rt->floor[j] - base[3 * ((size_t)f * nt + j) + 1];
+            raw[3 * f + 1] = depth > rt->plan.opts.tolerance ? AMCIK_RETARGET_LIFT_MARGIN * depth : 0;
+        }
+        spread(raw, n, r, wide, add);
+        for (long f = 0; f < n; f++) {
+            rt->lift[(size_t)f * nt + j] = add[3 * f + 1];
+            offs[3 * ((size_t)f * nt + j) + 1] = add[3 * f + 1];
+        }
+    }
+
+    /* The root shift. */
+    double *shift = rt->root_shift;
+    memset(shift, 0, n1 * 3 * sizeof *shift);
+    for (int round = 0; round < 3; round++) {
+        int any = 0;
+        for (long f = 0; f < n; f++) {
+            double *dl = raw + 3 * f;
+            memset(dl, 0, 3 * sizeof *dl);
+            for (int sweep = 0; sweep < 4; sweep++)
+                for (int j = 0; j < nt; j++) {
+                    size_t i = (size_t)f * nt + j;
+                    if (rt->pin_of[i] < 0 || hip[j] < 0)
+                        continue;
+                    /* The target moves with the shift at the contact's end
+                     * (pin_target), by w of it relative to the hip. */
+                    double w = rt->pin_w[i], t0[3], d[3];
+                    pin_target(rt, f, j, base, offs, t0);
+                    for (int k = 0; k < 3; k++)
+                        d[k] = t0[k] - hips[3 * i + k] - w * (shift[3 * f + k] + dl[k]);
+                    double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                    if (len > reach[j]) {
+                        any = 1;
+                        for (int k = 0; k < 3; k++)
+                            dl[k] += (len - reach[j]) * d[k] / len / fmax(w, 0.05);
+                    }
+                }
+        }
+        if (!any)
+            break;
+        spread(raw, n, r, wide, add);
+        for (size_t k = 0; k < 3 * (size_t)n; k++)
+            shift[k] += add[k];
+    }
+
+    /* Which effectors' chains share a channel. */
     amcik_plan *p1 = &rt->plan1, *p2 = &rt->plan;
-    int ne = p2->n_eff;
-    for (long f = 0; f < m->n_frames; f++) {
-        const double *shift = rt->root_shift + 3 * f;
-        if (shift[0] == 0 && shift[1] == 0 && shift[2] == 0)
-            continue;
-        if (!rt->pass2[f]) {
+    for (int a = 0; a < ne; a++)
+        for (int b = 0; b < ne; b++) {
+            int any = 0;
+            for (int c = 0; c < ds->n_channels && !any; c++)
+                any = p2->eff[a].chain[c] && p2->eff[b].chain[c];
+            shares[(size_t)a * ne + b] = (unsigned char)any;
+        }
+
+    /* Pass 2's frames and targets, and its start. */
+    const amcik_bone *root = &ds->bones[0];
+    rt->root_shift_max = rt->lift_max = 0;
+    for (long f = 0; f < n; f++) {
+        const double *v = shift + 3 * f;
+        int shifted = v[0] != 0 || v[1] != 0 || v[2] != 0, moved = shifted;
+        rt->root_shift_max = fmax(rt->root_shift_max, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+        for (int j = 0; j < nt; j++) {
+            double l = rt->lift[(size_t)f * nt + j];
+            rt->lift_max = fmax(rt->lift_max, l);
+            moved |= l > 0;
+            for (int k = 0; k < 3; k++)
+                offs[3 * ((size_t)f * nt + j) + k] += v[k];
+        }
+        if (moved && !rt->pass2[f]) {
             for (int i = 0; i < ne; i++)
                 p2->t[(size_t)f * ne + i] = p1->t[(size_t)f * ne + i];
             rt->pass2[f] = 1;
             rt->frames_pass2++;
         }
-        double *v = amcik_motion_frame(m, f);
+        if (!rt->pass2[f])
+            continue;
+        amcik_plan_target *t = p2->t + (size_t)f * ne;
+        memset(drives, 0, (size_t)ne);
+        for (int i = rt->eff_script; i < ne; i++)
+            drives[i] = t[i].active;
+        for (int j = 0; j < nt; j++) {
+            int pinned = rt->pin_of[(size_t)f * nt + j] >= 0;
+            int lifted = rt->lift[(size_t)f * nt + j] > 0;
+            if (pinned)
+                pin_target(rt, f, j, base, offs, t[rt->eff_pin + j].pos);
+            /* A floor matters where pass 2 moves its foot; elsewhere m1
+             * already keeps the point above it (no lift there). */
+            t[rt->eff_floor + j].active = (unsigned char)(pinned || lifted || shifted);
+            drives[rt->eff_pin + j] = (unsigned char)pinned;
+            drives[rt->eff_floor + j] = t[rt->eff_floor + j].active;
+        }
+        for (int i = 0; i < rt->n_follow; i++) {
+            double *pos = t[rt->eff_follow + i].pos, l = 0;
+            for (int j = 0; j < nt; j++)
+                if (amcik_skeleton_is_descendant(ds, rt->feet_dst[j], rt->follow[i]))
+                    l = fmax(l, rt->lift[(size_t)f * nt + j]);
+            for (int d = 0; d < 3; d++)
+                pos[d] += v[d];
+            pos[1] += l;
+            drives[rt->eff_follow + i] = (unsigned char)(t[rt->eff_follow + i].active && (l > 0 || shifted));
+        }
+        /* A follow effector whose chain nothing in pass 2 moves keeps pass
+         * 1's solution and rows ("carried"): re-solving it from where it
+         * already is would only cost time (much of it on targets out of
+         * reach, which iterate the longest). */
+        for (int i = rt->eff_follow; i < rt->eff_follow + rt->n_follow; i++) {
+            if (!t[i].active || drives[i])
+                continue;
+            int touched = 0;
+            for (int k = 0; k < ne && !touched; k++)
+                touched = drives[k] && shares[(size_t)i * ne + k];
+            if (!touched) {
+                t[i].active = 0;
+                rt->carry[(size_t)f * ne + i] = 1;
+            }
+        }
+        double *ch = amcik_motion_frame(m1, f);
         for (int k = 0; k < root->n_dof; k++)
             if (root->dof[k] <= AMCIK_CH_TZ)
-                v[root->chan_offset + k] += shift[root->dof[k]];
-        for (int i = 0; i < rt->n_follow; i++)
-            for (int d = 0; d < 3; d++)
-                p2->t[(size_t)f * ne + rt->eff_follow + i].pos[d] += shift[d];
+                ch[root->chan_offset + k] += v[root->dof[k]];
     }
+done:
+    amcik_pose_release(&pose);
+    free(base);
+    free(hips);
+    free(offs);
+    free(raw);
+    free(wide);
+    free(add);
+    free(reach);
+    free(hip);
+    free(shares);
+    free(drives);
+    return rc;
 }
 
 /* Defines effector i of both plans. */
@@ -584,13 +768,14 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
         }
         for (int j = 0; j < nt; j++) {
             size_t s = (size_t)f * ne + rt->eff_floor + j, sp = (size_t)f * ne + rt->eff_pin + j;
+            /* Floors act in pass 2 only (pass2_plan). */
             memcpy(p1->t[s].pos, feet_free + 3 * ((size_t)f * nt + j), 3 * sizeof(double));
             p1->t[s].pos[1] = rt->floor[j];
-            p1->t[s].active = 1;
             p2->t[s] = p1->t[s];
+            p2->t[s].active = 1;
             if (rt->pin_of[(size_t)f * nt + j] >= 0) {
                 /* Eased from the scaled source until pass 1 gives the real path. */
-                pin_target(rt, f, j, feet_free + 3 * ((size_t)f * nt + j), p2->t[sp].pos);
+                pin_target(rt, f, j, feet_free, NULL, p2->t[sp].pos);
                 p2->t[sp].active = 1;
             }
         }
@@ -719,7 +904,7 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     /* The source's effector and feet points, every frame. */
     if ((rc = amcik_pose_init(&pose, src_sk, err)))
         goto done;
-    double ang = src->angle_rad ? 1.0 : AMCIK_PI / 180.0;
+    double ang = amcik_motion_angle_scale(src);
     for (long f = 0; f < n; f++) {
         amcik_fk(src_sk, amcik_motion_frame(src, f), ang, &pose);
         for (int i = 0; i < nf; i++)
@@ -751,8 +936,10 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     rt->pin_w = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->pin_w);
     rt->pin_of = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * sizeof *rt->pin_of);
     rt->root_shift = calloc(n1 * 3, sizeof *rt->root_shift);
+    rt->lift = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->lift);
     rt->pass2 = calloc(n1, 1);
-    if (!rt->pin_w || !rt->pin_of || !rt->root_shift || !rt->pass2) {
+    rt->carry = calloc(n1 * (size_t)(nf + 2 * nt + sc->n_constraints), 1);
+    if (!rt->pin_w || !rt->pin_of || !rt->root_shift || !rt->lift || !rt->pass2 || !rt->carry) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -787,31 +974,6 @@ static double now_seconds(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
-static int severity(amcik_ik_status s)
-{
-    return s == AMCIK_IK_CONVERGED ? 0 : s == AMCIK_IK_MAX_ITERATIONS ? 1
-         : s == AMCIK_IK_UNREACHABLE ? 2 : 3;
-}
-
-/* The pins of pass 2, eased from where pass 1 put the feet points: at the
- * edge of an ease the target is exactly pass 1's point, so switching from
- * the follow target to the pin does not move the foot. */
-static int ease_from(amcik_retargeting *rt, const amcik_motion *m1, amcik_error *err)
-{
-    int nt = rt->n_feet, ne = rt->plan.n_eff;
-    long n = m1->n_frames;
-    double *pos = malloc((size_t)(n > 0 ? n : 1) * (size_t)(nt > 0 ? nt : 1) * 3 * sizeof *pos);
-    if (!pos)
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    int rc = amcik_feet_positions(rt->dst_sk, m1, rt->feet_dst, nt, pos, err);
-    for (long f = 0; rc == AMCIK_OK && f < n; f++)
-        for (int j = 0; j < nt; j++)
-            if (rt->pin_of[(size_t)f * nt + j] >= 0)
-                pin_target(rt, f, j, pos + 3 * ((size_t)f * nt + j),
-                           rt->plan.t[(size_t)f * ne + rt->eff_pin + j].pos);
-    free(pos);
-    return rc;
-}
 
 /* Position of plan effector i at the pose (the bone's end plus its point). */
 static void effector_at(const amcik_plan *p, int i, const amcik_pose *pose, double *out)
@@ -830,16 +992,19 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
                  amcik_error *err)
 {
     const amcik_motion *nv = &rt->naive;
+    int ne = rt->plan.n_eff;
     memset(rep, 0, sizeof *rep);
     rep->rows = malloc((size_t)(r1->n_rows + r2->n_rows > 0 ? r1->n_rows + r2->n_rows : 1) *
                        sizeof *rep->rows);
+    const amcik_solve_row **pick = malloc((size_t)(ne > 0 ? 2 * ne : 1) * sizeof *pick);
     amcik_pose pose = {0};
-    if (!rep->rows || amcik_pose_init(&pose, rt->dst_sk, err) != AMCIK_OK) {
+    if (!rep->rows || !pick || amcik_pose_init(&pose, rt->dst_sk, err) != AMCIK_OK) {
         free(rep->rows);
+        free(pick);
         rep->rows = NULL;
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
-    double ang = nv->angle_rad ? 1.0 : AMCIK_PI / 180.0;
+    double ang = amcik_motion_angle_scale(nv);
     long i1 = 0, i2 = 0;
     for (long f = 0; f < nv->n_frames; f++) {
         long num = nv->frame_number[f], a1 = i1, a2 = i2;
@@ -847,8 +1012,23 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
             i1++;
         while (i2 < r2->n_rows && r2->rows[i2].frame == num)
             i2++;
-        const amcik_solve_row *rows = i2 > a2 ? r2->rows + a2 : r1->rows + a1;
-        long k = i2 > a2 ? i2 - a2 : i1 - a1;
+        /* Pass 2's rows of a frame it solved, with the carried rows of pass
+         * 1 in effector order; pass 1's rows elsewhere. */
+        long k = 0;
+        if (rt->pass2[f]) {
+            long q1 = a1, q2 = a2;
+            while (q1 < i1 || q2 < i2) {
+                while (q1 < i1 && !rt->carry[(size_t)f * ne + r1->rows[q1].eff])
+                    q1++;
+                if (q1 < i1 && (q2 >= i2 || r1->rows[q1].eff < r2->rows[q2].eff))
+                    pick[k++] = &r1->rows[q1++];
+                else if (q2 < i2)
+                    pick[k++] = &r2->rows[q2++];
+            }
+        } else {
+            for (long q = a1; q < i1; q++)
+                pick[k++] = &r1->rows[q];
+        }
         if (k == 0)
             continue;
         amcik_fk(rt->dst_sk, amcik_motion_frame(nv, f), ang, &pose);
@@ -856,18 +1036,19 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
         for (long r = 0; r < k; r++) {
             amcik_solve_row *row = &rep->rows[rep->n_rows++];
             double before[3], d2 = 0;
-            *row = rows[r];
+            *row = *pick[r];
             effector_at(&rt->plan, row->eff, &pose, before);
             for (int d = 0; d < 3; d++)
                 d2 += (row->target[d] - before[d]) * (row->target[d] - before[d]);
             row->error_before = sqrt(d2);
-            if (severity(row->status) > severity(worst))
+            if (amcik_ik_status_severity(row->status) > amcik_ik_status_severity(worst))
                 worst = row->status;
         }
         rep->frames_solved++;
         rep->status_count[worst]++;
     }
     amcik_pose_release(&pose);
+    free(pick);
     rep->frames = nv->n_frames;
     rep->max_extra_jump_deg = amcik_extra_jump(rt->dst_sk, nv, out, &rep->jump_frame,
                                                &rep->jump_bone, &rep->jump_dof);
@@ -889,18 +1070,14 @@ int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, am
     int rc = amcik_solve_run(rt->dst_sk, &rt->plan1, &rt->naive, &m1, o, &r1, err);
     if (rc)
         return rc;
-    if (rt->frames_pass2 == 0) {
-        *out = m1;
-    } else {
-        rc = ease_from(rt, &m1, err);
-        if (rc == AMCIK_OK)
-            rc = root_adjust(rt, &m1, err);
-        if (rc == AMCIK_OK) {
-            apply_shift(rt, &m1);
-            rc = amcik_solve_run(rt->dst_sk, &rt->plan, &m1, out, o, &r2, err);
-        }
-        amcik_motion_release(&m1);
+    rc = pass2_plan(rt, &m1, err);
+    if (rc == AMCIK_OK && rt->frames_pass2 == 0) {
+        *out = m1;   /* nothing to pin, lift or shift */
+        amcik_motion_init(&m1);
+    } else if (rc == AMCIK_OK) {
+        rc = amcik_solve_run(rt->dst_sk, &rt->plan, &m1, out, o, &r2, err);
     }
+    amcik_motion_release(&m1);
     if (rc == AMCIK_OK)
         rc = merge(rt, &r1, &r2, out, rep, err);
     amcik_solve_report_release(&r1);
@@ -1044,6 +1221,8 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
             rt->root_scale, rt->root_scale_auto ? "true" : "false", rt->hip_src, rt->hip_dst);
     fprintf(fp, "    \"blend_frames\": %d, \"min_frames\": %d, \"reach_tolerance\": %g,\n",
             rt->blend, rt->contact_params.min_frames, AMCIK_RETARGET_REACH_TOL);
+    fprintf(fp, "    \"frames_pass2\": %ld, \"lift_max\": %.6g, \"root_shift_max\": %.6g,\n",
+            rt->frames_pass2, rt->lift_max, rt->root_shift_max);
     fprintf(fp, "    \"skate\": {\"naive\": %.6g, \"result\": %.6g, \"cut\": %.6g},\n",
             m->skate_total_naive, m->skate_total_result, m->skate_cut);
     fprintf(fp, "    \"penetration\": {\"naive\": %.6g, \"result\": %.6g},\n",

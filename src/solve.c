@@ -446,7 +446,8 @@ static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion 
             if (todo[f]) {
                 memcpy(amcik_motion_frame(out, f), amcik_motion_frame(job->src, f),
                        (size_t)nc * sizeof(double));
-                memset(out->dirty + (size_t)f * (size_t)out->n_bones, 0, (size_t)out->n_bones);
+                if (out->dirty)   /* NULL for a motion built in memory */
+                    memset(out->dirty + (size_t)f * (size_t)out->n_bones, 0, (size_t)out->n_bones);
             }
         job->start = start;
         job->todo = todo;

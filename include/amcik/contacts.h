@@ -6,26 +6,33 @@
  * editing", SCA 2002; Choi & Ko, "Online motion retargetting", 2000).
  *
  * A frame is in contact for a foot when the point is within `height` of the
- * floor and moves slower than `speed` (units per frame), with hysteresis:
- * a contact starts when both hold and lasts while the point stays within
- * AMCIK_CONTACT_HYSTERESIS times both thresholds; contacts shorter than
- * `min_frames` are dropped.
+ * floor and moves slower than `speed` (units per frame).  Hysteresis: inside
+ * a contact, a single frame that fails a test but stays within
+ * AMCIK_CONTACT_HYSTERESIS times both thresholds, followed by a frame that
+ * passes, does not end it (noise around a threshold does not split a
+ * stance); any other failing frame does, at once (a longer tail would hold a
+ * toe that has begun to lift).  Contacts shorter than `min_frames` are
+ * dropped.
  *
- * Every threshold may be `auto`, resolved per foot from the clip's own
- * statistics (percentiles by nearest rank on the sorted values, index
- * round(q * (n - 1))):
- *   speed  = max(sqrt(P10 * P90), P90 / 10) of the point's speed, a
- *            geometric middle between its resting and its moving speeds
+ * Every threshold may be `auto`, resolved from the clip's own statistics
+ * (percentiles by nearest rank on the sorted values, index round(q (n - 1))):
+ *   speed  = max(sqrt(P10 * P90), P90 / 10) of the point's speed, per foot:
+ *            a geometric middle between its resting and its moving speeds
  *            (the P90 / 10 floor keeps a perfectly still foot, P10 = 0,
- *            from giving a zero threshold);
- *   floor  = P5 of the point's heights over its slow frames (speed below
- *            the threshold; all frames when none is): the height the point
- *            has when planted, robust to the odd frame below it.  One
- *            floor per foot, since the two toe ends of a calibrated
- *            skeleton rarely sit at the same height;
- *   height = max((P95 of the heights - floor) / 2, body / 20), half way up
- *            the point's usual lift, but at least 5% of `body` (the hip
- *            height, see amcik_hip_height()) for a foot that hardly lifts.
+ *            from a zero threshold; a point that never moves gets the
+ *            smallest positive double, so that every frame is slow);
+ *   floor  = the lowest over the feet of P5 of a point's heights over its
+ *            slow frames (speed below its threshold; all frames when none
+ *            is): the height a point has when planted, robust to the odd
+ *            frame below it.  One floor for all the feet: the ground is one,
+ *            and per-foot floors were measured too high on real clips whose
+ *            ground is not level (subject-a's walk climbs about one unit);
+ *   height = max((P95 of the point's heights - floor) / 2, body / 20), per
+ *            foot: half way up its usual lift, at least 5% of `body` (the
+ *            hip height, see amcik_hip_height()) for a foot that hardly
+ *            lifts.  Generous on purpose: real grounds are not flat (the
+ *            same walk, a jump onto a step), the speed test does the work
+ *            and the height test only rejects a foot held still in the air.
  * The speed of frame f is |p(f+1) - p(f-1)| / 2 (one-sided at the ends).
  * A number given for floor applies to every foot.
  *

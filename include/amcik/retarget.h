@@ -11,11 +11,11 @@
  *
  * Use: amcik_retarget_prepare() builds the naive copy on the target skeleton
  * and the plans of per-frame targets (solve.h); amcik_retarget_solve() solves
- * them with amcik_solve_run(); amcik_retarget_evaluate() then
+ * them in two passes of amcik_solve_run(); amcik_retarget_evaluate() then
  * measures skate, penetration and reach on the naive copy and the result,
  * and amcik_retarget_summary_json() / amcik_retarget_write_contacts_csv()
- * report them.  What each step decides is written at the top of
- * src/retarget.c.
+ * report them.  What each step decides, and why, is written at the top of
+ * src/retarget.c.  The output is deterministic for any thread count.
  *
  * Ownership: an amcik_retargeting borrows the two skeletons (they must
  * outlive it) and owns everything else; amcik_retarget_release() frees it.
@@ -31,7 +31,10 @@
 
 #define AMCIK_RETARGET_BLEND 8         /* default frames of easing into and out of a pin */
 #define AMCIK_RETARGET_REACH_TOL 1e-3  /* an effector "reaches" within this (length units) */
-#define AMCIK_RETARGET_REACH_MARGIN 0.98  /* a pin is kept within this share of its leg's length */
+#define AMCIK_RETARGET_REACH_MARGIN 0.98  /* a pin is kept within this share of its leg's length
+                                             (a straight knee is a singular pose) */
+#define AMCIK_RETARGET_LIFT_MARGIN 1.1    /* a sinking foot is lifted by this times the depth: the
+                                             foot tilts as its leg lifts it, 10% covers that */
 
 typedef struct amcik_retarget_options {
     const char *source_motion;     /* names for the AMC header and the summary; may be NULL */
@@ -64,9 +67,12 @@ typedef struct amcik_retargeting {
     int *pin_of;               /* n_frames * n_feet: its contact, -1 when none */
     double *root_shift;        /* n_frames * 3: the root adjustment of pass 2 */
     double root_shift_max;     /* its largest length */
-    amcik_plan plan1;          /* pass 1: follow targets and floors on every frame */
-    amcik_plan plan;           /* pass 2: pins, on the frames with a pin, from pass 1's result */
+    double *lift;              /* n_frames * n_feet: how far pass 2 lifts the foot's limb */
+    double lift_max;
+    amcik_plan plan1;          /* pass 1: the follow targets (and script constraints), every frame */
+    amcik_plan plan;           /* pass 2: pins, floors, lifts, shifts, from pass 1's result */
     unsigned char *pass2;      /* n_frames: frames of pass 2 */
+    unsigned char *carry;      /* n_frames * plan.n_eff: pass 2 keeps pass 1's solution and row */
     long frames_pass2;
     int solved;                /* amcik_retarget_solve() was called */
     int eff_follow, eff_pin, eff_floor, eff_script;   /* first effector of each group, both plans */
@@ -80,6 +86,18 @@ void amcik_retarget_release(amcik_retargeting *rt);   /* accepts NULL; idempoten
  * end of the feet bones (all bones when n_feet is 0): the "hip height"
  * whose ratio is root_scale: auto. */
 double amcik_hip_height(const amcik_skeleton *sk, const int *feet, int n_feet);
+
+/* Marks (mark[b] = 1, n_bones entries, others left alone) the bones of the
+ * legs: every bone with channels in the subtrees of the root's children
+ * that reach below the root in the rest pose.  Bones without channels there
+ * (CMU's lhipjoint, rhipjoint) are fixed offsets of the pelvis, not of the
+ * leg, and are left out.  For `amcik asf --scale-legs`. */
+void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark);
+
+/* Multiplies the length of every bone b by factor[b] (> 0 and finite; the
+ * root's entry scales :root position instead) and derives the skeleton's
+ * per-bone data again.  AMCIK_E_ARG on a bad factor, sk unchanged. */
+int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *err);
 
 /* Fills map[b] (src->n_bones entries) with the target bone of every source
  * bone: its name through r's map (r may be NULL), the root to the root.
@@ -102,13 +120,15 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
 
 /* Solves the retarget in two passes of amcik_solve_run() (see
  * src/retarget.c): pass 1 over every frame from rt->naive with the follow
- * targets, floors and the script's constraints; pass 2 over the frames with
- * a pin, from pass 1's result, the pins eased from the path pass 1 gave the
- * feet.  out (initialised here) is the motion on rt->dst_sk; rep merges the
+ * targets and the script's constraints; pass 2 over the frames with a pin,
+ * a lift or a root shift, from pass 1's result, with the pins eased from
+ * the path pass 1 gave the feet, the floors, and the follow targets lifted
+ * and shifted.  out (initialised here) is the motion on rt->dst_sk; rep merges the
  * passes (each frame's rows from its last pass, error_before measured on
  * the naive copy, the extra jump against the naive copy, the wall time of
  * both).  It completes rt->plan (the pins' eases, the root adjustment), so
- * it may be called once per prepared retarget (AMCIK_E_ARG after). */
+ * it may be called once per prepared retarget (AMCIK_E_ARG after).  o is
+ * passed to both passes: o->frames limits both, o->progress hears each. */
 int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, amcik_motion *out,
                          amcik_solve_report *rep, amcik_error *err);
 

@@ -1,0 +1,194 @@
+/*
+ * cmd_contacts.c - `amcik contacts`: the foot contacts a retarget would pin
+ * (contacts.c), printed alone so that the thresholds can be tuned before a
+ * batch: CSV (foot,first,last,frames,x,y,z,skate) or JSON with the
+ * thresholds used.  Thresholds come from the defaults (auto), or from a
+ * script's retarget: contacts: section with -c, and then from the flags.
+ */
+#include "cli.h"
+#include "amcik/contacts.h"
+#include "amcik/retarget.h"
+#include "amcik/script.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* A threshold flag: "auto" or a number (positive unless any_sign). */
+static int threshold(const char *opt, const char *text, int any_sign, int *is_auto, double *v)
+{
+    if (strcmp(text, "auto") == 0) {
+        *is_auto = 1;
+        return 0;
+    }
+    int rc = cli_double(&cli_cmd_contacts, opt, text, v);
+    if (rc)
+        return rc;
+    if (!any_sign && !(*v > 0))
+        return cli_usage_error(&cli_cmd_contacts, "option '%s' needs 'auto' or a number > 0, not '%s'",
+                               opt, text);
+    *is_auto = 0;
+    return 0;
+}
+
+/* The bones of a comma-separated list into feet (at most n_max). */
+static int parse_feet(const amcik_skeleton *sk, const char *list, int *feet, int n_max, int *n)
+{
+    const char *p = list;
+    *n = 0;
+    while (*p) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        char name[AMCIK_NAME_MAX];
+        if (len == 0 || len >= sizeof name)
+            return cli_usage_error(&cli_cmd_contacts, "--feet: expected bone names separated by commas");
+        memcpy(name, p, len);
+        name[len] = '\0';
+        int b = amcik_skeleton_find_bone(sk, name);
+        if (b <= 0) {
+            const char *near = amcik_nearest_name(name, sk->bones[0].name, (size_t)sk->n_bones,
+                                                  sizeof sk->bones[0]);
+            if (near && b < 0)
+                return cli_usage_error(&cli_cmd_contacts, "--feet: no bone '%s' (did you mean '%s'?)",
+                                       name, near);
+            return cli_usage_error(&cli_cmd_contacts, "--feet: '%s' is not a bone below the root", name);
+        }
+        for (int i = 0; i < *n; i++)
+            if (feet[i] == b)
+                return cli_usage_error(&cli_cmd_contacts, "--feet: '%s' is listed twice", name);
+        if (*n >= n_max)
+            return cli_usage_error(&cli_cmd_contacts, "--feet: at most %d bones", n_max);
+        feet[(*n)++] = b;
+        p += len + (comma ? 1 : 0);
+        if (comma && !*p)
+            return cli_usage_error(&cli_cmd_contacts, "--feet: expected a bone name after ','");
+    }
+    return 0;
+}
+
+static int run(int argc, char **argv)
+{
+    const char *skel = NULL, *motion = NULL, *script = NULL, *out_path = "-", *feet_list = NULL;
+    const char *format = "csv", *floor_t = NULL, *height_t = NULL, *speed_t = NULL, *min_t = NULL;
+    const cli_opt opts[] = {
+        {"skeleton", 's', &skel, NULL},   {"motion", 'm', &motion, NULL},
+        {"script", 'c', &script, NULL},   {"output", 'o', &out_path, NULL},
+        {"feet", 0, &feet_list, NULL},    {"format", 0, &format, NULL},
+        {"floor", 0, &floor_t, NULL},     {"height", 0, &height_t, NULL},
+        {"speed", 0, &speed_t, NULL},     {"min-frames", 0, &min_t, NULL},
+    };
+    const char *pos[1];
+    int n_pos;
+    int rc = cli_parse(&cli_cmd_contacts, argc, argv, opts, (int)(sizeof opts / sizeof opts[0]),
+                       pos, 0, &n_pos);
+    if (rc)
+        return rc;
+    if (!skel || !motion)
+        return cli_usage_error(&cli_cmd_contacts, "needs -s SKEL.asf and -m MOTION.amc");
+    int json = strcmp(format, "json") == 0;
+    if (!json && strcmp(format, "csv") != 0)
+        return cli_usage_error(&cli_cmd_contacts, "--format must be csv or json, not '%s'", format);
+    amcik_skeleton sk;
+    amcik_motion m;
+    amcik_script sc;
+    amcik_contacts cs;
+    amcik_out out = {0};
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_skeleton_init(&sk);
+    amcik_motion_init(&m);
+    amcik_script_init(&sc);
+    amcik_contacts_init(&cs);
+    int *feet = NULL, n_feet = 0;
+    amcik_contact_params cp;
+    amcik_contact_params_default(&cp);
+    rc = cli_load_skeleton(&sk, skel);
+    if (!rc && script && amcik_script_load(&sc, script, &sk, &err) != AMCIK_OK)
+        rc = cli_report(&err);
+    if (!rc) {
+        feet = malloc((size_t)sk.n_bones * sizeof *feet);
+        if (!feet)
+            rc = cli_report(&(amcik_error){.code = AMCIK_E_NOMEM, .msg = "out of memory"});
+    }
+    if (!rc) {
+        if (sc.retarget.present)
+            amcik_contact_params_from_script(&cp, &sc.retarget);
+        if (feet_list) {
+            rc = parse_feet(&sk, feet_list, feet, sk.n_bones, &n_feet);
+        } else if (sc.retarget.present) {
+            memcpy(feet, sc.retarget.feet, (size_t)sc.retarget.n_feet * sizeof *feet);
+            n_feet = sc.retarget.n_feet;
+        } else {
+            static const char *const names[] = {"ltoes", "rtoes"};
+            for (int i = 0; i < 2; i++)
+                if ((feet[n_feet] = amcik_skeleton_find_bone(&sk, names[i])) > 0)
+                    n_feet++;
+        }
+    }
+    if (!rc && n_feet == 0)
+        rc = cli_usage_error(&cli_cmd_contacts, "no feet: the skeleton has no ltoes or rtoes; "
+                                                "name the bones with --feet");
+    long min_frames = cp.min_frames;
+    if (!rc && floor_t)
+        rc = threshold("--floor", floor_t, 1, &cp.floor_auto, &cp.floor);
+    if (!rc && height_t)
+        rc = threshold("--height", height_t, 0, &cp.height_auto, &cp.height);
+    if (!rc && speed_t)
+        rc = threshold("--speed", speed_t, 0, &cp.speed_auto, &cp.speed);
+    if (!rc && min_t && !(rc = cli_int(&cli_cmd_contacts, "--min-frames", min_t, 1, 1000000, &min_frames)))
+        cp.min_frames = (int)min_frames;
+    if (!rc)
+        rc = cli_load_motion(&m, &sk, motion);
+    if (!rc) {
+        cp.body = amcik_hip_height(&sk, feet, n_feet);
+        if (amcik_contacts_detect(&cs, &sk, &m, feet, n_feet, &cp, &err) != AMCIK_OK)
+            rc = cli_report(&err);
+    }
+    const char *inputs[3] = {skel, motion, script ? script : skel};
+    if (!rc && amcik_out_open(&out, out_path, inputs, 3, &err) != AMCIK_OK)
+        rc = cli_report(&err);
+    else if (!rc) {
+        if ((json ? amcik_contacts_write_json(out.fp, &cs, &sk, feet, m.frame_number, &err)
+                  : amcik_contacts_write_csv(out.fp, &cs, &sk, feet, m.frame_number, &err)) != AMCIK_OK)
+            rc = cli_report(&err);
+        rc = cli_finish_output(&out, rc);
+    }
+    free(feet);
+    amcik_contacts_release(&cs);
+    amcik_script_release(&sc);
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+    return rc;
+}
+
+const cli_cmd cli_cmd_contacts = {
+    "contacts", run, "foot contacts of a motion, as a retarget pins them",
+    "Usage: amcik contacts -s SKEL.asf -m MOTION.amc [--feet ltoes,rtoes]\n"
+    "                      [--floor auto|H] [--height auto|H] [--speed auto|V]\n"
+    "                      [--min-frames N] [-c SCRIPT.yaml] [--format csv|json] [-o OUT]\n"
+    "\n"
+    "Finds the frames where each foot point (the end of a --feet bone) is planted:\n"
+    "within --height of the floor and slower than --speed (length units per\n"
+    "frame), a single frame in the hysteresis band (1.5 times the thresholds)\n"
+    "tolerated, at least --min-frames long.  'auto' takes a threshold from the\n"
+    "clip itself: speed = max(sqrt(P10 * P90), P90 / 10) of the point's speed,\n"
+    "floor = the lowest over the feet of P5 of a point's heights on its slow\n"
+    "frames, height = max((P95 of its heights - floor) / 2, hip height / 20).\n"
+    "-c takes the thresholds and feet of a script's retarget: contacts: section;\n"
+    "flags override it.  These are the contacts `amcik solve --to` pins.\n"
+    "\n"
+    "CSV: foot,first,last,frames,x,y,z,skate - one row per contact, first and last\n"
+    "AMC frame numbers, x y z the mean planted point, skate its horizontal drift\n"
+    "summed over the contact.  JSON adds the thresholds used per foot.\n"
+    "\n"
+    "  -s, --skeleton FILE   the ASF skeleton\n"
+    "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
+    "      --feet LIST       foot point bones (default: ltoes,rtoes, those present)\n"
+    "      --floor auto|H    floor height (default auto)\n"
+    "      --height auto|H   how close to the floor counts (default auto)\n"
+    "      --speed auto|V    how slow counts, units per frame (default auto)\n"
+    "      --min-frames N    the fewest frames of a contact (default 4)\n"
+    "  -c, --script FILE     start from this script's retarget: contacts: section\n"
+    "      --format FMT      csv (default) or json\n"
+    "  -o, --output FILE     where to write (default '-', stdout)\n",
+};
