@@ -39,7 +39,7 @@
 #define LINE_SEARCH_HALVINGS 12
 #define STAGNATION_REL 5e-3      /* relative decrease of the error norm per step that is a crawl */
 #define STAGNATION_STEPS 4       /* crawling steps in a row that end the solve */
-#define OPTIMALITY_TOL 1e-3      /* relative gradient below which a crawl is at the optimum */
+#define OPTIMALITY_TOL 3e-3      /* relative gradient below which a crawl is at the optimum */
 #define PINV_RCOND 1e-9
 #define SDLS_GAMMA_MAX (AMCIK_PI / 4.0)  /* Buss & Kim's suggested maximum joint change */
 
