@@ -247,6 +247,38 @@ if [ -f $SAMPLE ] && [ -f $WALK ]; then
     else
         echo "cli: batch test skipped: GNU parallel is not installed"
     fi
+    # contacts: the sample walk's six stance phases, CSV and JSON.
+    expect 0 "$AMCIK" contacts -s $SAMPLE -m $WALK
+    head -n 1 "$T/out" >"$T/header"
+    same_text "$T/header" "foot,first,last,frames,x,y,z,skate"
+    [ "$(grep -c '^ltoes,' "$T/out")" -eq 3 ] && [ "$(grep -c '^rtoes,' "$T/out")" -eq 3 ] && ok ||
+        bad "contacts: expected 3 contacts per foot"
+    has "$T/out" '^ltoes,1,41,41,'
+    expect 0 "$AMCIK" contacts -s $SAMPLE -m $WALK --format json --feet ltoes
+    has "$T/out" '"ltoes"'
+    expect 2 "$AMCIK" contacts -s $SAMPLE -m $WALK --feet lotes
+    has "$T/err" "lotes"
+    expect 2 "$AMCIK" contacts -s $SAMPLE -m $WALK --min-frames 0
+    # asf: a skeleton with legs 20% shorter, read back by amcik.
+    expect 0 "$AMCIK" asf -s $SAMPLE --scale-legs 0.8 -o "$T/short.asf" --quiet
+    expect 0 "$AMCIK" info "$T/short.asf"
+    has "$T/out" '^bones: 31 (with the root), channels: 62$'
+    has "$T/out" '  lfemur  dof rx ry rz  limits (-160 20) (-70 70) (-60 70)  length 5.92$'
+    expect 0 "$AMCIK" asf -s $SAMPLE -o "$T/same.asf" --quiet
+    expect 0 "$AMCIK" info "$T/same.asf"
+    grep -v '^skeleton:' "$T/out" >"$T/info-same"
+    "$AMCIK" info $SAMPLE | grep -v '^skeleton:' >"$T/info-orig"
+    same_file "$T/info-same" "$T/info-orig"
+    expect 2 "$AMCIK" asf -s $SAMPLE --scale -1
+    # solve --to: the walk onto the shorter legs; the AMC reads back on the target.
+    expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK --to "$T/short.asf" -o "$T/rt.amc" \
+        --summary "$T/rt.json" --contacts "$T/rt-contacts.csv" --quiet
+    has "$T/rt.json" '"retarget"'
+    has "$T/rt-contacts.csv" '^foot,first,last,frames,pin_x,pin_y,pin_z,skate_naive,skate_result$'
+    expect 0 "$AMCIK" info "$T/short.asf" "$T/rt.amc"
+    has "$T/out" '^frames: 360 (1 to 360)'
+    expect 3 "$AMCIK" solve -s $SAMPLE -m $WALK --to tests/data/retarget/biped.asf -o "$T/bad.amc" --quiet
+    absent "$T/bad.amc"
 else
     echo "cli: sample tests skipped: motions/sample.asf or motions/walk.amc missing"
 fi
