@@ -264,6 +264,7 @@ static int run(int argc, char **argv)
 const cli_cmd cli_cmd_solve = {
     "solve", run, "IK over every frame driven by a constraint script",
     "Usage: amcik solve -s SKEL.asf -m MOTION.amc -c SCRIPT.yaml [-o OUT.amc]\n"
+    "       amcik solve -s SKEL.asf -m MOTION.amc --to TARGET.asf [-c SCRIPT.yaml] ...\n"
     "                   [--stats STATS.csv] [--summary SUMMARY.json] [--threads N]\n"
     "                   [--frames SEL] [--precision N] [--quiet] [--strict]\n"
     "                   [--to TARGET.asf] [--contacts CONTACTS.csv]\n"
@@ -282,7 +283,7 @@ const cli_cmd cli_cmd_solve = {
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
-    "  -c, --script FILE     the YAML constraint script\n"
+    "  -c, --script FILE     the YAML constraint script (optional with --to)\n"
     "  -o, --output FILE     the edited AMC (default '-', stdout)\n"
     "      --stats FILE      per-frame statistics CSV, one row per frame per constraint\n"
     "      --summary FILE    summary JSON\n"
