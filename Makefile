@@ -61,7 +61,14 @@ $(DEPS_OK):
 
 $(BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h src/*.h) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(YAML_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(HOT_CFLAGS) $(YAML_CFLAGS) -c $< -o $@
+
+# The per-frame and per-iteration modules gain 15-25% at -O3 (FK measured
+# with callgrind: 21% fewer instructions); the rest stays at -O2.
+ifneq ($(SAN),1)
+HOT := fk ik svd amc solve
+$(HOT:%=$(BUILD)/obj/%.o): HOT_CFLAGS := -O3
+endif
 
 $(LIB): $(LIB_OBJ)
 	@rm -f $@

@@ -60,7 +60,7 @@ static int scale_list(const amcik_skeleton *sk, const char *opt, const char *lis
         memcpy(num, eq + 1, (size_t)(end - eq - 1));
         num[end - eq - 1] = '\0';
         int b, rc;
-        double f;
+        double f = 1.0;
         if ((rc = find_bone(sk, opt, name, &b)) || (rc = factor_of(opt, num, &f)))
             return rc;
         for (int c = 0; c < sk->n_bones; c++)

@@ -168,7 +168,7 @@ int amcik_frameset_parse(amcik_frameset *fs, const char *text, const char *path,
         const char *comma = memchr(p, ',', (size_t)(end - p));
         const char *stop = comma ? comma : end;
         long col = column > 0 ? column + (p - text) : 0;
-        long first, last;
+        long first = 0, last = 0;
         rc = parse_item(p, trim_end(p, stop), path, line, col, &first, &last, err);
         if (rc == AMCIK_OK)
             rc = amcik_frameset_add(fs, first, last, line, col, err);
