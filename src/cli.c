@@ -183,3 +183,37 @@ int cli_finish_output(amcik_out *out, int status)
         return cli_report(&err);
     return 0;
 }
+
+int cli_bone_list(const cli_cmd *cmd, const char *opt, const amcik_skeleton *sk, const char *list,
+                  int *bones, int max, int *n)
+{
+    const char *p = list;
+    *n = 0;
+    while (*p) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        char name[AMCIK_NAME_MAX];
+        if (len == 0 || len >= sizeof name)
+            return cli_usage_error(cmd, "%s: expected bone names separated by commas", opt);
+        memcpy(name, p, len);
+        name[len] = '\0';
+        int b = amcik_skeleton_find_bone(sk, name);
+        if (b < 0) {
+            const char *near = amcik_nearest_name(name, sk->bones[0].name, (size_t)sk->n_bones,
+                                                  sizeof sk->bones[0]);
+            if (near)
+                return cli_usage_error(cmd, "%s: no bone '%s' (did you mean '%s'?)", opt, name, near);
+            return cli_usage_error(cmd, "%s: no bone '%s' in the skeleton", opt, name);
+        }
+        for (int i = 0; i < *n; i++)
+            if (bones[i] == b)
+                return cli_usage_error(cmd, "%s: '%s' is listed twice", opt, name);
+        if (*n >= max)
+            return cli_usage_error(cmd, "%s: at most %d bones", opt, max);
+        bones[(*n)++] = b;
+        p += len + (comma ? 1 : 0);
+        if (comma && !*p)
+            return cli_usage_error(cmd, "%s: expected a bone name after ','", opt);
+    }
+    return 0;
+}

@@ -71,6 +71,12 @@ int cli_double(const cli_cmd *cmd, const char *opt, const char *text, double *ou
 int cli_load_skeleton(amcik_skeleton *sk, const char *path);
 int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path);
 
+/* Parses a comma-separated list of bone names given to option opt into
+ * bones[0 .. *n), in the order written; an unknown name (with a "did you
+ * mean"), a repeat or more than max bones is a usage error (exit 2). */
+int cli_bone_list(const cli_cmd *cmd, const char *opt, const amcik_skeleton *sk, const char *list,
+                  int *bones, int max, int *n);
+
 /* Parses a --frames value; reports and returns the exit status. */
 int cli_frames(const cli_cmd *cmd, amcik_frameset *fs, const char *text);
 

@@ -31,39 +31,14 @@ static int threshold(const char *opt, const char *text, int any_sign, int *is_au
     return 0;
 }
 
-/* The bones of a comma-separated list into feet (at most n_max). */
+/* The bones of a comma-separated list into feet (at most n_max), none the root. */
 static int parse_feet(const amcik_skeleton *sk, const char *list, int *feet, int n_max, int *n)
 {
-    const char *p = list;
-    *n = 0;
-    while (*p) {
-        const char *comma = strchr(p, ',');
-        size_t len = comma ? (size_t)(comma - p) : strlen(p);
-        char name[AMCIK_NAME_MAX];
-        if (len == 0 || len >= sizeof name)
-            return cli_usage_error(&cli_cmd_contacts, "--feet: expected bone names separated by commas");
-        memcpy(name, p, len);
-        name[len] = '\0';
-        int b = amcik_skeleton_find_bone(sk, name);
-        if (b <= 0) {
-            const char *near = amcik_nearest_name(name, sk->bones[0].name, (size_t)sk->n_bones,
-                                                  sizeof sk->bones[0]);
-            if (near && b < 0)
-                return cli_usage_error(&cli_cmd_contacts, "--feet: no bone '%s' (did you mean '%s'?)",
-                                       name, near);
-            return cli_usage_error(&cli_cmd_contacts, "--feet: '%s' is not a bone below the root", name);
-        }
-        for (int i = 0; i < *n; i++)
-            if (feet[i] == b)
-                return cli_usage_error(&cli_cmd_contacts, "--feet: '%s' is listed twice", name);
-        if (*n >= n_max)
-            return cli_usage_error(&cli_cmd_contacts, "--feet: at most %d bones", n_max);
-        feet[(*n)++] = b;
-        p += len + (comma ? 1 : 0);
-        if (comma && !*p)
-            return cli_usage_error(&cli_cmd_contacts, "--feet: expected a bone name after ','");
-    }
-    return 0;
+    int rc = cli_bone_list(&cli_cmd_contacts, "--feet", sk, list, feet, n_max, n);
+    for (int i = 0; i < *n && !rc; i++)
+        if (feet[i] == 0)
+            rc = cli_usage_error(&cli_cmd_contacts, "--feet: 'root' is not a bone below the root");
+    return rc;
 }
 
 static int run(int argc, char **argv)

@@ -12,33 +12,19 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Marks the bones named in the comma-separated list; reports unknown ones. */
+/* Marks the bones named in the comma-separated list. */
 static int select_bones(const amcik_skeleton *sk, const char *list, unsigned char *sel)
 {
-    const char *p = list;
-    while (*p) {
-        const char *comma = strchr(p, ',');
-        size_t len = comma ? (size_t)(comma - p) : strlen(p);
-        char name[AMCIK_NAME_MAX];
-        if (len == 0 || len >= sizeof name)
-            return cli_usage_error(&cli_cmd_fk, "--bones: expected bone names separated by commas");
-        memcpy(name, p, len);
-        name[len] = '\0';
-        int b = amcik_skeleton_find_bone(sk, name);
-        if (b < 0) {
-            const char *near = amcik_nearest_name(name, sk->bones[0].name, (size_t)sk->n_bones,
-                                                  sizeof sk->bones[0]);
-            if (near)
-                return cli_usage_error(&cli_cmd_fk, "--bones: no bone '%s' (did you mean '%s'?)",
-                                       name, near);
-            return cli_usage_error(&cli_cmd_fk, "--bones: no bone '%s' in the skeleton", name);
-        }
-        sel[b] = 1;
-        p += len + (comma ? 1 : 0);
-        if (comma && !*p)
-            return cli_usage_error(&cli_cmd_fk, "--bones: expected a bone name after ','");
+    int *bones = malloc((size_t)sk->n_bones * sizeof *bones), n = 0;
+    if (!bones) {
+        fprintf(stderr, "amcik: out of memory\n");
+        return EXIT_IO;
     }
-    return 0;
+    int rc = cli_bone_list(&cli_cmd_fk, "--bones", sk, list, bones, sk->n_bones, &n);
+    for (int i = 0; i < n && !rc; i++)
+        sel[bones[i]] = 1;
+    free(bones);
+    return rc;
 }
 
 static void write_csv(FILE *fp, const amcik_skeleton *sk, const amcik_motion *m,
