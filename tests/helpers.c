@@ -20,6 +20,16 @@ void amcik_test_assert_near(double a, double b, double tol, const char *expr,
     _fail(file, line);
 }
 
+double amcik_test_uniform(uint64_t *state, double lo, double hi)
+{
+    uint64_t x = *state;
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    *state = x;
+    return lo + (hi - lo) * ((double)(x >> 11) / 9007199254740992.0);
+}
+
 static const char *top(void)
 {
     const char *t = getenv("AMCIK_TOP");

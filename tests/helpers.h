@@ -23,6 +23,10 @@ const char *amcik_test_data(const char *name);
  * (the caller then skips, visibly, with cmocka's skip()). */
 const char *amcik_test_shared(const char *name);
 
+/* A uniform number in [lo, hi) from a xorshift64 generator: deterministic
+ * random poses for the tests. */
+double amcik_test_uniform(uint64_t *state, double lo, double hi);
+
 /* Reads a whole file into a malloc'd NUL-terminated buffer; fails the test
  * when it cannot. */
 char *amcik_test_slurp(const char *path, size_t *len);

@@ -257,10 +257,7 @@ static void compare_with_reference(const amcik_skeleton *sk, const double *chan,
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
 static double uniform(double lo, double hi)
 {
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return lo + (hi - lo) * ((double)(rng >> 11) / 9007199254740992.0);
+    return amcik_test_uniform(&rng, lo, hi);
 }
 
 /* Random poses of a hand-built skeleton with every axis order, dof order

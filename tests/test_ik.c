@@ -22,10 +22,7 @@
 static uint64_t rng = 0x2545F4914F6CDD1Dull;
 static double uniform(double lo, double hi)
 {
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return lo + (hi - lo) * ((double)(rng >> 11) / 9007199254740992.0);
+    return amcik_test_uniform(&rng, lo, hi);
 }
 
 static void movable_all(const amcik_skeleton *sk, unsigned char *mv, int with_root)
