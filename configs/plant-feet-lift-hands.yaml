@@ -27,6 +27,8 @@ solver:                      # every key optional; these are the defaults
   joint_limits: true         # keep channels inside the ASF limits
   stay_close: 0.01           # pull toward the source pose, so that unconstrained
                              # joints do not drift
+  coherence: 8               # re-solve frames around steps where the output jumps
+  coherence_passes: 3        # (from neighbour-smoothed starts; 0 turns it off)
 
 frames: all                  # default frames of every constraint below
 

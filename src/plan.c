@@ -39,7 +39,7 @@ void amcik_plan_init(amcik_plan *p)
     memset(p, 0, sizeof *p);
     amcik_ik_options_default(&p->opts);
     p->coherence = 8;
-    p->coherence_passes = 1;
+    p->coherence_passes = 3;
 }
 
 void amcik_plan_release(amcik_plan *p)

@@ -15,7 +15,7 @@
  *   solver     ::= { method: pinv|dls|sdls [sdls]   tolerance: NUM > 0 [1.0e-4]
  *                    max_iterations: INT >= 1 [100] damping: NUM >= 0 [0.05]
  *                    joint_limits: BOOL [true]      stay_close: NUM >= 0 [0.01]
- *                    coherence: INT >= 0 [8]        coherence_passes: INT >= 1 [1] }
+ *                    coherence: INT >= 0 [8]        coherence_passes: INT >= 1 [3] }
  *   root       ::= { translate: BOOL | [x|y|z, ...] [false]   rotate: BOOL [false] }
  *   constraint ::= { name: NAME                  required, unique
  *                    effector: BONE              required; the END of the bone
@@ -1287,7 +1287,7 @@ void amcik_solver_opts_default(amcik_solver_opts *o)
     o->joint_limits = 1;
     o->stay_close = 0.01;
     o->coherence = COHERENCE_DEFAULT;
-    o->coherence_passes = 1;
+    o->coherence_passes = 3;
 }
 
 void amcik_script_init(amcik_script *s)

@@ -155,6 +155,8 @@ static void test_solver_opts_default(void **state)
     assert_near(o.damping, 0.05, 0);
     assert_int_equal(o.joint_limits, 1);
     assert_near(o.stay_close, 0.01, 0);
+    assert_int_equal(o.coherence, 8);
+    assert_int_equal(o.coherence_passes, 3);
 }
 
 static void test_init_release(void **state)

@@ -272,8 +272,10 @@ static void test_blend(void **state)
     for (int k = 0; k < 2; k++) {
         run r = {0};
         char text[512];
+        /* Coherence off: it would smooth the switch itself and hide what
+         * blending does. */
         snprintf(text, sizeof text,
-                 "version: 1\nconstraints:\n"
+                 "version: 1\nsolver: {coherence: 0}\nconstraints:\n"
                  "  - {name: lift, effector: lhand, chain: lclavicle, frames: \"50-150\", "
                  "offset: [0, 1.5, 1.0], blend: %d}\n", k ? 12 : 0);
         solve_text(&fx->sk, &fx->src, text, 2, &r);
@@ -478,7 +480,7 @@ static void test_real_pins_and_lifts(void **state)
         int nl = still_ranges(&sk, &m, amcik_skeleton_find_bone(&sk, "ltoes"), 0.05, 5, lr, sizeof lr);
         int nr = still_ranges(&sk, &m, amcik_skeleton_find_bone(&sk, "rtoes"), 0.05, 5, rr, sizeof rr);
         size_t used = (size_t)snprintf(text, sizeof text,
-                                       "version: 1\nsolver: {coherence: 8, coherence_passes: 3}\n"
+                                       "version: 1\n"
                                        "constraints:\n"
                                        "  - {name: lhand-lift, effector: lhand, chain: lowerback, "
                                        "offset: [0, 2, 0]}\n"

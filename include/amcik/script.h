@@ -24,7 +24,7 @@ typedef struct amcik_solver_opts {
     int joint_limits;        /* 1 */
     double stay_close;       /* 0.01, pull toward the source pose */
     int coherence;           /* 8: frames each side of the coherence passes; 0 turns them off */
-    int coherence_passes;    /* 1 */
+    int coherence_passes;    /* 3 */
 } amcik_solver_opts;
 
 typedef enum amcik_target_kind {
