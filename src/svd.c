@@ -728,10 +728,18 @@ static void clamp_max_abs(int len, double *w, double d)
  * squares (the blocks are short, so two passes are cheap). */
 static double block_norm(int len, const double *x)
 {
+    /* The plain sum of squares when it can neither overflow nor lose the
+     * small entries to underflow; scaled by the largest entry otherwise. */
+    double ss = 0.0;
+    for (int i = 0; i < len; i++)
+        ss += x[i] * x[i];
+    if (ss > 1e-280 && ss < 1e280)
+        return sqrt(ss);
     double mx = max_abs(len, x);
     if (mx == 0.0)
         return 0.0;
-    double r = 1.0 / mx, ss = 0.0;
+    double r = 1.0 / mx;
+    ss = 0.0;
     for (int i = 0; i < len; i++)
         ss += (x[i] * r) * (x[i] * r);
     return mx * sqrt(ss);
