@@ -171,6 +171,25 @@ int cli_frames(const cli_cmd *cmd, amcik_frameset *fs, const char *text)
     return 0;
 }
 
+int cli_frames_inside(const cli_cmd *cmd, const amcik_frameset *fs, const amcik_motion *m)
+{
+    if (fs->all)
+        return 0;
+    long first = m->n_frames ? m->frame_number[0] : 0;
+    long last = m->n_frames ? m->frame_number[m->n_frames - 1] : -1;
+    for (int i = 0; i < fs->n; i++) {
+        const amcik_frame_range *r = &fs->ranges[i];
+        if (r->first >= first && r->last <= last)
+            continue;
+        if (r->first == r->last)
+            return cli_usage_error(cmd, "--frames: frame %ld is outside the motion (frames %ld-%ld)",
+                                   r->first, first, last);
+        return cli_usage_error(cmd, "--frames: frames %ld-%ld are outside the motion (frames %ld-%ld)",
+                               r->first, r->last, first, last);
+    }
+    return 0;
+}
+
 int cli_finish_output(amcik_out *out, int status)
 {
     if (status != 0) {

@@ -80,6 +80,10 @@ int cli_bone_list(const cli_cmd *cmd, const char *opt, const amcik_skeleton *sk,
 /* Parses a --frames value; reports and returns the exit status. */
 int cli_frames(const cli_cmd *cmd, amcik_frameset *fs, const char *text);
 
+/* A usage error when a --frames selection names frames the motion lacks
+ * (the same rule as the script's frames). */
+int cli_frames_inside(const cli_cmd *cmd, const amcik_frameset *fs, const amcik_motion *m);
+
 /* Finishes an output: commit on success (status 0), abort otherwise;
  * returns the final exit status. */
 int cli_finish_output(amcik_out *out, int status);

@@ -136,6 +136,8 @@ static int run(int argc, char **argv)
         memset(sel, 1, (size_t)sk.n_bones);
     if (!rc)
         rc = cli_load_motion(&m, &sk, motion);
+    if (!rc)
+        rc = cli_frames_inside(&cli_cmd_fk, &fs, &m);
     const char *inputs[2] = {skel, motion};
     if (!rc && amcik_out_open(&out, out_path, inputs, 2, &err) != AMCIK_OK)
         rc = cli_report(&err);

@@ -187,6 +187,8 @@ static int run(int argc, char **argv)
     rc = cli_load_skeleton(&sk, a.skel);
     if (!rc)
         rc = cli_load_motion(&src, &sk, a.motion);
+    if (!rc && a.frames)
+        rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
                             amcik_script_check_motion(&sc, &src, &err) != AMCIK_OK))
         rc = cli_report(&err);

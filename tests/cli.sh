@@ -155,6 +155,9 @@ same_text "$T/out" '{"units": "file", "bones": ["root"], "frames": [
 expect 0 "$AMCIK" fk -s $TINY -m $TINYM --frames 1 --bones root --units cm
 same_text "$T/out" "frame,bone,x,y,z
 1,root,5.644444444,11.28888889,16.93333333"
+expect 2 "$AMCIK" fk -s $TINY -m $TINYM --frames 2-5
+same_text "$T/err" "amcik fk: --frames: frames 2-5 are outside the motion (frames 1-3)
+Try 'amcik help fk' for more information."
 expect 0 "$AMCIK" fk -s $TINY -m $TINYM
 rows=$(wc -l <"$T/out")
 [ "$rows" -eq 13 ] && ok || bad "fk printed $rows lines, expected 13"
