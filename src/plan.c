@@ -38,8 +38,8 @@ void amcik_plan_init(amcik_plan *p)
 {
     memset(p, 0, sizeof *p);
     amcik_ik_options_default(&p->opts);
-    p->coherence = 8;
-    p->coherence_passes = 3;
+    p->coherence = AMCIK_COHERENCE_DEFAULT;
+    p->coherence_passes = AMCIK_COHERENCE_PASSES_DEFAULT;
 }
 
 void amcik_plan_release(amcik_plan *p)

@@ -62,10 +62,9 @@
  *   processed as version, solver, frames, root, constraints, retarget,
  *   because constraints use the frames and root settings.
  */
-#define COHERENCE_DEFAULT 8   /* see solve.c: the coherence passes */
-
 #include "amcik/script.h"
 #include "amcik/io.h"
+#include "amcik/solve.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -1280,14 +1279,19 @@ static void set_context(const ctx *c)
 
 void amcik_solver_opts_default(amcik_solver_opts *o)
 {
-    o->method = AMCIK_METHOD_SDLS;
-    o->tolerance = 1.0e-4;
-    o->max_iterations = 100;
-    o->damping = 0.05;
-    o->joint_limits = 1;
-    o->stay_close = 0.01;
-    o->coherence = COHERENCE_DEFAULT;
-    o->coherence_passes = 3;
+    /* The defaults live with what they steer: ik.c and solve.h. */
+    amcik_ik_options ik;
+    amcik_ik_options_default(&ik);
+    o->method = ik.method == AMCIK_LSQ_PINV ? AMCIK_METHOD_PINV
+              : ik.method == AMCIK_LSQ_DLS  ? AMCIK_METHOD_DLS
+                                            : AMCIK_METHOD_SDLS;
+    o->tolerance = ik.tolerance;
+    o->max_iterations = ik.max_iterations;
+    o->damping = ik.damping;
+    o->joint_limits = ik.joint_limits;
+    o->stay_close = ik.stay_close;
+    o->coherence = AMCIK_COHERENCE_DEFAULT;
+    o->coherence_passes = AMCIK_COHERENCE_PASSES_DEFAULT;
 }
 
 void amcik_script_init(amcik_script *s)

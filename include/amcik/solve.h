@@ -15,6 +15,10 @@
 #include "amcik/ik.h"
 #include "amcik/script.h"
 
+/* The coherence passes' defaults (solver: coherence, coherence_passes). */
+#define AMCIK_COHERENCE_DEFAULT 8
+#define AMCIK_COHERENCE_PASSES_DEFAULT 3
+
 /* One effector of the plan: what a constraint becomes. */
 typedef struct amcik_plan_effector {
     char name[AMCIK_NAME_MAX];
