@@ -129,9 +129,7 @@ void amcik_bench_io(void)
            sk.n_bones);
     size_t bytes;
     printf("  AMC write:  %8.1f MB/s  unchanged lines (copied)\n", time_write(&sk, &m, &bytes));
-    for (long f = 0; f < m.n_frames; f++)
-        for (int b = 0; b < sk.n_bones; b++)
-            m.dirty[(size_t)f * (size_t)m.n_bones + (size_t)b] = sk.bones[b].n_dof > 0;
+    amcik_motion_touch_all(&m, &sk);
     printf("  AMC write:  %8.1f MB/s  every line re-formatted (%%.6g)\n", time_write(&sk, &m, &bytes));
     amcik_motion_release(&m);
     amcik_skeleton_release(&sk);

@@ -661,6 +661,15 @@ void amcik_motion_set_bone(amcik_motion *m, const amcik_skeleton *sk, long f, in
         m->dirty[(size_t)f * (size_t)m->n_bones + (size_t)b] = 1;
 }
 
+void amcik_motion_touch_all(amcik_motion *m, const amcik_skeleton *sk)
+{
+    if (!m->dirty)
+        return;
+    for (long f = 0; f < m->n_frames; f++)
+        for (int b = 0; b < m->n_bones; b++)
+            m->dirty[(size_t)f * (size_t)m->n_bones + (size_t)b] = sk->bones[b].n_dof > 0;
+}
+
 long amcik_motion_find_frame(const amcik_motion *m, long num)
 {
     long lo = 0, hi = m->n_frames - 1;

@@ -40,9 +40,7 @@ static int run(int argc, char **argv)
     else if (!rc) {
         /* With --precision every line is re-formatted: a normaliser. */
         if (precision > 0)
-            for (long f = 0; f < m.n_frames; f++)
-                for (int b = 0; b < sk.n_bones; b++)
-                    m.dirty[(size_t)f * (size_t)m.n_bones + (size_t)b] = sk.bones[b].n_dof > 0;
+            amcik_motion_touch_all(&m, &sk);
         if (amcik_amc_write(&m, &sk, out.fp, (int)precision, &err) != AMCIK_OK)
             rc = cli_report(&err);
         rc = cli_finish_output(&out, rc);

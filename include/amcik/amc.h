@@ -101,6 +101,10 @@ static inline double amcik_motion_angle_scale(const amcik_motion *m)
 void amcik_motion_set_bone(amcik_motion *m, const amcik_skeleton *sk, long f, int b,
                            const double *vals);
 
+/* Marks every bone line of every frame dirty, so the writer re-formats all
+ * of them (a normaliser: amcik cat --precision). */
+void amcik_motion_touch_all(amcik_motion *m, const amcik_skeleton *sk);
+
 /* Index of the frame with AMC frame number num, or -1. */
 long amcik_motion_find_frame(const amcik_motion *m, long num);
 
