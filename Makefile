@@ -39,10 +39,11 @@ CFLAGS   += -std=c11 $(OPT) -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -
 LDLIBS   += -lm -pthread
 
 LIB     := $(BUILD)/libamcik.a
-CLI_SRC := $(wildcard src/main.c src/cli.c src/cmd_*.c)
-LIB_SRC := $(filter-out $(CLI_SRC),$(wildcard src/*.c))
+# The library is src/*.c; the command line, src/cli/*.c, links against it.
+CLI_SRC := $(wildcard src/cli/*.c)
+LIB_SRC := $(wildcard src/*.c)
 LIB_OBJ := $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
-CLI_OBJ := $(CLI_SRC:src/%.c=$(BUILD)/obj/%.o)
+CLI_OBJ := $(CLI_SRC:src/cli/%.c=$(BUILD)/obj/cli/%.o)
 TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TEST_HELPER_OBJ := $(BUILD)/tests/helpers.o
@@ -59,9 +60,13 @@ $(DEPS_OK):
 	@pkg-config --exists $(PKGS) || { echo "amcik: libyaml and cmocka are still missing (see above)"; exit 1; }
 	@touch $@
 
-$(BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h src/*.h) | $(DEPS_OK)
+$(BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(HOT_CFLAGS) $(YAML_CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/cli/%.o: src/cli/%.c $(wildcard include/amcik/*.h src/cli/*.h) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 # The per-frame and per-iteration modules gain 15-25% at -O3 (FK measured
 # with callgrind: 21% fewer instructions); the rest stays at -O2.
@@ -100,8 +105,10 @@ sample: $(GEN_BIN)
 unit-tests: $(TEST_BIN)
 	@set -e; for t in $(TEST_BIN); do echo "== $$t"; AMCIK_TOP=$(CURDIR) $$t; done
 
+# tests/cli.sh and every tests/cli-TOPIC.sh (they share tests/lib.sh).
 cli-tests: $(BIN)
-	AMCIK=$(CURDIR)/$(BIN) sh tests/cli.sh
+	@set -e; for t in tests/cli.sh $(sort $(wildcard tests/cli-*.sh)); do \
+	    echo "== $$t"; AMCIK=$(CURDIR)/$(BIN) sh $$t; done
 
 real-tests: $(BIN)
 	AMCIK=$(CURDIR)/$(BIN) sh tests/real.sh

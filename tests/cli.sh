@@ -3,46 +3,7 @@
 # shtest: exit statuses, exact messages on stderr, exact output bytes,
 # atomic outputs, stdin/stdout, and the malformed-input corpus through the
 # binary.  Run from the top of the tree with AMCIK=path/to/amcik.
-set -u
-AMCIK=${AMCIK:-./amcik}
-T=$(mktemp -d "${TMPDIR:-/tmp}/amcik-cli.XXXXXX")
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-
-# expect CODE CMD...: runs CMD, stdout to $T/out, stderr to $T/err.
-expect() {
-    e_want=$1
-    shift
-    "$@" >"$T/out" 2>"$T/err"
-    e_got=$?
-    if [ "$e_got" -eq "$e_want" ]; then ok; else bad "exit $e_got, expected $e_want: $*"; sed 's/^/    /' "$T/err" >&2; fi
-}
-# same_text FILE "TEXT": FILE holds exactly TEXT (plus a final newline).
-same_text() {
-    printf '%s\n' "$2" >"$T/want"
-    if cmp -s "$1" "$T/want"; then ok; else bad "$1 differs from the expected text:"; diff "$T/want" "$1" | head -5 >&2; fi
-}
-same_file() {
-    if cmp -s "$1" "$2"; then ok; else bad "$1 and $2 differ"; fi
-}
-has() {
-    if grep -q -- "$2" "$1"; then ok; else bad "$1 lacks '$2'"; head -3 "$1" | sed 's/^/    /' >&2; fi
-}
-empty() {
-    if [ ! -s "$1" ]; then ok; else bad "$1 is not empty"; head -3 "$1" | sed 's/^/    /' >&2; fi
-}
-absent() {
-    if [ ! -e "$1" ]; then ok; else bad "$1 exists"; fi
-}
-
-TINY=tests/data/tiny.asf
-TINYM=tests/data/tiny.amc
-SAMPLE=motions/sample.asf
-WALK=motions/walk.amc
+. tests/lib.sh
 
 # --- global options -----------------------------------------------------
 expect 0 "$AMCIK" --version
@@ -286,5 +247,4 @@ else
     echo "cli: sample tests skipped: motions/sample.asf or motions/walk.amc missing"
 fi
 
-echo "cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish cli
