@@ -30,6 +30,7 @@
  * fwrite() of its bytes.
  */
 #include "amcik/amc.h"
+#include "amcik/num.h"
 #include "amcik/asf.h"
 #include "amcik/io.h"
 
@@ -694,9 +695,9 @@ long amcik_motion_find_frame(const amcik_motion *m, long num)
 static size_t format_line(char *buf, size_t cap, const amcik_bone *b, const double *v, int prec)
 {
     size_t n = (size_t)snprintf(buf, cap, "%s", b->name);
-    for (int k = 0; k < b->n_dof && n < cap; k++) {
-        double x = v[k] == 0 ? 0.0 : v[k];
-        n += (size_t)snprintf(buf + n, cap - n, " %.*g", prec, x);
+    for (int k = 0; k < b->n_dof && n + AMCIK_NUM_BUF + 1 < cap; k++) {
+        buf[n++] = ' ';
+        n += amcik_format_g(buf + n, v[k], prec);
     }
     return n < cap ? n : cap - 1;
 }

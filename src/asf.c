@@ -1,6 +1,5 @@
 /*
- * asf.c - the Acclaim ASF 1.10 skeleton reader and canonical writer, and the
- * strict decimal number scanner shared with amc.c.
+ * asf.c - the Acclaim ASF 1.10 skeleton reader and canonical writer.
  *
  * The reader is line oriented: tokens are separated by spaces or tabs (CR,
  * VT and FF count as blanks too), lines end in LF or CRLF, keywords match in
@@ -41,6 +40,7 @@
  */
 #include "amcik/asf.h"
 #include "amcik/io.h"
+#include "amcik/num.h"
 #include "amcik/rot.h"
 
 #include <errno.h>
@@ -50,123 +50,6 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* ------------------------------------------------------------------------ */
-/* Numbers                                                                   */
-
-/* Every power of ten up to 1e22 is an exact double (5^22 < 2^53). */
-static const double exact_pow10[23] = {
-    1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
-    1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
-};
-
-/* Clinger's fast path needs each operation rounded once, to double; with
- * x87 extended evaluation it would round twice, so it is left out there. */
-#if defined(FLT_EVAL_METHOD) && (FLT_EVAL_METHOD == 0 || FLT_EVAL_METHOD == 1)
-#define FAST_PATH 1
-#else
-#define FAST_PATH 0
-#endif
-
-int amcik_scan_double(const char *p, const char *end, const char **stop, double *out)
-{
-    const char *s = p;
-    int neg = 0;
-    *stop = p;
-    if (s < end && (*s == '+' || *s == '-')) {
-        neg = *s == '-';
-        s++;
-    }
-    uint64_t m = 0;
-    int nd = 0;      /* significant digits in m */
-    int inexact = 0; /* more than 19 significant digits: m lost some */
-    long e10 = 0;
-    long digits = 0;
-    while (s < end && (unsigned)(*s - '0') < 10u) {
-        unsigned d = (unsigned)(*s - '0');
-        if (nd < 19) {
-            if (m || d) {
-                m = m * 10 + d;
-                nd++;
-            }
-        } else {
-            inexact = 1;
-        }
-        digits++;
-        s++;
-    }
-    if (s < end && *s == '.') {
-        s++;
-        while (s < end && (unsigned)(*s - '0') < 10u) {
-            unsigned d = (unsigned)(*s - '0');
-            if (nd < 19) {
-                if (m || d) {
-                    m = m * 10 + d;
-                    nd++;
-                }
-                e10--;
-            } else {
-                inexact = 1;
-            }
-            digits++;
-            s++;
-        }
-    }
-    if (!digits)
-        return AMCIK_NUM_SYNTAX;
-    if (s < end && (*s == 'e' || *s == 'E')) {
-        /* "1e" or "1e+" is the number 1 followed by garbage, as for strtod. */
-        const char *t = s + 1;
-        int eneg = 0;
-        if (t < end && (*t == '+' || *t == '-')) {
-            eneg = *t == '-';
-            t++;
-        }
-        if (t < end && (unsigned)(*t - '0') < 10u) {
-            long x = 0;
-            for (; t < end && (unsigned)(*t - '0') < 10u; t++)
-                if (x < 100000000L)   /* far past any double; avoids overflow */
-                    x = x * 10 + (*t - '0');
-            e10 += eneg ? -x : x;
-            s = t;
-        }
-    }
-    *stop = s;
-    if (!inexact) {
-        if (m == 0) {
-            *out = neg ? -0.0 : 0.0;
-            return AMCIK_NUM_OK;
-        }
-#if FAST_PATH
-        /* Both operands are exact doubles, so the one IEEE operation gives
-         * the correctly rounded quotient or product (Clinger 1990). */
-        if (m <= (UINT64_C(1) << 53) && e10 >= -22 && e10 <= 22) {
-            double v = (double)m;
-            v = e10 < 0 ? v / exact_pow10[-e10] : v * exact_pow10[e10];
-            *out = neg ? -v : v;
-            return AMCIK_NUM_OK;
-        }
-#endif
-    }
-    size_t n = (size_t)(s - p);
-    if (n > AMCIK_NUM_LEN_MAX)
-        return AMCIK_NUM_LONG;
-    char buf[AMCIK_NUM_LEN_MAX + 1];
-    memcpy(buf, p, n);
-    buf[n] = '\0';
-    int saved = errno;
-    errno = 0;
-    char *q;
-    double v = strtod(buf, &q);
-    int range = errno == ERANGE && isinf(v);
-    errno = saved;
-    if (q != buf + n)   /* cannot happen: NUM is a subset of strtod's syntax */
-        return AMCIK_NUM_SYNTAX;
-    if (range)
-        return AMCIK_NUM_RANGE;
-    *out = v;
-    return AMCIK_NUM_OK;
-}
 
 /* ------------------------------------------------------------------------ */
 /* Lines and tokens                                                          */

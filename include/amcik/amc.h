@@ -47,6 +47,7 @@ typedef struct amcik_motion {
     char *header;            /* comment and keyword lines before the first frame, verbatim */
     size_t header_len;
     int angle_rad;           /* values are radians */
+    double frame_rate;       /* ":SAMPLES-PER-SECOND N" of the header; 0 when absent */
     int n_bones;             /* of the skeleton it was read against */
     int n_channels;          /* the skeleton's n_channels */
     int n_lines;             /* bone lines per frame: bones with at least one dof */
@@ -88,6 +89,13 @@ int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *e
 static inline double *amcik_motion_frame(const amcik_motion *m, long f)
 {
     return m->values + (size_t)f * (size_t)m->n_channels;
+}
+
+/* The clip's frame rate: its :SAMPLES-PER-SECOND, else CMU's 120. */
+#define AMCIK_DEFAULT_FRAME_RATE 120.0
+static inline double amcik_motion_frame_rate(const amcik_motion *m)
+{
+    return m->frame_rate > 0 ? m->frame_rate : AMCIK_DEFAULT_FRAME_RATE;
 }
 
 /* Multiplier turning the motion's angle values into radians. */

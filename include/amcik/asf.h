@@ -27,30 +27,12 @@
 #define AMCIK_ASF_H
 
 #include <stdio.h>
+#include "amcik/num.h"
 #include "amcik/skeleton.h"
 
 /* Longest line the reader accepts, in bytes. */
 #define AMCIK_ASF_LINE_MAX 4096
 
-/* Strict decimal numbers, shared by the ASF and AMC readers:
- *   NUM ::= [+-]? (D+ ('.' D*)? | '.' D+) ([eE] [+-]? D+)?
- * no hex, no "nan" or "inf", no leading blanks.  amcik_scan_double() reads
- * the longest prefix of [p, end) matching NUM, sets *stop past it and *out
- * to the nearest double, bit for bit what strtod() gives for the same
- * characters (in the C locale).  The caller checks that *stop is at a
- * delimiter, so "1.5x" is rejected by the caller, not here.  Underflow to a
- * subnormal or to zero is accepted (that is still the nearest double);
- * overflow is AMCIK_NUM_RANGE.  A number of more than AMCIK_NUM_LEN_MAX
- * characters that the exact fast path cannot take is refused with
- * AMCIK_NUM_LONG rather than copied to the heap. */
-#define AMCIK_NUM_LEN_MAX 511
-enum amcik_num_status {
-    AMCIK_NUM_OK = 0,
-    AMCIK_NUM_SYNTAX,    /* no number at p; *stop == p */
-    AMCIK_NUM_RANGE,     /* magnitude too large for a double */
-    AMCIK_NUM_LONG       /* longer than AMCIK_NUM_LEN_MAX and not on the fast path */
-};
-int amcik_scan_double(const char *p, const char *end, const char **stop, double *out);
 
 /* Parses len bytes of text (need not be NUL-terminated); path names the file
  * in errors.  sk is initialised by the call and, on failure, left released. */

@@ -1,0 +1,49 @@
+/*
+ * num.h - decimal numbers as amcik reads and writes them.
+ *
+ * One definition of a number's spelling for every format (ASF, AMC, and the
+ * statistics): the readers scan with amcik_scan_double(), the writers print
+ * with amcik_format_g(), and amcik_round_g() is the value an outside program
+ * finds when it reads back what amcik_format_g() wrote, which is the value
+ * every figure amcik reports must be computed from.
+ */
+#ifndef AMCIK_NUM_H
+#define AMCIK_NUM_H
+
+#include <stddef.h>
+
+/* Strict decimal numbers, shared by the readers:
+ *   NUM ::= [+-]? (D+ ('.' D*)? | '.' D+) ([eE] [+-]? D+)?
+ * no hex, no "nan" or "inf", no leading blanks.  amcik_scan_double() reads
+ * the longest prefix of [p, end) matching NUM, sets *stop past it and *out
+ * to the nearest double, bit for bit what strtod() gives for the same
+ * characters (in the C locale).  The caller checks that *stop is at a
+ * delimiter, so "1.5x" is rejected by the caller, not here.  Underflow to a
+ * subnormal or to zero is accepted (that is still the nearest double);
+ * overflow is AMCIK_NUM_RANGE.  A number of more than AMCIK_NUM_LEN_MAX
+ * characters that the exact fast path cannot take is refused with
+ * AMCIK_NUM_LONG rather than copied to the heap. */
+#define AMCIK_NUM_LEN_MAX 511
+enum amcik_num_status {
+    AMCIK_NUM_OK = 0,
+    AMCIK_NUM_SYNTAX,    /* no number at p; *stop == p */
+    AMCIK_NUM_RANGE,     /* magnitude too large for a double */
+    AMCIK_NUM_LONG       /* longer than AMCIK_NUM_LEN_MAX and not on the fast path */
+};
+int amcik_scan_double(const char *p, const char *end, const char **stop, double *out);
+
+/* Room for any amcik_format_g() output with its NUL. */
+#define AMCIK_NUM_BUF 32
+
+/* Writes x with prec significant digits (1..17) in the "%.*g" spelling into
+ * buf (AMCIK_NUM_BUF bytes), NUL-terminated, a negative zero as "0";
+ * returns the length.  x must be finite. */
+size_t amcik_format_g(char *buf, double x, int prec);
+
+/* The double that amcik_scan_double() reads from amcik_format_g(x, prec):
+ * x rounded to prec significant digits, as written.  HUGE_VAL when the
+ * rounding carries a finite x past DBL_MAX (1.8e308 at 2 digits), which no
+ * reader accepts; non-finite x is returned as it is. */
+double amcik_round_g(double x, int prec);
+
+#endif
