@@ -63,6 +63,7 @@ void amcik_motion_release(amcik_motion *m)
     free(m->line_off);
     free(m->line_bone);
     free(m->dirty);
+    free(m->file_chan);
     amcik_motion_init(m);
 }
 
@@ -626,6 +627,7 @@ int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *e
     dst->line_off = NULL;
     dst->line_bone = NULL;
     dst->dirty = NULL;
+    dst->file_chan = NULL;
     size_t nf = (size_t)src->n_frames, nl = (size_t)src->n_lines;
     int bad = dup_array((void **)&dst->header, src->header, src->header_len + 1, 1, 1) ||
               dup_array((void **)&dst->frame_number, src->frame_number, nf, 1, sizeof(long)) ||
@@ -635,7 +637,9 @@ int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *e
               dup_array((void **)&dst->frame_off, src->frame_off, nf + 1, 1, sizeof(size_t)) ||
               dup_array((void **)&dst->line_off, src->line_off, nf, nl, sizeof(uint32_t)) ||
               dup_array((void **)&dst->line_bone, src->line_bone, nf, nl, sizeof(uint16_t)) ||
-              dup_array((void **)&dst->dirty, src->dirty, nf, (size_t)src->n_bones, 1);
+              dup_array((void **)&dst->dirty, src->dirty, nf, (size_t)src->n_bones, 1) ||
+              dup_array((void **)&dst->file_chan, src->file_chan, (size_t)src->n_channels, 1,
+                        sizeof(int));
     if (bad) {
         amcik_motion_release(dst);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
@@ -715,9 +719,16 @@ int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, 
                           m->n_bones, m->n_channels);
     /* name + 7 values of at most 24 characters each, with room to spare. */
     char line[AMCIK_NAME_MAX + AMCIK_MAX_DOF * 32 + 8];
-    int ok = m->header_len == 0 || fwrite(m->header, 1, m->header_len, out) == m->header_len;
+    /* A BVH motion's header is its hierarchy: AMC gets the keywords instead. */
+    const char *header = m->header;
+    size_t header_len = m->header_len;
+    if (m->format != AMCIK_MOTION_AMC) {
+        header = m->angle_rad ? ":FULLY-SPECIFIED\n:RADIANS\n" : ":FULLY-SPECIFIED\n:DEGREES\n";
+        header_len = strlen(header);
+    }
+    int ok = header_len == 0 || fwrite(header, 1, header_len, out) == header_len;
     const size_t nl = (size_t)m->n_lines, nb = (size_t)m->n_bones;
-    if (m->text) {
+    if (m->text && m->format == AMCIK_MOTION_AMC) {
         size_t run = m->n_frames ? m->frame_off[0] : 0;   /* start of unchanged bytes not yet written */
         for (long f = 0; f < m->n_frames && ok; f++) {
             const unsigned char *d = m->dirty ? m->dirty + (size_t)f * nb : NULL;

@@ -82,7 +82,7 @@ static void bone_offset(const amcik_bone *b, const double *v, double off[3], int
     int any = 0;
     for (int k = 0; k < b->n_dof; k++) {
         int ch = b->dof[k];
-        if (ch <= AMCIK_CH_TZ) {
+        if (ch <= AMCIK_CH_TZ && !(b->start_translation && !is_root)) {
             t[ch] = v[k];
             any = 1;
         } else if (ch == AMCIK_CH_L) {
@@ -102,6 +102,33 @@ static void bone_offset(const amcik_bone *b, const double *v, double off[3], int
     amcik_mat3_vec(b->Cinv, b->unit_dir, u);
     for (int k = 0; k < 3; k++)
         off[k] += u[k] * l + t[k];
+}
+
+/* start = end_parent + G_parent * (offset + t) = end_parent + F_parent *
+ * C_parent^-1 * (offset + t), t the bone's tx ty tz when they are start
+ * translations (BVH position channels).  Their Jacobian axes are the
+ * parent's rest-pose world axes, G_parent * e. */
+static void start_offset(const amcik_skeleton *sk, const amcik_bone *b, const double *v,
+                         const double *Fp, double *start, const double *pe, double (*axes)[3])
+{
+    double o[3] = {b->offset_local[0], b->offset_local[1], b->offset_local[2]};
+    const double *Cpinv = sk->bones[b->parent].Cinv;
+    if (b->start_translation)
+        for (int k = 0; k < b->n_dof; k++) {
+            int ch = b->dof[k];
+            if (ch > AMCIK_CH_TZ)
+                continue;
+            for (int c = 0; c < 3; c++)
+                o[c] += Cpinv[3 * c + ch] * v[k];
+            if (axes) {
+                double e[3] = {Cpinv[ch], Cpinv[3 + ch], Cpinv[6 + ch]};
+                amcik_mat3_vec(Fp, e, axes[k]);
+            }
+        }
+    double w[3];
+    amcik_mat3_vec(Fp, o, w);
+    for (int c = 0; c < 3; c++)
+        start[c] = pe[c] + w[c];
 }
 
 static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan, double scale,
@@ -143,6 +170,12 @@ static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan
     else
         memcpy(off, b->local, sizeof off);
     amcik_mat3_vec(F, off, w);
+    if (b->has_start) {
+        start_offset(sk, b, v, Fp, start, pe, axes);
+        for (int c = 0; c < 3; c++)
+            end[c] = start[c] + w[c];
+        return;
+    }
     for (int c = 0; c < 3; c++) {
         start[c] = pe[c];
         end[c] = pe[c] + w[c];

@@ -93,3 +93,56 @@ void amcik_sincos_slow(double x, double *s, double *c)
     *s = sin(x);
     *c = cos(x);
 }
+
+/* a, shifted by a multiple of 2 pi to lie within pi of near. */
+static double nearest_turn(double a, double near)
+{
+    return a + 2 * AMCIK_PI * round((near - a) / (2 * AMCIK_PI));
+}
+
+/* The last-applied angle C that completes R = R_i(A) * R_j(B) * R_k(C):
+ * R_k(C) = R_j(B)^T * R_i(A)^T * R, read off its k-rotation block. */
+static double last_angle(const double R[9], int i, int j, int k, double A, double B)
+{
+    double Ri[9], Rj[9], T[9], M[9];
+    amcik_rot_axis(i, A, Ri);
+    amcik_rot_axis(j, B, Rj);
+    amcik_mat3_mul(Ri, Rj, T);
+    double Tt[9];
+    amcik_mat3_transpose(T, Tt);
+    amcik_mat3_mul(Tt, R, M);
+    int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    return atan2(M[3 * k2 + k1], M[3 * k1 + k1]);
+}
+
+void amcik_rot_decompose(const double R[9], const int axes[3], const double prev[3], double a[3])
+{
+    /* R = R_i(A) * R_j(B) * R_k(C) with i the last-applied axis, so that
+     * R[i][k] = s sin B, s = +1 for the cyclic orders (XYZ, YZX, ZXY). */
+    int i = axes[2], j = axes[1], k = axes[0];
+    double s = ((j - i + 3) % 3 == 1) ? 1.0 : -1.0;
+    double pa = prev[i], pb = prev[j], pc = prev[k];
+    double cb = sqrt(R[3 * i + i] * R[3 * i + i] + R[3 * i + j] * R[3 * i + j]);
+    double B = atan2(s * R[3 * i + k], cb);
+    double best[3] = {0, 0, 0}, best_d = HUGE_VAL;
+    for (int alt = 0; alt < 2; alt++) {
+        double A, Bx = alt ? AMCIK_PI - B : B;
+        if (cb < 1e-12)
+            A = pa;   /* gimbal lock: only A +- C is fixed */
+        else
+            A = atan2(-s * R[3 * j + k], R[3 * k + k]) + (alt ? AMCIK_PI : 0.0);
+        A = nearest_turn(A, pa);
+        Bx = nearest_turn(Bx, pb);
+        double C = nearest_turn(last_angle(R, i, j, k, A, Bx), pc);
+        double d = (A - pa) * (A - pa) + (Bx - pb) * (Bx - pb) + (C - pc) * (C - pc);
+        if (d < best_d) {
+            best_d = d;
+            best[0] = A;
+            best[1] = Bx;
+            best[2] = C;
+        }
+    }
+    a[i] = best[0];
+    a[j] = best[1];
+    a[k] = best[2];
+}

@@ -16,6 +16,7 @@
 #include "amcik/rot.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -129,12 +130,24 @@ static int derive_bone(amcik_skeleton *sk, int i, const char *path, amcik_error 
     b->cpc_identity = memcmp(b->Cpinv_C, I, sizeof I) == 0;
     b->has_offset_channels = 0;
     for (int k = 0; k < b->n_dof; k++)
-        if (i > 0 && (b->dof[k] <= AMCIK_CH_TZ || b->dof[k] == AMCIK_CH_L))
+        if (i > 0 && ((b->dof[k] <= AMCIK_CH_TZ && !b->start_translation) || b->dof[k] == AMCIK_CH_L))
             b->has_offset_channels = 1;
     memset(b->unit_dir, 0, sizeof b->unit_dir);
     memset(b->local, 0, sizeof b->local);
-    if (i == 0)
+    memset(b->offset_local, 0, sizeof b->offset_local);
+    int has_offset = b->offset[0] != 0 || b->offset[1] != 0 || b->offset[2] != 0;
+    if (!isfinite(b->offset[0]) || !isfinite(b->offset[1]) || !isfinite(b->offset[2]))
+        return amcik_fail(err, AMCIK_E_DATA, path, 0, 0, "bone '%s' has a non-finite start offset",
+                          b->name);
+    if (i == 0) {
+        b->has_start = 0;
+        if (has_offset || b->start_translation)
+            return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                              "the root '%s' cannot have a start offset", b->name);
         return AMCIK_OK;
+    }
+    b->has_start = has_offset || b->start_translation;
+    amcik_mat3_vec(sk->bones[b->parent].Cinv, b->offset, b->offset_local);
     double n = sqrt(b->direction[0] * b->direction[0] + b->direction[1] * b->direction[1] +
                     b->direction[2] * b->direction[2]);
     if (!(n > 0) || !isfinite(n))
@@ -229,5 +242,146 @@ int amcik_skeleton_copy(amcik_skeleton *dst, const amcik_skeleton *src, amcik_er
         amcik_skeleton_release(dst);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
+    return AMCIK_OK;
+}
+
+/* A name not yet used in dst: base + "_offset", then "_offset2", ... */
+static int unique_name(const amcik_skeleton *sk, int n, const char *base, char out[AMCIK_NAME_MAX])
+{
+    for (int k = 1; k < 1000; k++) {
+        char suffix[16];
+        snprintf(suffix, sizeof suffix, k == 1 ? "_offset" : "_offset%d", k);
+        size_t bl = strlen(base), sl = strlen(suffix);
+        if (bl + sl >= AMCIK_NAME_MAX)
+            bl = AMCIK_NAME_MAX - 1 - sl;
+        memcpy(out, base, bl);
+        memcpy(out + bl, suffix, sl + 1);
+        int taken = 0;
+        for (int i = 0; i < n && !taken; i++)
+            taken = strcmp(sk->bones[i].name, out) == 0;
+        if (!taken)
+            return 0;
+    }
+    return -1;
+}
+
+int amcik_skeleton_acclaim(amcik_skeleton *dst, int **chan_map, const amcik_skeleton *src,
+                           amcik_error *err)
+{
+    *chan_map = NULL;
+    int rc = amcik_skeleton_copy(dst, src, err);
+    if (rc)
+        return rc;
+    int extra = 0;
+    for (int i = 1; i < src->n_bones; i++)
+        extra += src->bones[i].has_start;
+    for (int i = 1; i < src->n_bones; i++)
+        if (strcmp(src->bones[i].name, "root") == 0 && strcmp(src->bones[0].name, "root") != 0) {
+            amcik_skeleton_release(dst);
+            return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
+                              "bone 'root' is not the root, which ASF cannot say");
+        }
+    int n = src->n_bones + extra;
+    amcik_bone *bones = calloc((size_t)n, sizeof *bones);
+    int *map = malloc((size_t)src->n_bones * sizeof *map);          /* src bone -> dst bone */
+    int *cmap = malloc((size_t)(src->n_channels > 0 ? src->n_channels : 1) * sizeof *cmap);
+    if (!bones || !map || !cmap) {
+        free(bones);
+        free(map);
+        free(cmap);
+        amcik_skeleton_release(dst);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    /* dst's bones own src's extra strings copied by amcik_skeleton_copy. */
+    int d = 0, nc = 0;
+    for (int i = 0; i < src->n_bones; i++) {
+        const amcik_bone *s = &src->bones[i];
+        int parent = s->parent >= 0 ? map[s->parent] : -1;
+        if (i > 0 && s->has_start) {
+            amcik_bone *x = &bones[d];
+            for (int k = 0; k < AMCIK_MAX_DOF; k++) {
+                x->limits[k][0] = -HUGE_VAL;
+                x->limits[k][1] = HUGE_VAL;
+            }
+            if (unique_name(src, src->n_bones, s->name, x->name) != 0) {
+                rc = amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0, "no free name for the offset of '%s'",
+                                s->name);
+                break;
+            }
+            for (int j = 0; j < d && !rc; j++)
+                if (strcmp(bones[j].name, x->name) == 0)
+                    rc = amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
+                                    "no free name for the offset of '%s'", s->name);
+            if (rc)
+                break;
+            double len = sqrt(s->offset[0] * s->offset[0] + s->offset[1] * s->offset[1] +
+                              s->offset[2] * s->offset[2]);
+            memcpy(x->axis_order, "XYZ", 4);
+            if (len > 0) {
+                memcpy(x->direction, s->offset, sizeof x->direction);
+            } else {
+                x->direction[1] = 1;   /* any direction: the length is zero */
+            }
+            x->length = len;
+            x->parent = parent;
+            if (s->start_translation)
+                for (int k = 0; k < s->n_dof; k++)
+                    if (s->dof[k] <= AMCIK_CH_TZ) {
+                        x->dof[x->n_dof] = s->dof[k];
+                        x->limits[x->n_dof][0] = s->limits[k][0];
+                        x->limits[x->n_dof][1] = s->limits[k][1];
+                        x->has_limits = s->has_limits;
+                        x->n_dof++;
+                        cmap[nc++] = s->chan_offset + k;
+                    }
+            parent = d++;
+        }
+        amcik_bone *b = &bones[d];
+        *b = dst->bones[i];
+        b->parent = parent;
+        memset(b->offset, 0, sizeof b->offset);
+        b->start_translation = 0;
+        b->n_dof = 0;
+        for (int k = 0; k < s->n_dof; k++) {
+            if (i > 0 && s->start_translation && s->dof[k] <= AMCIK_CH_TZ)
+                continue;
+            b->dof[b->n_dof] = s->dof[k];
+            b->limits[b->n_dof][0] = s->limits[k][0];
+            b->limits[b->n_dof][1] = s->limits[k][1];
+            b->n_dof++;
+            cmap[nc++] = s->chan_offset + k;
+        }
+        for (int k = b->n_dof; k < AMCIK_MAX_DOF; k++) {
+            b->limits[k][0] = -HUGE_VAL;
+            b->limits[k][1] = HUGE_VAL;
+        }
+        map[i] = d++;
+    }
+    if (rc) {
+        for (int i = 0; i < src->n_bones; i++)
+            free(dst->bones[i].extra);   /* not yet moved into bones */
+        free(bones);
+        free(map);
+        free(cmap);
+        free(dst->bones);
+        dst->bones = NULL;
+        dst->n_bones = 0;
+        amcik_skeleton_release(dst);
+        return rc;
+    }
+    free(dst->bones);
+    dst->bones = bones;
+    dst->n_bones = n;
+    for (int i = 0; i < n; i++)
+        bones[i].id = i;
+    memcpy(bones[0].name, "root", 5);
+    free(map);
+    rc = amcik_skeleton_finish(dst, NULL, err);
+    if (rc) {
+        free(cmap);
+        amcik_skeleton_release(dst);
+        return rc;
+    }
+    *chan_map = cmap;
     return AMCIK_OK;
 }

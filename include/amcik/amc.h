@@ -62,7 +62,15 @@ typedef struct amcik_motion {
     uint32_t *line_off;      /* n_frames * n_lines: start of each bone line, from frame_off[f] */
     uint16_t *line_bone;     /* n_frames * n_lines: bone index of each line, in source order */
     unsigned char *dirty;    /* n_frames * n_bones: 1 when the bone's line must be re-formatted */
+
+    /* What text is: AMCIK_MOTION_AMC, or AMCIK_MOTION_BVH (bvh.h: one frame a
+     * line, line_off and line_bone unused, file_chan maps the values of a
+     * line to channels).  A writer of the other format ignores text. */
+    int format;
+    int *file_chan;          /* BVH: n_channels; value i of a frame line is channel file_chan[i] */
 } amcik_motion;
+
+enum { AMCIK_MOTION_AMC = 0, AMCIK_MOTION_BVH = 1 };
 
 void amcik_motion_init(amcik_motion *m);
 void amcik_motion_release(amcik_motion *m);   /* accepts NULL; idempotent */

@@ -13,6 +13,10 @@
  * and an `l` channel adds to its length:
  *   end = start + F_b * (t + C_b^-1 * unit(direction_b) * (length_b + l)).
  *
+ * A bone with a start offset (skeleton.h: BVH joints, never ASF bones)
+ * starts at end_p + G_p * (offset + t), t its start translations (BVH
+ * position channels) if it has them, instead of at end_p.
+ *
  * The pose arrays belong to the caller; amcik_fk() allocates nothing.
  */
 #ifndef AMCIK_FK_H
@@ -41,8 +45,9 @@ void amcik_fk(const amcik_skeleton *sk, const double *chan, double angle_scale,
 /* Poses bone b alone, its parent already posed in pose.  When axes is not
  * NULL, axes[k] receives the world axis of the bone's dof k: for a rotation
  * channel the axis rotated by every channel applied after it, for a root
- * translation channel its world axis, zero for the others (IK uses these for
- * its Jacobian columns). */
+ * translation channel its world axis, for a start translation the parent's
+ * rest-pose world axis, zero for the others (IK uses these for its Jacobian
+ * columns). */
 void amcik_fk_bone(const amcik_skeleton *sk, int b, const double *chan, double angle_scale,
                    amcik_pose *pose, double (*axes)[3]);
 

@@ -22,6 +22,14 @@ void amcik_rot_axis(int axis, double angle, double R[9]);
  * convention, where the angles are written x y z whatever the order. */
 void amcik_rot_euler(const int axes[3], const double a[3], double R[9]);
 
+/* The inverse of amcik_rot_euler(): angles a[] (indexed by axis, radians)
+ * with amcik_rot_euler(axes, a) == R, choosing among the two solutions and
+ * their 2 pi shifts the one nearest prev[] (also indexed by axis), so that a
+ * sequence of rotations decomposes into continuous angles (no 360 degree
+ * flips).  In gimbal lock the first-applied angle stays at prev's and the
+ * last one takes the rest. */
+void amcik_rot_decompose(const double R[9], const int axes[3], const double prev[3], double a[3]);
+
 /* C = A * B; C may alias A or B.  Inline: FK and IK call it per bone. */
 static inline void amcik_mat3_mul(const double A[9], const double B[9], double C[9])
 {

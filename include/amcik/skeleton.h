@@ -13,6 +13,16 @@
  * vector of n_channels values, bone b's channels at bones[b].chan_offset in
  * its dof order; values are in the file's angle unit.
  *
+ * Start offsets (the one extension beyond ASF): a bone's start is its
+ * parent's end plus G_parent * offset, offset a rest-pose world vector that
+ * is zero for every ASF bone.  A BVH joint whose children sit at different
+ * places needs it (an ASF bone's children all start at its end; bvh.h).
+ * A bone with start_translation set reads its tx ty tz channels as BVH
+ * position channels: they move its start, in the parent's rest-pose frame,
+ * start = end_parent + G_parent * (offset + t), instead of moving its end
+ * in its own frame as ASF translation channels do.  ASF cannot say either;
+ * amcik_skeleton_acclaim() spells them with extra bones.
+ *
  * Ownership: every string in an amcik_skeleton belongs to it and is freed by
  * amcik_skeleton_release().  Bones are referred to by index, never by a
  * pointer kept across a reload.
@@ -44,6 +54,8 @@ typedef struct amcik_bone {
     double limits[AMCIK_MAX_DOF][2];       /* (min, max) per dof; -HUGE_VAL..HUGE_VAL when absent */
     int has_limits;
     char *extra;                  /* other keyword lines of the bone, verbatim, or NULL */
+    double offset[3];             /* start offset from the parent's end, rest-pose world; 0 for ASF */
+    unsigned char start_translation; /* tx ty tz move the start (BVH position channels) */
 
     /* Derived by amcik_skeleton_finish(). */
     int parent;                   /* -1 for the root */
@@ -55,7 +67,9 @@ typedef struct amcik_bone {
     double local[3];              /* C^-1 * unit(direction) * length */
     unsigned char c_identity;     /* C == I exactly: G_b = F_b */
     unsigned char cpc_identity;   /* C_parent^-1 * C == I exactly: F_b = F_p * M_b */
-    unsigned char has_offset_channels;  /* a tx, ty, tz or l channel (not the root) */
+    unsigned char has_offset_channels;  /* a tx, ty, tz or l channel moving the end (not the root) */
+    unsigned char has_start;      /* offset != 0 or start_translation: start is not the parent's end */
+    double offset_local[3];       /* C_parent^-1 * offset */
 } amcik_bone;
 
 typedef struct amcik_skeleton {
@@ -94,6 +108,18 @@ const char *amcik_channel_name(int channel);
 
 /* Multiplier turning a value of the file's angle unit into radians. */
 double amcik_skeleton_angle_scale(const amcik_skeleton *sk);
+
+/* The skeleton spelled with what ASF can say, for writing it as ASF: every
+ * bone with a start offset gets a parent bone without dof (the way CMU's
+ * lhipjoint is one) whose vector is the offset, a start_translation bone
+ * gets one with dof tx ty tz instead, and the root is named "root".  Added
+ * bones are named NAME_offset (NAME_offset2, ... when taken).  chan_map
+ * (dst->n_channels ints, malloc'd, the caller frees) gives for every channel
+ * of dst the channel of src it copies, so a motion converts by copying; FK
+ * of dst equals FK of src at every bone of src, by name.  src must be
+ * finished; dst is finished by the call. */
+int amcik_skeleton_acclaim(amcik_skeleton *dst, int **chan_map, const amcik_skeleton *src,
+                           amcik_error *err);
 
 /* True when bone is anc or a descendant of anc. */
 int amcik_skeleton_is_descendant(const amcik_skeleton *sk, int bone, int anc);

@@ -1,0 +1,35 @@
+/*
+ * clip.h - a clip, a skeleton with a motion, from whichever files hold it.
+ *
+ * Acclaim keeps a clip in two files (ASF skeleton, AMC motion), BVH in one.
+ * amcik_clip_load() is the one call a command makes to get the same
+ * amcik_skeleton and amcik_motion from either: a motion file whose first
+ * word is HIERARCHY is BVH (whatever its name, so stdin works too) and
+ * carries its skeleton; any other motion is AMC and needs its ASF.
+ */
+#ifndef AMCIK_CLIP_H
+#define AMCIK_CLIP_H
+
+#include "amcik/amc.h"
+#include "amcik/error.h"
+#include "amcik/skeleton.h"
+
+enum amcik_format { AMCIK_FORMAT_NONE = 0, AMCIK_FORMAT_AMC, AMCIK_FORMAT_BVH, AMCIK_FORMAT_ASF };
+
+/* The format a path's extension names (.amc, .bvh, .asf, any case), or
+ * AMCIK_FORMAT_NONE. */
+int amcik_format_of_path(const char *path);
+
+/* True when text (len bytes) starts, after a byte order mark and blanks,
+ * with the word HIERARCHY: a BVH file. */
+int amcik_text_is_bvh(const char *text, size_t len);
+
+/* Loads a clip.  A BVH motion must come with skeleton_path NULL, an AMC one
+ * with its ASF (AMCIK_E_ARG otherwise, without reading anything more).  sk
+ * and m are initialised by the call and left released on failure; *format
+ * (may be NULL) receives AMCIK_FORMAT_AMC or AMCIK_FORMAT_BVH. */
+int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                    const char *motion_path, int *format, amcik_warn_fn warn, void *warn_ctx,
+                    amcik_error *err);
+
+#endif

@@ -1,0 +1,1096 @@
+/*
+ * bvh.c - Biovision Hierarchy files: a strict reader onto the one skeleton
+ * model and a writer that is exact for what it read (bvh.h has the grammar,
+ * the mapping and the references).
+ *
+ * Reading is two passes over one buffer: the hierarchy token by token
+ * (joints kept on an explicit stack, so no input can exhaust the C stack),
+ * then the frames line by line, the way amc.c reads AMC: one memchr() per
+ * line, numbers through amcik_scan_double()'s exact fast path, arrays sized
+ * from the declared frame count (checked against the newlines, so a lying
+ * count cannot make us allocate more than the file can fill).
+ *
+ * Writing derives each joint's local rotation C * M * C^-1 and decomposes it
+ * into the chosen Euler order nearest the previous frame's angles
+ * (amcik_rot_decompose), or, for a motion read from BVH, copies the source
+ * bytes of every frame nobody changed.
+ */
+#include "amcik/bvh.h"
+#include "amcik/fk.h"
+#include "amcik/io.h"
+#include "amcik/num.h"
+#include "amcik/rot.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#if defined(__GNUC__)
+#define PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define PRINTF(a, b)
+#endif
+
+/* ------------------------------------------------------------------------ */
+/* Reading: tokens                                                           */
+
+typedef struct tok {
+    const char *s;
+    size_t n;          /* 0: end of line (or of file); s then points there */
+} tok;
+
+/* What the hierarchy says about a joint, beyond its bone. */
+typedef struct joint {
+    double offset[3];
+    unsigned char fch[6];       /* file channels: 0..2 position x y z, 3..5 rotation x y z */
+    int n_fch;
+    int has_pos;
+    int has_end;
+    double end[3];              /* End Site OFFSET */
+    int has_offset, has_channels;
+    long line;                  /* of its ROOT/JOINT keyword, for errors found later */
+} joint;
+
+typedef struct parser {
+    const char *text, *end, *path;
+    const char *p;              /* cursor */
+    const char *line;           /* start of the cursor's line */
+    long lineno;
+    amcik_error *err;
+    amcik_warn_fn warn;
+    void *warn_ctx;
+    amcik_skeleton *sk;
+    amcik_motion *m;
+    joint *joints;
+    int cap;
+    int *hash;                  /* joint index + 1, 0 empty */
+    size_t mask;
+} parser;
+
+static int is_blank(int c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+static const char *line_end(const parser *P, const char *s)
+{
+    const char *e = memchr(s, '\n', (size_t)(P->end - s));
+    e = e ? e : P->end;
+    while (e > s && e[-1] == '\r')
+        e--;
+    return e;
+}
+
+static int PRINTF(3, 4) fail_at(parser *P, const char *at, const char *fmt, ...)
+{
+    char msg[sizeof P->err->msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    amcik_fail(P->err, AMCIK_E_DATA, P->path, P->lineno, (long)(at - P->line) + 1, "%s", msg);
+    amcik_error_set_context(P->err, P->line, (size_t)(line_end(P, P->line) - P->line));
+    return AMCIK_E_DATA;
+}
+
+static int nomem(parser *P)
+{
+    return amcik_fail(P->err, AMCIK_E_NOMEM, P->path, 0, 0, "out of memory");
+}
+
+/* The next token on the cursor's line; n == 0 at its end. */
+static tok same_line(parser *P)
+{
+    const char *p = P->p;
+    while (p < P->end && is_blank(*p))
+        p++;
+    const char *s = p;
+    while (p < P->end && !is_blank(*p) && *p != '\n')
+        p++;
+    P->p = p;
+    return (tok){s, (size_t)(p - s)};
+}
+
+/* The next token, on this line or a later one; n == 0 at the end of file. */
+static tok next_tok(parser *P)
+{
+    for (;;) {
+        tok t = same_line(P);
+        if (t.n || P->p >= P->end)
+            return t;
+        P->p++;   /* past the '\n' */
+        P->line = P->p;
+        P->lineno++;
+    }
+}
+
+/* Moves past the end of the current line; fails when a token is left. */
+static int end_line(parser *P, const char *after)
+{
+    tok t = same_line(P);
+    if (t.n)
+        return fail_at(P, t.s, "expected end of line after '%s', found '%s'", after,
+                       amcik_show(t.s, t.n).s);
+    return AMCIK_OK;
+}
+
+static int tok_is(tok t, const char *word)
+{
+    size_t n = strlen(word);
+    if (t.n != n)
+        return 0;
+    for (size_t i = 0; i < n; i++) {
+        int c = (unsigned char)t.s[i];
+        if ((c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c) != word[i])
+            return 0;
+    }
+    return 1;
+}
+
+/* A token for a message, or the NUL byte inside it. */
+static int bad_tok(parser *P, tok t, const char *fmt)
+{
+    const char *z = memchr(t.s, '\0', t.n);
+    if (z)
+        return fail_at(P, z, "unexpected NUL byte");
+    if (!t.n)
+        return fail_at(P, t.s, fmt, P->p >= P->end ? "end of file" : "end of line");
+    char shown[64];
+    snprintf(shown, sizeof shown, "'%s'", amcik_show(t.s, t.n).s);
+    return fail_at(P, t.s, fmt, shown);
+}
+
+static int number(parser *P, tok t, const char *what, double *out)
+{
+    const char *stop;
+    if (!t.n)
+        return fail_at(P, t.s, "expected a number for '%s', found end of line", what);
+    int st = amcik_scan_double(t.s, t.s + t.n, &stop, out);
+    if (st == AMCIK_NUM_OK && stop == t.s + t.n)
+        return AMCIK_OK;
+    if (st == AMCIK_NUM_RANGE && stop == t.s + t.n)
+        return fail_at(P, t.s, "value '%s' is out of range", amcik_show(t.s, t.n).s);
+    if (st == AMCIK_NUM_LONG)
+        return fail_at(P, t.s, "value '%s' is longer than %d characters", amcik_show(t.s, t.n).s,
+                       AMCIK_NUM_LEN_MAX);
+    const char *z = memchr(t.s, '\0', t.n);
+    if (z)
+        return fail_at(P, z, "unexpected NUL byte");
+    return fail_at(P, t.s, "expected a number for '%s', found '%s'", what, amcik_show(t.s, t.n).s);
+}
+
+/* A non-negative integer token no larger than max. */
+static int count(parser *P, tok t, const char *what, long max, long *out)
+{
+    long v = 0;
+    int ok = t.n > 0;
+    for (size_t i = 0; i < t.n && ok; i++) {
+        int d = t.s[i] - '0';
+        ok = d >= 0 && d <= 9;
+        if (ok && v <= max)
+            v = v * 10 + d;
+    }
+    if (!ok)
+        return bad_tok(P, t, what);
+    if (v > max)
+        return fail_at(P, t.s, "'%s' is more than %ld", amcik_show(t.s, t.n).s, max);
+    *out = v;
+    return AMCIK_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Reading: the hierarchy                                                    */
+
+static size_t name_hash(const char *s, size_t n)
+{
+    uint64_t h = 1469598103934665603ULL;   /* FNV-1a */
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ (unsigned char)s[i]) * 1099511628211ULL;
+    return (size_t)h;
+}
+
+/* Index of the joint called name, or -1; inserts b when it is >= 0. */
+static int name_slot(parser *P, const char *name, int b)
+{
+    size_t n = strlen(name);
+    for (size_t i = name_hash(name, n) & P->mask;; i = (i + 1) & P->mask) {
+        int j = P->hash[i] - 1;
+        if (j < 0) {
+            if (b >= 0)
+                P->hash[i] = b + 1;
+            return -1;
+        }
+        if (strcmp(P->sk->bones[j].name, name) == 0)
+            return j;
+    }
+}
+
+static int grow_joints(parser *P)
+{
+    amcik_skeleton *sk = P->sk;
+    if (sk->n_bones < P->cap)
+        return AMCIK_OK;
+    if (P->cap >= UINT16_MAX)
+        return -1;
+    int cap = P->cap ? 2 * P->cap : 64;
+    if (cap > UINT16_MAX)
+        cap = UINT16_MAX;
+    amcik_bone *b = realloc(sk->bones, (size_t)cap * sizeof *b);
+    if (!b)
+        return nomem(P);
+    sk->bones = b;
+    joint *j = realloc(P->joints, (size_t)cap * sizeof *j);
+    if (!j)
+        return nomem(P);
+    P->joints = j;
+    /* The name table stays at most half full. */
+    size_t size = 16;
+    while (size < 2 * (size_t)cap)
+        size *= 2;
+    int *h = calloc(size, sizeof *h);
+    if (!h)
+        return nomem(P);
+    free(P->hash);
+    P->hash = h;
+    P->mask = size - 1;
+    P->cap = cap;
+    for (int i = 0; i < sk->n_bones; i++)
+        name_slot(P, sk->bones[i].name, i);
+    return AMCIK_OK;
+}
+
+/* ROOT/JOINT NAME [{]: the name is the rest of the line. */
+static int joint_name(parser *P, tok kw, int parent, int *brace)
+{
+    amcik_skeleton *sk = P->sk;
+    if (sk->n_bones >= UINT16_MAX)
+        return fail_at(P, kw.s, "more than %d joints", UINT16_MAX - 1);
+    int rc = grow_joints(P);
+    if (rc)
+        return rc;
+    int b = sk->n_bones;
+    amcik_bone *bone = &sk->bones[b];
+    joint *j = &P->joints[b];
+    memset(bone, 0, sizeof *bone);
+    memset(j, 0, sizeof *j);
+    memcpy(bone->axis_order, "XYZ", 4);
+    for (int k = 0; k < AMCIK_MAX_DOF; k++) {
+        bone->limits[k][0] = -HUGE_VAL;
+        bone->limits[k][1] = HUGE_VAL;
+    }
+    bone->parent = parent;
+    bone->first_child = bone->next_sibling = -1;
+    bone->id = b;
+    j->line = P->lineno;
+    const char *first = NULL;
+    size_t n = 0;
+    int words = 0;
+    *brace = 0;
+    char name[AMCIK_NAME_MAX];
+    for (tok t = same_line(P); t.n; t = same_line(P)) {
+        if (t.n == 1 && t.s[0] == '{') {
+            tok after = same_line(P);
+            if (after.n)
+                return bad_tok(P, after, "expected end of line after '{', found %s");
+            *brace = 1;
+            break;
+        }
+        if (!first)
+            first = t.s;
+        const char *z = memchr(t.s, '\0', t.n);
+        if (z)
+            return fail_at(P, z, "unexpected NUL byte");
+        for (size_t i = 0; i < t.n; i++)
+            if (t.s[i] == '{' || t.s[i] == '}')
+                return fail_at(P, t.s + i, "unexpected '%c' in the name of a joint", t.s[i]);
+        if (n + (words > 0) + t.n >= sizeof name)
+            return fail_at(P, first, "joint name '%s' is longer than %d bytes",
+                           amcik_show(first, (size_t)(t.s + t.n - first)).s, AMCIK_NAME_MAX - 1);
+        if (words++)
+            name[n++] = '_';
+        memcpy(name + n, t.s, t.n);
+        n += t.n;
+    }
+    if (!first)
+        return fail_at(P, P->p, "expected a name after '%s'", amcik_show(kw.s, kw.n).s);
+    name[n] = '\0';
+    if (words > 1 && P->warn) {
+        amcik_error w;
+        amcik_error_clear(&w);
+        amcik_fail(&w, AMCIK_OK, P->path, P->lineno, (long)(first - P->line) + 1,
+                   "joint name with blanks read as '%s'", name);
+        P->warn(P->warn_ctx, &w);
+    }
+    int dup = name_slot(P, name, -1);
+    if (dup >= 0)
+        return fail_at(P, first, "duplicate joint name '%s' (first on line %ld)", name,
+                       P->joints[dup].line);
+    memcpy(bone->name, name, n + 1);
+    name_slot(P, bone->name, b);
+    sk->n_bones++;
+    return AMCIK_OK;
+}
+
+static int expect_brace(parser *P, int have, const char *what)
+{
+    if (have)
+        return AMCIK_OK;
+    tok t = next_tok(P);
+    if (t.n == 1 && t.s[0] == '{')
+        return end_line(P, "{");
+    char fmt[96];
+    snprintf(fmt, sizeof fmt, "expected '{' after %s, found %%s", what);
+    return bad_tok(P, t, fmt);
+}
+
+static int offset_line(parser *P, double v[3])
+{
+    for (int k = 0; k < 3; k++) {
+        int rc = number(P, same_line(P), "OFFSET", &v[k]);
+        if (rc)
+            return rc;
+    }
+    return end_line(P, "OFFSET");
+}
+
+static int channels_line(parser *P, tok kw, int b)
+{
+    joint *j = &P->joints[b];
+    long n;
+    tok t = same_line(P);
+    if (!t.n)
+        return fail_at(P, t.s, "expected the number of channels after 'CHANNELS', found end of line");
+    int rc = count(P, t, "expected the number of channels after 'CHANNELS', found %s", 6, &n);
+    if (rc)
+        return rc;
+    static const char *const names[6] = {"xposition", "yposition", "zposition",
+                                          "xrotation", "yrotation", "zrotation"};
+    for (long i = 0;; i++) {
+        t = same_line(P);
+        if (!t.n) {
+            if (i == n)
+                break;
+            return fail_at(P, kw.s, "'CHANNELS %ld' lists %ld channel%s", n, i, i == 1 ? "" : "s");
+        }
+        int c = -1;
+        for (int k = 0; k < 6 && c < 0; k++)
+            if (tok_is(t, names[k]))
+                c = k;
+        if (c < 0) {
+            const char *z = memchr(t.s, '\0', t.n);
+            if (z)
+                return fail_at(P, z, "unexpected NUL byte");
+            if (i >= n && (unsigned)(t.s[0] - '0') >= 10u)
+                return fail_at(P, kw.s, "'CHANNELS %ld' lists more channels", n);
+            return fail_at(P, t.s,
+                           "unknown channel '%s' (expected Xposition, Yposition, Zposition, "
+                           "Xrotation, Yrotation or Zrotation)",
+                           amcik_show(t.s, t.n).s);
+        }
+        if (i >= n)
+            return fail_at(P, kw.s, "'CHANNELS %ld' lists more channels", n);
+        for (int k = 0; k < j->n_fch; k++)
+            if (j->fch[k] == c)
+                return fail_at(P, t.s, "channel '%s' is listed twice", amcik_show(t.s, t.n).s);
+        j->fch[j->n_fch++] = (unsigned char)c;
+        j->has_pos |= c < 3;
+    }
+    return AMCIK_OK;
+}
+
+/* OFFSET and CHANNELS lines of a joint, in either order, once each. */
+static int joint_head(parser *P, int b)
+{
+    joint *j = &P->joints[b];
+    long off_line = 0, ch_line = 0;
+    for (;;) {
+        const char *save = P->p, *save_line = P->line;
+        long save_no = P->lineno;
+        tok t = next_tok(P);
+        if (tok_is(t, "offset") || tok_is(t, "channels")) {
+            int is_off = tok_is(t, "offset");
+            long *seen = is_off ? &off_line : &ch_line;
+            if (*seen)
+                return fail_at(P, t.s, "duplicate '%s' in joint '%s' (first on line %ld)",
+                               is_off ? "OFFSET" : "CHANNELS", P->sk->bones[b].name, *seen);
+            *seen = P->lineno;
+            int rc = is_off ? offset_line(P, j->offset) : channels_line(P, t, b);
+            if (rc)
+                return rc;
+            continue;
+        }
+        P->p = save;
+        P->line = save_line;
+        P->lineno = save_no;
+        if (!off_line || !ch_line)
+            return bad_tok(P, t, off_line ? "expected 'CHANNELS', found %s"
+                                          : "expected 'OFFSET', found %s");
+        return AMCIK_OK;
+    }
+}
+
+static int end_site(parser *P, tok kw, int b)
+{
+    joint *j = &P->joints[b];
+    tok site = same_line(P);
+    if (!tok_is(site, "site"))
+        return bad_tok(P, site, "expected 'Site' after 'End', found %s");
+    if (j->has_end)
+        return fail_at(P, kw.s, "joint '%s' has a second End Site", P->sk->bones[b].name);
+    int brace = 0;
+    tok t = same_line(P);
+    if (t.n == 1 && t.s[0] == '{')
+        brace = 1;
+    else if (t.n)
+        return bad_tok(P, t, "expected end of line after 'End Site', found %s");
+    int rc = expect_brace(P, brace, "'End Site'");
+    if (rc)
+        return rc;
+    t = next_tok(P);
+    if (!tok_is(t, "offset"))
+        return bad_tok(P, t, "expected 'OFFSET' in the End Site, found %s");
+    if ((rc = offset_line(P, j->end)))
+        return rc;
+    t = next_tok(P);
+    if (!(t.n == 1 && t.s[0] == '}'))
+        return bad_tok(P, t, "expected '}' closing the End Site, found %s");
+    j->has_end = 1;
+    return end_line(P, "}");
+}
+
+static int parse_hierarchy(parser *P)
+{
+    tok t = next_tok(P);
+    if (t.n >= 3 && P->text == t.s && memcmp(t.s, "\xEF\xBB\xBF", 3) == 0) {
+        t.s += 3;
+        t.n -= 3;
+        if (!t.n)
+            t = next_tok(P);
+    }
+    if (!tok_is(t, "hierarchy"))
+        return bad_tok(P, t, "expected 'HIERARCHY', found %s");
+    int rc = end_line(P, "HIERARCHY");
+    if (rc)
+        return rc;
+    t = next_tok(P);
+    if (!tok_is(t, "root"))
+        return bad_tok(P, t, "expected 'ROOT', found %s");
+    int brace;
+    if ((rc = joint_name(P, t, -1, &brace)) || (rc = expect_brace(P, brace, "the joint name")) ||
+        (rc = joint_head(P, 0)))
+        return rc;
+    /* Open joints, innermost last. */
+    int *stack = malloc(64 * sizeof *stack), depth = 1, cap = 64;
+    if (!stack)
+        return nomem(P);
+    stack[0] = 0;
+    while (depth > 0) {
+        int b = stack[depth - 1];
+        t = next_tok(P);
+        if (t.n == 1 && t.s[0] == '}') {
+            depth--;
+            if ((rc = end_line(P, "}")))
+                break;
+            continue;
+        }
+        if (tok_is(t, "end")) {
+            if ((rc = end_site(P, t, b)))
+                break;
+            continue;
+        }
+        if (tok_is(t, "joint")) {
+            if (depth == cap) {
+                int *ns = realloc(stack, (size_t)cap * 2 * sizeof *ns);
+                if (!ns) {
+                    rc = nomem(P);
+                    break;
+                }
+                stack = ns;
+                cap *= 2;
+            }
+            if ((rc = joint_name(P, t, b, &brace)) ||
+                (rc = expect_brace(P, brace, "the joint name")) ||
+                (rc = joint_head(P, P->sk->n_bones - 1)))
+                break;
+            stack[depth++] = P->sk->n_bones - 1;
+            continue;
+        }
+        if (!t.n) {
+            rc = fail_at(P, t.s, "unexpected end of file: expected '}' closing joint '%s' (line %ld)",
+                         P->sk->bones[b].name, P->joints[b].line);
+            break;
+        }
+        if (tok_is(t, "root")) {
+            rc = fail_at(P, t.s, "'ROOT' inside joint '%s': a file has one root",
+                         P->sk->bones[b].name);
+            break;
+        }
+        rc = bad_tok(P, t, "expected 'JOINT', 'End Site' or '}', found %s");
+        break;
+    }
+    free(stack);
+    return rc;
+}
+
+/* The bones from the joints: vectors, start offsets, dof and file_chan. */
+static int build_bones(parser *P)
+{
+    amcik_skeleton *sk = P->sk;
+    amcik_motion *m = P->m;
+    int nb = sk->n_bones, nc = 0;
+    for (int b = 0; b < nb; b++)
+        nc += P->joints[b].n_fch;
+    m->file_chan = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *m->file_chan);
+    double (*vec)[3] = calloc((size_t)nb, sizeof *vec);
+    int *first = malloc((size_t)nb * sizeof *first);
+    if (!m->file_chan || !vec || !first) {
+        free(vec);
+        free(first);
+        return nomem(P);
+    }
+    for (int b = 0; b < nb; b++)
+        first[b] = -1;
+    for (int b = 1; b < nb; b++)
+        if (first[sk->bones[b].parent] < 0)
+            first[sk->bones[b].parent] = b;
+    int slot = 0, chan = 0;
+    for (int b = 0; b < nb; b++) {
+        amcik_bone *bone = &sk->bones[b];
+        const joint *j = &P->joints[b];
+        if (j->has_end)
+            memcpy(vec[b], j->end, sizeof vec[b]);
+        else if (first[b] >= 0)
+            memcpy(vec[b], P->joints[first[b]].offset, sizeof vec[b]);
+        double len = sqrt(vec[b][0] * vec[b][0] + vec[b][1] * vec[b][1] + vec[b][2] * vec[b][2]);
+        if (!isfinite(len)) {
+            free(vec);
+            free(first);
+            return amcik_fail(P->err, AMCIK_E_DATA, P->path, j->line, 1,
+                              "joint '%s' is too long (its vector overflows)", bone->name);
+        }
+        if (b > 0) {
+            bone->length = len;
+            if (len > 0)
+                memcpy(bone->direction, vec[b], sizeof vec[b]);
+            else
+                bone->direction[1] = 1;   /* any direction: the length is zero */
+        }
+        /* dof: positions in file order, then rotations reversed. */
+        int k = 0;
+        for (int i = 0; i < j->n_fch; i++)
+            if (j->fch[i] < 3) {
+                bone->dof[k] = (unsigned char)(AMCIK_CH_TX + j->fch[i]);
+                m->file_chan[slot + i] = chan + k;
+                k++;
+            }
+        for (int i = j->n_fch - 1; i >= 0; i--)
+            if (j->fch[i] >= 3) {
+                bone->dof[k] = (unsigned char)(AMCIK_CH_RX + j->fch[i] - 3);
+                m->file_chan[slot + i] = chan + k;
+                k++;
+            }
+        bone->n_dof = k;
+        slot += j->n_fch;
+        chan += k;
+        if (b == 0) {
+            if (!j->has_pos)
+                memcpy(sk->root_position, j->offset, sizeof sk->root_position);
+            continue;
+        }
+        const double *vp = vec[bone->parent];
+        if (bone->parent == 0)
+            vp = (const double[3]){0, 0, 0};
+        bone->start_translation = (unsigned char)j->has_pos;
+        for (int c = 0; c < 3; c++)
+            bone->offset[c] = (j->has_pos ? 0.0 : j->offset[c]) - vp[c];
+        for (int c = 0; c < 3; c++)
+            if (bone->offset[c] == 0)
+                bone->offset[c] = 0.0;   /* not -0: zero offsets must test as zero */
+    }
+    free(vec);
+    free(first);
+    return AMCIK_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Reading: the motion                                                       */
+
+static int parse_motion_header(parser *P, long *frames, double *frame_time)
+{
+    tok t = next_tok(P);
+    if (!tok_is(t, "motion"))
+        return bad_tok(P, t, t.n ? "expected 'MOTION' after the hierarchy, found %s"
+                                 : "expected 'MOTION' after the hierarchy, found %s");
+    int rc = end_line(P, "MOTION");
+    if (rc)
+        return rc;
+    t = next_tok(P);
+    if (!tok_is(t, "frames:"))
+        return bad_tok(P, t, "expected 'Frames:', found %s");
+    tok v = same_line(P);
+    if (!v.n)
+        return fail_at(P, v.s, "expected the number of frames after 'Frames:', found end of line");
+    if ((rc = count(P, v, "expected the number of frames after 'Frames:', found %s", LONG_MAX / 2,
+                    frames)) ||
+        (rc = end_line(P, "Frames:")))
+        return rc;
+    t = next_tok(P);
+    tok t2 = same_line(P);
+    if (!tok_is(t, "frame") || !tok_is(t2, "time:"))
+        return bad_tok(P, t, "expected 'Frame Time:', found %s");
+    v = same_line(P);
+    if ((rc = number(P, v, "Frame Time", frame_time)))
+        return rc;
+    if (!(*frame_time > 0))
+        return fail_at(P, v.s, "frame time '%s' is not positive", amcik_show(v.s, v.n).s);
+    if ((rc = end_line(P, "Frame Time:")))
+        return rc;
+    if (P->p < P->end) {   /* past the newline: frames start on the next line */
+        P->p++;
+        P->line = P->p;
+        P->lineno++;
+    }
+    return AMCIK_OK;
+}
+
+static int parse_frames(parser *P, long declared)
+{
+    amcik_motion *m = P->m;
+    const int nc = m->n_channels;
+    const int *fc = m->file_chan;
+    const char *p = P->p, *end = P->end, *text = P->text;
+    long f = 0;
+    while (p < end) {
+        const char *nlp = memchr(p, '\n', (size_t)(end - p));
+        const char *next = nlp ? nlp + 1 : end;
+        const char *ce = nlp ? nlp : end;
+        P->line = p;
+        const char *s = p;
+        while (s < ce && is_blank(*s))
+            s++;
+        while (ce > s && ce[-1] == '\r')
+            ce--;
+        if (s == ce) {
+            P->lineno++;
+            p = next;
+            continue;
+        }
+        if (f >= declared) {
+            /* The line number counts from the header's. */
+            return fail_at(P, s, "more frames than 'Frames: %ld' says", declared);
+        }
+        m->frame_off[f] = (size_t)(p - text);
+        double *v = m->values + (size_t)f * (size_t)nc;
+        for (int i = 0; i < nc; i++) {
+            while (s < ce && is_blank(*s))
+                s++;
+            if (s == ce)
+                return fail_at(P, s, "frame %ld has %d value%s but the hierarchy has %d channels",
+                               f + 1, i, i == 1 ? "" : "s", nc);
+            const char *stop;
+            int st = amcik_scan_double(s, ce, &stop, &v[fc[i]]);
+            if (st != AMCIK_NUM_OK || (stop < ce && !is_blank(*stop))) {
+                const char *t = s;
+                while (t < ce && !is_blank(*t))
+                    t++;
+                size_t n = (size_t)(t - s);
+                const char *z = memchr(s, '\0', n);
+                if (z)
+                    return fail_at(P, z, "unexpected NUL byte");
+                if (st == AMCIK_NUM_RANGE && (stop == ce || is_blank(*stop)))
+                    return fail_at(P, s, "value '%s' is out of range", amcik_show(s, n).s);
+                if (st == AMCIK_NUM_LONG)
+                    return fail_at(P, s, "value '%s' is longer than %d characters",
+                                   amcik_show(s, n).s, AMCIK_NUM_LEN_MAX);
+                return fail_at(P, s, "expected a number in frame %ld, found '%s'", f + 1,
+                               amcik_show(s, n).s);
+            }
+            s = stop;
+        }
+        while (s < ce && is_blank(*s))
+            s++;
+        if (s < ce) {
+            int extra = 0;
+            for (const char *t = s; t < ce;) {
+                while (t < ce && is_blank(*t))
+                    t++;
+                if (t == ce)
+                    break;
+                extra++;
+                while (t < ce && !is_blank(*t))
+                    t++;
+            }
+            return fail_at(P, s, "frame %ld has %d values but the hierarchy has %d channels", f + 1,
+                           nc + extra, nc);
+        }
+        f++;
+        P->lineno++;
+        p = next;
+    }
+    if (f < declared) {
+        P->line = P->p = end;
+        if (end > text && end[-1] != '\n') {
+            const char *ls = end;
+            while (ls > text && ls[-1] != '\n')
+                ls--;
+            P->line = ls;
+            P->lineno--;
+        }
+        return fail_at(P, end, "file ends after %ld frame%s but 'Frames:' says %ld", f,
+                       f == 1 ? "" : "s", declared);
+    }
+    m->n_frames = f;
+    return AMCIK_OK;
+}
+
+/* 1 / frame time, snapped to an integer rate within 0.01%. */
+static double rate_of(double frame_time)
+{
+    double r = 1.0 / frame_time, n = round(r);
+    return n >= 1 && fabs(r - n) <= 1e-4 * n ? n : r;
+}
+
+int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len, const char *path,
+                    amcik_warn_fn warn, void *warn_ctx, amcik_error *err)
+{
+    amcik_skeleton_init(sk);
+    amcik_motion_init(m);
+    m->text = text;
+    m->text_len = len;
+    m->format = AMCIK_MOTION_BVH;
+    parser P;
+    memset(&P, 0, sizeof P);
+    P.text = P.p = P.line = text;
+    P.end = text + len;
+    P.path = path ? path : "";
+    P.lineno = 1;
+    P.err = err;
+    P.warn = warn;
+    P.warn_ctx = warn_ctx;
+    P.sk = sk;
+    P.m = m;
+    long declared = 0;
+    double frame_time = 0;
+    int rc = parse_hierarchy(&P);
+    if (!rc)
+        rc = parse_motion_header(&P, &declared, &frame_time);
+    if (!rc)
+        rc = build_bones(&P);
+    if (!rc && (rc = amcik_skeleton_finish(sk, P.path, err)) != AMCIK_OK)
+        rc = amcik_fail(err, rc, P.path, 1, 1, "%s", err->msg);
+    if (!rc) {
+        m->n_bones = sk->n_bones;
+        m->n_channels = sk->n_channels;
+        for (int b = 0; b < sk->n_bones; b++)
+            m->n_lines += sk->bones[b].n_dof > 0;
+        m->frame_rate = rate_of(frame_time);
+        m->header_len = (size_t)(P.p - text);
+        /* Every frame needs a line, so the arrays need no more frames than
+         * the text has lines, whatever 'Frames:' claims. */
+        size_t lines = 1;
+        for (const char *s = P.p; (s = memchr(s, '\n', (size_t)(P.end - s))) != NULL; s++)
+            lines++;
+        size_t nf = (size_t)declared;
+        if ((size_t)declared > lines)
+            nf = lines;
+        m->header = malloc(m->header_len + 1);
+        m->frame_number = malloc((nf ? nf : 1) * sizeof *m->frame_number);
+        m->frame_off = malloc((nf + 1) * sizeof *m->frame_off);
+        m->values = malloc((nf ? nf : 1) * (size_t)(sk->n_channels ? sk->n_channels : 1) *
+                           sizeof *m->values);
+        if (!m->header || !m->frame_number || !m->frame_off || !m->values)
+            rc = nomem(&P);
+        if (!rc) {
+            memcpy(m->header, text, m->header_len);
+            m->header[m->header_len] = '\0';
+            rc = parse_frames(&P, declared);
+        }
+        if (!rc) {
+            size_t n = (size_t)m->n_frames;
+            m->frame_off[n] = len;
+            for (size_t f = 0; f < n; f++)
+                m->frame_number[f] = (long)f + 1;
+            m->dirty = calloc((n ? n : 1) * (size_t)sk->n_bones, 1);
+            if (!m->dirty)
+                rc = nomem(&P);
+        }
+    }
+    free(P.joints);
+    free(P.hash);
+    if (rc) {
+        amcik_skeleton_release(sk);
+        amcik_motion_release(m);
+    }
+    return rc;
+}
+
+int amcik_bvh_load(amcik_skeleton *sk, amcik_motion *m, const char *path, amcik_warn_fn warn,
+                   void *warn_ctx, amcik_error *err)
+{
+    char *text;
+    size_t len;
+    amcik_skeleton_init(sk);
+    amcik_motion_init(m);
+    int rc = amcik_read_file(path, &text, &len, err);
+    if (rc)
+        return rc;
+    return amcik_bvh_parse(sk, m, text, len, path, warn, warn_ctx, err);
+}
+
+/* ------------------------------------------------------------------------ */
+/* Writing                                                                   */
+
+/* The shortest "%.*g" that reads back as the same double. */
+static size_t exact_num(char *buf, double v)
+{
+    size_t n = 0;
+    for (int prec = 6; prec <= 17; prec++) {
+        n = amcik_format_g(buf, v, prec);
+        const char *stop;
+        double back;
+        if (amcik_scan_double(buf, buf + n, &stop, &back) == AMCIK_NUM_OK && back == v)
+            break;
+    }
+    return n;
+}
+
+/* Exact mode: the hierarchy and untouched frames as read. */
+static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int prec,
+                       amcik_error *err)
+{
+    const size_t nb = (size_t)m->n_bones;
+    int *chan_bone = malloc((size_t)(sk->n_channels > 0 ? sk->n_channels : 1) * sizeof *chan_bone);
+    if (!chan_bone)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    for (int b = 0; b < sk->n_bones; b++)
+        for (int k = 0; k < sk->bones[b].n_dof; k++)
+            chan_bone[sk->bones[b].chan_offset + k] = b;
+    int ok = fwrite(m->text, 1, m->header_len, out) == m->header_len;
+    size_t run = m->header_len;   /* start of unchanged bytes not yet written */
+    for (long f = 0; f < m->n_frames && ok; f++) {
+        const unsigned char *d = m->dirty + (size_t)f * nb;
+        if (!memchr(d, 1, nb))
+            continue;
+        size_t start = m->frame_off[f], stop = m->frame_off[f + 1];
+        ok = fwrite(m->text + run, 1, start - run, out) == start - run;
+        const char *s = m->text + start, *e = m->text + stop;
+        const double *v = amcik_motion_frame(m, f);
+        for (int i = 0; i < m->n_channels && ok; i++) {
+            const char *b0 = s;
+            while (s < e && is_blank(*s))
+                s++;
+            const char *t = s;
+            while (t < e && !is_blank(*t) && *t != '\n')
+                t++;
+            int c = m->file_chan[i];
+            if (d[chan_bone[c]]) {
+                char buf[AMCIK_NUM_BUF];
+                size_t n = amcik_format_g(buf, v[c], prec);
+                ok = fwrite(b0, 1, (size_t)(s - b0), out) == (size_t)(s - b0) &&
+                     fwrite(buf, 1, n, out) == n;
+            } else {
+                ok = fwrite(b0, 1, (size_t)(t - b0), out) == (size_t)(t - b0);
+            }
+            s = t;
+        }
+        if (ok)
+            ok = fwrite(s, 1, (size_t)(e - s), out) == (size_t)(e - s);
+        run = stop;
+    }
+    if (ok && m->text_len > run)
+        ok = fwrite(m->text + run, 1, m->text_len - run, out) == m->text_len - run;
+    free(chan_bone);
+    return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+}
+
+static void put_indent(FILE *out, int depth)
+{
+    for (int i = 0; i < depth; i++)
+        putc('\t', out);
+}
+
+static void put_vec(FILE *out, const double v[3], double scale)
+{
+    char buf[AMCIK_NUM_BUF];
+    for (int c = 0; c < 3; c++) {
+        exact_num(buf, v[c] * scale + 0.0);
+        fprintf(out, " %s", buf);
+    }
+}
+
+/* The parent's bone vector (the root has none) plus b's start offset. */
+static void joint_offset(const amcik_skeleton *sk, int b, double o[3])
+{
+    const amcik_bone *bone = &sk->bones[b];
+    for (int c = 0; c < 3; c++)
+        o[c] = 0;
+    if (bone->parent < 0)
+        return;
+    const amcik_bone *p = &sk->bones[bone->parent];
+    for (int c = 0; c < 3; c++)
+        o[c] = (bone->parent > 0 ? p->unit_dir[c] * p->length : 0.0) + bone->offset[c];
+}
+
+static int write_hierarchy(const amcik_skeleton *sk, FILE *out, const char *order, double scale,
+                           int *depth)
+{
+    static const char *const pos = "Xposition Yposition Zposition";
+    fputs("HIERARCHY\n", out);
+    for (int k = 0; k < sk->n_bones; k++) {
+        int b = sk->topo[k];
+        const amcik_bone *bone = &sk->bones[b];
+        int dep = bone->parent >= 0 ? depth[bone->parent] + 1 : 0;
+        depth[b] = dep;
+        put_indent(out, dep);
+        fprintf(out, "%s %s\n", b == 0 ? "ROOT" : "JOINT", bone->name);
+        put_indent(out, dep);
+        fputs("{\n", out);
+        double o[3];
+        joint_offset(sk, b, o);
+        put_indent(out, dep + 1);
+        fputs("OFFSET", out);
+        put_vec(out, o, scale);
+        putc('\n', out);
+        put_indent(out, dep + 1);
+        int six = b == 0 || bone->start_translation;
+        fprintf(out, "CHANNELS %d%s%s %crotation %crotation %crotation\n", six ? 6 : 3,
+                six ? " " : "", six ? pos : "", order[0], order[1], order[2]);
+        if (bone->first_child < 0) {
+            double v[3];
+            for (int c = 0; c < 3; c++)
+                v[c] = b > 0 ? bone->unit_dir[c] * bone->length : 0.0;
+            put_indent(out, dep + 1);
+            fputs("End Site\n", out);
+            put_indent(out, dep + 1);
+            fputs("{\n", out);
+            put_indent(out, dep + 2);
+            fputs("OFFSET", out);
+            put_vec(out, v, scale);
+            putc('\n', out);
+            put_indent(out, dep + 1);
+            fputs("}\n", out);
+        }
+        /* Close every joint whose subtree ends here. */
+        int next = k + 1 < sk->n_bones ? sk->topo[k + 1] : -1;
+        int next_dep = next >= 0 ? depth[sk->bones[next].parent] + 1 : 0;
+        for (int d = dep; d >= next_dep; d--) {
+            put_indent(out, d);
+            fputs("}\n", out);
+        }
+    }
+    return 0;
+}
+
+static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *out,
+                         const char *order, int prec, double scale, amcik_error *err)
+{
+    int axes[3];   /* applied first first: the reverse of the file order */
+    char rev[4] = {order[2], order[1], order[0], '\0'};
+    amcik_rot_order(rev, axes);
+    for (int b = 1; b < sk->n_bones; b++)
+        if (sk->bones[b].has_offset_channels)
+            return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
+                              "bone '%s' has translation or length channels at its end, "
+                              "which BVH cannot express",
+                              sk->bones[b].name);
+    size_t nb = (size_t)sk->n_bones;
+    int *depth = malloc(nb * sizeof *depth);
+    double *prev = calloc(nb * 3, sizeof *prev);
+    char *line = malloc(nb * 6 * (AMCIK_NUM_BUF + 1) + 2);
+    if (!depth || !prev || !line) {
+        free(depth);
+        free(prev);
+        free(line);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    write_hierarchy(sk, out, order, scale, depth);
+    char ft[AMCIK_NUM_BUF];
+    exact_num(ft, 1.0 / amcik_motion_frame_rate(m));
+    fprintf(out, "MOTION\nFrames: %ld\nFrame Time: %s\n", m->n_frames, ft);
+    double ang = amcik_motion_angle_scale(m), deg = 180.0 / AMCIK_PI;
+    int ok = !ferror(out);
+    for (long f = 0; f < m->n_frames && ok; f++) {
+        const double *chan = amcik_motion_frame(m, f);
+        size_t n = 0;
+        for (int k = 0; k < sk->n_bones; k++) {
+            int b = sk->topo[k];
+            const amcik_bone *bone = &sk->bones[b];
+            const double *v = chan + bone->chan_offset;
+            if (b == 0 || bone->start_translation) {
+                double p[3];
+                if (b == 0) {
+                    memcpy(p, sk->root_position, sizeof p);
+                } else {
+                    joint_offset(sk, b, p);
+                }
+                for (int i = 0; i < bone->n_dof; i++)
+                    if (bone->dof[i] <= AMCIK_CH_TZ)
+                        p[bone->dof[i]] += v[i];
+                for (int c = 0; c < 3; c++) {
+                    if (n)
+                        line[n++] = ' ';
+                    n += amcik_format_g(line + n, p[c] * scale, prec);
+                }
+            }
+            /* C * M * C^-1, decomposed nearest the previous frame's angles. */
+            double M[9], T[9], R[9], a[3];
+            amcik_fk_channel_rotation(bone, chan, ang, M);
+            amcik_mat3_mul(bone->C, M, T);
+            amcik_mat3_mul(T, bone->Cinv, R);
+            amcik_rot_decompose(R, axes, prev + 3 * b, a);
+            memcpy(prev + 3 * b, a, sizeof a);
+            for (int i = 0; i < 3; i++) {
+                int ax = order[i] - 'X';
+                if (n)
+                    line[n++] = ' ';
+                n += amcik_format_g(line + n, a[ax] * deg, prec);
+            }
+        }
+        line[n++] = '\n';
+        ok = fwrite(line, 1, n, out) == n;
+    }
+    free(depth);
+    free(prev);
+    free(line);
+    return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+}
+
+int amcik_bvh_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out,
+                    const amcik_bvh_options *opt, amcik_error *err)
+{
+    amcik_bvh_options o = {0};
+    if (opt)
+        o = *opt;
+    int prec = o.precision ? o.precision : AMCIK_AMC_PRECISION;
+    if (prec < 1 || prec > 17)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "precision %d is not in 1..17", prec);
+    char order[4] = AMCIK_BVH_ORDER;
+    if (o.order) {
+        int axes[3];
+        if (amcik_rot_order(o.order, axes) != 0)
+            return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                              "rotation order '%s' is not three distinct letters of XYZ", o.order);
+        for (int i = 0; i < 3; i++)
+            order[i] = (char)("XYZ"[axes[i]]);
+    }
+    double scale = o.scale != 0 ? o.scale : 1.0;
+    if (!isfinite(scale) || !(scale > 0))
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "scale must be positive and finite");
+    if (sk->n_bones != m->n_bones || sk->n_channels != m->n_channels || sk->n_bones < 1)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                          "motion was read against another skeleton (%d bones, %d channels)",
+                          m->n_bones, m->n_channels);
+    int rc;
+    if (m->format == AMCIK_MOTION_BVH && m->text && m->file_chan && m->dirty && !o.order &&
+        o.scale == 0 && !o.derive)
+        rc = write_exact(m, sk, out, prec, err);
+    else
+        rc = write_derived(m, sk, out, order, prec, scale, err);
+    if (!rc && (fflush(out) != 0 || ferror(out)))
+        rc = amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+    return rc;
+}

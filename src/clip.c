@@ -1,0 +1,72 @@
+/*
+ * clip.c - loading a skeleton and a motion from ASF + AMC or from one BVH
+ * file (clip.h).
+ */
+#include "amcik/clip.h"
+#include "amcik/asf.h"
+#include "amcik/bvh.h"
+#include "amcik/io.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+int amcik_format_of_path(const char *path)
+{
+    const char *dot = strrchr(path, '.');
+    if (!dot || strchr(dot, '/'))
+        return AMCIK_FORMAT_NONE;
+    if (strcasecmp(dot, ".amc") == 0)
+        return AMCIK_FORMAT_AMC;
+    if (strcasecmp(dot, ".bvh") == 0)
+        return AMCIK_FORMAT_BVH;
+    if (strcasecmp(dot, ".asf") == 0)
+        return AMCIK_FORMAT_ASF;
+    return AMCIK_FORMAT_NONE;
+}
+
+int amcik_text_is_bvh(const char *text, size_t len)
+{
+    size_t i = len >= 3 && memcmp(text, "\xEF\xBB\xBF", 3) == 0 ? 3 : 0;
+    while (i < len && (text[i] == ' ' || text[i] == '\t' || text[i] == '\r' || text[i] == '\n'))
+        i++;
+    return len - i >= 9 && strncasecmp(text + i, "hierarchy", 9) == 0 &&
+           (len - i == 9 || strchr(" \t\r\n", text[i + 9]));
+}
+
+int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                    const char *motion_path, int *format, amcik_warn_fn warn, void *warn_ctx,
+                    amcik_error *err)
+{
+    amcik_skeleton_init(sk);
+    amcik_motion_init(m);
+    char *text;
+    size_t len;
+    int rc = amcik_read_file(motion_path, &text, &len, err);
+    if (rc)
+        return rc;
+    int bvh = amcik_text_is_bvh(text, len);
+    if (format)
+        *format = bvh ? AMCIK_FORMAT_BVH : AMCIK_FORMAT_AMC;
+    if (bvh && skeleton_path) {
+        free(text);
+        return amcik_fail(err, AMCIK_E_ARG, motion_path, 0, 0,
+                          "a BVH file carries its skeleton: no ASF skeleton goes with it");
+    }
+    if (!bvh && !skeleton_path) {
+        free(text);
+        return amcik_fail(err, AMCIK_E_ARG, motion_path, 0, 0,
+                          "an AMC motion needs its ASF skeleton");
+    }
+    if (bvh)
+        return amcik_bvh_parse(sk, m, text, len, motion_path, warn, warn_ctx, err);
+    rc = amcik_asf_load(sk, skeleton_path, warn, warn_ctx, err);
+    if (rc) {
+        free(text);
+        return rc;
+    }
+    rc = amcik_amc_parse(m, sk, text, len, motion_path, err);
+    if (rc)
+        amcik_skeleton_release(sk);
+    return rc;
+}
