@@ -2,6 +2,7 @@
 #
 #   make            library build/libamcik.a and the binary ./amcik
 #   make check      every test (unit, malformed-input corpus, CLI, real data)
+#   make blender-tests  BVH against Blender's own importer/exporter (.ci/run runs it)
 #   make demo       the main job on the bundled sample, output in out/
 #   make bench      the benchmark program's figures
 #   make install    PREFIX=/usr/local DESTDIR=  (binary and man pages)
@@ -50,7 +51,7 @@ TEST_HELPER_OBJ := $(BUILD)/tests/helpers.o
 BENCH_BIN := $(BUILD)/bench/amcik-bench
 GEN_BIN := $(BUILD)/tools/gen-sample
 
-.PHONY: all check unit-tests cli-tests real-tests demo bench install clean deps sample
+.PHONY: all check unit-tests cli-tests real-tests blender-tests demo bench install clean deps sample
 all: $(BIN)
 
 deps: $(DEPS_OK)
@@ -112,6 +113,10 @@ cli-tests: $(BIN)
 
 real-tests: $(BIN)
 	AMCIK=$(CURDIR)/$(BIN) sh tests/real.sh
+
+# amcik's BVH against Blender's importer and exporter (skips without Blender).
+blender-tests: $(BIN)
+	AMCIK=$(CURDIR)/$(BIN) sh tests/blender.sh
 
 check: unit-tests cli-tests real-tests
 	@echo "amcik: all tests passed ($(BUILD))"
