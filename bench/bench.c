@@ -52,6 +52,7 @@ int main(int argc, char **argv)
     static const struct { const char *name; void (*run)(void); } parts[] = {
         {"io", amcik_bench_io}, {"svd", amcik_bench_svd}, {"ik", amcik_bench_ik},
         {"solve", amcik_bench_solve}, {"retarget", amcik_bench_retarget},
+        {"bvh", amcik_bench_bvh},
     };
     const int n = (int)(sizeof parts / sizeof parts[0]);
     setvbuf(stdout, NULL, _IOLBF, 0);

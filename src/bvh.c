@@ -869,6 +869,12 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
     for (int b = 0; b < sk->n_bones; b++)
         for (int k = 0; k < sk->bones[b].n_dof; k++)
             chan_bone[sk->bones[b].chan_offset + k] = b;
+    const size_t cap = 16384;
+    char *line = malloc(cap);
+    if (!line) {
+        free(chan_bone);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
     int ok = fwrite(m->text, 1, m->header_len, out) == m->header_len;
     size_t run = m->header_len;   /* start of unchanged bytes not yet written */
     for (long f = 0; f < m->n_frames && ok; f++) {
@@ -879,7 +885,8 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
         ok = fwrite(m->text + run, 1, start - run, out) == start - run;
         const char *s = m->text + start, *e = m->text + stop;
         const double *v = amcik_motion_frame(m, f);
-        for (int i = 0; i < m->n_channels && ok; i++) {
+        size_t n = 0;
+        for (int i = 0; i < m->n_channels; i++) {
             const char *b0 = s;
             while (s < e && is_blank(*s))
                 s++;
@@ -887,22 +894,32 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
             while (t < e && !is_blank(*t) && *t != '\n')
                 t++;
             int c = m->file_chan[i];
+            size_t lead = (size_t)(s - b0), tl = (size_t)(t - s);
+            if (n + lead + tl + AMCIK_NUM_BUF > cap) {
+                ok = fwrite(line, 1, n, out) == n;
+                n = 0;
+            }
+            if (lead + tl + AMCIK_NUM_BUF > cap) {   /* a token longer than the buffer */
+                ok = ok && fwrite(b0, 1, lead + tl, out) == lead + tl;
+                s = t;
+                continue;
+            }
+            memcpy(line + n, b0, lead);
+            n += lead;
             if (d[chan_bone[c]]) {
-                char buf[AMCIK_NUM_BUF];
-                size_t n = amcik_format_g(buf, v[c], prec);
-                ok = fwrite(b0, 1, (size_t)(s - b0), out) == (size_t)(s - b0) &&
-                     fwrite(buf, 1, n, out) == n;
+                n += amcik_format_g(line + n, v[c], prec);
             } else {
-                ok = fwrite(b0, 1, (size_t)(t - b0), out) == (size_t)(t - b0);
+                memcpy(line + n, s, tl);
+                n += tl;
             }
             s = t;
         }
-        if (ok)
-            ok = fwrite(s, 1, (size_t)(e - s), out) == (size_t)(e - s);
+        ok = ok && fwrite(line, 1, n, out) == n && fwrite(s, 1, (size_t)(e - s), out) == (size_t)(e - s);
         run = stop;
     }
     if (ok && m->text_len > run)
         ok = fwrite(m->text + run, 1, m->text_len - run, out) == m->text_len - run;
+    free(line);
     free(chan_bone);
     return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
 }
