@@ -423,12 +423,12 @@ static int joint_head(parser *P, int b)
                 return rc;
             continue;
         }
-        P->p = save;
-        P->line = save_line;
-        P->lineno = save_no;
         if (!off_line || !ch_line)
             return bad_tok(P, t, off_line ? "expected 'CHANNELS', found %s"
                                           : "expected 'OFFSET', found %s");
+        P->p = save;
+        P->line = save_line;
+        P->lineno = save_no;
         return AMCIK_OK;
     }
 }
@@ -529,6 +529,11 @@ static int parse_hierarchy(parser *P)
                          P->sk->bones[b].name);
             break;
         }
+        if (tok_is(t, "motion")) {
+            rc = fail_at(P, t.s, "expected '}' closing joint '%s' (line %ld), found 'MOTION'",
+                         P->sk->bones[b].name, P->joints[b].line);
+            break;
+        }
         rc = bad_tok(P, t, "expected 'JOINT', 'End Site' or '}', found %s");
         break;
     }
@@ -601,9 +606,9 @@ static int build_bones(parser *P)
                 memcpy(sk->root_position, j->offset, sizeof sk->root_position);
             continue;
         }
-        const double *vp = vec[bone->parent];
-        if (bone->parent == 0)
-            vp = (const double[3]){0, 0, 0};
+        /* The root has no bone vector: its children start at its position. */
+        static const double zero[3] = {0, 0, 0};
+        const double *vp = bone->parent == 0 ? zero : vec[bone->parent];
         bone->start_translation = (unsigned char)j->has_pos;
         for (int c = 0; c < 3; c++)
             bone->offset[c] = (j->has_pos ? 0.0 : j->offset[c]) - vp[c];
@@ -622,9 +627,12 @@ static int build_bones(parser *P)
 static int parse_motion_header(parser *P, long *frames, double *frame_time)
 {
     tok t = next_tok(P);
+    if (t.n == 1 && t.s[0] == '}')
+        return fail_at(P, t.s, "'}' closes no joint");
+    if (tok_is(t, "root"))
+        return fail_at(P, t.s, "a second 'ROOT': a file has one root");
     if (!tok_is(t, "motion"))
-        return bad_tok(P, t, t.n ? "expected 'MOTION' after the hierarchy, found %s"
-                                 : "expected 'MOTION' after the hierarchy, found %s");
+        return bad_tok(P, t, "expected 'MOTION' after the hierarchy, found %s");
     int rc = end_line(P, "MOTION");
     if (rc)
         return rc;
