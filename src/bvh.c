@@ -960,6 +960,47 @@ static void joint_offset(const amcik_skeleton *sk, int b, double o[3])
         o[c] = (bone->parent > 0 ? p->unit_dir[c] * p->length : 0.0) + bone->offset[c];
 }
 
+/* Whether joint b needs position channels: the root, a start translation,
+ * or a parent whose ASF translation or length channels move its end (and
+ * so b's start) frame by frame. */
+static int has_position(const amcik_skeleton *sk, int b)
+{
+    const amcik_bone *bone = &sk->bones[b];
+    return b == 0 || bone->start_translation || sk->bones[bone->parent].has_offset_channels;
+}
+
+/* Joint b's position channels for the frame chan: its place in the parent
+ * joint's rest frame, the parent's bone vector as posed by its own
+ * translation and length channels (C_p * t + unit(dir_p) * (length_p + l),
+ * since G_p^-1 * F_p = C_p) plus b's offset and start translation. */
+static void joint_position(const amcik_skeleton *sk, int b, const double *chan, double p[3])
+{
+    const amcik_bone *bone = &sk->bones[b];
+    if (b == 0) {
+        memcpy(p, sk->root_position, 3 * sizeof *p);
+        for (int i = 0; i < bone->n_dof; i++)
+            if (bone->dof[i] <= AMCIK_CH_TZ)
+                p[bone->dof[i]] += chan[bone->chan_offset + i];
+        return;
+    }
+    const amcik_bone *pa = &sk->bones[bone->parent];
+    double t[3] = {0, 0, 0}, l = 0;
+    for (int i = 0; bone->parent > 0 && i < pa->n_dof; i++) {
+        int ch = pa->dof[i];
+        if (ch <= AMCIK_CH_TZ && !pa->start_translation)
+            t[ch] = chan[pa->chan_offset + i];
+        else if (ch == AMCIK_CH_L)
+            l = chan[pa->chan_offset + i];
+    }
+    double ct[3];
+    amcik_mat3_vec(pa->C, t, ct);
+    for (int c = 0; c < 3; c++)
+        p[c] = (bone->parent > 0 ? ct[c] + pa->unit_dir[c] * (pa->length + l) : 0.0) + bone->offset[c];
+    for (int i = 0; bone->start_translation && i < bone->n_dof; i++)
+        if (bone->dof[i] <= AMCIK_CH_TZ)
+            p[bone->dof[i]] += chan[bone->chan_offset + i];
+}
+
 static int write_hierarchy(const amcik_skeleton *sk, FILE *out, const char *order, double scale,
                            int *depth)
 {
@@ -981,7 +1022,7 @@ static int write_hierarchy(const amcik_skeleton *sk, FILE *out, const char *orde
         put_vec(out, o, scale);
         putc('\n', out);
         put_indent(out, dep + 1);
-        int six = b == 0 || bone->start_translation;
+        int six = has_position(sk, b);
         fprintf(out, "CHANNELS %d%s%s %crotation %crotation %crotation\n", six ? 6 : 3,
                 six ? " " : "", six ? pos : "", order[0], order[1], order[2]);
         if (bone->first_child < 0) {
@@ -1017,10 +1058,10 @@ static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *
     char rev[4] = {order[2], order[1], order[0], '\0'};
     amcik_rot_order(rev, axes);
     for (int b = 1; b < sk->n_bones; b++)
-        if (sk->bones[b].has_offset_channels)
+        if (sk->bones[b].has_offset_channels && sk->bones[b].first_child < 0)
             return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
-                              "bone '%s' has translation or length channels at its end, "
-                              "which BVH cannot express",
+                              "leaf bone '%s' has translation or length channels, which a BVH "
+                              "End Site cannot follow",
                               sk->bones[b].name);
     size_t nb = (size_t)sk->n_bones;
     int *depth = malloc(nb * sizeof *depth);
@@ -1044,17 +1085,9 @@ static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *
         for (int k = 0; k < sk->n_bones; k++) {
             int b = sk->topo[k];
             const amcik_bone *bone = &sk->bones[b];
-            const double *v = chan + bone->chan_offset;
-            if (b == 0 || bone->start_translation) {
+            if (has_position(sk, b)) {
                 double p[3];
-                if (b == 0) {
-                    memcpy(p, sk->root_position, sizeof p);
-                } else {
-                    joint_offset(sk, b, p);
-                }
-                for (int i = 0; i < bone->n_dof; i++)
-                    if (bone->dof[i] <= AMCIK_CH_TZ)
-                        p[bone->dof[i]] += v[i];
+                joint_position(sk, b, chan, p);
                 for (int c = 0; c < 3; c++) {
                     if (n)
                         line[n++] = ' ';

@@ -45,7 +45,7 @@ int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_pa
     int rc = amcik_read_file(motion_path, &text, &len, err);
     if (rc)
         return rc;
-    int bvh = amcik_text_is_bvh(text, len);
+    int bvh = amcik_text_is_bvh(text, len) || amcik_format_of_path(motion_path) == AMCIK_FORMAT_BVH;
     if (format)
         *format = bvh ? AMCIK_FORMAT_BVH : AMCIK_FORMAT_AMC;
     if (bvh && skeleton_path) {

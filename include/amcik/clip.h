@@ -3,9 +3,9 @@
  *
  * Acclaim keeps a clip in two files (ASF skeleton, AMC motion), BVH in one.
  * amcik_clip_load() is the one call a command makes to get the same
- * amcik_skeleton and amcik_motion from either: a motion file whose first
- * word is HIERARCHY is BVH (whatever its name, so stdin works too) and
- * carries its skeleton; any other motion is AMC and needs its ASF.
+ * amcik_skeleton and amcik_motion from either: a motion file named .bvh or
+ * whose first word is HIERARCHY (so stdin works too) is BVH and carries its
+ * skeleton; any other motion is AMC and needs its ASF.
  */
 #ifndef AMCIK_CLIP_H
 #define AMCIK_CLIP_H
