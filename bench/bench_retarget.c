@@ -95,7 +95,7 @@ static void one_clip(const char *asf, const char *amc, const char *dst_asf, doub
         printf("  cannot set up the script: %s\n", err.msg);
         return;
     }
-    amcik_solve_options so = {1, NULL, NULL, NULL};
+    amcik_solve_options so = {.threads = 1};
     double t_rt[RUNS], t_sc[RUNS], t_one[RUNS];
     double cut = 0, pen = 0, within = 0, jump = 0;
     for (int r = 0; r < RUNS; r++) {

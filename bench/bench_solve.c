@@ -36,7 +36,7 @@ static double solve_fps(const amcik_skeleton *sk, const amcik_plan *plan, const 
 {
     double t[RUNS];
     for (int r = 0; r < RUNS; r++) {
-        amcik_solve_options so = {threads, NULL, NULL, NULL};
+        amcik_solve_options so = {.threads = threads};
         amcik_solve_report rep;
         amcik_motion out;
         amcik_error err;

@@ -39,6 +39,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <errno.h>
+#include <math.h>
 
 #if defined(__GNUC__)
 #define PRINTF(a, b) __attribute__((format(printf, a, b)))
@@ -63,6 +64,7 @@ void amcik_motion_release(amcik_motion *m)
     free(m->line_off);
     free(m->line_bone);
     free(m->dirty);
+    free(m->digits);
     amcik_motion_init(m);
 }
 
@@ -626,6 +628,7 @@ int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *e
     dst->line_off = NULL;
     dst->line_bone = NULL;
     dst->dirty = NULL;
+    dst->digits = NULL;
     size_t nf = (size_t)src->n_frames, nl = (size_t)src->n_lines;
     int bad = dup_array((void **)&dst->header, src->header, src->header_len + 1, 1, 1) ||
               dup_array((void **)&dst->frame_number, src->frame_number, nf, 1, sizeof(long)) ||
@@ -635,7 +638,8 @@ int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *e
               dup_array((void **)&dst->frame_off, src->frame_off, nf + 1, 1, sizeof(size_t)) ||
               dup_array((void **)&dst->line_off, src->line_off, nf, nl, sizeof(uint32_t)) ||
               dup_array((void **)&dst->line_bone, src->line_bone, nf, nl, sizeof(uint16_t)) ||
-              dup_array((void **)&dst->dirty, src->dirty, nf, (size_t)src->n_bones, 1);
+              dup_array((void **)&dst->dirty, src->dirty, nf, (size_t)src->n_bones, 1) ||
+              dup_array((void **)&dst->digits, src->digits, nf, (size_t)src->n_bones, 1);
     if (bad) {
         amcik_motion_release(dst);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
@@ -671,6 +675,71 @@ void amcik_motion_touch_all(amcik_motion *m, const amcik_skeleton *sk)
             m->dirty[(size_t)f * (size_t)m->n_bones + (size_t)b] = sk->bones[b].n_dof > 0;
 }
 
+void amcik_motion_written_bone(const amcik_motion *m, const amcik_skeleton *sk, long f, int b,
+                               int precision, double *vals)
+{
+    const amcik_bone *bone = &sk->bones[b];
+    const double *v = amcik_motion_frame(m, f) + bone->chan_offset;
+    if (!amcik_motion_line_formatted(m, f, b)) {
+        memcpy(vals, v, (size_t)bone->n_dof * sizeof *vals);
+        return;
+    }
+    int d = amcik_motion_line_digits(m, f, b, precision);
+    for (int k = 0; k < bone->n_dof; k++)
+        vals[k] = amcik_round_g(v[k], d);
+}
+
+int amcik_motion_alloc_digits(amcik_motion *m, amcik_error *err)
+{
+    if (m->digits || m->n_frames == 0)
+        return AMCIK_OK;
+    if (alloc_array((void **)&m->digits, (size_t)m->n_frames, (size_t)m->n_bones, 1, 1))
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    return AMCIK_OK;
+}
+
+void amcik_motion_round_written(amcik_motion *m, const amcik_skeleton *sk, int precision)
+{
+    const size_t nb = (size_t)m->n_bones;
+    for (long f = 0; f < m->n_frames; f++)
+        for (int b = 0; b < sk->n_bones; b++) {
+            const amcik_bone *bone = &sk->bones[b];
+            if (bone->n_dof == 0 || !amcik_motion_line_formatted(m, f, b))
+                continue;
+            int d = amcik_motion_line_digits(m, f, b, precision);
+            double *v = amcik_motion_frame(m, f) + bone->chan_offset;
+            for (int k = 0; k < bone->n_dof; k++)
+                v[k] = amcik_round_g(v[k], d);
+            if (m->digits)
+                m->digits[(size_t)f * nb + (size_t)b] = (unsigned char)d;
+        }
+}
+
+void amcik_motion_set_bone_written(amcik_motion *m, const amcik_skeleton *sk, long f, int b,
+                                   const double *vals, int digits)
+{
+    const amcik_bone *bone = &sk->bones[b];
+    size_t i = (size_t)f * (size_t)m->n_bones + (size_t)b;
+    memcpy(amcik_motion_frame(m, f) + bone->chan_offset, vals, (size_t)bone->n_dof * sizeof *vals);
+    if (m->dirty)
+        m->dirty[i] = 1;
+    m->digits[i] = (unsigned char)digits;
+}
+
+void amcik_motion_copy_bone(amcik_motion *m, const amcik_motion *src, const amcik_skeleton *sk,
+                            long f, int b, int precision)
+{
+    size_t i = (size_t)f * (size_t)m->n_bones + (size_t)b;
+    amcik_motion_written_bone(src, sk, f, b, precision,
+                              amcik_motion_frame(m, f) + sk->bones[b].chan_offset);
+    if (m->dirty)
+        m->dirty[i] = src->dirty ? src->dirty[i] : 0;
+    if (m->digits)
+        m->digits[i] = amcik_motion_line_formatted(src, f, b)
+                           ? (unsigned char)amcik_motion_line_digits(src, f, b, precision)
+                           : 0;
+}
+
 long amcik_motion_find_frame(const amcik_motion *m, long num)
 {
     long lo = 0, hi = m->n_frames - 1;
@@ -702,6 +771,25 @@ static size_t format_line(char *buf, size_t cap, const amcik_bone *b, const doub
     return n < cap ? n : cap - 1;
 }
 
+/* The first value the writer would re-format that is not finite. */
+static int check_finite(const amcik_motion *m, const amcik_skeleton *sk, amcik_error *err)
+{
+    for (long f = 0; f < m->n_frames; f++)
+        for (int b = 0; b < sk->n_bones; b++) {
+            const amcik_bone *bone = &sk->bones[b];
+            if (bone->n_dof == 0 || !amcik_motion_line_formatted(m, f, b))
+                continue;
+            const double *v = amcik_motion_frame(m, f) + bone->chan_offset;
+            for (int k = 0; k < bone->n_dof; k++)
+                if (!isfinite(v[k]))
+                    return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
+                                      "frame %ld: bone '%s' channel %s is %s, which no AMC holds",
+                                      m->frame_number[f], bone->name,
+                                      amcik_channel_name(bone->dof[k]), isnan(v[k]) ? "NaN" : "infinite");
+        }
+    return AMCIK_OK;
+}
+
 int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int precision,
                     amcik_error *err)
 {
@@ -713,6 +801,9 @@ int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, 
         return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
                           "motion was read against another skeleton (%d bones, %d channels)",
                           m->n_bones, m->n_channels);
+    int rc = check_finite(m, sk, err);
+    if (rc)
+        return rc;
     /* name + 7 values of at most 24 characters each, with room to spare. */
     char line[AMCIK_NAME_MAX + AMCIK_MAX_DOF * 32 + 8];
     int ok = m->header_len == 0 || fwrite(m->header, 1, m->header_len, out) == m->header_len;
@@ -735,7 +826,8 @@ int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, 
                     continue;
                 }
                 size_t n = format_line(line, sizeof line, &sk->bones[b],
-                                       amcik_motion_frame(m, f) + sk->bones[b].chan_offset, precision);
+                                       amcik_motion_frame(m, f) + sk->bones[b].chan_offset,
+                                       amcik_motion_line_digits(m, f, b, precision));
                 ok = fwrite(line, 1, n, out) == n;
                 /* The source line's own ending and whatever follows it. */
                 const char *nlp = memchr(m->text + start, '\n', stop - start);
@@ -759,7 +851,8 @@ int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, 
                 if (bone->n_dof == 0)
                     continue;
                 size_t n = format_line(line, sizeof line, bone,
-                                       amcik_motion_frame(m, f) + bone->chan_offset, precision);
+                                       amcik_motion_frame(m, f) + bone->chan_offset,
+                                       amcik_motion_line_digits(m, f, b, precision));
                 line[n++] = '\n';
                 ok = fwrite(line, 1, n, out) == n;
             }

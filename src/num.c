@@ -132,12 +132,39 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
     return AMCIK_NUM_OK;
 }
 
+/* "%.*g" of x; the reading of it back, through amcik_scan_double(), into
+ * *back.  Returns the length, 0 when the digits carry x past DBL_MAX. */
+static size_t spell(char *buf, double x, int prec, double *back)
+{
+    int n = snprintf(buf, AMCIK_NUM_BUF, "%.*g", prec, x);
+    if (n <= 0)
+        return 0;
+    const char *stop;
+    if (amcik_scan_double(buf, buf + n, &stop, back) != AMCIK_NUM_OK)
+        return 0;
+    return (size_t)n;
+}
+
 size_t amcik_format_g(char *buf, double x, int prec)
 {
+    double back;
     if (x == 0)
         x = 0.0;   /* a negative zero is written "0" */
-    int n = snprintf(buf, AMCIK_NUM_BUF, "%.*g", prec, x);
-    return n > 0 ? (size_t)n : 0;
+    if (prec < 1)
+        prec = 1;
+    if (prec > 17)
+        prec = 17;
+    if (!(fabs(x) >= 1e308)) {
+        int n = snprintf(buf, AMCIK_NUM_BUF, "%.*g", prec, x);
+        return n > 0 ? (size_t)n : 0;
+    }
+    /* Near DBL_MAX few digits may round up past it ("1.8e+308" at 2), which
+     * no reader accepts: such a value gets the digits it needs (17 always
+     * suffice: they give x back exactly). */
+    size_t n;
+    while ((n = spell(buf, x, prec, &back)) == 0 && prec < 17)
+        prec++;
+    return n;
 }
 
 double amcik_round_g(double x, int prec)
@@ -148,7 +175,6 @@ double amcik_round_g(double x, int prec)
     size_t n = amcik_format_g(buf, x, prec);
     const char *stop;
     double v;
-    if (amcik_scan_double(buf, buf + n, &stop, &v) != AMCIK_NUM_OK)
-        return HUGE_VAL;   /* rounded past DBL_MAX: the caller must not write it */
+    amcik_scan_double(buf, buf + n, &stop, &v);
     return v;
 }

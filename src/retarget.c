@@ -88,8 +88,6 @@
 #include <string.h>
 #include <time.h>
 
-#define MAX_EFFECTORS 64   /* what amcik_solve_run() takes */
-
 void amcik_retarget_options_default(amcik_retarget_options *o)
 {
     memset(o, 0, sizeof *o);
@@ -174,6 +172,30 @@ int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *
             return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
                               "scale factor %g for bone '%s' is not a positive number", factor[b],
                               sk->bones[b].name);
+    /* A length past DBL_MAX would be written "inf", which no reader takes;
+     * and every rest-pose point must stay finite, which the root's distance
+     * plus the sum of the lengths bounds. */
+    double span = 0;
+    for (int k = 0; k < 3; k++) {
+        double v = sk->root_position[k] * factor[0];
+        if (!isfinite(v))
+            return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                              "scaling the root position (%g) by %g gives a number past the largest "
+                              "double", sk->root_position[k], factor[0]);
+        span = fmax(span, fabs(v));
+    }
+    for (int b = 1; b < sk->n_bones; b++) {
+        double v = sk->bones[b].length * factor[b];
+        if (!isfinite(v))
+            return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                              "scaling bone '%s' (length %g) by %g gives a length past the largest "
+                              "double", sk->bones[b].name, sk->bones[b].length, factor[b]);
+        span += v;
+    }
+    if (!isfinite(span))
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                          "the scaled skeleton would reach past the largest double (1.8e308) in its "
+                          "rest pose");
     for (int k = 0; k < 3; k++)
         sk->root_position[k] *= factor[0];
     for (int b = 1; b < sk->n_bones; b++)
@@ -727,10 +749,6 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
     int nf = rt->n_follow, nt = rt->n_feet, nc = sc->n_constraints;
     int ne = nf + 2 * nt + nc;
     long n = rt->naive.n_frames;
-    if (ne > MAX_EFFECTORS)
-        return amcik_fail(err, AMCIK_E_DATA, sc->path, 0, 0,
-                          "a retarget of %d follow effectors, %d feet and %d constraints needs "
-                          "%d effectors, more than %d", nf, nt, nc, ne, MAX_EFFECTORS);
     int rc = amcik_plan_alloc(&rt->plan1, ne, n, ds->n_channels, err);
     if (rc == AMCIK_OK && (rc = amcik_plan_alloc(&rt->plan, ne, n, ds->n_channels, err)))
         amcik_plan_release(&rt->plan1);
@@ -985,11 +1003,27 @@ static void effector_at(const amcik_plan *p, int i, const amcik_pose *pose, doub
         out[d] += pose->end[3 * e->bone + d];
 }
 
+/* The largest rotation-channel change of frame f from the naive copy
+ * (degrees): what the two passes changed together. */
+static double delta_from_naive(const amcik_retargeting *rt, const amcik_motion *out, long f)
+{
+    const amcik_skeleton *sk = rt->dst_sk;
+    const double *a = amcik_motion_frame(&rt->naive, f), *b = amcik_motion_frame(out, f);
+    double to_deg = rt->naive.angle_rad ? 180.0 / AMCIK_PI : 1.0, worst = 0;
+    for (int i = 0; i < sk->n_bones; i++)
+        for (int k = 0; k < sk->bones[i].n_dof; k++) {
+            int c = sk->bones[i].chan_offset + k, ch = sk->bones[i].dof[k];
+            if (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ)
+                worst = fmax(worst, fabs(b[c] - a[c]) * to_deg);
+        }
+    return worst;
+}
+
 /* Each frame's rows from the last pass that solved it; statistics of the
- * whole against the naive copy. */
+ * whole against the naive copy (as written, like out). */
 static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
-                 const amcik_solve_report *r2, const amcik_motion *out, amcik_solve_report *rep,
-                 amcik_error *err)
+                 const amcik_solve_report *r2, const amcik_motion *out, int precision,
+                 amcik_solve_report *rep, amcik_error *err)
 {
     const amcik_motion *nv = &rt->naive;
     int ne = rt->plan.n_eff;
@@ -1005,6 +1039,7 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
     double ang = amcik_motion_angle_scale(nv);
+    size_t nb = (size_t)out->n_bones;
     long i1 = 0, i2 = 0;
     for (long f = 0; f < nv->n_frames; f++) {
         long num = nv->frame_number[f], a1 = i1, a2 = i2;
@@ -1033,26 +1068,46 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
             continue;
         amcik_fk(rt->dst_sk, amcik_motion_frame(nv, f), ang, &pose);
         amcik_ik_status worst = AMCIK_IK_CONVERGED;
+        double delta = delta_from_naive(rt, out, f);
         for (long r = 0; r < k; r++) {
             amcik_solve_row *row = &rep->rows[rep->n_rows++];
-            double before[3], d2 = 0;
+            double before[3];
             *row = *pick[r];
             effector_at(&rt->plan, row->eff, &pose, before);
-            for (int d = 0; d < 3; d++)
-                d2 += (row->target[d] - before[d]) * (row->target[d] - before[d]);
-            row->error_before = sqrt(d2);
+            row->error_before = amcik_distance3(row->target, before);
+            row->max_delta_deg = delta;
             if (amcik_ik_status_severity(row->status) > amcik_ik_status_severity(worst))
                 worst = row->status;
         }
         rep->frames_solved++;
         rep->status_count[worst]++;
+        int more = 0;
+        for (size_t b = 0; b < nb && out->digits && !more; b++)
+            more = out->digits[(size_t)f * nb + b] > precision;
+        rep->frames_more_digits += more;
     }
     amcik_pose_release(&pose);
     free(pick);
     rep->frames = nv->n_frames;
+    rep->precision = precision;
     rep->max_extra_jump_deg = amcik_extra_jump(rt->dst_sk, nv, out, &rep->jump_frame,
                                                &rep->jump_bone, &rep->jump_dof);
     return AMCIK_OK;
+}
+
+/* The two passes' progress as one count: pass 2 goes on from where pass 1
+ * ended. */
+typedef struct relay {
+    amcik_progress_fn fn;
+    void *ctx;
+    long done;
+} relay;
+
+static void relay_progress(void *ctx, long done, long total)
+{
+    relay *r = ctx;
+    r->done = done;
+    r->fn(r->ctx, done, total);
 }
 
 int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, amcik_motion *out,
@@ -1066,20 +1121,36 @@ int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, am
     amcik_motion_init(out);
     if (rt->solved)
         return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "a retarget is solved only once");
+    int precision = o->precision ? o->precision : AMCIK_AMC_PRECISION;
+    if (precision < 1 || precision > 17)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "precision %d is not in 1..17", precision);
     rt->solved = 1;
-    int rc = amcik_solve_run(rt->dst_sk, &rt->plan1, &rt->naive, &m1, o, &r1, err);
+    /* The naive copy as it would be written: what pass 1 starts from and
+     * what the metrics compare with. */
+    amcik_motion_round_written(&rt->naive, rt->dst_sk, precision);
+    relay rl = {o->progress, o->progress_ctx, 0};
+    amcik_solve_options o1 = *o, o2 = *o;
+    if (o->progress) {
+        o1.progress = o2.progress = relay_progress;
+        o1.progress_ctx = o2.progress_ctx = &rl;
+        o1.progress_after = o->progress_after + rt->frames_pass2;   /* the pins; lifts come later */
+    }
+    int rc = amcik_solve_run(rt->dst_sk, &rt->plan1, &rt->naive, &m1, &o1, &r1, err);
     if (rc)
         return rc;
     rc = pass2_plan(rt, &m1, err);
+    o2.progress_before = rl.done;
     if (rc == AMCIK_OK && rt->frames_pass2 == 0) {
         *out = m1;   /* nothing to pin, lift or shift */
         amcik_motion_init(&m1);
+        if (o->progress)
+            o->progress(o->progress_ctx, rl.done, rl.done + o->progress_after);
     } else if (rc == AMCIK_OK) {
-        rc = amcik_solve_run(rt->dst_sk, &rt->plan, &m1, out, o, &r2, err);
+        rc = amcik_solve_run(rt->dst_sk, &rt->plan, &m1, out, &o2, &r2, err);
     }
     amcik_motion_release(&m1);
     if (rc == AMCIK_OK)
-        rc = merge(rt, &r1, &r2, out, rep, err);
+        rc = merge(rt, &r1, &r2, out, precision, rep, err);
     amcik_solve_report_release(&r1);
     amcik_solve_report_release(&r2);
     if (rc) {

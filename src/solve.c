@@ -13,8 +13,22 @@
  * where an effector dips below, added as a target at the floor and the frame
  * is solved again from its source, so a floor acts only where it would be
  * violated.
+ *
+ * Settling (solve.h): right after a frame's IK, in the same worker, its
+ * solution is rounded line by line to the output's digits (a line whose
+ * rounded values equal the source's, rounded the same way, stays the
+ * source's line), and the rounded pose is posed again: where an effector
+ * the IK called converged is now beyond the tolerance (or a rounded channel
+ * the solver moved has left its allowed interval, or a floor the solve left
+ * alone is now undercut by more than the tolerance), the frame's changed
+ * lines get one more digit and are rounded again, up to 17 digits, which
+ * give the IK's doubles back exactly and so always settle.  The rows are
+ * computed from the settled pose.  Nothing of the unrounded motion is kept
+ * beyond the frame.
  */
 #include "amcik/solve.h"
+#include "amcik/num.h"
+#include "amcik/rot.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -40,7 +54,10 @@ typedef struct solve_job {
     const unsigned char *todo; /* n_frames: frames this pass solves, or NULL: every frame */
     double *src_pos;           /* n_frames * n_eff * 3: source effector positions, once known */
     unsigned char *src_pos_known;  /* n_frames */
-    long progress_base, progress_total;
+    const unsigned char *work; /* n_frames: selected, with an active target (progress) */
+    int precision;             /* the output's digits, 1..17 */
+    int report;                /* this pass reports progress */
+    long progress_before, progress_total;
     atomic_long next;
     atomic_long done;
 } solve_job;
@@ -49,8 +66,14 @@ typedef struct worker {
     solve_job *job;
     int index;
     amcik_ik_problem ik;
-    double *chan;              /* n_channels */
-    double *pos_after;         /* n_eff * 3: effector positions of the result */
+    double *chan;              /* n_channels: the IK's result, then the settled pose */
+    double *sol;               /* n_channels: the IK's result while it is settled */
+    double *wsrc;              /* n_channels: the source frame as written */
+    double *pos_after;         /* n_eff * 3: effector positions of the settled pose */
+    unsigned char *changed;    /* n_bones: the settled line differs from the source's */
+    unsigned char *use_above;  /* n_eff: floors acting in this frame */
+    double *above_pos;         /* n_eff * 3: their targets */
+    long frames;               /* progress: frames of the chunk with something to solve */
     pthread_t thread;
 } worker;
 
@@ -129,45 +152,170 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     return 1;
 }
 
+/* The IK's solution w->sol rounded to digits, into w->chan: per bone line
+ * the source's written values where rounding both gives the same
+ * (changed[b] = 0), else the rounded solution.  Returns 0 when a rounded
+ * channel the solver moved left its allowed interval [min(lo, source),
+ * max(hi, source)]. */
+static int round_pose(worker *w, long f, int digits)
+{
+    const amcik_skeleton *sk = w->job->sk;
+    for (int b = 0; b < sk->n_bones; b++) {
+        const amcik_bone *bone = &sk->bones[b];
+        int off = bone->chan_offset, n = bone->n_dof;
+        const double *s = w->sol + off, *o = w->wsrc + off;
+        double *c = w->chan + off;
+        w->changed[b] = 0;
+        if (n == 0 || memcmp(s, o, (size_t)n * sizeof *s) == 0) {
+            memcpy(c, o, (size_t)n * sizeof *c);
+            continue;
+        }
+        int same = 1;
+        for (int k = 0; k < n; k++) {
+            c[k] = amcik_round_g(s[k], digits);
+            same &= amcik_round_g(o[k], digits) == c[k];
+        }
+        if (same)
+            memcpy(c, o, (size_t)n * sizeof *c);
+        w->changed[b] = (unsigned char)!same;
+    }
+    const amcik_ik_problem *ik = &w->ik;
+    if (!w->job->plan->opts.joint_limits)
+        return 1;
+    const double *src = amcik_motion_frame(w->job->src, f);
+    for (int j = 0; j < ik->n_var; j++) {
+        int ch = ik->var_chan[j];
+        if (!ik->var_on[j] || !w->changed[ik->var_bone[j]] || w->chan[ch] == w->sol[ch])
+            continue;
+        if (w->chan[ch] < fmin(ik->lo[j], src[ch]) || w->chan[ch] > fmax(ik->hi[j], src[ch]))
+            return 0;
+    }
+    return 1;
+}
+
+/* Rotation error (radians) of effector i at the pose just computed. */
+static double rot_error(const amcik_ik_problem *ik, int i)
+{
+    const amcik_ik_effector *e = &ik->eff[i];
+    double GT[9], Rt[9], v[3];
+    amcik_mat3_transpose(ik->pose.G + 9 * e->bone, GT);
+    amcik_mat3_mul(e->target_R, GT, Rt);
+    amcik_rot_log(Rt, v);
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+/* Poses w->chan into w->pos_after; whether it keeps what the IK achieved:
+ * every effector it called converged within the tolerance, and no floor
+ * that did not act undercut by more than it. */
+static int pose_holds(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
+{
+    const amcik_plan *plan = w->job->plan;
+    double tol = plan->opts.tolerance;
+    amcik_ik_effector_positions(&w->ik, w->chan, w->pos_after);
+    for (int i = 0; i < plan->n_eff; i++) {
+        const amcik_ik_effector *e = &w->ik.eff[i];
+        const double *p = w->pos_after + 3 * i;
+        if (e->active) {
+            if (r->eff_status[i] == AMCIK_IK_CONVERGED &&
+                (amcik_distance3(e->target, p) > tol || (e->orientation && rot_error(&w->ik, i) > tol)))
+                return 0;
+        } else if (plan->eff[i].above && !use_above[i] && effector_in_range(plan, f, i) &&
+                   p[1] < plan->eff[i].floor - tol) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Settles frame f (see the top of the file): w->chan becomes the pose as
+ * written, its lines go into the output, w->pos_after holds its effectors. */
+static void settle_frame(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
+{
+    solve_job *job = w->job;
+    const amcik_skeleton *sk = job->sk;
+    memcpy(w->sol, w->chan, (size_t)sk->n_channels * sizeof *w->sol);
+    for (int b = 0; b < sk->n_bones; b++)
+        if (sk->bones[b].n_dof)
+            amcik_motion_written_bone(job->src, sk, f, b, job->precision,
+                                      w->wsrc + sk->bones[b].chan_offset);
+    int digits = job->precision;
+    for (;; digits++) {
+        int inside = round_pose(w, f, digits);
+        if ((pose_holds(w, f, r, use_above) && inside) || digits >= 17)
+            break;
+    }
+    for (int b = 0; b < sk->n_bones; b++) {
+        if (!sk->bones[b].n_dof)
+            continue;
+        if (w->changed[b])
+            amcik_motion_set_bone_written(job->out, sk, f, b, w->chan + sk->bones[b].chan_offset,
+                                          digits);
+        else
+            amcik_motion_copy_bone(job->out, job->src, sk, f, b, job->precision);
+    }
+}
+
+/* What the written frame changed: the largest rotation-channel change from
+ * the source (degrees) and the moved channels that sit on a bound of their
+ * allowed interval. */
+static void written_change(const worker *w, long f, double *max_delta_deg, int *at_limits)
+{
+    const solve_job *job = w->job;
+    const amcik_skeleton *sk = job->sk;
+    const amcik_ik_problem *ik = &w->ik;
+    const double *src = amcik_motion_frame(job->src, f);
+    double to_deg = job->src->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    *max_delta_deg = 0;
+    *at_limits = 0;
+    for (int b = 0; b < sk->n_bones; b++) {
+        const amcik_bone *bone = &sk->bones[b];
+        for (int k = 0; k < bone->n_dof; k++) {
+            int c = bone->chan_offset + k;
+            if (bone->dof[k] >= AMCIK_CH_RX && bone->dof[k] <= AMCIK_CH_RZ)
+                *max_delta_deg = fmax(*max_delta_deg, fabs(w->chan[c] - w->wsrc[c]) * to_deg);
+        }
+    }
+    if (!job->plan->opts.joint_limits)
+        return;
+    for (int j = 0; j < ik->n_var; j++) {
+        int c = ik->var_chan[j];
+        double v = w->chan[c], lo = fmin(ik->lo[j], src[c]), hi = fmax(ik->hi[j], src[c]);
+        *at_limits += v != src[c] && isfinite(v) && (v == lo || v == hi);
+    }
+}
+
 static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
 {
     solve_job *job = w->job;
     const amcik_plan *plan = job->plan;
+    settle_frame(w, f, r, use_above);
     double *pos_before = job->src_pos + (size_t)f * plan->n_eff * 3;
     if (!job->src_pos_known[f]) {
-        amcik_ik_effector_positions(&w->ik, amcik_motion_frame(job->src, f), pos_before);
+        amcik_ik_effector_positions(&w->ik, w->wsrc, pos_before);
         job->src_pos_known[f] = 1;
     }
-    amcik_ik_effector_positions(&w->ik, w->chan, w->pos_after);
+    double max_delta;
+    int at_limits;
+    written_change(w, f, &max_delta, &at_limits);
     for (int i = 0; i < plan->n_eff; i++) {
         amcik_ik_effector *e = &w->ik.eff[i];
         if (!e->active || (plan->eff[i].above && !use_above[i]))
             continue;
         size_t slot = (size_t)f * plan->n_eff + i;
         amcik_solve_row *row = &job->rows[slot];
-        const double *before = pos_before + 3 * i;
-        double d2b = 0, d2a = 0;
         memcpy(row->achieved, w->pos_after + 3 * i, sizeof row->achieved);
-        for (int d = 0; d < 3; d++) {
-            row->target[d] = e->target[d];
-            d2b += (e->target[d] - before[d]) * (e->target[d] - before[d]);
-            d2a += (e->target[d] - row->achieved[d]) * (e->target[d] - row->achieved[d]);
-        }
+        memcpy(row->target, e->target, sizeof row->target);
         row->frame = job->src->frame_number[f];
         row->eff = i;
-        row->error_before = sqrt(d2b);
-        row->error_after = sqrt(d2a);
+        row->error_before = amcik_distance3(e->target, pos_before + 3 * i);
+        row->error_after = amcik_distance3(e->target, row->achieved);
         row->iterations = r->eff_iterations[i];
         row->status = r->eff_status[i];
-        row->at_limits = r->at_limits;
-        row->max_delta_deg = r->max_delta_deg;
+        row->at_limits = at_limits;
+        row->max_delta_deg = max_delta;
         job->row_used[slot] = 1;
     }
     job->frame_status[f] = (signed char)r->status;
-    const amcik_skeleton *sk = job->sk;
-    for (int b = 0; b < sk->n_bones; b++)
-        if (sk->bones[b].n_dof)
-            amcik_motion_set_bone(job->out, sk, f, b, w->chan + sk->bones[b].chan_offset);
 }
 
 static void *work(void *arg)
@@ -175,48 +323,66 @@ static void *work(void *arg)
     worker *w = arg;
     solve_job *job = w->job;
     long n = job->src->n_frames;
-    unsigned char use_above[64];
-    double above_pos[64 * 3];
     for (;;) {
         long f0 = atomic_fetch_add(&job->next, CHUNK);
         if (f0 >= n)
             break;
-        long f1 = f0 + CHUNK < n ? f0 + CHUNK : n;
+        long f1 = f0 + CHUNK < n ? f0 + CHUNK : n, counted = 0;
         for (long f = f0; f < f1; f++) {
             if (job->o->frames && !amcik_frameset_contains(job->o->frames, job->src->frame_number[f]))
                 continue;
             if (job->todo && !job->todo[f])
                 continue;
+            counted += job->work[f];
             const amcik_ik_result *r = NULL;
-            if (solve_frame(w, f, &r, use_above, above_pos) && r)
-                record_frame(w, f, r, use_above);
+            if (solve_frame(w, f, &r, w->use_above, w->above_pos) && r)
+                record_frame(w, f, r, w->use_above);
         }
-        long done = atomic_fetch_add(&job->done, f1 - f0) + (f1 - f0);
-        if (w->index == 0 && job->o->progress)
-            job->o->progress(job->o->progress_ctx, job->progress_base + done, job->progress_total);
+        long done = atomic_fetch_add(&job->done, counted) + counted;
+        if (w->index == 0 && job->report && job->o->progress)
+            job->o->progress(job->o->progress_ctx, job->progress_before + done, job->progress_total);
     }
     return NULL;
+}
+
+static void worker_release(worker *w)
+{
+    amcik_ik_problem_release(&w->ik);
+    free(w->chan);
+    free(w->sol);
+    free(w->wsrc);
+    free(w->pos_after);
+    free(w->changed);
+    free(w->use_above);
+    free(w->above_pos);
+    memset(w, 0, sizeof *w);
 }
 
 static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
 {
     const amcik_plan *plan = job->plan;
     const amcik_skeleton *sk = job->sk;
+    size_t nc = (size_t)sk->n_channels, ne = (size_t)(plan->n_eff > 0 ? plan->n_eff : 1);
     memset(w, 0, sizeof *w);
     w->job = job;
     w->index = index;
-    unsigned char *movable = calloc((size_t)sk->n_channels, 1);
-    amcik_ik_effector *eff = calloc((size_t)(plan->n_eff > 0 ? plan->n_eff : 1), sizeof *eff);
-    w->chan = malloc((size_t)sk->n_channels * sizeof *w->chan);
-    w->pos_after = malloc((size_t)(plan->n_eff > 0 ? plan->n_eff : 1) * 3 * sizeof(double));
-    if (!movable || !eff || !w->chan || !w->pos_after) {
+    unsigned char *movable = calloc(nc, 1);
+    amcik_ik_effector *eff = calloc(ne, sizeof *eff);
+    w->chan = malloc(nc * sizeof *w->chan);
+    w->sol = malloc(nc * sizeof *w->sol);
+    w->wsrc = malloc(nc * sizeof *w->wsrc);
+    w->pos_after = malloc(ne * 3 * sizeof *w->pos_after);
+    w->changed = malloc((size_t)sk->n_bones);
+    w->use_above = calloc(ne, 1);
+    w->above_pos = calloc(ne * 3, sizeof *w->above_pos);
+    if (!movable || !eff || !w->chan || !w->sol || !w->wsrc || !w->pos_after || !w->changed ||
+        !w->use_above || !w->above_pos) {
         free(movable);
         free(eff);
-        free(w->chan);
-        free(w->pos_after);
+        worker_release(w);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
-    for (int c = 0; c < sk->n_channels; c++) {
+    for (size_t c = 0; c < nc; c++) {
         movable[c] = plan->root_mask[c];
         for (int i = 0; i < plan->n_eff; i++)
             movable[c] |= plan->eff[i].chain[c];
@@ -230,20 +396,9 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     int rc = amcik_ik_problem_init(&w->ik, sk, plan->n_eff, eff, movable, job->src->angle_rad, err);
     free(movable);
     free(eff);
-    if (rc) {
-        free(w->chan);
-        free(w->pos_after);
-        w->chan = NULL;
-        w->pos_after = NULL;
-    }
+    if (rc)
+        worker_release(w);
     return rc;
-}
-
-static void worker_release(worker *w)
-{
-    amcik_ik_problem_release(&w->ik);
-    free(w->chan);
-    free(w->pos_after);
 }
 
 void amcik_solve_report_release(amcik_solve_report *r)
@@ -257,7 +412,7 @@ void amcik_solve_report_release(amcik_solve_report *r)
 double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
                         long *frame, int *bone, int *dof)
 {
-    double worst = 0, to_deg = amcik_motion_angle_scale(a) * (180.0 / 3.14159265358979323846);
+    double worst = 0, to_deg = a->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
     *frame = 0;
     *bone = *dof = -1;
     for (long f = 1; f < a->n_frames && f < b->n_frames; f++) {
@@ -355,28 +510,39 @@ static void coherent_starts(const solve_job *job, const amcik_motion *first, int
     }
 }
 
+/* What keep_better() may have to put back: the previous pass's output
+ * (values as written, dirty marks and digits) and its rows. */
+typedef struct pass_result {
+    double *values;            /* n_frames * n_channels */
+    unsigned char *dirty;      /* n_frames * n_bones, or NULL when out has none */
+    unsigned char *digits;     /* likewise */
+    signed char *status;       /* n_frames */
+    amcik_solve_row *rows;     /* n_frames * n_eff */
+    unsigned char *used;
+} pass_result;
 
 /* After a coherence pass: frames it did not solve, and frames it made
  * worse, keep the previous pass's result. */
-static void keep_better(solve_job *job, const double *prev, const signed char *status1,
-                        const amcik_solve_row *rows1, const unsigned char *used1)
+static void keep_better(solve_job *job, const pass_result *prev)
 {
-    const amcik_skeleton *sk = job->sk;
-    int ne = job->plan->n_eff;
+    amcik_motion *out = job->out;
+    size_t ne = (size_t)job->plan->n_eff, nc = (size_t)out->n_channels, nb = (size_t)out->n_bones;
     for (long f = 0; f < job->src->n_frames; f++) {
-        if (status1[f] < 0)
+        if (prev->status[f] < 0)
             continue;
         if (job->todo[f] && amcik_ik_status_severity(job->frame_status[f]) <=
-                               amcik_ik_status_severity(status1[f]))
+                               amcik_ik_status_severity(prev->status[f]))
             continue;
-        if (job->todo[f])
-            for (int b = 0; b < sk->n_bones; b++)
-                if (sk->bones[b].n_dof)
-                    amcik_motion_set_bone(job->out, sk, f, b,
-                                          prev + (size_t)f * sk->n_channels + sk->bones[b].chan_offset);
-        memcpy(job->rows + (size_t)f * ne, rows1 + (size_t)f * ne, (size_t)ne * sizeof *rows1);
-        memcpy(job->row_used + (size_t)f * ne, used1 + (size_t)f * ne, (size_t)ne);
-        job->frame_status[f] = status1[f];
+        if (job->todo[f]) {
+            memcpy(amcik_motion_frame(out, f), prev->values + (size_t)f * nc, nc * sizeof(double));
+            if (prev->dirty)
+                memcpy(out->dirty + (size_t)f * nb, prev->dirty + (size_t)f * nb, nb);
+            if (prev->digits)
+                memcpy(out->digits + (size_t)f * nb, prev->digits + (size_t)f * nb, nb);
+        }
+        memcpy(job->rows + (size_t)f * ne, prev->rows + (size_t)f * ne, ne * sizeof *prev->rows);
+        memcpy(job->row_used + (size_t)f * ne, prev->used + (size_t)f * ne, ne);
+        job->frame_status[f] = prev->status[f];
     }
 }
 
@@ -389,7 +555,7 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
     const amcik_skeleton *sk = job->sk;
     const amcik_motion *src = job->src;
     long n = src->n_frames, count = 0;
-    double to_deg = amcik_motion_angle_scale(src) * (180.0 / 3.14159265358979323846);
+    double to_deg = src->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
     memset(todo, 0, (size_t)(n > 0 ? n : 1));
     for (long f = 1; f < n; f++) {
         if (job->frame_status[f] < 0 && job->frame_status[f - 1] < 0)
@@ -405,8 +571,10 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
             }
         if (!rough)
             continue;
-        for (long g = f - radius; g < f + radius; g++)
-            if (g >= 0 && g < n && job->frame_status[g] >= 0 && !todo[g]) {
+        /* The window clamped to the motion: a radius far beyond it costs nothing. */
+        long g0 = f - radius > 0 ? f - radius : 0, g1 = f + radius < n ? f + radius : n;
+        for (long g = g0; g < g1; g++)
+            if (job->frame_status[g] >= 0 && !todo[g]) {
                 todo[g] = 1;
                 count++;
             }
@@ -421,49 +589,113 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
  * its limit would otherwise make the output jump where the source does not).
  * Each pass depends only on the previous pass's complete result, so the
  * output is still the same for any thread count.  Re-solved frames are reset
- * to the source first, so only lines this pass changes are dirty. */
-static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion *out,
+ * to the source first, so only lines this pass changes are dirty.  *rough
+ * says whether there was anything to do (else the later passes have
+ * nothing either). */
+static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion *out, long *rough,
                           amcik_error *err)
 {
+    const amcik_skeleton *sk = job->sk;
     size_t n = (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1);
     size_t slots = n * (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1);
-    int nc = job->sk->n_channels;
-    size_t values = n * (size_t)nc;
-    double *start = malloc(values * sizeof *start), *prev = malloc(values * sizeof *prev);
-    signed char *status1 = malloc(n);
-    amcik_solve_row *rows1 = malloc(slots * sizeof *rows1);
-    unsigned char *used1 = malloc(slots), *todo = malloc(n);
+    size_t values = n * (size_t)sk->n_channels, lines = n * (size_t)out->n_bones;
+    pass_result prev;
+    double *start = malloc(values * sizeof *start);
+    prev.values = malloc(values * sizeof *prev.values);
+    prev.dirty = out->dirty ? malloc(lines) : NULL;
+    prev.digits = out->digits ? malloc(lines) : NULL;
+    prev.status = malloc(n);
+    prev.rows = malloc(slots * sizeof *prev.rows);
+    prev.used = malloc(slots);
+    unsigned char *todo = malloc(n);
     int rc = AMCIK_OK;
-    if (!start || !prev || !status1 || !rows1 || !used1 || !todo) {
+    *rough = 0;
+    if (!start || !prev.values || (out->dirty && !prev.dirty) || (out->digits && !prev.digits) ||
+        !prev.status || !prev.rows || !prev.used || !todo) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    } else if (rough_frames(job, out, job->plan->coherence, todo) > 0) {
+    } else if ((*rough = rough_frames(job, out, job->plan->coherence, todo)) > 0) {
         coherent_starts(job, out, job->plan->coherence, start);
-        memcpy(prev, out->values, values * sizeof *prev);
-        memcpy(status1, job->frame_status, n);
-        memcpy(rows1, job->rows, slots * sizeof *rows1);
-        memcpy(used1, job->row_used, slots);
+        memcpy(prev.values, out->values, values * sizeof *prev.values);
+        if (prev.dirty)
+            memcpy(prev.dirty, out->dirty, lines);
+        if (prev.digits)
+            memcpy(prev.digits, out->digits, lines);
+        memcpy(prev.status, job->frame_status, n);
+        memcpy(prev.rows, job->rows, slots * sizeof *prev.rows);
+        memcpy(prev.used, job->row_used, slots);
         for (long f = 0; f < job->src->n_frames; f++)
-            if (todo[f]) {
-                memcpy(amcik_motion_frame(out, f), amcik_motion_frame(job->src, f),
-                       (size_t)nc * sizeof(double));
-                if (out->dirty)   /* NULL for a motion built in memory */
-                    memset(out->dirty + (size_t)f * (size_t)out->n_bones, 0, (size_t)out->n_bones);
-            }
+            if (todo[f])
+                for (int b = 0; b < sk->n_bones; b++)
+                    if (sk->bones[b].n_dof)
+                        amcik_motion_copy_bone(out, job->src, sk, f, b, job->precision);
         job->start = start;
         job->todo = todo;
-        job->progress_base += job->src->n_frames;
+        job->report = 0;
         run_pass(job, ws, threads);
-        keep_better(job, prev, status1, rows1, used1);
+        keep_better(job, &prev);
         job->start = NULL;
         job->todo = NULL;
     }
     free(start);
-    free(prev);
-    free(status1);
-    free(rows1);
-    free(used1);
+    free(prev.values);
+    free(prev.dirty);
+    free(prev.digits);
+    free(prev.status);
+    free(prev.rows);
+    free(prev.used);
     free(todo);
     return rc;
+}
+
+double amcik_distance3(const double a[3], const double b[3])
+{
+    double d[3], big = 0;
+    for (int k = 0; k < 3; k++) {
+        /* Halved first, so that the difference of two huge values stays finite. */
+        d[k] = a[k] / 2 - b[k] / 2;
+        big = fmax(big, fabs(d[k]));
+    }
+    if (big == 0 || !isfinite(big))
+        return big * 2;   /* 0, or the infinity or NaN of a point that is not finite */
+    double sum = 0;
+    for (int k = 0; k < 3; k++) {
+        double q = d[k] / big;
+        sum += q * q;
+    }
+    return 2 * big * sqrt(sum);
+}
+
+/* Frames selected by o->frames with an active target: the progress count. */
+static long frames_to_solve(const amcik_plan *plan, const amcik_motion *src,
+                            const amcik_solve_options *o, unsigned char *work)
+{
+    long count = 0;
+    for (long f = 0; f < src->n_frames; f++) {
+        work[f] = 0;
+        if (o->frames && !amcik_frameset_contains(o->frames, src->frame_number[f]))
+            continue;
+        for (int i = 0; i < plan->n_eff && !work[f]; i++)
+            work[f] = effector_in_range(plan, f, i);
+        count += work[f];
+    }
+    return count;
+}
+
+/* Solved frames some of whose changed lines got more than the precision. */
+static long more_digits(const solve_job *job)
+{
+    const amcik_motion *out = job->out;
+    long count = 0;
+    size_t nb = (size_t)out->n_bones;
+    for (long f = 0; f < out->n_frames && out->digits; f++) {
+        if (job->frame_status[f] < 0)
+            continue;
+        int more = 0;
+        for (size_t b = 0; b < nb && !more; b++)
+            more = out->digits[(size_t)f * nb + b] > job->precision;
+        count += more;
+    }
+    return count;
 }
 
 int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
@@ -472,13 +704,21 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
 {
     double t0 = now_seconds();
     memset(rep, 0, sizeof *rep);
-    if (plan->n_eff > 64)
-        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "at most 64 constraints, not %d", plan->n_eff);
+    int precision = o->precision ? o->precision : AMCIK_AMC_PRECISION;
+    if (precision < 1 || precision > 17)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "precision %d is not in 1..17", precision);
     int rc = amcik_motion_copy(out, src, err);
-    if (rc)
+    if (rc == AMCIK_OK)
+        rc = amcik_motion_alloc_digits(out, err);
+    if (rc) {
+        amcik_motion_release(out);
         return rc;
+    }
+    /* From here on out holds the values the file will have. */
+    amcik_motion_round_written(out, sk, precision);
     int threads = o->threads < 1 ? 1 : o->threads;
-    size_t slots = (size_t)(src->n_frames > 0 ? src->n_frames : 1) * (size_t)(plan->n_eff > 0 ? plan->n_eff : 1);
+    size_t n1 = (size_t)(src->n_frames > 0 ? src->n_frames : 1);
+    size_t slots = n1 * (size_t)(plan->n_eff > 0 ? plan->n_eff : 1);
     solve_job job;
     memset(&job, 0, sizeof job);
     job.sk = sk;
@@ -486,17 +726,24 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job.src = src;
     job.out = out;
     job.o = o;
-    job.progress_total = src->n_frames * (plan->coherence > 0 ? 1 + plan->coherence_passes : 1);
+    job.precision = precision;
+    job.report = 1;
     job.rows = calloc(slots, sizeof *job.rows);   /* zeroed padding: rows compare with memcmp */
     job.row_used = calloc(slots, 1);
-    job.frame_status = malloc((size_t)(src->n_frames > 0 ? src->n_frames : 1));
+    job.frame_status = malloc(n1);
     job.src_pos = malloc(slots * 3 * sizeof *job.src_pos);
-    job.src_pos_known = calloc((size_t)(src->n_frames > 0 ? src->n_frames : 1), 1);
+    job.src_pos_known = calloc(n1, 1);
+    unsigned char *work_frames = malloc(n1);
     worker *ws = calloc((size_t)threads, sizeof *ws);
-    if (!job.rows || !job.row_used || !job.frame_status || !job.src_pos || !job.src_pos_known || !ws) {
+    if (!job.rows || !job.row_used || !job.frame_status || !job.src_pos || !job.src_pos_known ||
+        !work_frames || !ws) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
+    long count = frames_to_solve(plan, src, o, work_frames);
+    job.work = work_frames;
+    job.progress_before = o->progress_before;
+    job.progress_total = o->progress_before + count + o->progress_after;
     atomic_init(&job.next, 0);
     atomic_init(&job.done, 0);
     int started = 0;
@@ -505,10 +752,14 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         if (rc == AMCIK_OK)
             started++;
     }
-    if (rc == AMCIK_OK)
+    if (rc == AMCIK_OK) {
         run_pass(&job, ws, threads);
-    for (int k = 0; rc == AMCIK_OK && plan->coherence > 0 && k < plan->coherence_passes; k++)
-        rc = coherence_pass(&job, ws, threads, out, err);
+        if (o->progress)
+            o->progress(o->progress_ctx, job.progress_before + count, job.progress_total);
+    }
+    long rough = 1;
+    for (int k = 0; rc == AMCIK_OK && rough && plan->coherence > 0 && k < plan->coherence_passes; k++)
+        rc = coherence_pass(&job, ws, threads, out, &rough, err);
     for (int t = 0; t < started; t++)
         worker_release(&ws[t]);
     if (rc == AMCIK_OK)
@@ -522,6 +773,8 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
             }
         rep->max_extra_jump_deg = amcik_extra_jump(sk, src, out, &rep->jump_frame, &rep->jump_bone,
                                                    &rep->jump_dof);
+        rep->precision = precision;
+        rep->frames_more_digits = more_digits(&job);
         rep->wall_seconds = now_seconds() - t0;
     }
 done:
@@ -530,6 +783,7 @@ done:
     free(job.frame_status);
     free(job.src_pos);
     free(job.src_pos_known);
+    free(work_frames);
     free(ws);
     if (rc) {
         amcik_solve_report_release(rep);

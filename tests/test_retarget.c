@@ -20,6 +20,7 @@
 #include "amcik/amc.h"
 #include "amcik/asf.h"
 #include "amcik/fk.h"
+#include "amcik/num.h"
 #include "amcik/retarget.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
@@ -150,7 +151,7 @@ static void retarget(run *r, const amcik_skeleton *src_sk, const amcik_motion *s
     o.source_skeleton = "biped.asf";
     o.target_skeleton = "target.asf";
     o.producer = "amcik test";
-    amcik_solve_options so = {threads, NULL, NULL, NULL};
+    amcik_solve_options so = {.threads = threads};
     if (amcik_retarget_prepare(&r->rt, src_sk, src, dst_sk, sc, &o, &err) != AMCIK_OK ||
         amcik_retarget_solve(&r->rt, &so, &r->out, &r->rep, &err) != AMCIK_OK ||
         amcik_retarget_evaluate(&r->rt, &r->out, &r->rep, &r->m, &err) != AMCIK_OK) {
@@ -309,15 +310,25 @@ static void test_identity(void **state)
     retarget(&r, &sk, &src, &sk, &sc, 2);
     assert_near(r.rt.root_scale, 1.0, 0);
     assert_true(r.rt.contacts.n >= 6);   /* 4 planted phases per foot, minus the clip's edges */
+    /* Unchanged as written: every value the source's at 6 digits, give or
+     * take what the solver moved below the tolerance. */
     double worst = 0;
-    for (size_t i = 0; i < (size_t)FRAMES * (size_t)sk.n_channels; i++)
-        worst = fmax(worst, fabs(r.out.values[i] - src.values[i]));
+    long same = 0, n_values = (long)FRAMES * sk.n_channels;
+    for (long i = 0; i < n_values; i++) {
+        worst = fmax(worst, fabs(r.out.values[i] - amcik_round_g(src.values[i], 6)));
+        same += r.out.values[i] == amcik_round_g(src.values[i], 6);
+    }
     assert_true(worst < 1e-6);
+    assert_true(same >= n_values * 9 / 10);
     /* Every effector already where it should be: the solver's tolerance. */
     for (long k = 0; k < r.rep.n_rows; k++)
         assert_true(r.rep.rows[k].error_after <= 1e-4);
-    assert_near(r.m.skate_total_result, 0, 1e-6);
-    assert_near(r.m.penetration_max_result, 0, 1e-9);
+    /* The figures are the written file's: the source rounded to 6 digits
+     * moves the planted feet by a few 1e-5 a frame, in the naive copy as in
+     * the result, which keeps it. */
+    assert_near(r.m.skate_total_result, r.m.skate_total_naive, 1e-9);
+    assert_true(r.m.skate_total_result < 5e-3);
+    assert_near(r.m.penetration_max_result, 0, 1e-4);
     assert_near(r.m.max_extra_jump_deg, 0, 1e-6);
     assert_near(r.m.within_min, 1, 0);
     assert_near(r.rt.root_shift_max, 0, 0);
@@ -404,7 +415,8 @@ static void test_short_legs(void **state)
     double want = 0;
     for (int k = 0; k < r.rt.contacts.n; k++)
         want += (s - 0.8) * (STEP / 60.0) * (double)(r.rt.contacts.c[k].last - r.rt.contacts.c[k].first);
-    assert_near(r.m.skate_total_naive, want, 1e-6);
+    /* Give or take the naive copy's rounding to 6 digits, as written. */
+    assert_near(r.m.skate_total_naive, want, 2e-4);
     assert_true(r.m.skate_cut >= 0.99);
     assert_true(r.m.penetration_max_result <= 1e-3);
     assert_true(r.m.within_min >= 0.99);
@@ -530,7 +542,7 @@ static void test_threads_and_reports(void **state)
     /* A retarget is solved once. */
     amcik_motion again;
     amcik_solve_report rep;
-    amcik_solve_options so = {1, NULL, NULL, NULL};
+    amcik_solve_options so = {.threads = 1};
     assert_int_equal(amcik_retarget_solve(&r1.rt, &so, &again, &rep, &err), AMCIK_E_ARG);
     run_release(&r1);
     run_release(&r4);

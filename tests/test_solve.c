@@ -64,7 +64,7 @@ static void solve_text(const amcik_skeleton *sk, const amcik_motion *src, const 
     assert_int_equal(rc, AMCIK_OK);
     assert_int_equal(amcik_script_check_motion(&r->sc, src, &err), AMCIK_OK);
     assert_int_equal(amcik_plan_from_script(&r->plan, sk, &r->sc, src, &err), AMCIK_OK);
-    amcik_solve_options so = {threads, NULL, NULL, NULL};
+    amcik_solve_options so = {.threads = threads};
     assert_int_equal(amcik_solve_run(sk, &r->plan, src, &r->out, &so, &r->rep, &err), AMCIK_OK);
 }
 

@@ -12,9 +12,11 @@
  * byte for byte (CRLF, odd number spellings like -6.12195e-015 and bone line
  * order included).  A bone line whose values were changed through
  * amcik_motion_set_bone() is marked dirty and written as
- * "name v1 v2 ..." with each value printed by "%.*g" at the writer's
- * precision (default AMCIK_AMC_PRECISION significant digits, as CMU files),
- * keeping the source line's own line ending.  A motion built in memory (no
+ * "name v1 v2 ..." with each value printed by amcik_format_g() at the
+ * line's digits (m->digits) or the writer's precision (default
+ * AMCIK_AMC_PRECISION significant digits, as CMU files), keeping the source
+ * line's own line ending.  Only finite values are written: the writer
+ * refuses a motion holding an infinity or a NaN.  A motion built in memory (no
  * source text) is written in the skeleton's bone order.
  *
  * Angle units: values are in the file's unit.  ":RADIANS" or ":DEGREES" in
@@ -29,8 +31,8 @@
  * re-formatted value that is a negative zero is written "0".
  *
  * Memory: the text (1x the file) plus 8 bytes per value, 6 per bone line,
- * 16 per frame and 1 per bone and frame (dirty): about 1.9x the file for
- * CMU motions.  amcik_motion_set_bone() touches frame f's data only, so
+ * 16 per frame and 1 per bone and frame (dirty; a solved motion 1 more,
+ * digits): about 1.9x the file for CMU motions.  amcik_motion_set_bone() touches frame f's data only, so
  * threads may edit distinct frames at once.
  */
 #ifndef AMCIK_AMC_H
@@ -62,6 +64,13 @@ typedef struct amcik_motion {
     uint32_t *line_off;      /* n_frames * n_lines: start of each bone line, from frame_off[f] */
     uint16_t *line_bone;     /* n_frames * n_lines: bone index of each line, in source order */
     unsigned char *dirty;    /* n_frames * n_bones: 1 when the bone's line must be re-formatted */
+
+    /* n_frames * n_bones, or NULL: the significant digits a re-formatted
+     * line is written with, 0 for the writer's precision.  The solver
+     * records here the digits it rounded each changed line to
+     * (amcik_motion_set_bone_written), so the file says exactly what it
+     * measured. */
+    unsigned char *digits;
 } amcik_motion;
 
 void amcik_motion_init(amcik_motion *m);
@@ -113,11 +122,62 @@ void amcik_motion_set_bone(amcik_motion *m, const amcik_skeleton *sk, long f, in
  * of them (a normaliser: amcik cat --precision). */
 void amcik_motion_touch_all(amcik_motion *m, const amcik_skeleton *sk);
 
+/* ---- The motion as written --------------------------------------------
+ * amcik_amc_write(m, sk, out, precision) copies a clean line of a motion
+ * read from text byte for byte (a reader finds exactly m's values there)
+ * and re-formats every other line (all lines of a motion built in memory)
+ * with its digits: m->digits of the line, else precision.  A reader finds
+ * amcik_round_g(v, digits) there.  These calls let a solver compute its
+ * figures from those values, not from the unrounded ones. */
+
+/* Whether the writer re-formats the line of bone b in frame f. */
+static inline int amcik_motion_line_formatted(const amcik_motion *m, long f, int b)
+{
+    return !m->text || (m->dirty && m->dirty[(size_t)f * (size_t)m->n_bones + (size_t)b]);
+}
+
+/* The digits the writer gives that line when it re-formats it (precision 0
+ * means AMCIK_AMC_PRECISION). */
+static inline int amcik_motion_line_digits(const amcik_motion *m, long f, int b, int precision)
+{
+    int d = m->digits ? m->digits[(size_t)f * (size_t)m->n_bones + (size_t)b] : 0;
+    return d ? d : precision ? precision : AMCIK_AMC_PRECISION;
+}
+
+/* The values (bones[b].n_dof) a reader of the written file finds on bone
+ * b's line of frame f. */
+void amcik_motion_written_bone(const amcik_motion *m, const amcik_skeleton *sk, long f, int b,
+                               int precision, double *vals);
+
+/* Allocates m->digits (all 0) unless it exists: before any call of
+ * amcik_motion_set_bone_written, which allocates nothing. */
+int amcik_motion_alloc_digits(amcik_motion *m, amcik_error *err);
+
+/* Rounds every line the writer re-formats to the value written there, in
+ * place, recording its digits when m->digits exists: afterwards m's values
+ * are the written file's. */
+void amcik_motion_round_written(amcik_motion *m, const amcik_skeleton *sk, int precision);
+
+/* Sets bone b's line of frame f to vals, which must be values as written
+ * with digits significant digits (amcik_round_g(x, digits)), marks it dirty
+ * and records digits (m->digits must exist). */
+void amcik_motion_set_bone_written(amcik_motion *m, const amcik_skeleton *sk, long f, int b,
+                                   const double *vals, int digits);
+
+/* Makes bone b's line of frame f of m what it is in src (m a copy of src,
+ * or of a motion with the same frames): src's values as written at
+ * precision, its dirty mark and its digits, so that the line is written as
+ * src's is (byte for byte when src's line is a clean source line). */
+void amcik_motion_copy_bone(amcik_motion *m, const amcik_motion *src, const amcik_skeleton *sk,
+                            long f, int b, int precision);
+
 /* Index of the frame with AMC frame number num, or -1. */
 long amcik_motion_find_frame(const amcik_motion *m, long num);
 
 /* Writes the motion.  precision is the number of significant digits of
- * re-formatted values (1..17; 0 means AMCIK_AMC_PRECISION). */
+ * re-formatted values on lines without digits of their own (1..17; 0 means
+ * AMCIK_AMC_PRECISION).  AMCIK_E_DATA, before anything is written, when
+ * a value to re-format is not finite. */
 int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out,
                     int precision, amcik_error *err);
 

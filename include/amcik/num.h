@@ -37,13 +37,16 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
 
 /* Writes x with prec significant digits (1..17) in the "%.*g" spelling into
  * buf (AMCIK_NUM_BUF bytes), NUL-terminated, a negative zero as "0";
- * returns the length.  x must be finite. */
+ * returns the length.  x must be finite.  Where prec digits would round x
+ * past DBL_MAX (1.7976931348623157e308 is "1.8e+308" at 2 or 3 digits),
+ * which no reader accepts, x gets the fewest more digits that read back:
+ * everything amcik writes, amcik reads. */
 size_t amcik_format_g(char *buf, double x, int prec);
 
 /* The double that amcik_scan_double() reads from amcik_format_g(x, prec):
- * x rounded to prec significant digits, as written.  HUGE_VAL when the
- * rounding carries a finite x past DBL_MAX (1.8e308 at 2 digits), which no
- * reader accepts; non-finite x is returned as it is. */
+ * x rounded to prec significant digits, as written.  Finite for finite x
+ * (see above); idempotent (rounding a rounded value again changes
+ * nothing); non-finite x is returned as it is. */
 double amcik_round_g(double x, int prec);
 
 #endif

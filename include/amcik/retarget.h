@@ -96,7 +96,9 @@ void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark);
 
 /* Multiplies the length of every bone b by factor[b] (> 0 and finite; the
  * root's entry scales :root position instead) and derives the skeleton's
- * per-bone data again.  AMCIK_E_ARG on a bad factor, sk unchanged. */
+ * per-bone data again.  AMCIK_E_ARG, sk unchanged, on a bad factor and on
+ * factors that would carry a length, the root position or the rest pose
+ * past the largest double (which would be written "inf"). */
 int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *err);
 
 /* Fills map[b] (src->n_bones entries) with the target bone of every source
@@ -128,7 +130,12 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
  * the naive copy, the extra jump against the naive copy, the wall time of
  * both).  It completes rt->plan (the pins' eases, the root adjustment), so
  * it may be called once per prepared retarget (AMCIK_E_ARG after).  o is
- * passed to both passes: o->frames limits both, o->progress hears each. */
+ * passed to both passes: o->frames limits both, o->precision is the
+ * output's (rt->naive is first rounded to it in place: the naive copy as it
+ * would be written, which pass 1 starts from and the metrics compare with),
+ * and o->progress hears the two passes as one count of frames (pass 2's
+ * frames after pass 1's; the estimate of pass 2 grows once pass 1 has found
+ * the lifts and shifts). */
 int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, amcik_motion *out,
                          amcik_solve_report *rep, amcik_error *err);
 
@@ -157,7 +164,9 @@ void amcik_retarget_metrics_release(amcik_retarget_metrics *m);
  * kinematics: skate of each planted point over its contacts (the horizontal
  * drift summed, as contacts.h), penetration below the floor over every
  * frame, and from rep the share of frames on which each follow and pin
- * effector came within AMCIK_RETARGET_REACH_TOL.  m is initialised. */
+ * effector came within AMCIK_RETARGET_REACH_TOL.  After
+ * amcik_retarget_solve() both motions hold their values as written, so the
+ * figures are those of the files.  m is initialised. */
 int amcik_retarget_evaluate(const amcik_retargeting *rt, const amcik_motion *out,
                             const amcik_solve_report *rep, amcik_retarget_metrics *m,
                             amcik_error *err);

@@ -7,6 +7,17 @@
  * Determinism: every frame starts from its own source pose and the rows have
  * fixed places, so the output and the statistics are the same bytes for any
  * thread count.
+ *
+ * The written file is the product: the solve finishes in the output's
+ * precision (amcik_solve_options.precision).  Each solved frame is
+ * settled: its changed channels rounded as amcik_amc_write() will write
+ * them, a line whose rounded values equal the source's kept as the source's
+ * (byte for byte), and where a converged effector would leave its tolerance
+ * in the rounded pose, the frame's changed lines get more digits (up to 17,
+ * the exact solution).  The output motion holds the written values, and
+ * every figure of the report (achieved, errors, max_delta_deg, at_limits,
+ * the extra jump) is computed from them: a reader of the written file finds
+ * the same.  amcik-script(5), "Precision", says it for users.
  */
 #ifndef AMCIK_SOLVE_H
 #define AMCIK_SOLVE_H
@@ -94,13 +105,24 @@ typedef struct amcik_solve_row {
     double max_delta_deg;
 } amcik_solve_row;
 
+/* Progress: done of total frames solved, counting each frame with
+ * something to solve once (the coherence passes re-solve a few frames and
+ * are not counted); called from the calling thread only, at most once per
+ * chunk of frames, and once with done == total when the frames are done.
+ * progress_before and progress_after shift the count for a caller that
+ * runs several solves as one job (the retarget's two passes): done and
+ * total gain progress_before, total gains progress_after. */
 typedef void (*amcik_progress_fn)(void *ctx, long done, long total);
 
 typedef struct amcik_solve_options {
     int threads;                      /* >= 1 */
     const amcik_frameset *frames;     /* frames to solve, NULL for all */
-    amcik_progress_fn progress;       /* called from one thread only; may be NULL */
+    amcik_progress_fn progress;       /* may be NULL */
     void *progress_ctx;
+    int precision;                    /* significant digits the output will be written with
+                                         (amcik_amc_write's precision, 1..17; 0 means
+                                         AMCIK_AMC_PRECISION) */
+    long progress_before, progress_after;
 } amcik_solve_options;
 
 typedef struct amcik_solve_report {
@@ -113,13 +135,20 @@ typedef struct amcik_solve_report {
     long jump_frame;          /* AMC frame number where it happens, 0 when none */
     int jump_bone, jump_dof;
     double wall_seconds;
+    int precision;            /* the output's significant digits (resolved: 1..17) */
+    long frames_more_digits;  /* solved frames whose changed lines needed more digits than
+                                 precision to keep their converged effectors converged */
 } amcik_solve_report;
 
 void amcik_solve_report_release(amcik_solve_report *r);
 
 /* Solves the plan over src into out (a copy of src made by the call: out is
  * initialised here).  Frames with no active effector are copied unchanged,
- * and in a solved frame only bones whose values changed are marked dirty. */
+ * and in a solved frame only lines whose written values changed are marked
+ * dirty, with the digits they need (out->digits).  out's values are the
+ * values amcik_amc_write(out, sk, fp, o->precision) writes (a motion built
+ * in memory, written in full, is rounded in full).  Any number of
+ * effectors. */
 int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
                     amcik_motion *out, const amcik_solve_options *o, amcik_solve_report *rep,
                     amcik_error *err);
@@ -128,5 +157,9 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
  * consecutive frames of b exceeds its change in a (degrees), with where. */
 double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
                         long *frame, int *bone, int *dof);
+
+/* |a - b| without overflow or underflow on the way (scaled, as hypot): finite
+ * whenever the distance is, for points as far as 1e308 apart. */
+double amcik_distance3(const double a[3], const double b[3]);
 
 #endif

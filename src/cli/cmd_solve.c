@@ -219,7 +219,8 @@ static int run(int argc, char **argv)
         rc = cli_report(&err);
     }
     progress pr = {now()};
-    amcik_solve_options so = {(int)threads, a.frames ? &fs : NULL, NULL, &pr};
+    amcik_solve_options so = {.threads = (int)threads, .frames = a.frames ? &fs : NULL,
+                              .progress_ctx = &pr, .precision = (int)precision};
     if (!a.quiet && isatty(STDERR_FILENO))
         so.progress = show_progress;
     if (!rc && (retarget ? amcik_retarget_solve(&rt, &so, &out_m, &rep, &err)
