@@ -283,10 +283,15 @@ int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
             range_targets(c, i, nc, src, pos, f, f1, t);
             f = f1 + 1;
         }
-        for (f = 0; f < src->n_frames; f++) {
+        for (f = 0; f < src->n_frames && rc == AMCIK_OK; f++) {
             amcik_plan_target *dst = &p->t[(size_t)f * ne + first + i];
             *dst = t[(size_t)f * nc + i];
             memcpy(dst->R, R + 9 * ((size_t)f * nc + i), 9 * sizeof(double));
+            /* Every figure of the solve must be a number a file can hold. */
+            if (dst->active && !(isfinite(dst->pos[0]) && isfinite(dst->pos[1]) && isfinite(dst->pos[2])))
+                rc = amcik_fail(err, AMCIK_E_DATA, sc->path, c->line, c->column,
+                                "constraint '%s': its target in frame %ld is not a finite point "
+                                "(the numbers carry it past 1.8e308)", c->name, src->frame_number[f]);
         }
     }
     free(pos);

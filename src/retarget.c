@@ -1274,7 +1274,18 @@ int amcik_retarget_evaluate(const amcik_retargeting *rt, const amcik_motion *out
 
 static void json_vec(FILE *fp, const double *v)
 {
-    fprintf(fp, "[%.10g, %.10g, %.10g]", v[0] + 0.0, v[1] + 0.0, v[2] + 0.0);
+    for (int k = 0; k < 3; k++) {
+        fputs(k ? ", " : "[", fp);
+        amcik_json_number(fp, v[k], 10);
+    }
+    fputc(']', fp);
+}
+
+/* text, then x as a JSON number (null when not finite). */
+static void json_put(FILE *fp, const char *text, double x, int digits)
+{
+    fputs(text, fp);
+    amcik_json_number(fp, x, digits);
 }
 
 static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_metrics *m)
@@ -1287,20 +1298,23 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
     amcik_json_string(fp, rt->source_skeleton);
     fputs(",\n    \"target_skeleton\": ", fp);
     amcik_json_string(fp, rt->target_skeleton);
-    fprintf(fp, ",\n    \"root_scale\": %.10g, \"root_scale_auto\": %s, "
-                "\"hip_height\": {\"source\": %.10g, \"target\": %.10g},\n",
-            rt->root_scale, rt->root_scale_auto ? "true" : "false", rt->hip_src, rt->hip_dst);
-    fprintf(fp, "    \"blend_frames\": %d, \"min_frames\": %d, \"reach_tolerance\": %g,\n",
+    json_put(fp, ",\n    \"root_scale\": ", rt->root_scale, 10);
+    fprintf(fp, ", \"root_scale_auto\": %s", rt->root_scale_auto ? "true" : "false");
+    json_put(fp, ", \"hip_height\": {\"source\": ", rt->hip_src, 10);
+    json_put(fp, ", \"target\": ", rt->hip_dst, 10);
+    fprintf(fp, "},\n    \"blend_frames\": %d, \"min_frames\": %d, \"reach_tolerance\": %g,\n",
             rt->blend, rt->contact_params.min_frames, AMCIK_RETARGET_REACH_TOL);
-    fprintf(fp, "    \"frames_pass2\": %ld, \"lift_max\": %.6g, \"root_shift_max\": %.6g,\n",
-            rt->frames_pass2, rt->lift_max, rt->root_shift_max);
-    fprintf(fp, "    \"skate\": {\"naive\": %.6g, \"result\": %.6g, \"cut\": %.6g},\n",
-            m->skate_total_naive, m->skate_total_result, m->skate_cut);
-    fprintf(fp, "    \"penetration\": {\"naive\": %.6g, \"result\": %.6g},\n",
-            m->penetration_max_naive, m->penetration_max_result);
-    fprintf(fp, "    \"within_tolerance_min\": %.6g,\n", m->within_min);
-    fprintf(fp, "    \"max_extra_jump_deg\": %.6g,\n", m->max_extra_jump_deg);
-    fputs("    \"feet\": [", fp);
+    fprintf(fp, "    \"frames_pass2\": %ld", rt->frames_pass2);
+    json_put(fp, ", \"lift_max\": ", rt->lift_max, 6);
+    json_put(fp, ", \"root_shift_max\": ", rt->root_shift_max, 6);
+    json_put(fp, ",\n    \"skate\": {\"naive\": ", m->skate_total_naive, 6);
+    json_put(fp, ", \"result\": ", m->skate_total_result, 6);
+    json_put(fp, ", \"cut\": ", m->skate_cut, 6);
+    json_put(fp, "},\n    \"penetration\": {\"naive\": ", m->penetration_max_naive, 6);
+    json_put(fp, ", \"result\": ", m->penetration_max_result, 6);
+    json_put(fp, "},\n    \"within_tolerance_min\": ", m->within_min, 6);
+    json_put(fp, ",\n    \"max_extra_jump_deg\": ", m->max_extra_jump_deg, 6);
+    fputs(",\n    \"feet\": [", fp);
     for (int j = 0; j < rt->n_feet; j++) {
         const amcik_contact_foot *ft = &rt->contacts.feet[j];
         long count = 0;
@@ -1308,13 +1322,17 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
             count += rt->contacts.c[k].foot == j;
         fputs(j ? ",\n      {\"foot\": " : "\n      {\"foot\": ", fp);
         amcik_json_string(fp, ds->bones[rt->feet_dst[j]].name);
-        fprintf(fp, ", \"contacts\": %ld, \"contact_frames\": %ld, "
-                    "\"source_floor\": %.10g, \"height\": %.10g, \"speed\": %.10g, "
-                    "\"floor\": %.10g,\n       \"skate_naive\": %.6g, \"skate_result\": %.6g, "
-                    "\"skate_cut\": %.6g, \"penetration_naive\": %.6g, \"penetration_result\": %.6g}",
-                count, ft->frames, ft->floor + 0.0, ft->height, ft->speed, rt->floor[j] + 0.0,
-                m->skate_naive[j], m->skate_result[j], cut(m->skate_naive[j], m->skate_result[j]),
-                m->penetration_naive[j], m->penetration_result[j]);
+        fprintf(fp, ", \"contacts\": %ld, \"contact_frames\": %ld", count, ft->frames);
+        json_put(fp, ", \"source_floor\": ", ft->floor, 10);
+        json_put(fp, ", \"height\": ", ft->height, 10);
+        json_put(fp, ", \"speed\": ", ft->speed, 10);
+        json_put(fp, ", \"floor\": ", rt->floor[j], 10);
+        json_put(fp, ",\n       \"skate_naive\": ", m->skate_naive[j], 6);
+        json_put(fp, ", \"skate_result\": ", m->skate_result[j], 6);
+        json_put(fp, ", \"skate_cut\": ", cut(m->skate_naive[j], m->skate_result[j]), 6);
+        json_put(fp, ", \"penetration_naive\": ", m->penetration_naive[j], 6);
+        json_put(fp, ", \"penetration_result\": ", m->penetration_result[j], 6);
+        fputc('}', fp);
     }
     fputs(rt->n_feet ? "\n    ],\n" : "],\n", fp);
     fputs("    \"effectors\": [", fp);
@@ -1322,10 +1340,10 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         const amcik_retarget_reach *a = &m->reach[e];
         fputs(e ? ",\n      {\"name\": " : "\n      {\"name\": ", fp);
         amcik_json_string(fp, rt->plan.eff[rt->eff_follow + e].name);
-        fprintf(fp, ", \"frames\": %ld, \"within_tolerance\": %ld, \"fraction\": %.6g, "
-                    "\"error_max\": %.6g}",
-                a->frames, a->within, a->frames ? (double)a->within / (double)a->frames : 1.0,
-                a->error_max);
+        fprintf(fp, ", \"frames\": %ld, \"within_tolerance\": %ld", a->frames, a->within);
+        json_put(fp, ", \"fraction\": ", a->frames ? (double)a->within / (double)a->frames : 1.0, 6);
+        json_put(fp, ", \"error_max\": ", a->error_max, 6);
+        fputc('}', fp);
     }
     fputs(m->n_reach ? "\n    ],\n" : "],\n", fp);
     fputs("    \"contacts\": [", fp);
@@ -1336,8 +1354,9 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         fprintf(fp, ", \"first\": %ld, \"last\": %ld, \"frames\": %ld, \"pin\": ",
                 num[c->first], num[c->last], c->last - c->first + 1);
         json_vec(fp, rt->pins + 3 * k);
-        fprintf(fp, ", \"skate_naive\": %.6g, \"skate_result\": %.6g}",
-                m->contact_skate_naive[k], m->contact_skate_result[k]);
+        json_put(fp, ", \"skate_naive\": ", m->contact_skate_naive[k], 6);
+        json_put(fp, ", \"skate_result\": ", m->contact_skate_result[k], 6);
+        fputc('}', fp);
     }
     fputs(rt->contacts.n ? "\n    ]\n  }" : "]\n  }", fp);
 }
@@ -1368,10 +1387,15 @@ int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
     for (int k = 0; k < rt->contacts.n; k++) {
         const amcik_contact *c = &rt->contacts.c[k];
         const double *pin = rt->pins + 3 * k;
-        fprintf(fp, "%s,%ld,%ld,%ld,%.10g,%.10g,%.10g,%.10g,%.10g\n",
-                rt->dst_sk->bones[rt->feet_dst[c->foot]].name, num[c->first], num[c->last],
-                c->last - c->first + 1, pin[0] + 0.0, pin[1] + 0.0, pin[2] + 0.0,
-                m->contact_skate_naive[k], m->contact_skate_result[k]);
+        const double v[5] = {pin[0], pin[1], pin[2], m->contact_skate_naive[k],
+                             m->contact_skate_result[k]};
+        amcik_csv_field(fp, rt->dst_sk->bones[rt->feet_dst[c->foot]].name);
+        fprintf(fp, ",%ld,%ld,%ld", num[c->first], num[c->last], c->last - c->first + 1);
+        for (int i = 0; i < 5; i++) {
+            fputc(',', fp);
+            amcik_csv_number(fp, v[i]);
+        }
+        fputc('\n', fp);
     }
     if (ferror(fp))
         return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "error writing the contacts");

@@ -2,6 +2,13 @@
  * stats.c - the statistics of a solve (stats.h): per-constraint summaries
  * (mean, RMS, 95th percentile by nearest rank, maximum of the final error;
  * iterations; the worst frame) and their CSV, JSON and human renderings.
+ *
+ * The figures cannot overflow where the errors do not: the mean is a
+ * running mean, the RMS is scaled by the largest error (as hypot is), so
+ * errors near 1e308 give finite figures.  What is written is always valid:
+ * a JSON number that is not finite is written null (RFC 8259 has no
+ * infinity), a CSV field holding a comma, a quote or a line break is
+ * quoted with its quotes doubled (RFC 4180).
  */
 #include "amcik/stats.h"
 
@@ -25,15 +32,14 @@ int amcik_stats_summarize(const amcik_plan *plan, const amcik_solve_report *rep,
         amcik_constraint_summary *s = &out[i];
         memset(s, 0, sizeof *s);
         snprintf(s->name, sizeof s->name, "%s", plan->eff[i].name);
-        double sum = 0, sum2 = 0, iters = 0;
+        double mean = 0, iters = 0;
         long n = 0;
         for (long r = 0; r < rep->n_rows; r++) {
             const amcik_solve_row *row = &rep->rows[r];
             if (row->eff != i)
                 continue;
             errs[n++] = row->error_after;
-            sum += row->error_after;
-            sum2 += row->error_after * row->error_after;
+            mean += (row->error_after - mean) / (double)n;
             iters += row->iterations;
             if (row->iterations > s->iterations_max)
                 s->iterations_max = row->iterations;
@@ -59,8 +65,15 @@ int amcik_stats_summarize(const amcik_plan *plan, const amcik_solve_report *rep,
         s->frames = n;
         if (n == 0)
             continue;
-        s->error_mean = sum / (double)n;
-        s->error_rms = sqrt(sum2 / (double)n);
+        s->error_mean = mean;
+        double ms = 0;
+        if (s->error_max > 0) {
+            for (long k = 0; k < n; k++) {
+                double q = errs[k] / s->error_max;
+                ms += q * q;
+            }
+            s->error_rms = s->error_max * sqrt(ms / (double)n);
+        }
         s->iterations_mean = iters / (double)n;
         qsort(errs, (size_t)n, sizeof *errs, cmp_double);
         long rank = (long)ceil(0.95 * (double)n);
@@ -77,6 +90,27 @@ static int check(FILE *fp, amcik_error *err)
     return AMCIK_OK;
 }
 
+void amcik_csv_field(FILE *fp, const char *s)
+{
+    if (!strpbrk(s, ",\"\r\n")) {
+        fputs(s, fp);
+        return;
+    }
+    fputc('"', fp);
+    for (; *s; s++) {
+        if (*s == '"')
+            fputc('"', fp);
+        fputc(*s, fp);
+    }
+    fputc('"', fp);
+}
+
+void amcik_csv_number(FILE *fp, double x)
+{
+    if (isfinite(x))
+        fprintf(fp, "%.10g", x + 0.0);   /* + 0.0: a negative zero is written 0 */
+}
+
 int amcik_stats_write_csv(FILE *fp, const amcik_plan *plan, const amcik_solve_report *rep,
                           amcik_error *err)
 {
@@ -84,11 +118,18 @@ int amcik_stats_write_csv(FILE *fp, const amcik_plan *plan, const amcik_solve_re
           "error_before,error_after,iterations,status,at_limits,max_delta_deg\n", fp);
     for (long r = 0; r < rep->n_rows; r++) {
         const amcik_solve_row *row = &rep->rows[r];
-        fprintf(fp, "%ld,%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%s,%d,%.10g\n",
-                row->frame, plan->eff[row->eff].name, row->target[0] + 0.0, row->target[1] + 0.0,
-                row->target[2] + 0.0, row->achieved[0] + 0.0, row->achieved[1] + 0.0,
-                row->achieved[2] + 0.0, row->error_before, row->error_after, row->iterations,
-                amcik_ik_status_name(row->status), row->at_limits, row->max_delta_deg);
+        const double *v[8] = {&row->target[0],   &row->target[1],   &row->target[2],
+                              &row->achieved[0], &row->achieved[1], &row->achieved[2],
+                              &row->error_before, &row->error_after};
+        fprintf(fp, "%ld,", row->frame);
+        amcik_csv_field(fp, plan->eff[row->eff].name);
+        for (int k = 0; k < 8; k++) {
+            fputc(',', fp);
+            amcik_csv_number(fp, *v[k]);
+        }
+        fprintf(fp, ",%d,%s,%d,", row->iterations, amcik_ik_status_name(row->status), row->at_limits);
+        amcik_csv_number(fp, row->max_delta_deg);
+        fputc('\n', fp);
     }
     return check(fp, err);
 }
@@ -108,6 +149,14 @@ void amcik_json_string(FILE *fp, const char *s)
     fputc('"', fp);
 }
 
+void amcik_json_number(FILE *fp, double x, int digits)
+{
+    if (isfinite(x))
+        fprintf(fp, "%.*g", digits, x + 0.0);
+    else
+        fputs("null", fp);
+}
+
 int amcik_stats_write_json(FILE *fp, const amcik_skeleton *sk, const amcik_plan *plan,
                            const amcik_solve_report *rep, const amcik_constraint_summary *sum,
                            const char *extra, amcik_error *err)
@@ -119,8 +168,11 @@ int amcik_stats_write_json(FILE *fp, const amcik_skeleton *sk, const amcik_plan 
                 "\"singular\": %ld},\n",
             rep->status_count[AMCIK_IK_CONVERGED], rep->status_count[AMCIK_IK_UNREACHABLE],
             rep->status_count[AMCIK_IK_MAX_ITERATIONS], rep->status_count[AMCIK_IK_SINGULAR]);
-    fprintf(fp, "  \"max_extra_jump_deg\": %.6g,\n", rep->max_extra_jump_deg);
-    fputs("  \"max_extra_jump_at\": ", fp);
+    fprintf(fp, "  \"precision\": %d,\n  \"frames_more_digits\": %ld,\n", rep->precision,
+            rep->frames_more_digits);
+    fputs("  \"max_extra_jump_deg\": ", fp);
+    amcik_json_number(fp, rep->max_extra_jump_deg, 6);
+    fputs(",\n  \"max_extra_jump_at\": ", fp);
     if (rep->jump_bone >= 0) {
         fprintf(fp, "{\"frame\": %ld, \"bone\": ", rep->jump_frame);
         amcik_json_string(fp, sk->bones[rep->jump_bone].name);
@@ -137,13 +189,18 @@ int amcik_stats_write_json(FILE *fp, const amcik_skeleton *sk, const amcik_plan 
         fputs("\"name\": ", fp);
         amcik_json_string(fp, s->name);
         fprintf(fp, ", \"frames\": %ld, \"converged\": %ld, \"unreachable\": %ld, "
-                    "\"max_iterations\": %ld, \"singular\": %ld, ",
+                    "\"max_iterations\": %ld, \"singular\": %ld",
                 s->frames, s->converged, s->unreachable, s->max_iterations, s->singular);
-        fprintf(fp, "\"error_mean\": %.6g, \"error_rms\": %.6g, \"error_p95\": %.6g, "
-                    "\"error_max\": %.6g, ",
-                s->error_mean, s->error_rms, s->error_p95, s->error_max);
-        fprintf(fp, "\"iterations_mean\": %.4g, \"iterations_max\": %d, \"worst_frame\": %ld}",
-                s->iterations_mean, s->iterations_max, s->worst_frame);
+        const char *names[4] = {"error_mean", "error_rms", "error_p95", "error_max"};
+        const double v[4] = {s->error_mean, s->error_rms, s->error_p95, s->error_max};
+        for (int k = 0; k < 4; k++) {
+            fprintf(fp, ", \"%s\": ", names[k]);
+            amcik_json_number(fp, v[k], 6);
+        }
+        fputs(", \"iterations_mean\": ", fp);
+        amcik_json_number(fp, s->iterations_mean, 4);
+        fprintf(fp, ", \"iterations_max\": %d, \"worst_frame\": %ld}", s->iterations_max,
+                s->worst_frame);
     }
     fputs(plan->n_eff ? "\n  ]" : "]", fp);
     if (extra && *extra)
@@ -152,19 +209,51 @@ int amcik_stats_write_json(FILE *fp, const amcik_skeleton *sk, const amcik_plan 
     return check(fp, err);
 }
 
+/* A figure of the table: "%*.3g", or "-" where it is not finite. */
+static void table_number(FILE *fp, int width, double x)
+{
+    if (isfinite(x))
+        fprintf(fp, " %*.3g", width, x + 0.0);
+    else
+        fprintf(fp, " %*s", width, "-");
+}
+
 void amcik_stats_write_table(FILE *fp, const amcik_plan *plan, const amcik_solve_report *rep,
                              const amcik_constraint_summary *sum)
 {
-    fprintf(fp, "%ld frames, %ld solved in %.3f s; max extra jump %.3g deg\n", rep->frames,
-            rep->frames_solved, rep->wall_seconds, rep->max_extra_jump_deg);
+    fprintf(fp, "%ld frames, %ld solved in %.3f s; max extra jump ", rep->frames, rep->frames_solved,
+            rep->wall_seconds);
+    if (isfinite(rep->max_extra_jump_deg))
+        fprintf(fp, "%.3g deg\n", rep->max_extra_jump_deg);
+    else
+        fputs("- deg\n", fp);
     if (plan->n_eff == 0)
         return;
-    fprintf(fp, "%-20s %7s %7s %7s %10s %10s %10s %6s %7s\n", "constraint", "frames", "conv",
-            "unreach", "err_mean", "err_p95", "err_max", "iters", "worst");
+    fprintf(fp, "%-20s %7s %7s %7s %7s %7s %10s %10s %10s %6s %7s\n", "constraint", "frames", "conv",
+            "unreach", "maxiter", "singul", "err_mean", "err_p95", "err_max", "iters", "worst");
     for (int i = 0; i < plan->n_eff; i++) {
         const amcik_constraint_summary *s = &sum[i];
-        fprintf(fp, "%-20s %7ld %7ld %7ld %10.3g %10.3g %10.3g %6.2f %7ld\n", s->name, s->frames,
-                s->converged, s->unreachable, s->error_mean, s->error_p95, s->error_max,
-                s->iterations_mean, s->worst_frame);
+        fprintf(fp, "%-20s %7ld %7ld %7ld %7ld %7ld", s->name, s->frames, s->converged,
+                s->unreachable, s->max_iterations, s->singular);
+        table_number(fp, 10, s->error_mean);
+        table_number(fp, 10, s->error_p95);
+        table_number(fp, 10, s->error_max);
+        fprintf(fp, " %6.2f %7ld\n", s->iterations_mean, s->worst_frame);
     }
+}
+
+long amcik_stats_unsolved(char *buf, size_t size, const amcik_solve_report *rep)
+{
+    static const amcik_ik_status order[3] = {AMCIK_IK_UNREACHABLE, AMCIK_IK_MAX_ITERATIONS,
+                                             AMCIK_IK_SINGULAR};
+    size_t n = 0;
+    if (size)
+        buf[0] = '\0';
+    for (int k = 0; k < 3; k++) {
+        long c = rep->status_count[order[k]];
+        if (c > 0 && n < size)
+            n += (size_t)snprintf(buf + n, size - n, "%s%ld %s", n ? ", " : "", c,
+                                  amcik_ik_status_name(order[k]));
+    }
+    return rep->frames_solved - rep->status_count[AMCIK_IK_CONVERGED];
 }

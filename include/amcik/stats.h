@@ -5,8 +5,11 @@
  * The CSV header is an interface, exactly:
  *   frame,constraint,target_x,target_y,target_z,achieved_x,achieved_y,achieved_z,
  *   error_before,error_after,iterations,status,at_limits,max_delta_deg
- * (one line), numbers with 10 significant digits.  Everything but
- * wall_seconds and frames_per_second in the JSON is deterministic.
+ * (one line), numbers with 10 significant digits, RFC 4180 quoting of the
+ * constraint names.  Everything but wall_seconds and frames_per_second in
+ * the JSON is deterministic.  Every figure describes the written motion
+ * (solve.h); a figure that is not finite is written null in the JSON and
+ * as an empty field in the CSV, which cannot happen for finite input.
  */
 #ifndef AMCIK_STATS_H
 #define AMCIK_STATS_H
@@ -38,11 +41,29 @@ int amcik_stats_write_json(FILE *fp, const amcik_skeleton *sk, const amcik_plan 
                            const amcik_solve_report *rep, const amcik_constraint_summary *sum,
                            const char *extra, amcik_error *err);
 
-/* The short human table. */
+/* The short human table: per constraint its frames by every status
+ * (converged, unreachable, max_iterations, singular) and its errors. */
 void amcik_stats_write_table(FILE *fp, const amcik_plan *plan, const amcik_solve_report *rep,
                              const amcik_constraint_summary *sum);
 
+/* The solved frames that did not converge: their number, returned, and
+ * their statuses into buf, those that occur in the table's order ("3
+ * unreachable, 1 max_iterations"; "" when every solved frame converged). */
+long amcik_stats_unsolved(char *buf, size_t size, const amcik_solve_report *rep);
+
 /* Writes s as a JSON string literal, escaped. */
 void amcik_json_string(FILE *fp, const char *s);
+
+/* Writes x as a JSON number with digits significant digits ("%.*g"), or
+ * null when it is not finite (JSON has no infinity or NaN). */
+void amcik_json_number(FILE *fp, double x, int digits);
+
+/* Writes s as one CSV field (RFC 4180): as it is, or in double quotes with
+ * its quotes doubled when it holds a comma, a quote, a CR or an LF. */
+void amcik_csv_field(FILE *fp, const char *s);
+
+/* Writes x with 10 significant digits, or nothing (an empty field) when it
+ * is not finite. */
+void amcik_csv_number(FILE *fp, double x);
 
 #endif

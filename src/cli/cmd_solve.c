@@ -23,8 +23,17 @@
 #include <time.h>
 #include <unistd.h>
 
+/* The progress line, on a terminal only: redrawn at most every
+ * PROGRESS_INTERVAL seconds, with a rate and the time left once
+ * PROGRESS_ESTIMATE seconds have gone by (earlier they are noise), and
+ * erased before anything else is printed. */
+#define PROGRESS_INTERVAL 0.1
+#define PROGRESS_ESTIMATE 0.5
+
 typedef struct progress {
-    double t0;
+    double t0;      /* when the solve started */
+    double last;    /* the last redraw */
+    int shown;      /* a line is on the terminal */
 } progress;
 
 static double now(void)
@@ -37,9 +46,25 @@ static double now(void)
 static void show_progress(void *ctx, long done, long total)
 {
     progress *p = ctx;
-    double dt = now() - p->t0, fps = dt > 0 ? (double)done / dt : 0;
-    double left = fps > 0 ? (double)(total - done) / fps : 0;
-    fprintf(stderr, "\ramcik: %ld/%ld frames, %.0f frames/s, %.1f s left   ", done, total, fps, left);
+    double t = now(), dt = t - p->t0;
+    if (p->shown && t - p->last < PROGRESS_INTERVAL)
+        return;
+    p->last = t;
+    p->shown = 1;
+    if (dt < PROGRESS_ESTIMATE || done <= 0) {
+        fprintf(stderr, "\r\033[Kamcik: %ld/%ld frames", done, total);
+        return;
+    }
+    double fps = (double)done / dt;
+    fprintf(stderr, "\r\033[Kamcik: %ld/%ld frames, %.0f frames/s, %.1f s left", done, total, fps,
+            (double)(total - done) / fps);
+}
+
+static void clear_progress(progress *p)
+{
+    if (p->shown)
+        fputs("\r\033[K", stderr);
+    p->shown = 0;
 }
 
 static int open_output(amcik_out *out, const char *path, const char *const *inputs, int n)
@@ -218,16 +243,18 @@ static int run(int argc, char **argv)
     } else if (!rc && amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK) {
         rc = cli_report(&err);
     }
-    progress pr = {now()};
+    progress pr = {now(), 0, 0};
     amcik_solve_options so = {.threads = (int)threads, .frames = a.frames ? &fs : NULL,
                               .progress_ctx = &pr, .precision = (int)precision};
     if (!a.quiet && isatty(STDERR_FILENO))
         so.progress = show_progress;
-    if (!rc && (retarget ? amcik_retarget_solve(&rt, &so, &out_m, &rep, &err)
-                         : amcik_solve_run(&sk, &plan, &src, &out_m, &so, &rep, &err)) != AMCIK_OK)
-        rc = cli_report(&err);
-    if (so.progress && !rc)
-        fputc('\n', stderr);
+    if (!rc) {
+        int solved = retarget ? amcik_retarget_solve(&rt, &so, &out_m, &rep, &err)
+                              : amcik_solve_run(&sk, &plan, &src, &out_m, &so, &rep, &err);
+        clear_progress(&pr);
+        if (solved != AMCIK_OK)
+            rc = cli_report(&err);
+    }
     if (!rc) {
         sum = calloc((size_t)(solve_plan->n_eff > 0 ? solve_plan->n_eff : 1), sizeof *sum);
         if (!sum || amcik_stats_summarize(solve_plan, &rep, sum, &err) != AMCIK_OK)
@@ -244,11 +271,15 @@ static int run(int argc, char **argv)
         if (retarget)
             retarget_table(&rt, &rm);
     }
-    if (!rc && a.strict && rep.status_count[AMCIK_IK_CONVERGED] != rep.frames_solved) {
-        fprintf(stderr, "amcik: %ld of %ld solved frames did not converge (--strict)\n",
-                rep.frames_solved - rep.status_count[AMCIK_IK_CONVERGED], rep.frames_solved);
+    /* Frames that did not converge are said in every status, exit 0 unless
+     * --strict: a batch decides what they mean. */
+    char statuses[160];
+    long unsolved = rc ? 0 : amcik_stats_unsolved(statuses, sizeof statuses, &rep);
+    if (unsolved > 0 && (a.strict || !a.quiet))
+        fprintf(stderr, "amcik: %ld of %ld solved frames did not converge%s: %s\n", unsolved,
+                rep.frames_solved, a.strict ? " (--strict)" : "", statuses);
+    if (unsolved > 0 && a.strict)
         rc = EXIT_UNSOLVED;
-    }
     free(extra);
     free(sum);
     amcik_retarget_metrics_release(&rm);
