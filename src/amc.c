@@ -726,6 +726,26 @@ void amcik_motion_set_bone_written(amcik_motion *m, const amcik_skeleton *sk, lo
     m->digits[i] = (unsigned char)digits;
 }
 
+int amcik_motion_round_line(const amcik_motion *src, const amcik_skeleton *sk, long f, int b,
+                            const double *vals, int digits, int precision, double *out)
+{
+    const amcik_bone *bone = &sk->bones[b];
+    double o[AMCIK_MAX_DOF];
+    amcik_motion_written_bone(src, sk, f, b, precision, o);
+    if (memcmp(vals, o, (size_t)bone->n_dof * sizeof *o) == 0) {
+        memcpy(out, o, (size_t)bone->n_dof * sizeof *o);
+        return 0;
+    }
+    int same = 1;
+    for (int k = 0; k < bone->n_dof; k++) {
+        out[k] = amcik_round_g(vals[k], digits);
+        same &= amcik_round_g(o[k], digits) == out[k];
+    }
+    if (same)
+        memcpy(out, o, (size_t)bone->n_dof * sizeof *o);
+    return !same;
+}
+
 void amcik_motion_copy_bone(amcik_motion *m, const amcik_motion *src, const amcik_skeleton *sk,
                             long f, int b, int precision)
 {

@@ -138,8 +138,11 @@ static size_t ws_layout(const amcik_ik_problem *p, ik_ws *w, double *base)
     TAKE(w->dfree, n);
     TAKE(w->z, n);
     TAKE(w->trial, n);
-    TAKE(w->svd_work, amcik_svd_work_size(m, n));
-    TAKE(w->lsq_work, amcik_lsq_work_size(m, n));
+    /* The SVD takes at most AMCIK_SVD_MAX_DIM rows (it refuses more before
+     * touching its work): sized for more, the block would be sized 0. */
+    int ms = m < AMCIK_SVD_MAX_DIM ? m : AMCIK_SVD_MAX_DIM;
+    TAKE(w->svd_work, amcik_svd_work_size(ms, n));
+    TAKE(w->lsq_work, amcik_lsq_work_size(ms, n));
 #undef TAKE
     if (base) {
         w->held = p->flags;

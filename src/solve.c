@@ -152,37 +152,24 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     return 1;
 }
 
-/* The IK's solution w->sol rounded to digits, into w->chan: per bone line
- * the source's written values where rounding both gives the same
- * (changed[b] = 0), else the rounded solution.  Returns 0 when a rounded
- * channel the solver moved left its allowed interval [min(lo, source),
- * max(hi, source)]. */
+/* The IK's solution w->sol rounded to digits, into w->chan, line by line
+ * (amcik_motion_round_line: the source's line where rounding both gives
+ * the same, changed[b] = 0).  Returns 0 when a rounded channel the solver
+ * moved left its allowed interval [min(lo, source), max(hi, source)]. */
 static int round_pose(worker *w, long f, int digits)
 {
-    const amcik_skeleton *sk = w->job->sk;
+    const solve_job *job = w->job;
+    const amcik_skeleton *sk = job->sk;
     for (int b = 0; b < sk->n_bones; b++) {
-        const amcik_bone *bone = &sk->bones[b];
-        int off = bone->chan_offset, n = bone->n_dof;
-        const double *s = w->sol + off, *o = w->wsrc + off;
-        double *c = w->chan + off;
-        w->changed[b] = 0;
-        if (n == 0 || memcmp(s, o, (size_t)n * sizeof *s) == 0) {
-            memcpy(c, o, (size_t)n * sizeof *c);
-            continue;
-        }
-        int same = 1;
-        for (int k = 0; k < n; k++) {
-            c[k] = amcik_round_g(s[k], digits);
-            same &= amcik_round_g(o[k], digits) == c[k];
-        }
-        if (same)
-            memcpy(c, o, (size_t)n * sizeof *c);
-        w->changed[b] = (unsigned char)!same;
+        int off = sk->bones[b].chan_offset;
+        w->changed[b] = sk->bones[b].n_dof &&
+                        amcik_motion_round_line(job->src, sk, f, b, w->sol + off, digits,
+                                                job->precision, w->chan + off);
     }
     const amcik_ik_problem *ik = &w->ik;
-    if (!w->job->plan->opts.joint_limits)
+    if (!job->plan->opts.joint_limits)
         return 1;
-    const double *src = amcik_motion_frame(w->job->src, f);
+    const double *src = amcik_motion_frame(job->src, f);
     for (int j = 0; j < ik->n_var; j++) {
         int ch = ik->var_chan[j];
         if (!ik->var_on[j] || !w->changed[ik->var_bone[j]] || w->chan[ch] == w->sol[ch])

@@ -164,6 +164,14 @@ void amcik_motion_round_written(amcik_motion *m, const amcik_skeleton *sk, int p
 void amcik_motion_set_bone_written(amcik_motion *m, const amcik_skeleton *sk, long f, int b,
                                    const double *vals, int digits);
 
+/* The rule that keeps a line byte for byte when a solver changed it by
+ * less than the written digits show: vals (bone b's new values in frame f)
+ * rounded to digits, into out, and 1; or, when src's line as written
+ * (amcik_motion_written_bone at precision) rounds to the same values at
+ * digits, src's written values into out, and 0: the line stays src's. */
+int amcik_motion_round_line(const amcik_motion *src, const amcik_skeleton *sk, long f, int b,
+                            const double *vals, int digits, int precision, double *out);
+
 /* Makes bone b's line of frame f of m what it is in src (m a copy of src,
  * or of a motion with the same frames): src's values as written at
  * precision, its dirty mark and its digits, so that the line is written as
