@@ -167,10 +167,62 @@ size_t amcik_format_g(char *buf, double x, int prec)
     return n;
 }
 
+/* x rounded to prec (1..15) significant digits without printing it, or 0
+ * when this cannot be sure to match the printed digits bit for bit (then
+ * the caller prints).  With 10^e <= |x| < 10^(e+1) and k = prec - 1 - e,
+ * y = |x| 10^k is one correctly rounded operation on exact operands
+ * (|k| <= 22), so it is within half an ulp of the exact product; away from
+ * a halfway point by more than that, its nearest integer R is the exact
+ * product's, which is what "%.*g" prints (R 10^-k), and R / 10^k (or
+ * R * 10^-k) is again one correct rounding of exact operands: the double
+ * strtod reads from those digits (Clinger 1990). */
+static double round_fast(double x, int prec)
+{
+#if FAST_PATH
+    double a = fabs(x);
+    int be;
+    frexp(a, &be);
+    int e = (int)floor((be - 1) * 0.30102999566398120);   /* log10(2): within 1 of the exponent */
+    for (int tries = 0; tries < 3; tries++) {
+        int k = prec - 1 - e;
+        if (k < -22 || k > 22)
+            return 0;
+        double y = k >= 0 ? a * exact_pow10[k] : a / exact_pow10[-k];
+        if (y < exact_pow10[prec - 1]) {
+            e--;
+            continue;
+        }
+        if (y >= exact_pow10[prec]) {
+            e++;
+            continue;
+        }
+        double fl = floor(y), t = y - fl;   /* exact: y < 2^50 */
+        if (fabs(t - 0.5) <= y * 0x1p-51)
+            return 0;   /* too close to halfway to tell */
+        double r = fl + (t > 0.5);
+        double v = k >= 0 ? r / exact_pow10[k] : r * exact_pow10[-k];
+        return x < 0 ? -v : v;
+    }
+#else
+    (void)x;
+    (void)prec;
+#endif
+    return 0;
+}
+
 double amcik_round_g(double x, int prec)
 {
     if (!isfinite(x))
         return x;
+    if (x == 0)
+        return 0.0;   /* written "0" */
+    if (prec >= 17)
+        return x;     /* 17 digits give every double back */
+    if (prec >= 1 && prec <= 15) {
+        double v = round_fast(x, prec);
+        if (v != 0)
+            return v;
+    }
     char buf[AMCIK_NUM_BUF];
     size_t n = amcik_format_g(buf, x, prec);
     const char *stop;

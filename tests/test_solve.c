@@ -4,8 +4,14 @@
  * passthrough, thread-count independence, statistics that match a
  * recomputation, and the real-data criterion of the solve issue (both feet
  * pinned where the source feet are nearly still, both hands lifted by 2).
+ * The figures are re-checked from the written bytes (written.h): every
+ * achieved value against the forward kinematics of the file read back, every
+ * converged row within the tolerance there, and no line rewritten for a
+ * change its digits cannot show; also with 65 and 100 constraints, and the
+ * progress callback's count.
  */
 #include "helpers.h"
+#include "written.h"
 #include "amcik/amc.h"
 #include "amcik/asf.h"
 #include "amcik/fk.h"
@@ -53,8 +59,8 @@ typedef struct run {
     amcik_solve_report rep;
 } run;
 
-static void solve_text(const amcik_skeleton *sk, const amcik_motion *src, const char *text,
-                       int threads, run *r)
+static void solve_text_at(const amcik_skeleton *sk, const amcik_motion *src, const char *text,
+                          int threads, int precision, run *r)
 {
     amcik_error err;
     amcik_error_clear(&err);
@@ -64,8 +70,14 @@ static void solve_text(const amcik_skeleton *sk, const amcik_motion *src, const 
     assert_int_equal(rc, AMCIK_OK);
     assert_int_equal(amcik_script_check_motion(&r->sc, src, &err), AMCIK_OK);
     assert_int_equal(amcik_plan_from_script(&r->plan, sk, &r->sc, src, &err), AMCIK_OK);
-    amcik_solve_options so = {.threads = threads};
+    amcik_solve_options so = {.threads = threads, .precision = precision};
     assert_int_equal(amcik_solve_run(sk, &r->plan, src, &r->out, &so, &r->rep, &err), AMCIK_OK);
+}
+
+static void solve_text(const amcik_skeleton *sk, const amcik_motion *src, const char *text,
+                       int threads, run *r)
+{
+    solve_text_at(sk, src, text, threads, 0, r);
 }
 
 static void run_release(run *r)
@@ -332,20 +344,216 @@ static void test_threads_identical(void **state)
         "  - {name: lplant, effector: ltoes, chain: lfemur, frames: \"20-60\", pin: first, blend: 4}\n"
         "  - {name: rlift, effector: rhand, chain: rclavicle, offset: [0, 1, 0]}\n"
         "  - {name: floor, effector: rtoes, chain: rfemur, above: 0.2}\n";
-    run r1 = {0}, r2 = {0}, r3 = {0};
-    solve_text(&fx->sk, &fx->src, text, 1, &r1);
-    solve_text(&fx->sk, &fx->src, text, 2, &r2);
-    solve_text(&fx->sk, &fx->src, text, 5, &r3);
+    run r[3];
+    memset(r, 0, sizeof r);
+    char *bytes[3];
+    size_t len[3];
+    for (int t = 0; t < 3; t++) {
+        /* Precision 4: more frames settle at more digits, which must not
+         * depend on the threads either. */
+        solve_text_at(&fx->sk, &fx->src, text, t + 1, 4, &r[t]);
+        bytes[t] = written_bytes(&r[t].out, &fx->sk, 4, &len[t]);
+    }
+    assert_true(r[0].rep.frames_more_digits > 0);
     size_t n = (size_t)fx->src.n_frames * (size_t)fx->sk.n_channels * sizeof(double);
-    assert_memory_equal(r1.out.values, r2.out.values, n);
-    assert_memory_equal(r1.out.values, r3.out.values, n);
-    assert_int_equal(r1.rep.n_rows, r2.rep.n_rows);
-    assert_int_equal(r1.rep.n_rows, r3.rep.n_rows);
-    assert_memory_equal(r1.rep.rows, r2.rep.rows, (size_t)r1.rep.n_rows * sizeof *r1.rep.rows);
-    assert_memory_equal(r1.rep.rows, r3.rep.rows, (size_t)r1.rep.n_rows * sizeof *r1.rep.rows);
-    run_release(&r1);
-    run_release(&r2);
-    run_release(&r3);
+    size_t lines = (size_t)fx->src.n_frames * (size_t)fx->sk.n_bones;
+    for (int t = 1; t < 3; t++) {
+        assert_memory_equal(r[0].out.values, r[t].out.values, n);
+        assert_memory_equal(r[0].out.digits, r[t].out.digits, lines);
+        assert_memory_equal(r[0].out.dirty, r[t].out.dirty, lines);
+        assert_int_equal(r[0].rep.n_rows, r[t].rep.n_rows);
+        assert_memory_equal(r[0].rep.rows, r[t].rep.rows, (size_t)r[0].rep.n_rows * sizeof *r[0].rep.rows);
+        assert_int_equal(r[0].rep.frames_more_digits, r[t].rep.frames_more_digits);
+        assert_int_equal(len[0], len[t]);
+        assert_memory_equal(bytes[0], bytes[t], len[0]);
+    }
+    for (int t = 0; t < 3; t++) {
+        free(bytes[t]);
+        run_release(&r[t]);
+    }
+}
+
+/* A change below the written digits leaves the line byte for byte: the IK
+ * turns the twist channel (its axis runs through the effector) by one ulp,
+ * radians and back, which 6 digits do not show and "-6.93727e-015" keeps
+ * its spelling; 17 digits show it. */
+static void test_below_precision_keeps_bytes(void **state)
+{
+    (void)state;
+    static const char asf[] =
+        ":version 1.10\n:name arm\n:units\n  mass 1\n  length 1\n  angle deg\n"
+        ":root\n   order TX TY TZ RX RY RZ\n   axis XYZ\n   position 0 0 0\n   orientation 0 0 0\n"
+        ":bonedata\n"
+        "  begin\n     id 1\n     name upper\n     direction 1 0 0\n     length 2\n"
+        "     axis 0 0 0  XYZ\n    dof rz\n  end\n"
+        "  begin\n     id 2\n     name twist\n     direction 1 0 0\n     length 1\n"
+        "     axis 0 0 0  XYZ\n    dof rx\n  end\n"
+        ":hierarchy\n  begin\n    root upper\n    upper twist\n  end\n";
+    static const char amc[] =
+        ":FULLY-SPECIFIED\n:DEGREES\n"
+        "1\r\nroot 0 0 0 0 0 0\r\nupper 10.1\r\ntwist -6.93727e-015\r\n"
+        "2\r\nroot 0 0 0 0 0 0\r\nupper 10.2\r\ntwist -6.93727e-015\r\n";
+    amcik_skeleton sk;
+    amcik_motion src;
+    amcik_error err;
+    assert_int_equal(amcik_asf_parse(&sk, asf, strlen(asf), "arm.asf", NULL, NULL, &err), AMCIK_OK);
+    written_read(&src, &sk, amc, strlen(amc));
+    /* The end of twist at 10.6 degrees on its circle of radius 3. */
+    const char *text = "version: 1\nconstraints:\n"
+                       "  - {name: up, effector: twist, chain: upper, "
+                       "position: [2.948806047448663, 0.5518540518381605, 0]}\n";
+    const int precisions[2] = {6, 17};
+    for (int k = 0; k < 2; k++) {
+        run r = {0};
+        solve_text_at(&sk, &src, text, 1, precisions[k], &r);
+        assert_int_equal(r.rep.status_count[AMCIK_IK_CONVERGED], 2);
+        size_t len;
+        char *bytes = written_bytes(&r.out, &sk, precisions[k], &len);
+        if (k == 0)
+            assert_string_equal(bytes, ":FULLY-SPECIFIED\n:DEGREES\n"
+                                       "1\r\nroot 0 0 0 0 0 0\r\nupper 10.6\r\ntwist -6.93727e-015\r\n"
+                                       "2\r\nroot 0 0 0 0 0 0\r\nupper 10.6\r\ntwist -6.93727e-015\r\n");
+        else   /* the ulp the IK moved it by */
+            assert_non_null(strstr(bytes, "\r\ntwist -6.9372700000000008e-15\r\n2\r\n"));
+        written_recheck(&sk, &r.plan, &src, &r.out, &r.rep, precisions[k]);
+        free(bytes);
+        run_release(&r);
+    }
+    amcik_motion_release(&src);
+    amcik_skeleton_release(&sk);
+}
+
+/* The figures are the written file's, at the default precision and at
+ * others: each kind of target, orientation, floors, a moving root. */
+static void test_written_truth(void **state)
+{
+    fixture *fx = *state;
+    size_t src_len;
+    char *src_text = amcik_test_slurp(amcik_test_data("../../motions/walk.amc"), &src_len);
+    const char *text =
+        "version: 1\nroot: {translate: [y]}\nconstraints:\n"
+        "  - {name: lift, effector: rfoot, chain: rfemur, offset: [0, 0.7, 0.3], orientation: source}\n"
+        "  - {name: plant, effector: ltoes, chain: lfemur, frames: \"30-40\", pin: mean, blend: 3}\n"
+        "  - {name: path, effector: head, chain: lowerback, frames: \"1-60\", interpolation: smooth,\n"
+        "     keys: [{frame: 1, position: [0, 25, -20]}, {frame: 60, position: [1, 26, -15]}]}\n"
+        "  - {name: floor, effector: rtoes, chain: rfemur, above: 0.6}\n"
+        "  - {name: reach, effector: rhand, chain: rclavicle, frames: \"100-120\", offset: [0.3, 0.8, 0.2]}\n";
+    const int precisions[4] = {0, 3, 6, 10};
+    for (int k = 0; k < 4; k++) {
+        run r = {0};
+        solve_text_at(&fx->sk, &fx->src, text, 2, precisions[k], &r);
+        int p = precisions[k] ? precisions[k] : AMCIK_AMC_PRECISION;
+        assert_int_equal(r.rep.precision, p);
+        written_check wc = written_recheck(&fx->sk, &r.plan, &fx->src, &r.out, &r.rep, p);
+        long changed = written_changed_lines(src_text, &r.out, &fx->sk, p);
+        print_message("precision %2d: %ld rows (%ld converged, worst %.3g), %ld lines changed, "
+                      "%ld of %ld frames at more digits\n", p, wc.rows, wc.converged_rows,
+                      wc.worst_converged, changed, r.rep.frames_more_digits, r.rep.frames_solved);
+        assert_true(wc.converged_rows > wc.rows / 2);
+        assert_true(changed > 0);
+        if (p == 3)   /* 3 digits cannot hold 1e-4 on these bones: most frames need more */
+            assert_true(r.rep.frames_more_digits > r.rep.frames_solved / 2);
+        run_release(&r);
+    }
+    free(src_text);
+}
+
+/* Any number of constraints (once at most 64): 65 and 100, each on its
+ * own frames. */
+static void test_many_constraints(void **state)
+{
+    fixture *fx = *state;
+    static const char *const eff[4][2] = {{"lhand", "lclavicle"}, {"rhand", "rclavicle"},
+                                          {"lfoot", "lfemur"},    {"rfoot", "rfemur"}};
+    const int counts[2] = {65, 100};
+    for (int k = 0; k < 2; k++) {
+        size_t cap = 200 + (size_t)counts[k] * 160, used;
+        char *text = malloc(cap);
+        used = (size_t)snprintf(text, cap, "version: 1\nconstraints:\n");
+        for (int i = 0; i < counts[k]; i++)
+            used += (size_t)snprintf(text + used, cap - used,
+                                     "  - {name: c%d, effector: %s, chain: %s, frames: \"%d-%d\", "
+                                     "offset: [0, 0.%d, 0]}\n",
+                                     i, eff[i % 4][0], eff[i % 4][1], 3 * i + 1, 3 * i + 3, 1 + i % 3);
+        run r = {0};
+        solve_text(&fx->sk, &fx->src, text, 2, &r);
+        assert_int_equal(r.plan.n_eff, counts[k]);
+        assert_int_equal(r.rep.n_rows, 3L * counts[k]);
+        assert_int_equal(r.rep.status_count[AMCIK_IK_CONVERGED], 3L * counts[k]);
+        written_recheck(&fx->sk, &r.plan, &fx->src, &r.out, &r.rep, AMCIK_AMC_PRECISION);
+        amcik_constraint_summary *sum = calloc((size_t)counts[k], sizeof *sum);
+        amcik_error err;
+        assert_int_equal(amcik_stats_summarize(&r.plan, &r.rep, sum, &err), AMCIK_OK);
+        assert_int_equal(sum[counts[k] - 1].frames, 3);
+        free(sum);
+        run_release(&r);
+        free(text);
+    }
+}
+
+/* The progress callback counts frames with something to solve, once each,
+ * however many coherence passes run. */
+typedef struct progress_log {
+    long calls, last_done, last_total, first_total;
+    int monotone;
+} progress_log;
+
+static void log_progress(void *ctx, long done, long total)
+{
+    progress_log *p = ctx;
+    if (p->calls++ == 0)
+        p->first_total = total;
+    p->monotone &= done >= p->last_done && done <= total && total == p->first_total;
+    p->last_done = done;
+    p->last_total = total;
+}
+
+static void test_progress(void **state)
+{
+    fixture *fx = *state;
+    const char *text =
+        "version: 1\nsolver: {coherence: 8, coherence_passes: 3}\nconstraints:\n"
+        "  - {name: lift, effector: lhand, chain: lclavicle, frames: \"50-150\", offset: [0, 1.5, 1.0]}\n"
+        "  - {name: floor, effector: rtoes, chain: rfemur, frames: \"100-200\", above: 0.6}\n";
+    amcik_script sc;
+    amcik_plan plan;
+    amcik_motion out;
+    amcik_solve_report rep;
+    amcik_error err;
+    assert_int_equal(amcik_script_parse(&sc, text, strlen(text), "p.yaml", &fx->sk, &err), AMCIK_OK);
+    assert_int_equal(amcik_plan_from_script(&plan, &fx->sk, &sc, &fx->src, &err), AMCIK_OK);
+    amcik_frameset fs;
+    amcik_frameset_init(&fs);
+    assert_int_equal(amcik_frameset_parse(&fs, "1-120", "--frames", 0, 0, &err), AMCIK_OK);
+    for (int sel = 0; sel < 2; sel++) {
+        progress_log log = {0, 0, 0, 0, 1};
+        amcik_solve_options so = {.threads = 2, .frames = sel ? &fs : NULL, .progress = log_progress,
+                                  .progress_ctx = &log};
+        assert_int_equal(amcik_solve_run(&fx->sk, &plan, &fx->src, &out, &so, &rep, &err), AMCIK_OK);
+        /* Frames 50-200 have a target; with --frames 1-120, 50-120. */
+        long want = sel ? 71 : 151;
+        assert_true(log.calls >= 1);
+        assert_true(log.monotone);
+        assert_int_equal(log.last_total, want);
+        assert_int_equal(log.last_done, want);
+        assert_true(rep.frames_solved <= want);
+        amcik_solve_report_release(&rep);
+        amcik_motion_release(&out);
+    }
+    /* A caller running several solves as one job shifts the count. */
+    progress_log log = {0, 0, 0, 0, 1};
+    amcik_solve_options so = {.threads = 1, .progress = log_progress, .progress_ctx = &log,
+                              .progress_before = 1000, .progress_after = 50};
+    log.last_done = 1000;
+    assert_int_equal(amcik_solve_run(&fx->sk, &plan, &fx->src, &out, &so, &rep, &err), AMCIK_OK);
+    assert_true(log.monotone);
+    assert_int_equal(log.last_done, 1000 + 151);
+    assert_int_equal(log.last_total, 1000 + 151 + 50);
+    amcik_solve_report_release(&rep);
+    amcik_motion_release(&out);
+    amcik_frameset_release(&fs);
+    amcik_plan_release(&plan);
+    amcik_script_release(&sc);
 }
 
 /* Every row: achieved is the FK of the output, errors are the distances;
@@ -463,8 +671,8 @@ static void test_real_pins_and_lifts(void **state)
         {"subject-md/md.asf", "subject-md/md_03.amc"},
         {"subject-walk/walk.asf", "subject-walk/walk_03.amc"},
     };
-    long all_rows = 0, all_ok = 0;
-    double worst_jump = 0;
+    long all_rows = 0, all_ok = 0, more_digits = 0, solved = 0;
+    double worst_jump = 0, worst_achieved = 0, worst_converged = 0;
     for (size_t c = 0; c < sizeof clips / sizeof clips[0]; c++) {
         char asf[4096], amc[4096];
         snprintf(asf, sizeof asf, "%s", amcik_test_shared("cmu/"));
@@ -496,6 +704,11 @@ static void test_real_pins_and_lifts(void **state)
                      "frames: [%s]}\n", rr);
         run r = {0};
         solve_text(&sk, &m, text, 2, &r);
+        written_check wc = written_recheck(&sk, &r.plan, &m, &r.out, &r.rep, AMCIK_AMC_PRECISION);
+        worst_achieved = fmax(worst_achieved, wc.worst_achieved);
+        worst_converged = fmax(worst_converged, wc.worst_converged);
+        more_digits += r.rep.frames_more_digits;
+        solved += r.rep.frames_solved;
         long ok = 0;
         for (long i = 0; i < r.rep.n_rows; i++)
             ok += r.rep.rows[i].error_after <= 1e-4;
@@ -526,6 +739,10 @@ static void test_real_pins_and_lifts(void **state)
     }
     print_message("all clips: %.3f%% of %ld constrained rows within 1e-4, worst extra jump %.2f deg\n",
                   100.0 * (double)all_ok / (double)all_rows, all_rows, worst_jump);
+    print_message("the written files: achieved off FK(written) by at most %.3g, converged rows at "
+                  "most %.4g from target; %ld of %ld solved frames (%.2f%%) needed more than 6 digits\n",
+                  worst_achieved, worst_converged, more_digits, solved,
+                  100.0 * (double)more_digits / (double)solved);
     assert_true((double)all_ok >= 0.99 * (double)all_rows);
     assert_true(worst_jump <= 5.0);
 }
@@ -542,6 +759,10 @@ int main(void)
         cmocka_unit_test(test_passthrough),
         cmocka_unit_test(test_threads_identical),
         cmocka_unit_test(test_stats_recomputed),
+        cmocka_unit_test(test_written_truth),
+        cmocka_unit_test(test_below_precision_keeps_bytes),
+        cmocka_unit_test(test_many_constraints),
+        cmocka_unit_test(test_progress),
         cmocka_unit_test(test_real_pins_and_lifts),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
