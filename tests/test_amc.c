@@ -9,6 +9,7 @@
 
 #include "amcik/amc.h"
 #include "amcik/asf.h"
+#include "amcik/num.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -223,6 +224,140 @@ static void test_set_bone_write(void **state)
     amcik_motion_set_bone(m, sk, 3, leg, (const double[]){0, 0, 0});
     amcik_motion_set_bone(m, sk, -1, leg, (const double[]){0, 0, 0});
     amcik_motion_set_bone(m, sk, 0, 4, (const double[]){0, 0, 0});
+}
+
+/* The settle rule and the digits of a line: a change the digits do not show
+ * keeps the line's bytes, "-6.12195e-015" included; a line set with its own
+ * digits is written with them whatever the writer's precision; what a
+ * reader finds is amcik_motion_written_bone(). */
+static void test_written_lines(void **state)
+{
+    fixture *fx = *state;
+    const amcik_skeleton *sk = &fx->sk;
+    amcik_motion out;
+    amcik_error err;
+    assert_int_equal(amcik_motion_copy(&out, &fx->m, &err), AMCIK_OK);
+    assert_int_equal(amcik_motion_alloc_digits(&out, &err), AMCIK_OK);
+    int leg = amcik_skeleton_find_bone(sk, "leg"), foot = amcik_skeleton_find_bone(sk, "foot");
+    double v[3];
+    /* Frame 1: foot by 6e-30 (7 ulps) and 1e-14, leg 10 by 1e-5: at 6 digits
+     * nothing shows, both lines stay. */
+    assert_int_equal(amcik_motion_round_line(&fx->m, sk, 0, foot,
+                                             (const double[]){-6.12195e-15 + 6e-30, 5 + 1e-14}, 6, 6, v),
+                     0);
+    expect_values(&fx->m, sk, 0, "foot", v);
+    amcik_motion_copy_bone(&out, &fx->m, sk, 0, foot, 6);
+    assert_int_equal(amcik_motion_round_line(&fx->m, sk, 0, leg, (const double[]){10.00001, 20, 30}, 6, 6, v), 0);
+    /* Frame 2: leg 11 to 11.0001 shows, at 6 digits; 1/3 at 17. */
+    assert_int_equal(amcik_motion_round_line(&fx->m, sk, 1, leg, (const double[]){11.0001, 21, -31}, 6, 6, v), 1);
+    assert_true(v[0] == 11.0001 && v[1] == 21 && v[2] == -31);
+    amcik_motion_set_bone_written(&out, sk, 1, leg, v, 6);
+    assert_int_equal(amcik_motion_round_line(&fx->m, sk, 2, leg, (const double[]){1.0 / 3, 22.5, 32}, 17, 6, v), 1);
+    amcik_motion_set_bone_written(&out, sk, 2, leg, v, 17);
+    assert_int_equal(out.digits[1 * 4 + leg], 6);
+    assert_int_equal(out.digits[2 * 4 + leg], 17);
+    assert_int_equal(out.digits[0 * 4 + foot], 0);
+    const char *want = "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n"
+                       "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot -6.12195e-015 5\n"
+                       "2\nfoot 7 8\nroot 1.5 2.5 3.5 4.5 5.5 6.5\nleg 11.0001 21 -31\n"
+                       "3\nroot -0 0.25 1e2 -4 5.5 6\nleg 0.33333333333333331 22.5 32\nfoot 9 10\n";
+    /* The lines' own digits win over the writer's precision. */
+    expect_output(&out, sk, 0, want);
+    expect_output(&out, sk, 3, want);
+    /* A reader of those bytes finds the written values. */
+    size_t len;
+    char *bytes = write_string(&out, sk, 3, &len);
+    amcik_motion back;
+    parse_string(&back, sk, bytes, len);
+    for (long f = 0; f < out.n_frames; f++)
+        for (int b = 0; b < sk->n_bones; b++) {
+            if (!sk->bones[b].n_dof)
+                continue;
+            amcik_motion_written_bone(&out, sk, f, b, 3, v);
+            expect_values(&back, sk, f, sk->bones[b].name, v);
+        }
+    /* Copying the source's line back restores its bytes, digits and mark. */
+    amcik_motion_copy_bone(&out, &fx->m, sk, 2, leg, 6);
+    assert_int_equal(out.digits[2 * 4 + leg], 0);
+    assert_int_equal(out.dirty[2 * 4 + leg], 0);
+    amcik_motion_copy_bone(&out, &fx->m, sk, 1, leg, 6);
+    size_t n;
+    char *same = write_string(&out, sk, 0, &n);
+    assert_int_equal(n, fx->len);
+    assert_memory_equal(same, fx->text, n);
+    free(same);
+    free(bytes);
+    amcik_motion_release(&back);
+    amcik_motion_release(&out);
+}
+
+/* A motion built in memory is written in full: amcik_motion_round_written
+ * makes its values those of the file. */
+static void test_round_written(void **state)
+{
+    fixture *fx = *state;
+    const amcik_skeleton *sk = &fx->sk;
+    amcik_motion m;
+    amcik_error err;
+    assert_int_equal(amcik_motion_create(&m, sk, 2, 1, 0, NULL, &err), AMCIK_OK);
+    assert_int_equal(amcik_motion_alloc_digits(&m, &err), AMCIK_OK);
+    for (int c = 0; c < sk->n_channels; c++) {
+        amcik_motion_frame(&m, 0)[c] = 1.0 / (c + 3);
+        amcik_motion_frame(&m, 1)[c] = 1e-20 / (c + 7) - 2;
+    }
+    size_t len;
+    char *before = write_string(&m, sk, 5, &len);
+    amcik_motion_round_written(&m, sk, 5);
+    amcik_motion back;
+    parse_string(&back, sk, before, len);
+    assert_memory_equal(back.values, m.values, (size_t)(2 * sk->n_channels) * sizeof(double));
+    assert_int_equal(m.digits[0], 5);   /* the root's line */
+    size_t len2;
+    char *after = write_string(&m, sk, 0, &len2);   /* its digits, not the default 6 */
+    assert_int_equal(len2, len);
+    assert_memory_equal(after, before, len);
+    free(before);
+    free(after);
+    amcik_motion_release(&back);
+    amcik_motion_release(&m);
+}
+
+/* What no reader accepts is never written: a value that is not finite is
+ * refused before a byte goes out; one that 3 digits would round past
+ * DBL_MAX gets the digits it needs (cat --precision 3). */
+static void test_write_readable(void **state)
+{
+    fixture *fx = *state;
+    const amcik_skeleton *sk = &fx->sk;
+    int leg = amcik_skeleton_find_bone(sk, "leg");
+    amcik_motion_set_bone(&fx->m, sk, 1, leg, (const double[]){1.7976931348623157e308, -1.7976931348623157e308, 1e308});
+    expect_output(&fx->m, sk, 3,
+                  "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n"
+                  "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot -6.12195e-015 5\n"
+                  "2\nfoot 7 8\nroot 1.5 2.5 3.5 4.5 5.5 6.5\nleg 1.79769e+308 -1.79769e+308 1e+308\n"
+                  "3\nroot -0 0.25 1e2 -4 5.5 6\nleg 12 22.5 32\nfoot 9 10\n");
+    size_t len;
+    char *bytes = write_string(&fx->m, sk, 3, &len);
+    amcik_motion back;
+    parse_string(&back, sk, bytes, len);
+    free(bytes);
+    amcik_motion_release(&back);
+    const double bad[3] = {NAN, HUGE_VAL, -HUGE_VAL};
+    for (int k = 0; k < 3; k++) {
+        double v[3] = {1, 2, 3};
+        v[k] = bad[k];
+        amcik_motion_set_bone(&fx->m, sk, 2, leg, v);
+        char *buf = NULL;
+        size_t n = 0;
+        FILE *fp = open_memstream(&buf, &n);
+        amcik_error err;
+        assert_int_equal(amcik_amc_write(&fx->m, sk, fp, 0, &err), AMCIK_E_DATA);
+        fclose(fp);
+        assert_int_equal(n, 0);
+        assert_non_null(strstr(err.msg, "frame 3: bone 'leg' channel r"));
+        assert_non_null(strstr(err.msg, k ? "is infinite, which no AMC holds" : "is NaN, which no AMC holds"));
+        free(buf);
+    }
 }
 
 static void test_bad_precision(void **state)
@@ -747,6 +882,9 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_tiny_values, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_unchanged_round_trip, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_set_bone_write, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_written_lines, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_round_written, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_write_readable, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_bad_precision, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_write_error, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_find_frame, setup_tiny, teardown_tiny),

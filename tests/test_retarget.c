@@ -17,6 +17,7 @@
  * visibly, without ../shared/mocap).
  */
 #include "helpers.h"
+#include "written.h"
 #include "amcik/amc.h"
 #include "amcik/asf.h"
 #include "amcik/fk.h"
@@ -25,6 +26,7 @@
 #include "amcik/script.h"
 #include "amcik/solve.h"
 #include "amcik/stats.h"
+#include "amcik/contacts.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -158,6 +160,87 @@ static void retarget(run *r, const amcik_skeleton *src_sk, const amcik_motion *s
         print_error("retarget: %s\n", err.msg);
         fail();
     }
+}
+
+/* Skate (horizontal drift summed over each contact) and penetration (the
+ * deepest point below its floor) of motion m's feet, by FK of m. */
+static void feet_figures(const amcik_retargeting *rt, const amcik_motion *m, double *skate,
+                         double *pen)
+{
+    amcik_pose pose;
+    amcik_error err;
+    assert_int_equal(amcik_pose_init(&pose, rt->dst_sk, &err), AMCIK_OK);
+    int nt = rt->n_feet;
+    double *p = malloc((size_t)(m->n_frames * (nt > 0 ? nt : 1)) * 3 * sizeof *p);
+    for (long f = 0; f < m->n_frames; f++) {
+        amcik_fk(rt->dst_sk, amcik_motion_frame(m, f), amcik_motion_angle_scale(m), &pose);
+        for (int j = 0; j < nt; j++)
+            memcpy(p + 3 * (f * nt + j), pose.end + 3 * rt->feet_dst[j], 3 * sizeof *p);
+    }
+    *skate = *pen = 0;
+    for (int k = 0; k < rt->contacts.n; k++) {
+        const amcik_contact *c = &rt->contacts.c[k];
+        for (long f = c->first + 1; f <= c->last; f++) {
+            const double *a = p + 3 * ((f - 1) * nt + c->foot), *b = p + 3 * (f * nt + c->foot);
+            *skate += sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[2] - a[2]) * (b[2] - a[2]));
+        }
+    }
+    for (long f = 0; f < m->n_frames; f++)
+        for (int j = 0; j < nt; j++)
+            *pen = fmax(*pen, rt->floor[j] - p[3 * (f * nt + j) + 1]);
+    free(p);
+    amcik_pose_release(&pose);
+}
+
+/* The retarget's figures from the written bytes: the rows (written.h), and
+ * skate, penetration and reach of the file read back, for the result and
+ * for the naive copy as it would be written. */
+static written_check metrics_recheck(const run *r)
+{
+    const amcik_skeleton *sk = r->rt.dst_sk;
+    written_check wc = written_recheck(sk, &r->rt.plan, &r->rt.naive, &r->out, &r->rep, AMCIK_AMC_PRECISION);
+    const amcik_motion *ms[2] = {&r->out, &r->rt.naive};
+    const double want_skate[2] = {r->m.skate_total_result, r->m.skate_total_naive};
+    const double want_pen[2] = {r->m.penetration_max_result, r->m.penetration_max_naive};
+    for (int k = 0; k < 2; k++) {
+        size_t len;
+        char *bytes = written_bytes(ms[k], sk, AMCIK_AMC_PRECISION, &len);
+        amcik_motion back;
+        written_read(&back, sk, bytes, len);
+        double skate, pen;
+        feet_figures(&r->rt, &back, &skate, &pen);
+        if (fabs(skate - want_skate[k]) > 1e-12 * (1 + skate) || fabs(pen - want_pen[k]) > 1e-12) {
+            print_error("%s: skate %.9g and penetration %.9g reported, %.9g and %.9g in the file\n",
+                        k ? "naive" : "result", want_skate[k], want_pen[k], skate, pen);
+            fail();
+        }
+        if (k == 0) {
+            /* Reach: the rows' errors of the file (written_recheck matched them
+             * to the rows), counted within the tolerance per effector. */
+            amcik_pose pose;
+            amcik_error err;
+            assert_int_equal(amcik_pose_init(&pose, sk, &err), AMCIK_OK);
+            long *within = calloc((size_t)r->m.n_reach + 1, sizeof *within);
+            for (long i = 0; i < r->rep.n_rows; i++) {
+                const amcik_solve_row *row = &r->rep.rows[i];
+                int e = row->eff - r->rt.eff_follow;
+                if (e < 0 || e >= r->m.n_reach)
+                    continue;
+                long f = amcik_motion_find_frame(&back, row->frame);
+                amcik_fk(sk, amcik_motion_frame(&back, f), amcik_motion_angle_scale(&back), &pose);
+                double p[3];
+                written_effector(&r->rt.plan, row->eff, &pose, p);
+                within[e] += written_dist(row->target, p) <= AMCIK_RETARGET_REACH_TOL;
+            }
+            for (int e = 0; e < r->m.n_reach; e++)
+                assert_int_equal(within[e], r->m.reach[e].within);
+            free(within);
+            amcik_pose_release(&pose);
+        }
+        amcik_motion_release(&back);
+        free(bytes);
+    }
+    return wc;
 }
 
 static void run_release(run *r)
@@ -333,6 +416,7 @@ static void test_identity(void **state)
     assert_near(r.m.within_min, 1, 0);
     assert_near(r.rt.root_shift_max, 0, 0);
     assert_near(r.rt.lift_max, 0, 0);
+    metrics_recheck(&r);
     run_release(&r);
     amcik_motion_release(&src);
     amcik_skeleton_release(&sk);
@@ -366,6 +450,7 @@ static void test_planted_foot(void **state)
     }
     assert_true(r.m.skate_total_naive > 1.0);
     assert_true(r.m.skate_total_result < 1e-3 * r.m.skate_total_naive);
+    metrics_recheck(&r);
     assert_true(r.m.skate_cut > 0.999);
     assert_true(r.m.within_min >= 0.99);
     assert_true(r.m.max_extra_jump_deg <= 5);
@@ -421,6 +506,7 @@ static void test_short_legs(void **state)
     assert_true(r.m.penetration_max_result <= 1e-3);
     assert_true(r.m.within_min >= 0.99);
     assert_true(r.m.max_extra_jump_deg <= 5);
+    metrics_recheck(&r);
     /* The output is the target's AMC and says where it came from. */
     assert_int_equal(r.out.n_channels, shortl.n_channels);
     assert_non_null(strstr(r.out.header, "# source motion: synthetic.amc"));
@@ -498,6 +584,13 @@ static void test_threads_and_reports(void **state)
     assert_memory_equal(r1.out.values, r4.out.values, (size_t)FRAMES * big.n_channels * sizeof(double));
     assert_int_equal(r1.rep.n_rows, r4.rep.n_rows);
     assert_memory_equal(r1.rep.rows, r4.rep.rows, (size_t)r1.rep.n_rows * sizeof *r1.rep.rows);
+    size_t l1, l4;
+    char *b1 = written_bytes(&r1.out, &big, 0, &l1), *b4 = written_bytes(&r4.out, &big, 0, &l4);
+    assert_int_equal(l1, l4);
+    assert_memory_equal(b1, b4, l1);
+    free(b1);
+    free(b4);
+    metrics_recheck(&r1);
     char *json = NULL;
     assert_int_equal(amcik_retarget_summary_json(&r1.rt, &r1.m, &json, &err), AMCIK_OK);
     assert_true(strncmp(json, "\"retarget\": {", 13) == 0);
@@ -577,6 +670,8 @@ static void test_real_pairs(void **state)
         {"subject-131/131.asf", "subject-131/131_04.amc", "subject-a/skeleton.asf"},
     };
     int bad = 0;
+    long more_digits = 0, solved = 0;
+    double worst_achieved = 0, worst_converged = 0;
     for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
         char a[4096], m[4096], b[4096], name[128];
         snprintf(a, sizeof a, "%s", amcik_test_shared("cmu/"));
@@ -595,6 +690,11 @@ static void test_real_pairs(void **state)
         amcik_script_init(&sc);
         run r;
         retarget(&r, &ska, &src, &skb, &sc, 4);
+        written_check wc = metrics_recheck(&r);
+        worst_achieved = fmax(worst_achieved, wc.worst_achieved);
+        worst_converged = fmax(worst_converged, wc.worst_converged);
+        more_digits += r.rep.frames_more_digits;
+        solved += r.rep.frames_solved;
         double worst_reach = 1;
         for (int e = 0; e < r.m.n_reach; e++)
             if (r.m.reach[e].frames > 0)
@@ -614,7 +714,81 @@ static void test_real_pairs(void **state)
         amcik_skeleton_release(&skb);
         amcik_skeleton_release(&ska);
     }
+    print_message("the written files: achieved off FK(written) by at most %.3g, converged rows at most "
+                  "%.4g from target; %ld of %ld solved frames (%.2f%%) needed more than 6 digits\n",
+                  worst_achieved, worst_converged, more_digits, solved,
+                  100.0 * (double)more_digits / (double)solved);
     assert_int_equal(bad, 0);
+}
+
+/* The two passes report progress as one count of frames: done never goes
+ * back, the total grows at most once (when pass 1 has found the lifts and
+ * shifts), and the last call has done == total. */
+typedef struct progress_log {
+    long calls, last_done, last_total, first_total;
+    int monotone;
+} progress_log;
+
+static void log_progress(void *ctx, long done, long total)
+{
+    progress_log *p = ctx;
+    if (p->calls++ == 0)
+        p->first_total = total;
+    p->monotone &= done >= p->last_done && done <= total && total >= p->last_total;
+    p->last_done = done;
+    p->last_total = total;
+}
+
+static void test_progress(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load(&sk, "retarget/biped.asf");
+    amcik_motion src;
+    make_walk(&sk, &src, 0.02);
+    amcik_script sc;
+    amcik_script_init(&sc);
+    amcik_retargeting rt;
+    amcik_motion out;
+    amcik_solve_report rep;
+    amcik_error err;
+    progress_log log = {0, 0, 0, 0, 1};
+    amcik_solve_options so = {.threads = 2, .progress = log_progress, .progress_ctx = &log};
+    assert_int_equal(amcik_retarget_prepare(&rt, &sk, &src, &sk, &sc, NULL, &err), AMCIK_OK);
+    long pinned = rt.frames_pass2;
+    assert_int_equal(amcik_retarget_solve(&rt, &so, &out, &rep, &err), AMCIK_OK);
+    assert_true(log.monotone);
+    assert_int_equal(log.first_total, FRAMES + pinned);
+    assert_int_equal(log.last_total, FRAMES + rt.frames_pass2);
+    assert_int_equal(log.last_done, log.last_total);
+    amcik_solve_report_release(&rep);
+    amcik_motion_release(&out);
+    amcik_retarget_release(&rt);
+    amcik_motion_release(&src);
+    amcik_skeleton_release(&sk);
+}
+
+/* Scaling that would carry a length past DBL_MAX is refused, the skeleton
+ * left as it was (amcik asf --scale 1e308 would write "length inf"). */
+static void test_scale_refused(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load(&sk, "retarget/biped.asf");
+    double factor[64], len1 = sk.bones[1].length;
+    amcik_error err;
+    for (int b = 0; b < sk.n_bones; b++)
+        factor[b] = 1e308;
+    assert_int_equal(amcik_skeleton_scale(&sk, factor, &err), AMCIK_E_ARG);
+    assert_non_null(strstr(err.msg, "gives a length past the largest double"));
+    assert_near(sk.bones[1].length, len1, 0);
+    /* Each length fits, their sum does not: the rest pose would not. */
+    for (int b = 0; b < sk.n_bones; b++)
+        factor[b] = 1e307 / sk.bones[b > 0 ? b : 1].length;
+    assert_int_equal(amcik_skeleton_scale(&sk, factor, &err), AMCIK_E_ARG);
+    assert_non_null(strstr(err.msg, "rest pose"));
+    assert_near(sk.bones[1].length, len1, 0);
+    amcik_skeleton_release(&sk);
 }
 
 int main(void)
@@ -624,6 +798,7 @@ int main(void)
         cmocka_unit_test(test_naive_copy_by_kind),  cmocka_unit_test(test_identity),
         cmocka_unit_test(test_planted_foot),        cmocka_unit_test(test_short_legs),
         cmocka_unit_test(test_script_on_top),       cmocka_unit_test(test_threads_and_reports),
+        cmocka_unit_test(test_progress),           cmocka_unit_test(test_scale_refused),
         cmocka_unit_test(test_real_pairs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

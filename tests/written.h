@@ -8,8 +8,8 @@
  * per-frame max_delta_deg, the extra jump, the summary.  Nothing here reads
  * the solver's own motion after the writing: only the bytes.
  *
- * Header-only (static functions) so that each test program that includes it
- * has its own copy.
+ * Header-only (static inline: a test program that uses part of it gets no
+ * warning for the rest).
  */
 #ifndef AMCIK_TEST_WRITTEN_H
 #define AMCIK_TEST_WRITTEN_H
@@ -33,7 +33,7 @@ typedef struct written_check {
 } written_check;
 
 /* Writes m at precision into a new buffer (*len bytes, NUL-terminated). */
-static char *written_bytes(const amcik_motion *m, const amcik_skeleton *sk, int precision, size_t *len)
+static inline char *written_bytes(const amcik_motion *m, const amcik_skeleton *sk, int precision, size_t *len)
 {
     char *buf = NULL;
     FILE *fp = open_memstream(&buf, len);
@@ -45,7 +45,7 @@ static char *written_bytes(const amcik_motion *m, const amcik_skeleton *sk, int 
 }
 
 /* Reads the bytes back as a reader of the file would. */
-static void written_read(amcik_motion *back, const amcik_skeleton *sk, const char *bytes, size_t len)
+static inline void written_read(amcik_motion *back, const amcik_skeleton *sk, const char *bytes, size_t len)
 {
     char *text = malloc(len + 1);
     assert_non_null(text);
@@ -60,7 +60,7 @@ static void written_read(amcik_motion *back, const amcik_skeleton *sk, const cha
 
 /* Position of plan effector e in a posed frame: its bone's end plus its
  * point turned by the bone's rotation. */
-static void written_effector(const amcik_plan *plan, int e, const amcik_pose *pose, double p[3])
+static inline void written_effector(const amcik_plan *plan, int e, const amcik_pose *pose, double p[3])
 {
     const amcik_plan_effector *ef = &plan->eff[e];
     const double *G = pose->G + 9 * ef->bone, *end = pose->end + 3 * ef->bone;
@@ -69,7 +69,7 @@ static void written_effector(const amcik_plan *plan, int e, const amcik_pose *po
 }
 
 /* |a - b| the plain way: the check must not share the solver's helper. */
-static double written_dist(const double *a, const double *b)
+static inline double written_dist(const double *a, const double *b)
 {
     return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
                 (a[2] - b[2]) * (a[2] - b[2]));
@@ -77,7 +77,7 @@ static double written_dist(const double *a, const double *b)
 
 /* The printed figure v ("%.10g") stands for x: within half a unit of its
  * tenth digit. */
-static void written_printed(double v, double x, const char *what, long frame)
+static inline void written_printed(double v, double x, const char *what, long frame)
 {
     double unit = x == 0 ? 0 : pow(10, floor(log10(fabs(x))) - 9);
     if (fabs(v - x) > 0.5 * unit * (1 + 1e-9) + 1e-300) {
@@ -97,7 +97,7 @@ typedef struct csv_row {
 /* Splits one CSV record (RFC 4180; quoted fields may hold commas, quotes
  * and line breaks) into fields; returns the number of fields, *p moved
  * past the record. */
-static int written_csv_record(const char **p, char fields[][128], int max)
+static inline int written_csv_record(const char **p, char fields[][128], int max)
 {
     const char *s = *p;
     int n = 0;
@@ -132,7 +132,7 @@ static int written_csv_record(const char **p, char fields[][128], int max)
     return n;
 }
 
-static csv_row *written_csv(const amcik_plan *plan, const amcik_solve_report *rep, long *n_rows)
+static inline csv_row *written_csv(const amcik_plan *plan, const amcik_solve_report *rep, long *n_rows)
 {
     char *csv = NULL;
     size_t len = 0;
@@ -168,7 +168,7 @@ static csv_row *written_csv(const amcik_plan *plan, const amcik_solve_report *re
 /* The check.  src is the motion the solve started from (the rows'
  * error_before and max_delta_deg refer to it), out the solved motion,
  * written at precision; tol the plan's tolerance. */
-static written_check written_recheck(const amcik_skeleton *sk, const amcik_plan *plan,
+static inline written_check written_recheck(const amcik_skeleton *sk, const amcik_plan *plan,
                                      const amcik_motion *src, const amcik_motion *out,
                                      const amcik_solve_report *rep, int precision)
 {
@@ -262,7 +262,7 @@ static written_check written_recheck(const amcik_skeleton *sk, const amcik_plan 
  * differs in a value at the line's written digits: no line is rewritten
  * for a change the file cannot show.  src_text is the source file's bytes;
  * returns how many lines changed. */
-static long written_changed_lines(const char *src_text, const amcik_motion *out, const amcik_skeleton *sk,
+static inline long written_changed_lines(const char *src_text, const amcik_motion *out, const amcik_skeleton *sk,
                                   int precision)
 {
     size_t len;
