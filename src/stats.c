@@ -233,8 +233,15 @@ void amcik_stats_write_table(FILE *fp, const amcik_plan *plan, const amcik_solve
             "unreach", "maxiter", "singul", "err_mean", "err_p95", "err_max", "iters", "worst");
     for (int i = 0; i < plan->n_eff; i++) {
         const amcik_constraint_summary *s = &sum[i];
-        fprintf(fp, "%-20s %7ld %7ld %7ld %7ld %7ld", s->name, s->frames, s->converged,
-                s->unreachable, s->max_iterations, s->singular);
+        /* A line break or another control character in a name would break
+         * the table's lines: shown as '?'. */
+        char name[AMCIK_NAME_MAX];
+        size_t k = 0;
+        for (; s->name[k] && k + 1 < sizeof name; k++)
+            name[k] = (unsigned char)s->name[k] < 0x20 || s->name[k] == 0x7f ? '?' : s->name[k];
+        name[k] = '\0';
+        fprintf(fp, "%-20s %7ld %7ld %7ld %7ld %7ld", name, s->frames, s->converged, s->unreachable,
+                s->max_iterations, s->singular);
         table_number(fp, 10, s->error_mean);
         table_number(fp, 10, s->error_p95);
         table_number(fp, 10, s->error_max);
