@@ -691,6 +691,7 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
 {
     double t0 = now_seconds();
     memset(rep, 0, sizeof *rep);
+    amcik_motion_init(out);
     int precision = o->precision ? o->precision : AMCIK_AMC_PRECISION;
     if (precision < 1 || precision > 17)
         return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "precision %d is not in 1..17", precision);

@@ -239,7 +239,7 @@ static void test_written_lines(void **state)
     assert_int_equal(amcik_motion_copy(&out, &fx->m, &err), AMCIK_OK);
     assert_int_equal(amcik_motion_alloc_digits(&out, &err), AMCIK_OK);
     int leg = amcik_skeleton_find_bone(sk, "leg"), foot = amcik_skeleton_find_bone(sk, "foot");
-    double v[3];
+    double v[AMCIK_MAX_DOF];
     /* Frame 1: foot by 6e-30 (7 ulps) and 1e-14, leg 10 by 1e-5: at 6 digits
      * nothing shows, both lines stay. */
     assert_int_equal(amcik_motion_round_line(&fx->m, sk, 0, foot,

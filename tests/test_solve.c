@@ -456,6 +456,16 @@ static void test_written_truth(void **state)
         run_release(&r);
     }
     free(src_text);
+    /* Digits no writer takes are refused, out left empty. */
+    run r = {0};
+    amcik_error err;
+    amcik_solve_options so = {.threads = 1, .precision = 18};
+    assert_int_equal(amcik_script_parse(&r.sc, text, strlen(text), "t.yaml", &fx->sk, &err), AMCIK_OK);
+    assert_int_equal(amcik_plan_from_script(&r.plan, &fx->sk, &r.sc, &fx->src, &err), AMCIK_OK);
+    assert_int_equal(amcik_solve_run(&fx->sk, &r.plan, &fx->src, &r.out, &so, &r.rep, &err), AMCIK_E_ARG);
+    assert_string_equal(err.msg, "precision 18 is not in 1..17");
+    assert_null(r.out.values);
+    run_release(&r);
 }
 
 /* Any number of constraints (once at most 64): 65 and 100, each on its

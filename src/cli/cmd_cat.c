@@ -61,5 +61,6 @@ const cli_cmd cli_cmd_cat = {
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
     "  -o, --output FILE     where to write (default '-', stdout)\n"
-    "      --precision N     re-format every value with N significant digits (1-17)\n",
+    "      --precision N     re-format every value with N significant digits (1-17; more\n"
+    "                        where N would round it past the largest double)\n",
 };
