@@ -662,8 +662,11 @@ void amcik_motion_set_bone(amcik_motion *m, const amcik_skeleton *sk, long f, in
             changed = 1;
         }
     }
+    size_t i = (size_t)f * (size_t)m->n_bones + (size_t)b;
     if (changed && m->dirty)
-        m->dirty[(size_t)f * (size_t)m->n_bones + (size_t)b] = 1;
+        m->dirty[i] = 1;
+    if (changed && m->digits)
+        m->digits[i] = 0;   /* the writer's precision again: these values were not rounded */
 }
 
 void amcik_motion_touch_all(amcik_motion *m, const amcik_skeleton *sk)

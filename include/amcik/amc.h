@@ -114,7 +114,8 @@ static inline double amcik_motion_angle_scale(const amcik_motion *m)
 }
 
 /* Sets bone b's values in frame f from vals (bones[b].n_dof of them) and
- * marks its line dirty when any value differs from the stored one. */
+ * marks its line dirty when any value differs from the stored one (its
+ * digits, if any, go back to the writer's precision). */
 void amcik_motion_set_bone(amcik_motion *m, const amcik_skeleton *sk, long f, int b,
                            const double *vals);
 
