@@ -221,6 +221,11 @@ for n in 65 100; do
     [ "$rows" -eq $((3 * n)) ] && ok || bad "$n constraints: $rows converged rows, expected $((3 * n))"
 done
 
+# A coherence radius far beyond the clip costs nothing (the rough-frame
+# window is clamped to the motion; it used to loop 4e9 times a frame).
+printf 'version: 1\nsolver: {coherence: 2147483647}\nconstraints:\n  - {name: lift, effector: lhand, chain: lclavicle, frames: "50-150", offset: [0, 1.5, 1.0]}\n' >"$T/coh.yaml"
+expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/coh.yaml" -o "$T/coh.amc" --quiet
+
 # ---- Every status on stderr; exit 0 unless --strict -----------------------
 cat >"$T/far.yaml" <<'EOF'
 version: 1
