@@ -88,8 +88,6 @@
 #include <string.h>
 #include <time.h>
 
-#define MAX_EFFECTORS 64   /* what amcik_solve_run() takes */
-
 void amcik_retarget_options_default(amcik_retarget_options *o)
 {
     memset(o, 0, sizeof *o);
@@ -174,6 +172,30 @@ int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *
             return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
                               "scale factor %g for bone '%s' is not a positive number", factor[b],
                               sk->bones[b].name);
+    /* A length past DBL_MAX would be written "inf", which no reader takes;
+     * and every rest-pose point must stay finite, which the root's distance
+     * plus the sum of the lengths bounds. */
+    double span = 0;
+    for (int k = 0; k < 3; k++) {
+        double v = sk->root_position[k] * factor[0];
+        if (!isfinite(v))
+            return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                              "scaling the root position (%g) by %g gives a number past the largest "
+                              "double", sk->root_position[k], factor[0]);
+        span = fmax(span, fabs(v));
+    }
+    for (int b = 1; b < sk->n_bones; b++) {
+        double v = sk->bones[b].length * factor[b];
+        if (!isfinite(v))
+            return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                              "scaling bone '%s' (length %g) by %g gives a length past the largest "
+                              "double", sk->bones[b].name, sk->bones[b].length, factor[b]);
+        span += v;
+    }
+    if (!isfinite(span))
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                          "the scaled skeleton would reach past the largest double (1.8e308) in its "
+                          "rest pose");
     for (int k = 0; k < 3; k++)
         sk->root_position[k] *= factor[0];
     for (int b = 1; b < sk->n_bones; b++)
@@ -727,10 +749,6 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
     int nf = rt->n_follow, nt = rt->n_feet, nc = sc->n_constraints;
     int ne = nf + 2 * nt + nc;
     long n = rt->naive.n_frames;
-    if (ne > MAX_EFFECTORS)
-        return amcik_fail(err, AMCIK_E_DATA, sc->path, 0, 0,
-                          "a retarget of %d follow effectors, %d feet and %d constraints needs "
-                          "%d effectors, more than %d", nf, nt, nc, ne, MAX_EFFECTORS);
     int rc = amcik_plan_alloc(&rt->plan1, ne, n, ds->n_channels, err);
     if (rc == AMCIK_OK && (rc = amcik_plan_alloc(&rt->plan, ne, n, ds->n_channels, err)))
         amcik_plan_release(&rt->plan1);
@@ -985,11 +1003,27 @@ static void effector_at(const amcik_plan *p, int i, const amcik_pose *pose, doub
         out[d] += pose->end[3 * e->bone + d];
 }
 
+/* The largest rotation-channel change of frame f from the naive copy
+ * (degrees): what the two passes changed together. */
+static double delta_from_naive(const amcik_retargeting *rt, const amcik_motion *out, long f)
+{
+    const amcik_skeleton *sk = rt->dst_sk;
+    const double *a = amcik_motion_frame(&rt->naive, f), *b = amcik_motion_frame(out, f);
+    double to_deg = rt->naive.angle_rad ? 180.0 / AMCIK_PI : 1.0, worst = 0;
+    for (int i = 0; i < sk->n_bones; i++)
+        for (int k = 0; k < sk->bones[i].n_dof; k++) {
+            int c = sk->bones[i].chan_offset + k, ch = sk->bones[i].dof[k];
+            if (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ)
+                worst = fmax(worst, fabs(b[c] - a[c]) * to_deg);
+        }
+    return worst;
+}
+
 /* Each frame's rows from the last pass that solved it; statistics of the
- * whole against the naive copy. */
+ * whole against the naive copy (as written, like out). */
 static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
-                 const amcik_solve_report *r2, const amcik_motion *out, amcik_solve_report *rep,
-                 amcik_error *err)
+                 const amcik_solve_report *r2, const amcik_motion *out, int precision,
+                 amcik_solve_report *rep, amcik_error *err)
 {
     const amcik_motion *nv = &rt->naive;
     int ne = rt->plan.n_eff;
@@ -1005,6 +1039,7 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
     double ang = amcik_motion_angle_scale(nv);
+    size_t nb = (size_t)out->n_bones;
     long i1 = 0, i2 = 0;
     for (long f = 0; f < nv->n_frames; f++) {
         long num = nv->frame_number[f], a1 = i1, a2 = i2;
@@ -1033,26 +1068,46 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
             continue;
         amcik_fk(rt->dst_sk, amcik_motion_frame(nv, f), ang, &pose);
         amcik_ik_status worst = AMCIK_IK_CONVERGED;
+        double delta = delta_from_naive(rt, out, f);
         for (long r = 0; r < k; r++) {
             amcik_solve_row *row = &rep->rows[rep->n_rows++];
-            double before[3], d2 = 0;
+            double before[3];
             *row = *pick[r];
             effector_at(&rt->plan, row->eff, &pose, before);
-            for (int d = 0; d < 3; d++)
-                d2 += (row->target[d] - before[d]) * (row->target[d] - before[d]);
-            row->error_before = sqrt(d2);
+            row->error_before = amcik_distance3(row->target, before);
+            row->max_delta_deg = delta;
             if (amcik_ik_status_severity(row->status) > amcik_ik_status_severity(worst))
                 worst = row->status;
         }
         rep->frames_solved++;
         rep->status_count[worst]++;
+        int more = 0;
+        for (size_t b = 0; b < nb && out->digits && !more; b++)
+            more = out->digits[(size_t)f * nb + b] > precision;
+        rep->frames_more_digits += more;
     }
     amcik_pose_release(&pose);
     free(pick);
     rep->frames = nv->n_frames;
+    rep->precision = precision;
     rep->max_extra_jump_deg = amcik_extra_jump(rt->dst_sk, nv, out, &rep->jump_frame,
                                                &rep->jump_bone, &rep->jump_dof);
     return AMCIK_OK;
+}
+
+/* The two passes' progress as one count: pass 2 goes on from where pass 1
+ * ended. */
+typedef struct relay {
+    amcik_progress_fn fn;
+    void *ctx;
+    long done;
+} relay;
+
+static void relay_progress(void *ctx, long done, long total)
+{
+    relay *r = ctx;
+    r->done = done;
+    r->fn(r->ctx, done, total);
 }
 
 int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, amcik_motion *out,
@@ -1066,20 +1121,36 @@ int amcik_retarget_solve(amcik_retargeting *rt, const amcik_solve_options *o, am
     amcik_motion_init(out);
     if (rt->solved)
         return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "a retarget is solved only once");
+    int precision = o->precision ? o->precision : AMCIK_AMC_PRECISION;
+    if (precision < 1 || precision > 17)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "precision %d is not in 1..17", precision);
     rt->solved = 1;
-    int rc = amcik_solve_run(rt->dst_sk, &rt->plan1, &rt->naive, &m1, o, &r1, err);
+    /* The naive copy as it would be written: what pass 1 starts from and
+     * what the metrics compare with. */
+    amcik_motion_round_written(&rt->naive, rt->dst_sk, precision);
+    relay rl = {o->progress, o->progress_ctx, 0};
+    amcik_solve_options o1 = *o, o2 = *o;
+    if (o->progress) {
+        o1.progress = o2.progress = relay_progress;
+        o1.progress_ctx = o2.progress_ctx = &rl;
+        o1.progress_after = o->progress_after + rt->frames_pass2;   /* the pins; lifts come later */
+    }
+    int rc = amcik_solve_run(rt->dst_sk, &rt->plan1, &rt->naive, &m1, &o1, &r1, err);
     if (rc)
         return rc;
     rc = pass2_plan(rt, &m1, err);
+    o2.progress_before = rl.done;
     if (rc == AMCIK_OK && rt->frames_pass2 == 0) {
         *out = m1;   /* nothing to pin, lift or shift */
         amcik_motion_init(&m1);
+        if (o->progress)
+            o->progress(o->progress_ctx, rl.done, rl.done + o->progress_after);
     } else if (rc == AMCIK_OK) {
-        rc = amcik_solve_run(rt->dst_sk, &rt->plan, &m1, out, o, &r2, err);
+        rc = amcik_solve_run(rt->dst_sk, &rt->plan, &m1, out, &o2, &r2, err);
     }
     amcik_motion_release(&m1);
     if (rc == AMCIK_OK)
-        rc = merge(rt, &r1, &r2, out, rep, err);
+        rc = merge(rt, &r1, &r2, out, precision, rep, err);
     amcik_solve_report_release(&r1);
     amcik_solve_report_release(&r2);
     if (rc) {
@@ -1203,7 +1274,18 @@ int amcik_retarget_evaluate(const amcik_retargeting *rt, const amcik_motion *out
 
 static void json_vec(FILE *fp, const double *v)
 {
-    fprintf(fp, "[%.10g, %.10g, %.10g]", v[0] + 0.0, v[1] + 0.0, v[2] + 0.0);
+    for (int k = 0; k < 3; k++) {
+        fputs(k ? ", " : "[", fp);
+        amcik_json_number(fp, v[k], 10);
+    }
+    fputc(']', fp);
+}
+
+/* text, then x as a JSON number (null when not finite). */
+static void json_put(FILE *fp, const char *text, double x, int digits)
+{
+    fputs(text, fp);
+    amcik_json_number(fp, x, digits);
 }
 
 static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_metrics *m)
@@ -1216,20 +1298,23 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
     amcik_json_string(fp, rt->source_skeleton);
     fputs(",\n    \"target_skeleton\": ", fp);
     amcik_json_string(fp, rt->target_skeleton);
-    fprintf(fp, ",\n    \"root_scale\": %.10g, \"root_scale_auto\": %s, "
-                "\"hip_height\": {\"source\": %.10g, \"target\": %.10g},\n",
-            rt->root_scale, rt->root_scale_auto ? "true" : "false", rt->hip_src, rt->hip_dst);
-    fprintf(fp, "    \"blend_frames\": %d, \"min_frames\": %d, \"reach_tolerance\": %g,\n",
+    json_put(fp, ",\n    \"root_scale\": ", rt->root_scale, 10);
+    fprintf(fp, ", \"root_scale_auto\": %s", rt->root_scale_auto ? "true" : "false");
+    json_put(fp, ", \"hip_height\": {\"source\": ", rt->hip_src, 10);
+    json_put(fp, ", \"target\": ", rt->hip_dst, 10);
+    fprintf(fp, "},\n    \"blend_frames\": %d, \"min_frames\": %d, \"reach_tolerance\": %g,\n",
             rt->blend, rt->contact_params.min_frames, AMCIK_RETARGET_REACH_TOL);
-    fprintf(fp, "    \"frames_pass2\": %ld, \"lift_max\": %.6g, \"root_shift_max\": %.6g,\n",
-            rt->frames_pass2, rt->lift_max, rt->root_shift_max);
-    fprintf(fp, "    \"skate\": {\"naive\": %.6g, \"result\": %.6g, \"cut\": %.6g},\n",
-            m->skate_total_naive, m->skate_total_result, m->skate_cut);
-    fprintf(fp, "    \"penetration\": {\"naive\": %.6g, \"result\": %.6g},\n",
-            m->penetration_max_naive, m->penetration_max_result);
-    fprintf(fp, "    \"within_tolerance_min\": %.6g,\n", m->within_min);
-    fprintf(fp, "    \"max_extra_jump_deg\": %.6g,\n", m->max_extra_jump_deg);
-    fputs("    \"feet\": [", fp);
+    fprintf(fp, "    \"frames_pass2\": %ld", rt->frames_pass2);
+    json_put(fp, ", \"lift_max\": ", rt->lift_max, 6);
+    json_put(fp, ", \"root_shift_max\": ", rt->root_shift_max, 6);
+    json_put(fp, ",\n    \"skate\": {\"naive\": ", m->skate_total_naive, 6);
+    json_put(fp, ", \"result\": ", m->skate_total_result, 6);
+    json_put(fp, ", \"cut\": ", m->skate_cut, 6);
+    json_put(fp, "},\n    \"penetration\": {\"naive\": ", m->penetration_max_naive, 6);
+    json_put(fp, ", \"result\": ", m->penetration_max_result, 6);
+    json_put(fp, "},\n    \"within_tolerance_min\": ", m->within_min, 6);
+    json_put(fp, ",\n    \"max_extra_jump_deg\": ", m->max_extra_jump_deg, 6);
+    fputs(",\n    \"feet\": [", fp);
     for (int j = 0; j < rt->n_feet; j++) {
         const amcik_contact_foot *ft = &rt->contacts.feet[j];
         long count = 0;
@@ -1237,13 +1322,17 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
             count += rt->contacts.c[k].foot == j;
         fputs(j ? ",\n      {\"foot\": " : "\n      {\"foot\": ", fp);
         amcik_json_string(fp, ds->bones[rt->feet_dst[j]].name);
-        fprintf(fp, ", \"contacts\": %ld, \"contact_frames\": %ld, "
-                    "\"source_floor\": %.10g, \"height\": %.10g, \"speed\": %.10g, "
-                    "\"floor\": %.10g,\n       \"skate_naive\": %.6g, \"skate_result\": %.6g, "
-                    "\"skate_cut\": %.6g, \"penetration_naive\": %.6g, \"penetration_result\": %.6g}",
-                count, ft->frames, ft->floor + 0.0, ft->height, ft->speed, rt->floor[j] + 0.0,
-                m->skate_naive[j], m->skate_result[j], cut(m->skate_naive[j], m->skate_result[j]),
-                m->penetration_naive[j], m->penetration_result[j]);
+        fprintf(fp, ", \"contacts\": %ld, \"contact_frames\": %ld", count, ft->frames);
+        json_put(fp, ", \"source_floor\": ", ft->floor, 10);
+        json_put(fp, ", \"height\": ", ft->height, 10);
+        json_put(fp, ", \"speed\": ", ft->speed, 10);
+        json_put(fp, ", \"floor\": ", rt->floor[j], 10);
+        json_put(fp, ",\n       \"skate_naive\": ", m->skate_naive[j], 6);
+        json_put(fp, ", \"skate_result\": ", m->skate_result[j], 6);
+        json_put(fp, ", \"skate_cut\": ", cut(m->skate_naive[j], m->skate_result[j]), 6);
+        json_put(fp, ", \"penetration_naive\": ", m->penetration_naive[j], 6);
+        json_put(fp, ", \"penetration_result\": ", m->penetration_result[j], 6);
+        fputc('}', fp);
     }
     fputs(rt->n_feet ? "\n    ],\n" : "],\n", fp);
     fputs("    \"effectors\": [", fp);
@@ -1251,10 +1340,10 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         const amcik_retarget_reach *a = &m->reach[e];
         fputs(e ? ",\n      {\"name\": " : "\n      {\"name\": ", fp);
         amcik_json_string(fp, rt->plan.eff[rt->eff_follow + e].name);
-        fprintf(fp, ", \"frames\": %ld, \"within_tolerance\": %ld, \"fraction\": %.6g, "
-                    "\"error_max\": %.6g}",
-                a->frames, a->within, a->frames ? (double)a->within / (double)a->frames : 1.0,
-                a->error_max);
+        fprintf(fp, ", \"frames\": %ld, \"within_tolerance\": %ld", a->frames, a->within);
+        json_put(fp, ", \"fraction\": ", a->frames ? (double)a->within / (double)a->frames : 1.0, 6);
+        json_put(fp, ", \"error_max\": ", a->error_max, 6);
+        fputc('}', fp);
     }
     fputs(m->n_reach ? "\n    ],\n" : "],\n", fp);
     fputs("    \"contacts\": [", fp);
@@ -1265,8 +1354,9 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         fprintf(fp, ", \"first\": %ld, \"last\": %ld, \"frames\": %ld, \"pin\": ",
                 num[c->first], num[c->last], c->last - c->first + 1);
         json_vec(fp, rt->pins + 3 * k);
-        fprintf(fp, ", \"skate_naive\": %.6g, \"skate_result\": %.6g}",
-                m->contact_skate_naive[k], m->contact_skate_result[k]);
+        json_put(fp, ", \"skate_naive\": ", m->contact_skate_naive[k], 6);
+        json_put(fp, ", \"skate_result\": ", m->contact_skate_result[k], 6);
+        fputc('}', fp);
     }
     fputs(rt->contacts.n ? "\n    ]\n  }" : "]\n  }", fp);
 }
@@ -1297,10 +1387,15 @@ int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
     for (int k = 0; k < rt->contacts.n; k++) {
         const amcik_contact *c = &rt->contacts.c[k];
         const double *pin = rt->pins + 3 * k;
-        fprintf(fp, "%s,%ld,%ld,%ld,%.10g,%.10g,%.10g,%.10g,%.10g\n",
-                rt->dst_sk->bones[rt->feet_dst[c->foot]].name, num[c->first], num[c->last],
-                c->last - c->first + 1, pin[0] + 0.0, pin[1] + 0.0, pin[2] + 0.0,
-                m->contact_skate_naive[k], m->contact_skate_result[k]);
+        const double v[5] = {pin[0], pin[1], pin[2], m->contact_skate_naive[k],
+                             m->contact_skate_result[k]};
+        amcik_csv_field(fp, rt->dst_sk->bones[rt->feet_dst[c->foot]].name);
+        fprintf(fp, ",%ld,%ld,%ld", num[c->first], num[c->last], c->last - c->first + 1);
+        for (int i = 0; i < 5; i++) {
+            fputc(',', fp);
+            amcik_csv_number(fp, v[i]);
+        }
+        fputc('\n', fp);
     }
     if (ferror(fp))
         return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "error writing the contacts");
