@@ -4,6 +4,7 @@
  */
 #include "amcik/error.h"
 
+#include <ctype.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -66,42 +67,96 @@ amcik_shown amcik_show(const char *s, size_t n)
     return q;
 }
 
-/* Levenshtein distance, capped: names longer than the buffer never match. */
-static size_t edit_distance(const char *a, const char *b)
+/* The optimal string alignment distance (Damerau-Levenshtein with each
+ * substring edited at most once; Damerau 1964, Lowrance & Wagner 1975): a
+ * swap of two neighbours ("rhnad" for "rhand") costs one edit, as a typist
+ * makes it.  fold compares ASCII letters case-insensitively.  Names longer
+ * than the rows never match. */
+enum { NAME_CAP = 128 };
+
+static size_t osa_distance(const char *a, const char *b, int fold)
 {
-    enum { N = 128 };
     size_t la = strlen(a), lb = strlen(b);
-    if (la >= N || lb >= N)
+    if (la >= NAME_CAP || lb >= NAME_CAP)
         return (size_t)-1;
-    size_t prev[N], cur[N];
+    size_t rows[3][NAME_CAP];
+    size_t *two = rows[0], *prev = rows[1], *cur = rows[2];
     for (size_t j = 0; j <= lb; j++)
         prev[j] = j;
     for (size_t i = 1; i <= la; i++) {
         cur[0] = i;
+        int ca = fold ? tolower((unsigned char)a[i - 1]) : (unsigned char)a[i - 1];
         for (size_t j = 1; j <= lb; j++) {
-            size_t sub = prev[j - 1] + (a[i - 1] != b[j - 1]);
-            size_t del = prev[j] + 1, ins = cur[j - 1] + 1;
-            cur[j] = sub < del ? (sub < ins ? sub : ins) : (del < ins ? del : ins);
+            int cb = fold ? tolower((unsigned char)b[j - 1]) : (unsigned char)b[j - 1];
+            size_t d = prev[j - 1] + (ca != cb);
+            if (prev[j] + 1 < d)
+                d = prev[j] + 1;
+            if (cur[j - 1] + 1 < d)
+                d = cur[j - 1] + 1;
+            if (i > 1 && j > 1) {
+                int pa = fold ? tolower((unsigned char)a[i - 2]) : (unsigned char)a[i - 2];
+                int pb = fold ? tolower((unsigned char)b[j - 2]) : (unsigned char)b[j - 2];
+                if (ca == pb && pa == cb && two[j - 2] + 1 < d)
+                    d = two[j - 2] + 1;
+            }
+            cur[j] = d;
         }
-        memcpy(prev, cur, (lb + 1) * sizeof prev[0]);
+        size_t *t = two;
+        two = prev;
+        prev = cur;
+        cur = t;
     }
     return prev[lb];
 }
 
-const char *amcik_nearest_name(const char *name, const char *first, size_t n, size_t stride)
+/* The search both entry points share: candidate i is name_at(i).  The best
+ * candidate is the fewest edits with case ignored ("LThumb" is 0 from
+ * "lthumb"), then the fewest with case counted, then the first. */
+typedef struct candidates {
+    const char *first;
+    const char *const *list;
+    size_t n, stride;
+} candidates;
+
+static const char *name_at(const candidates *c, size_t i)
+{
+    return c->list ? c->list[i] : c->first + i * c->stride;
+}
+
+static const char *nearest(const char *name, const candidates *c)
 {
     const char *best = NULL;
-    size_t best_d = (size_t)-1;
-    size_t len = strlen(name);
-    /* A plausible typo changes at most a third of the name, and at least 2. */
-    size_t limit = len / 3 > 2 ? len / 3 : 2;
-    for (size_t i = 0; i < n; i++) {
-        const char *cand = first + i * stride;
-        size_t d = edit_distance(name, cand);
-        if (d < best_d) {
-            best_d = d;
+    size_t best_fold = (size_t)-1, best_exact = (size_t)-1;
+    for (size_t i = 0; i < c->n; i++) {
+        const char *cand = name_at(c, i);
+        if (!cand)
+            continue;
+        size_t fold = osa_distance(name, cand, 1);
+        if (fold > best_fold)
+            continue;
+        size_t exact = osa_distance(name, cand, 0);
+        if (fold < best_fold || exact < best_exact) {
             best = cand;
+            best_fold = fold;
+            best_exact = exact;
         }
     }
-    return best_d <= limit ? best : NULL;
+    /* A plausible typo: one edit in a name of up to 3 characters (two would
+     * turn "ab" into anything), else up to a third of the name and at
+     * least 2. */
+    size_t len = strlen(name);
+    size_t limit = len < 4 ? 1 : (len / 3 > 2 ? len / 3 : 2);
+    return best_fold <= limit ? best : NULL;
+}
+
+const char *amcik_nearest_name(const char *name, const char *first, size_t n, size_t stride)
+{
+    candidates c = {first, NULL, n, stride};
+    return nearest(name, &c);
+}
+
+const char *amcik_nearest_of(const char *name, const char *const *names, size_t n)
+{
+    candidates c = {NULL, names, n, 0};
+    return nearest(name, &c);
 }

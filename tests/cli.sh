@@ -181,7 +181,8 @@ if [ -f $SAMPLE ] && [ -f $WALK ]; then
     expect 0 sh -c "cat $WALK | '$AMCIK' solve -s $SAMPLE -m - -c $C --threads 3 --quiet > '$T/s3.amc'"
     same_file "$T/s1.amc" "$T/s3.amc"
     expect 2 "$AMCIK" solve -s $SAMPLE -m $WALK -c $C --stats - --summary -
-    has "$T/err" "only one of -o, --stats, --summary and --contacts may be '-'"
+    same_text "$T/err" "amcik solve: '-' (standard output) is given for both -o (default) and --stats
+Try 'amcik help solve' for more information."
     # --strict: an unreachable target fails with 5.
     printf 'version: 1\nconstraints:\n  - {name: far, effector: lhand, chain: lclavicle, position: [0, 500, 0], frames: "1-3"}\n' >"$T/far.yaml"
     expect 5 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/far.yaml" -o "$T/far.amc" --strict --quiet

@@ -64,11 +64,22 @@ typedef struct amcik_shown {
 } amcik_shown;
 amcik_shown amcik_show(const char *s, size_t n);
 
-/* The closest of n candidate names to name by edit distance, or NULL when
- * none is close enough to be a plausible typo ("did you mean ...?").  The
- * candidates are NUL-terminated strings at first, first + stride, ... so that
- * a name field inside an array of structs can be searched in place. */
+/* The closest of n candidate names to name, or NULL when none is close
+ * enough to be a plausible typo ("did you mean ...?").  Closeness is the
+ * optimal string alignment distance (insertions, deletions, substitutions
+ * and swaps of neighbours, one edit each), case-insensitive matches first:
+ * "rhnad" finds "rhand", "LThumb" finds "lthumb", "slove" finds "solve".
+ * Accepted: one edit for names of up to 3 characters, else up to a third
+ * of the name and at least 2.  Ties go to the fewest edits with case
+ * counted, then to the first candidate.  Names of 128 bytes or more never
+ * match.  The candidates are NUL-terminated strings at first,
+ * first + stride, ... so that a name field inside an array of structs can
+ * be searched in place. */
 const char *amcik_nearest_name(const char *name, const char *first, size_t n,
                                size_t stride);
+
+/* The same over an array of n string pointers (NULL entries skipped): the
+ * command and option tables of the CLI. */
+const char *amcik_nearest_of(const char *name, const char *const *names, size_t n);
 
 #endif

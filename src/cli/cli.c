@@ -9,22 +9,39 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+int cli_quiet;
+
 int cli_usage_error(const cli_cmd *cmd, const char *fmt, ...)
 {
     va_list ap;
-    fprintf(stderr, "amcik %s: ", cmd->name);
+    if (cmd)
+        fprintf(stderr, "amcik %s: ", cmd->name);
+    else
+        fputs("amcik: ", stderr);
     va_start(ap, fmt);
     vfprintf(stderr, fmt, ap);
     va_end(ap);
-    fprintf(stderr, "\nTry 'amcik help %s' for more information.\n", cmd->name);
+    if (cmd)
+        fprintf(stderr, "\nTry 'amcik help %s' for more information.\n", cmd->name);
+    else
+        fputs("\nTry 'amcik --help' for more information.\n", stderr);
     return EXIT_USAGE;
 }
+
+/* The options every command takes (cli.h); -h/--help is answered by main. */
+static int help_flag;
+static const cli_opt common_opts[] = {
+    {"quiet", 'q', NULL, &cli_quiet},
+    {"help", 'h', NULL, &help_flag},
+};
+#define N_COMMON ((int)(sizeof common_opts / sizeof common_opts[0]))
 
 static const cli_opt *find_long(const cli_opt *opts, int n, const char *name, size_t len)
 {
@@ -40,6 +57,29 @@ static const cli_opt *find_short(const cli_opt *opts, int n, char c)
         if (opts[i].short_name == c)
             return &opts[i];
     return NULL;
+}
+
+/* "unknown option", with the nearest long option when one is close: to
+ * "--thread", or to "-threads" written with one dash (a word of three
+ * letters or more: "-tx" is more likely -t with a value). */
+static int unknown_option(const cli_cmd *cmd, const cli_opt *opts, int n_opts, const char *arg,
+                          const char *shown)
+{
+    const char *names[64];
+    size_t n = 0;
+    for (int i = 0; i < n_opts && n < 64; i++)
+        names[n++] = opts[i].long_name;
+    for (int i = 0; i < N_COMMON && n < 64; i++)
+        names[n++] = common_opts[i].long_name;
+    const char *near = NULL;
+    if (shown[1] == '-')
+        near = amcik_nearest_of(shown + 2, names, n);
+    else if (strlen(arg + 1) >= 3)
+        near = amcik_nearest_of(arg + 1, names, n);
+    if (near)
+        return cli_usage_error(cmd, "unknown option '%s' (did you mean '--%s'?)",
+                               shown[1] == '-' ? shown : arg, near);
+    return cli_usage_error(cmd, "unknown option '%s'", shown);
 }
 
 int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, int n_opts,
@@ -65,18 +105,20 @@ int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, in
         if (a[1] == '-') {
             const char *eq = strchr(a + 2, '=');
             size_t len = eq ? (size_t)(eq - (a + 2)) : strlen(a + 2);
-            o = find_long(opts, n_opts, a + 2, len);
+            if (!(o = find_long(opts, n_opts, a + 2, len)))
+                o = find_long(common_opts, N_COMMON, a + 2, len);
             snprintf(shown, sizeof shown, "--%.*s", (int)len, a + 2);
             if (eq)
                 val = eq + 1;
         } else {
-            o = find_short(opts, n_opts, a[1]);
+            if (!(o = find_short(opts, n_opts, a[1])))
+                o = find_short(common_opts, N_COMMON, a[1]);
             snprintf(shown, sizeof shown, "-%c", a[1]);
             if (a[2])
                 val = a + 2;
         }
         if (!o)
-            return cli_usage_error(cmd, "unknown option '%s'", shown);
+            return unknown_option(cmd, opts, n_opts, a, shown);
         if (o->flag) {
             if (val)
                 return cli_usage_error(cmd, "option '%s' takes no value", shown);
@@ -116,6 +158,8 @@ int cli_report(const amcik_error *err)
 void cli_warn(void *ctx, const amcik_error *w)
 {
     (void)ctx;
+    if (cli_quiet)
+        return;
     char buf[1024];
     amcik_error_format(w, buf, sizeof buf);
     fprintf(stderr, "amcik: warning: %s\n", buf);
@@ -190,17 +234,62 @@ int cli_frames_inside(const cli_cmd *cmd, const amcik_frameset *fs, const amcik_
     return 0;
 }
 
-int cli_finish_output(amcik_out *out, int status)
+void cli_outputs_begin(amcik_outset *set)
 {
-    if (status != 0) {
-        amcik_out_abort(out);
-        return status;
-    }
+    amcik_outset_init(set, getenv("TMPDIR"), 0);
+    cli_signals_watch(set);
+}
+
+/* A set's refusal is a usage error of the command; anything else is reported
+ * as it is. */
+static int set_failed(const cli_cmd *cmd, const amcik_error *err)
+{
+    if (err->code == AMCIK_E_ARG)
+        return cli_usage_error(cmd, "%s", err->msg);
+    return cli_report(err);
+}
+
+int cli_input(const cli_cmd *cmd, amcik_outset *set, const char *label, const char *path)
+{
     amcik_error err;
     amcik_error_clear(&err);
-    if (amcik_out_commit(out, &err) != AMCIK_OK)
-        return cli_report(&err);
+    if (amcik_outset_input(set, label, path, &err) != AMCIK_OK)
+        return set_failed(cmd, &err);
     return 0;
+}
+
+int cli_output(const cli_cmd *cmd, amcik_outset *set, const char *label, const char *path,
+               FILE **fp)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    if (amcik_outset_add(set, label, path, fp, &err) != AMCIK_OK)
+        return set_failed(cmd, &err);
+    return 0;
+}
+
+int cli_write_failed(amcik_outset *set, const amcik_error *err)
+{
+    amcik_error mine;
+    amcik_error_clear(&mine);
+    if (err->code == AMCIK_E_IO && amcik_outset_check(set, &mine) != AMCIK_OK)
+        return cli_report(&mine);
+    return cli_report(err);
+}
+
+int cli_outputs_end(amcik_outset *set, int status)
+{
+    int rc = status;
+    if (status != 0) {
+        amcik_outset_abort(set);
+    } else {
+        amcik_error err;
+        amcik_error_clear(&err);
+        if (amcik_outset_commit(set, &err) != AMCIK_OK)
+            rc = set->broken_pipe ? EXIT_SIGNAL(SIGPIPE) : cli_report(&err);
+    }
+    cli_signals_watch(NULL);
+    return rc;
 }
 
 int cli_bone_list(const cli_cmd *cmd, const char *opt, const amcik_skeleton *sk, const char *list,

@@ -10,6 +10,7 @@
 #include "amcik/error.h"
 #include "amcik/frames.h"
 #include "amcik/io.h"
+#include "amcik/output.h"
 #include "amcik/skeleton.h"
 
 #define AMCIK_VERSION "0.1.0"
@@ -23,6 +24,16 @@ enum amcik_exit {
     EXIT_IO = 4,          /* I/O error (or out of memory) */
     EXIT_UNSOLVED = 5     /* solve --strict: a frame ended unreachable or not converged */
 };
+
+/* A run ended by signal sig (or, for SIGPIPE, by EPIPE on an output) exits
+ * as a shell reports a process killed by it. */
+#define EXIT_SIGNAL(sig) (128 + (sig))
+
+/* -q, --quiet: a common option (cli_parse takes it for every command).
+ * No warnings from the library, no progress, tables or remarks on stderr;
+ * for check and diff, whose report is their only output, nothing on stdout
+ * either: the exit status tells.  Errors are always printed. */
+extern int cli_quiet;
 
 typedef struct cli_cmd {
     const char *name;
@@ -44,8 +55,11 @@ typedef struct cli_opt {
 
 /* Parses argv[1..] of subcommand cmd: options anywhere, "--" ends them,
  * "--name=value" and "--name value" and "-s value" accepted, "-" is a
- * positional.  Positionals go to pos (at most max_pos).  On a usage error it
- * prints "amcik CMD: ..." and the usage hint and returns EXIT_USAGE; else 0. */
+ * positional.  The common options (-q/--quiet; -h/--help is main's) are
+ * taken for every command and need no entry in opts.  Positionals go to pos
+ * (at most max_pos).  On a usage error it prints "amcik CMD: ..." (an
+ * unknown option with the nearest known one: "did you mean '--threads'?")
+ * and the usage hint and returns EXIT_USAGE; else 0. */
 int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, int n_opts,
               const char **pos, int max_pos, int *n_pos);
 
@@ -53,7 +67,8 @@ int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, in
  * status for the error's code. */
 int cli_report(const amcik_error *err);
 
-/* Prints "amcik CMD: message" and a hint, returns EXIT_USAGE. */
+/* Prints "amcik CMD: message" and a hint, returns EXIT_USAGE (cmd NULL:
+ * "amcik: message" and the hint to amcik --help). */
 int cli_usage_error(const cli_cmd *cmd, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
@@ -84,14 +99,45 @@ int cli_frames(const cli_cmd *cmd, amcik_frameset *fs, const char *text);
  * (the same rule as the script's frames). */
 int cli_frames_inside(const cli_cmd *cmd, const amcik_frameset *fs, const amcik_motion *m);
 
-/* Finishes an output: commit on success (status 0), abort otherwise;
- * returns the final exit status. */
-int cli_finish_output(amcik_out *out, int status);
+/* The outputs of a run, as one output set (output.h) that the signal
+ * handlers know about.  A command begins the set, registers its inputs and
+ * declares its outputs before it reads or computes anything (so a bad path
+ * fails at once), writes to the FILE*s it got, and ends the set:
+ *
+ *     amcik_outset set;
+ *     FILE *out;
+ *     cli_outputs_begin(&set);
+ *     rc = cli_input(cmd, &set, "-m", motion);
+ *     if (!rc) rc = cli_output(cmd, &set, "-o", out_path, &out);
+ *     ... if (writer(out, &err) != AMCIK_OK) rc = cli_write_failed(&set, &err);
+ *     return cli_outputs_end(&set, rc);
+ *
+ * Labels are what messages call the paths ("-o", "--stats", "A").  A NULL
+ * path is skipped (an optional input or output not given; *fp = NULL).
+ * cli_input and cli_output return 0, or print the problem and return the
+ * exit status: 2 for the same file twice or an output over an input, 4 for
+ * a path that cannot be written. */
+void cli_outputs_begin(amcik_outset *set);
+int cli_input(const cli_cmd *cmd, amcik_outset *set, const char *label, const char *path);
+int cli_output(const cli_cmd *cmd, amcik_outset *set, const char *label, const char *path,
+               FILE **fp);
+/* Reports a writer's failure (err) and returns the exit status: an I/O
+ * error on one of the set's streams in the set's words ("PATH: write error:
+ * REASON"), anything else as it is. */
+int cli_write_failed(amcik_outset *set, const amcik_error *err);
+/* Commits the set when status is 0, else discards it; stops watching it;
+ * returns the final exit status: status, 4 for a failed commit (reported
+ * once), EXIT_SIGNAL(SIGPIPE) quietly when a pipe's reader had gone.  Safe
+ * to call again (the set is then empty). */
+int cli_outputs_end(amcik_outset *set, int status);
+
+/* signals.c: installs the handlers of the signals that end a run (unless
+ * ignored at start), and names the set they clean up (NULL: none). */
+void cli_signals_install(void);
+void cli_signals_watch(amcik_outset *set);
 
 /* The command table (main.c). */
 const cli_cmd *cli_find(const char *name);
-
-
 
 /* The subcommands, one file each (cmd_NAME.c). */
 extern const cli_cmd cli_cmd_info, cli_cmd_fk, cli_cmd_cat, cli_cmd_check, cli_cmd_solve,

@@ -91,12 +91,10 @@ static int run(int argc, char **argv)
 {
     const char *skel = NULL, *out_path = "-", *all = NULL, *legs = NULL, *bones = NULL,
                *below = NULL;
-    int quiet = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},      {"output", 'o', &out_path, NULL},
         {"scale", 0, &all, NULL},            {"scale-legs", 0, &legs, NULL},
         {"scale-bones", 0, &bones, NULL},    {"scale-below", 0, &below, NULL},
-        {"quiet", 'q', NULL, &quiet},
     };
     const char *pos[1];
     int n_pos;
@@ -115,13 +113,19 @@ static int run(int argc, char **argv)
         (legs && (rc = factor_of("--scale-legs", legs, &f_legs))))
         return rc;
     amcik_skeleton sk;
-    amcik_out out = {0};
+    amcik_outset set;
+    FILE *out = NULL;
     amcik_error err;
     amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
     double *factor = NULL;
     unsigned char *leg = NULL;
-    rc = cli_load_skeleton(&sk, skel);
+    cli_outputs_begin(&set);
+    rc = cli_input(&cli_cmd_asf, &set, "-s", skel);
+    if (!rc)
+        rc = cli_output(&cli_cmd_asf, &set, "-o", out_path, &out);
+    if (!rc)
+        rc = cli_load_skeleton(&sk, skel);
     if (!rc) {
         factor = malloc((size_t)sk.n_bones * sizeof *factor);
         leg = calloc((size_t)sk.n_bones, 1);
@@ -161,15 +165,10 @@ static int run(int argc, char **argv)
         if (document(&sk, line) != 0)
             rc = cli_report(&(amcik_error){.code = AMCIK_E_NOMEM, .msg = "out of memory"});
     }
-    const char *inputs[1] = {skel};
-    if (!rc && amcik_out_open(&out, out_path, inputs, 1, &err) != AMCIK_OK)
-        rc = cli_report(&err);
-    else if (!rc) {
-        if (amcik_asf_write(&sk, out.fp, &err) != AMCIK_OK)
-            rc = cli_report(&err);
-        rc = cli_finish_output(&out, rc);
-    }
-    if (!rc && !quiet)
+    if (!rc && amcik_asf_write(&sk, out, &err) != AMCIK_OK)
+        rc = cli_write_failed(&set, &err);
+    rc = cli_outputs_end(&set, rc);
+    if (!rc && !cli_quiet)
         fprintf(stderr, "amcik asf: hip height %.6g -> %.6g\n", hip_before,
                 amcik_hip_height(&sk, NULL, 0));
     free(factor);
@@ -197,5 +196,5 @@ const cli_cmd cli_cmd_asf = {
     "                          rfemur .. rtoes on CMU skeletons; the hip joints stay)\n"
     "      --scale-bones LIST  single bones, e.g. lradius=0.8,rradius=0.8\n"
     "      --scale-below LIST  bones and everything below them, e.g. lhumerus=1.1\n"
-    "  -q, --quiet             no hip-height line on stderr\n",
+    "  -q, --quiet             no hip-height line on stderr, no warnings\n",
 };

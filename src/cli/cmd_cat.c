@@ -26,25 +26,30 @@ static int run(int argc, char **argv)
         return rc;
     amcik_skeleton sk;
     amcik_motion m;
-    amcik_out out = {0};
+    amcik_outset set;
+    FILE *out = NULL;
     amcik_error err;
     amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
     amcik_motion_init(&m);
-    rc = cli_load_skeleton(&sk, skel);
+    cli_outputs_begin(&set);
+    rc = cli_input(&cli_cmd_cat, &set, "-s", skel);
+    if (!rc)
+        rc = cli_input(&cli_cmd_cat, &set, "-m", motion);
+    if (!rc)
+        rc = cli_output(&cli_cmd_cat, &set, "-o", out_path, &out);
+    if (!rc)
+        rc = cli_load_skeleton(&sk, skel);
     if (!rc)
         rc = cli_load_motion(&m, &sk, motion);
-    const char *inputs[2] = {skel, motion};
-    if (!rc && amcik_out_open(&out, out_path, inputs, 2, &err) != AMCIK_OK)
-        rc = cli_report(&err);
-    else if (!rc) {
+    if (!rc) {
         /* With --precision every line is re-formatted: a normaliser. */
         if (precision > 0)
             amcik_motion_touch_all(&m, &sk);
-        if (amcik_amc_write(&m, &sk, out.fp, (int)precision, &err) != AMCIK_OK)
-            rc = cli_report(&err);
-        rc = cli_finish_output(&out, rc);
+        if (amcik_amc_write(&m, &sk, out, (int)precision, &err) != AMCIK_OK)
+            rc = cli_write_failed(&set, &err);
     }
+    rc = cli_outputs_end(&set, rc);
     amcik_motion_release(&m);
     amcik_skeleton_release(&sk);
     return rc;
@@ -52,7 +57,7 @@ static int run(int argc, char **argv)
 
 const cli_cmd cli_cmd_cat = {
     "cat", run, "read a motion and write it back (the identity pipeline)",
-    "Usage: amcik cat -s SKEL.asf -m MOTION.amc [-o OUT.amc] [--precision N]\n"
+    "Usage: amcik cat -s SKEL.asf -m MOTION.amc [-o OUT.amc] [--precision N] [-q]\n"
     "\n"
     "Reads the motion, checks it against the skeleton and writes it back.  The\n"
     "motion is written byte for byte as it was read; with --precision every bone\n"
@@ -61,5 +66,6 @@ const cli_cmd cli_cmd_cat = {
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
     "  -o, --output FILE     where to write (default '-', stdout)\n"
-    "      --precision N     re-format every value with N significant digits (1-17)\n",
+    "      --precision N     re-format every value with N significant digits (1-17)\n"
+    "  -q, --quiet           no warnings\n",
 };

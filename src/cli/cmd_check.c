@@ -11,16 +11,14 @@
 static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL, *script = NULL;
-    int quiet = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},
         {"motion", 'm', &motion, NULL},
         {"script", 'c', &script, NULL},
-        {"quiet", 'q', NULL, &quiet},
     };
     const char *pos[1];
     int n_pos;
-    int rc = cli_parse(&cli_cmd_check, argc, argv, opts, 4, pos, 0, &n_pos);
+    int rc = cli_parse(&cli_cmd_check, argc, argv, opts, 3, pos, 0, &n_pos);
     if (rc)
         return rc;
     if (!skel || !script)
@@ -28,21 +26,33 @@ static int run(int argc, char **argv)
     amcik_skeleton sk;
     amcik_motion m;
     amcik_script sc;
+    amcik_outset set;
+    FILE *out = NULL;
     amcik_error err;
     amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
     amcik_motion_init(&m);
     amcik_script_init(&sc);
-    rc = cli_load_skeleton(&sk, skel);
+    cli_outputs_begin(&set);
+    rc = cli_input(&cli_cmd_check, &set, "-s", skel);
+    if (!rc)
+        rc = cli_input(&cli_cmd_check, &set, "-c", script);
+    if (!rc)
+        rc = cli_input(&cli_cmd_check, &set, "-m", motion);
+    if (!rc && !cli_quiet)
+        rc = cli_output(&cli_cmd_check, &set, "stdout", "-", &out);
+    if (!rc)
+        rc = cli_load_skeleton(&sk, skel);
     if (!rc && amcik_script_load(&sc, script, &sk, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && motion)
         rc = cli_load_motion(&m, &sk, motion);
     if (!rc && motion && amcik_script_check_motion(&sc, &m, &err) != AMCIK_OK)
         rc = cli_report(&err);
-    if (!rc && !quiet)
-        printf("%s: ok, %d constraint%s%s\n", script, sc.n_constraints,
-               sc.n_constraints == 1 ? "" : "s", motion ? ", frames within the motion" : "");
+    if (!rc && out)
+        fprintf(out, "%s: ok, %d constraint%s%s\n", script, sc.n_constraints,
+                sc.n_constraints == 1 ? "" : "s", motion ? ", frames within the motion" : "");
+    rc = cli_outputs_end(&set, rc);
     amcik_script_release(&sc);
     amcik_motion_release(&m);
     amcik_skeleton_release(&sk);
@@ -61,5 +71,5 @@ const cli_cmd cli_cmd_check = {
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -c, --script FILE     the YAML constraint script\n"
     "  -m, --motion FILE     also check frame ranges against this motion\n"
-    "  -q, --quiet           print nothing on success\n",
+    "  -q, --quiet           print nothing on success, no warnings\n",
 };

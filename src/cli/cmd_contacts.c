@@ -67,7 +67,8 @@ static int run(int argc, char **argv)
     amcik_motion m;
     amcik_script sc;
     amcik_contacts cs;
-    amcik_out out = {0};
+    amcik_outset set;
+    FILE *out = NULL;
     amcik_error err;
     amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
@@ -77,7 +78,16 @@ static int run(int argc, char **argv)
     int *feet = NULL, n_feet = 0;
     amcik_contact_params cp;
     amcik_contact_params_default(&cp);
-    rc = cli_load_skeleton(&sk, skel);
+    cli_outputs_begin(&set);
+    rc = cli_input(&cli_cmd_contacts, &set, "-s", skel);
+    if (!rc)
+        rc = cli_input(&cli_cmd_contacts, &set, "-m", motion);
+    if (!rc)
+        rc = cli_input(&cli_cmd_contacts, &set, "-c", script);
+    if (!rc)
+        rc = cli_output(&cli_cmd_contacts, &set, "-o", out_path, &out);
+    if (!rc)
+        rc = cli_load_skeleton(&sk, skel);
     if (!rc && script && amcik_script_load(&sc, script, &sk, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc) {
@@ -119,15 +129,10 @@ static int run(int argc, char **argv)
         if (amcik_contacts_detect(&cs, &sk, &m, feet, n_feet, &cp, &err) != AMCIK_OK)
             rc = cli_report(&err);
     }
-    const char *inputs[3] = {skel, motion, script ? script : skel};
-    if (!rc && amcik_out_open(&out, out_path, inputs, 3, &err) != AMCIK_OK)
-        rc = cli_report(&err);
-    else if (!rc) {
-        if ((json ? amcik_contacts_write_json(out.fp, &cs, &sk, feet, m.frame_number, &err)
-                  : amcik_contacts_write_csv(out.fp, &cs, &sk, feet, m.frame_number, &err)) != AMCIK_OK)
-            rc = cli_report(&err);
-        rc = cli_finish_output(&out, rc);
-    }
+    if (!rc && (json ? amcik_contacts_write_json(out, &cs, &sk, feet, m.frame_number, &err)
+                     : amcik_contacts_write_csv(out, &cs, &sk, feet, m.frame_number, &err)) != AMCIK_OK)
+        rc = cli_write_failed(&set, &err);
+    rc = cli_outputs_end(&set, rc);
     free(feet);
     amcik_contacts_release(&cs);
     amcik_script_release(&sc);
@@ -141,6 +146,7 @@ const cli_cmd cli_cmd_contacts = {
     "Usage: amcik contacts -s SKEL.asf -m MOTION.amc [--feet ltoes,rtoes]\n"
     "                      [--floor auto|H] [--height auto|H] [--speed auto|V]\n"
     "                      [--min-frames N] [-c SCRIPT.yaml] [--format csv|json] [-o OUT]\n"
+    "                      [-q]\n"
     "\n"
     "Finds the frames where each foot point (the end of a --feet bone) is planted:\n"
     "within --height of the floor and slower than --speed (length units per\n"
@@ -165,5 +171,6 @@ const cli_cmd cli_cmd_contacts = {
     "      --min-frames N    the fewest frames of a contact (default 4)\n"
     "  -c, --script FILE     start from this script's retarget: contacts: section\n"
     "      --format FMT      csv (default) or json\n"
-    "  -o, --output FILE     where to write (default '-', stdout)\n",
+    "  -o, --output FILE     where to write (default '-', stdout)\n"
+    "  -q, --quiet           no warnings\n",
 };

@@ -142,7 +142,8 @@ typedef struct diff_result {
     long pos_diffs;
 } diff_result;
 
-static void compare_channels(const amcik_skeleton *sk, int inferred, const amcik_motion *a,
+/* The differing frames are shown on fp (NULL with -q). */
+static void compare_channels(FILE *fp, const amcik_skeleton *sk, int inferred, const amcik_motion *a,
                              const amcik_motion *b, double tol, diff_result *r)
 {
     for (long f = 0; f < a->n_frames; f++) {
@@ -167,10 +168,10 @@ static void compare_channels(const amcik_skeleton *sk, int inferred, const amcik
         }
         if (!here)
             continue;
-        if (r->frames < SHOW_FRAMES) {
+        if (fp && r->frames < SHOW_FRAMES) {
             char label[AMCIK_NAME_MAX + 16];
             channel_label(sk, inferred, fc, label, sizeof label);
-            printf("frame %ld: %ld value%s differ; largest %s: %.10g vs %.10g (%.3g)\n",
+            fprintf(fp, "frame %ld: %ld value%s differ; largest %s: %.10g vs %.10g (%.3g)\n",
                    a->frame_number[f], here, here == 1 ? "" : "s", label, va[fc], vb[fc], fw);
         }
         r->values += here;
@@ -215,26 +216,29 @@ static int compare_positions(const amcik_skeleton *sk, const amcik_motion *a,
     return 0;
 }
 
-static int report(const amcik_skeleton *sk, int inferred, const amcik_motion *a, double tol,
-                  int positions, const diff_result *r)
+static int report(FILE *fp, const amcik_skeleton *sk, int inferred, const amcik_motion *a,
+                  double tol, int positions, const diff_result *r)
 {
+    int rc = r->values || r->pos_diffs ? EXIT_DIFFERENT : EXIT_OK;
+    if (!fp)
+        return rc;
     char label[AMCIK_NAME_MAX + 16];
     channel_label(sk, inferred, r->worst_chan, label, sizeof label);
     if (r->values)
-        printf("%ld value%s differ in %ld of %ld frames (tolerance %g); largest difference %.6g "
+        fprintf(fp, "%ld value%s differ in %ld of %ld frames (tolerance %g); largest difference %.6g "
                "at frame %ld, %s\n",
                r->values, r->values == 1 ? "" : "s", r->frames, a->n_frames, tol, r->worst,
                r->worst_frame, label);
     else
-        printf("motions agree within %g on every channel of %ld frames (largest difference %.3g)\n",
+        fprintf(fp, "motions agree within %g on every channel of %ld frames (largest difference %.3g)\n",
                tol, a->n_frames, r->worst);
     if (positions && r->worst_pos > 0)
-        printf("positions: %ld bone position%s differ by more than %g; largest %.6g at frame %ld, %s\n",
+        fprintf(fp, "positions: %ld bone position%s differ by more than %g; largest %.6g at frame %ld, %s\n",
                r->pos_diffs, r->pos_diffs == 1 ? "" : "s", tol, r->worst_pos, r->worst_pos_frame,
                sk->bones[r->worst_pos_bone].name);
     else if (positions)
-        printf("positions: every bone position is the same in both motions\n");
-    return r->values || r->pos_diffs ? EXIT_DIFFERENT : EXIT_OK;
+        fprintf(fp, "positions: every bone position is the same in both motions\n");
+    return rc;
 }
 
 static int run(int argc, char **argv)
@@ -262,6 +266,8 @@ static int run(int argc, char **argv)
         return cli_usage_error(&cli_cmd_diff, "--tol must not be negative");
     amcik_skeleton sk;
     amcik_motion a, b;
+    amcik_outset set;
+    FILE *out = NULL;
     amcik_skeleton_init(&sk);
     amcik_motion_init(&a);
     amcik_motion_init(&b);
@@ -269,39 +275,55 @@ static int run(int argc, char **argv)
     size_t la = 0, lb = 0;
     amcik_error err;
     amcik_error_clear(&err);
-    if (amcik_read_file(pos[0], &ta, &la, &err) != AMCIK_OK ||
-        amcik_read_file(pos[1], &tb, &lb, &err) != AMCIK_OK) {
-        free(ta);
-        return cli_report(&err);
-    }
-    rc = skel ? cli_load_skeleton(&sk, skel) : infer_layout(&sk, ta, la, pos[0]);
-    if (rc) {
-        free(ta);
-        free(tb);
-    } else {
+    cli_outputs_begin(&set);
+    rc = cli_input(&cli_cmd_diff, &set, "A", pos[0]);
+    if (!rc)
+        rc = cli_input(&cli_cmd_diff, &set, "B", pos[1]);
+    if (!rc)
+        rc = cli_input(&cli_cmd_diff, &set, "-s", skel);
+    if (!rc && !cli_quiet)
+        rc = cli_output(&cli_cmd_diff, &set, "stdout", "-", &out);
+    if (!rc && (amcik_read_file(pos[0], &ta, &la, &err) != AMCIK_OK ||
+                amcik_read_file(pos[1], &tb, &lb, &err) != AMCIK_OK))
+        rc = cli_report(&err);
+    if (!rc)
+        rc = skel ? cli_load_skeleton(&sk, skel) : infer_layout(&sk, ta, la, pos[0]);
+    if (!rc) {
         rc = load_text_motion(&a, &sk, ta, la, pos[0]);
         int rb = load_text_motion(&b, &sk, tb, lb, pos[1]);
         rc = rc ? rc : rb;
+        ta = tb = NULL;
     }
+    free(ta);
+    free(tb);
     if (!rc) {
         diff_result r = {0};
         int same_frames = a.n_frames == b.n_frames &&
                           memcmp(a.frame_number, b.frame_number, (size_t)a.n_frames * sizeof(long)) == 0;
         if (!same_frames) {
-            printf("frames differ: %s has %ld, %s has %ld\n", pos[0], a.n_frames, pos[1], b.n_frames);
+            if (out)
+                fprintf(out, "frames differ: %s has %ld, %s has %ld\n", pos[0], a.n_frames, pos[1],
+                        b.n_frames);
             rc = EXIT_DIFFERENT;
         } else if (a.angle_rad != b.angle_rad) {
-            printf("angle units differ: %s is in %s, %s in %s\n", pos[0],
-                   a.angle_rad ? "radians" : "degrees", pos[1], b.angle_rad ? "radians" : "degrees");
+            if (out)
+                fprintf(out, "angle units differ: %s is in %s, %s in %s\n", pos[0],
+                        a.angle_rad ? "radians" : "degrees", pos[1],
+                        b.angle_rad ? "radians" : "degrees");
             rc = EXIT_DIFFERENT;
         } else {
-            compare_channels(&sk, skel == NULL, &a, &b, tol, &r);
+            compare_channels(out, &sk, skel == NULL, &a, &b, tol, &r);
             if (positions)
                 rc = compare_positions(&sk, &a, &b, tol, &r);
             if (!rc)
-                rc = report(&sk, skel == NULL, &a, tol, positions, &r);
+                rc = report(out, &sk, skel == NULL, &a, tol, positions, &r);
         }
     }
+    /* 1 (the motions differ) is a result, and the report of it an output. */
+    int differ = rc == EXIT_DIFFERENT;
+    rc = cli_outputs_end(&set, differ ? 0 : rc);
+    if (!rc && differ)
+        rc = EXIT_DIFFERENT;
     amcik_motion_release(&a);
     amcik_motion_release(&b);
     amcik_skeleton_release(&sk);
@@ -310,14 +332,16 @@ static int run(int argc, char **argv)
 
 const cli_cmd cli_cmd_diff = {
     "diff", run, "compare two motions channel by channel (regression diffs)",
-    "Usage: amcik diff A.amc B.amc [-s SKEL.asf] [--tol 1e-6] [--positions]\n"
+    "Usage: amcik diff A.amc B.amc [-s SKEL.asf] [--tol 1e-6] [--positions] [-q]\n"
     "\n"
     "Compares two motions channel by channel, prints the first differing frames\n"
     "and a summary (how many values differ, the largest difference and where).\n"
     "Exits 0 when every value is within the tolerance, 1 beyond it, 3 on bad\n"
-    "input.  Without -s the channel layout comes from A's first frame.\n"
+    "input.  Without -s the channel layout comes from A's first frame.  With -q\n"
+    "nothing is printed: the exit status tells.\n"
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton (needed for --positions)\n"
     "      --tol X           absolute tolerance (default 1e-6)\n"
-    "      --positions       also compare bone end positions by FK\n",
+    "      --positions       also compare bone end positions by FK\n"
+    "  -q, --quiet           print nothing (and no warnings); only the exit status\n",
 };

@@ -94,7 +94,8 @@ static int run(int argc, char **argv)
     };
     const char *pos[1];
     int n_pos;
-    int rc = cli_parse(&cli_cmd_fk, argc, argv, opts, 8, pos, 0, &n_pos);
+    int rc = cli_parse(&cli_cmd_fk, argc, argv, opts, (int)(sizeof opts / sizeof opts[0]), pos, 0,
+                       &n_pos);
     if (rc)
         return rc;
     if (!skel || !motion)
@@ -118,15 +119,25 @@ static int run(int argc, char **argv)
     amcik_skeleton sk;
     amcik_motion m;
     amcik_pose pose = {0};
-    amcik_out out = {0};
+    amcik_outset set;
+    FILE *out = NULL;
     amcik_error err;
     unsigned char *sel = NULL;
     amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
     amcik_motion_init(&m);
-    rc = cli_load_skeleton(&sk, skel);
+    cli_outputs_begin(&set);
+    rc = cli_input(&cli_cmd_fk, &set, "-s", skel);
+    if (!rc)
+        rc = cli_input(&cli_cmd_fk, &set, "-m", motion);
+    if (!rc)
+        rc = cli_output(&cli_cmd_fk, &set, "-o", out_path, &out);
+    if (!rc)
+        rc = cli_load_skeleton(&sk, skel);
     if (!rc) {
         sel = calloc((size_t)sk.n_bones, 1);
+        if (!sel)
+            amcik_fail(&err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         if (!sel || amcik_pose_init(&pose, &sk, &err) != AMCIK_OK)
             rc = cli_report(&err);
     }
@@ -138,19 +149,16 @@ static int run(int argc, char **argv)
         rc = cli_load_motion(&m, &sk, motion);
     if (!rc)
         rc = cli_frames_inside(&cli_cmd_fk, &fs, &m);
-    const char *inputs[2] = {skel, motion};
-    if (!rc && amcik_out_open(&out, out_path, inputs, 2, &err) != AMCIK_OK)
-        rc = cli_report(&err);
-    else if (!rc) {
+    if (!rc) {
         double scale = strcmp(units, "m") == 0    ? 0.0254 / sk.length_unit
                        : strcmp(units, "cm") == 0 ? 2.54 / sk.length_unit
                                                   : 1.0;
         if (json)
-            write_json(out.fp, &sk, &m, &fs, sel, scale, (int)prec, units, &pose);
+            write_json(out, &sk, &m, &fs, sel, scale, (int)prec, units, &pose);
         else
-            write_csv(out.fp, &sk, &m, &fs, sel, scale, (int)prec, &pose);
-        rc = cli_finish_output(&out, 0);
+            write_csv(out, &sk, &m, &fs, sel, scale, (int)prec, &pose);
     }
+    rc = cli_outputs_end(&set, rc);
     free(sel);
     amcik_pose_release(&pose);
     amcik_motion_release(&m);
@@ -162,7 +170,7 @@ static int run(int argc, char **argv)
 const cli_cmd cli_cmd_fk = {
     "fk", run, "global bone positions of every frame (forward kinematics)",
     "Usage: amcik fk -s SKEL.asf -m MOTION.amc [--bones a,b] [--frames 10-200]\n"
-    "                [--format csv|json] [--units file|m|cm] [--precision N] [-o OUT]\n"
+    "                [--format csv|json] [--units file|m|cm] [--precision N] [-o OUT] [-q]\n"
     "\n"
     "Prints the global position of the end of every selected bone, every selected\n"
     "frame.  CSV header: frame,bone,x,y,z; one row per bone per frame, bones in\n"
@@ -176,5 +184,6 @@ const cli_cmd cli_cmd_fk = {
     "      --format FMT      csv (default) or json\n"
     "      --units U         file (default), m or cm\n"
     "      --precision N     significant digits (default 10; 17 round-trips doubles)\n"
-    "  -o, --output FILE     where to write (default '-', stdout)\n",
+    "  -o, --output FILE     where to write (default '-', stdout)\n"
+    "  -q, --quiet           no warnings\n",
 };

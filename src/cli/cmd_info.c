@@ -1,5 +1,5 @@
 /*
- * cmd_info.c - `amcik info SKEL.asf [MOTION.amc]`: what a skeleton holds
+ * cmd_info.c - `amcik info SKEL.asf [MOTION.amc]` (or -s, -m): what a skeleton holds
  * (bones, dofs, the hierarchy as a tree, limits) and, with a motion, its
  * frames and the channels whose values leave the ASF limits.
  */
@@ -9,44 +9,44 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-static void print_limits(const amcik_bone *b)
+static void print_limits(FILE *fp, const amcik_bone *b)
 {
     if (!b->has_limits)
         return;
-    printf("  limits");
+    fprintf(fp, "  limits");
     for (int k = 0; k < b->n_dof; k++)
-        printf(" (%g %g)", b->limits[k][0], b->limits[k][1]);
+        fprintf(fp, " (%g %g)", b->limits[k][0], b->limits[k][1]);
 }
 
-static void print_tree(const amcik_skeleton *sk, int b, int depth)
+static void print_tree(FILE *fp, const amcik_skeleton *sk, int b, int depth)
 {
     const amcik_bone *bone = &sk->bones[b];
-    printf("%*s%s", 2 * depth + 2, "", bone->name);
+    fprintf(fp, "%*s%s", 2 * depth + 2, "", bone->name);
     if (bone->n_dof) {
-        printf("  dof");
+        fprintf(fp, "  dof");
         for (int k = 0; k < bone->n_dof; k++)
-            printf(" %s", amcik_channel_name(bone->dof[k]));
+            fprintf(fp, " %s", amcik_channel_name(bone->dof[k]));
     }
-    print_limits(bone);
+    print_limits(fp, bone);
     if (b > 0)
-        printf("  length %g", bone->length);
-    printf("\n");
+        fprintf(fp, "  length %g", bone->length);
+    fprintf(fp, "\n");
     for (int c = bone->first_child; c >= 0; c = sk->bones[c].next_sibling)
-        print_tree(sk, c, depth + 1);
+        print_tree(fp, sk, c, depth + 1);
 }
 
-static void print_skeleton(const amcik_skeleton *sk, const char *path)
+static void print_skeleton(FILE *fp, const amcik_skeleton *sk, const char *path)
 {
-    printf("skeleton: %s\n", path);
+    fprintf(fp, "skeleton: %s\n", path);
     if (sk->name)
-        printf("name: %s\n", sk->name);
+        fprintf(fp, "name: %s\n", sk->name);
     if (sk->version)
-        printf("version: %s\n", sk->version);
-    printf("units: mass %g, length %g, angle %s\n", sk->mass, sk->length_unit,
+        fprintf(fp, "version: %s\n", sk->version);
+    fprintf(fp, "units: mass %g, length %g, angle %s\n", sk->mass, sk->length_unit,
            sk->angle_rad ? "rad" : "deg");
-    printf("bones: %d (with the root), channels: %d\n", sk->n_bones, sk->n_channels);
-    printf("hierarchy:\n");
-    print_tree(sk, 0, 0);
+    fprintf(fp, "bones: %d (with the root), channels: %d\n", sk->n_bones, sk->n_channels);
+    fprintf(fp, "hierarchy:\n");
+    print_tree(fp, sk, 0, 0);
 }
 
 /* Limits of the channel in the motion's angle unit. */
@@ -60,13 +60,13 @@ static void channel_limits(const amcik_skeleton *sk, const amcik_motion *m, cons
     *hi = b->limits[k][1] * f;
 }
 
-static void print_motion(const amcik_skeleton *sk, const amcik_motion *m, const char *path)
+static void print_motion(FILE *fp, const amcik_skeleton *sk, const amcik_motion *m, const char *path)
 {
-    printf("motion: %s\n", path);
-    printf("frames: %ld", m->n_frames);
+    fprintf(fp, "motion: %s\n", path);
+    fprintf(fp, "frames: %ld", m->n_frames);
     if (m->n_frames > 0)
-        printf(" (%ld to %ld)", m->frame_number[0], m->frame_number[m->n_frames - 1]);
-    printf(", angles in %s\n", m->angle_rad ? "radians" : "degrees");
+        fprintf(fp, " (%ld to %ld)", m->frame_number[0], m->frame_number[m->n_frames - 1]);
+    fprintf(fp, ", angles in %s\n", m->angle_rad ? "radians" : "degrees");
     int shown = 0;
     for (int b = 0; b < sk->n_bones; b++) {
         const amcik_bone *bone = &sk->bones[b];
@@ -91,36 +91,61 @@ static void print_motion(const amcik_skeleton *sk, const amcik_motion *m, const 
             if (!count)
                 continue;
             if (!shown++)
-                printf("outside the ASF limits:\n");
-            printf("  %s %s: %ld frames outside (%g %g), worst %g at frame %ld\n", bone->name,
+                fprintf(fp, "outside the ASF limits:\n");
+            fprintf(fp, "  %s %s: %ld frames outside (%g %g), worst %g at frame %ld\n", bone->name,
                    amcik_channel_name(bone->dof[k]), count, lo, hi, worst, worst_frame);
         }
     }
     if (!shown)
-        printf("outside the ASF limits: none\n");
+        fprintf(fp, "outside the ASF limits: none\n");
 }
 
 static int run(int argc, char **argv)
 {
+    const char *skel = NULL, *motion = NULL;
+    const cli_opt opts[] = {
+        {"skeleton", 's', &skel, NULL},
+        {"motion", 'm', &motion, NULL},
+    };
     const char *pos[2];
     int n_pos;
-    int rc = cli_parse(&cli_cmd_info, argc, argv, NULL, 0, pos, 2, &n_pos);
+    int rc = cli_parse(&cli_cmd_info, argc, argv, opts, 2, pos, 2, &n_pos);
     if (rc)
         return rc;
-    if (n_pos < 1)
+    /* Positionals fill what the options left open: the skeleton, then the motion. */
+    for (int i = 0; i < n_pos; i++) {
+        if (!skel)
+            skel = pos[i];
+        else if (!motion)
+            motion = pos[i];
+        else
+            return cli_usage_error(&cli_cmd_info, "unexpected argument '%s' (the skeleton and "
+                                                  "the motion are given already)", pos[i]);
+    }
+    if (!skel)
         return cli_usage_error(&cli_cmd_info, "missing the skeleton file");
     amcik_skeleton sk;
     amcik_motion m;
+    amcik_outset set;
+    FILE *out = NULL;
     amcik_skeleton_init(&sk);
     amcik_motion_init(&m);
-    rc = cli_load_skeleton(&sk, pos[0]);
-    if (!rc && n_pos > 1)
-        rc = cli_load_motion(&m, &sk, pos[1]);
+    cli_outputs_begin(&set);
+    rc = cli_input(&cli_cmd_info, &set, "-s", skel);
+    if (!rc)
+        rc = cli_input(&cli_cmd_info, &set, "-m", motion);
+    if (!rc)
+        rc = cli_output(&cli_cmd_info, &set, "stdout", "-", &out);
+    if (!rc)
+        rc = cli_load_skeleton(&sk, skel);
+    if (!rc && motion)
+        rc = cli_load_motion(&m, &sk, motion);
     if (!rc) {
-        print_skeleton(&sk, pos[0]);
-        if (n_pos > 1)
-            print_motion(&sk, &m, pos[1]);
+        print_skeleton(out, &sk, skel);
+        if (motion)
+            print_motion(out, &sk, &m, motion);
     }
+    rc = cli_outputs_end(&set, rc);
     amcik_motion_release(&m);
     amcik_skeleton_release(&sk);
     return rc;
@@ -129,9 +154,14 @@ static int run(int argc, char **argv)
 const cli_cmd cli_cmd_info = {
     "info", run, "describe a skeleton and, optionally, a motion",
     "Usage: amcik info SKEL.asf [MOTION.amc]\n"
+    "       amcik info -s SKEL.asf [-m MOTION.amc]\n"
     "\n"
     "Prints the skeleton's bones, dofs, hierarchy (as an indented tree) and\n"
     "limits.  With a motion: its frame count, first and last frame numbers and\n"
     "every channel whose values leave the ASF limits (how many frames, the\n"
-    "worst value and its frame).\n",
+    "worst value and its frame).\n"
+    "\n"
+    "  -s, --skeleton FILE   the ASF skeleton (or the first argument)\n"
+    "  -m, --motion FILE     the AMC motion (or the second argument; '-' for stdin)\n"
+    "  -q, --quiet           no warnings\n",
 };

@@ -42,15 +42,6 @@ static void show_progress(void *ctx, long done, long total)
     fprintf(stderr, "\ramcik: %ld/%ld frames, %.0f frames/s, %.1f s left   ", done, total, fps, left);
 }
 
-static int open_output(amcik_out *out, const char *path, const char *const *inputs, int n)
-{
-    amcik_error err;
-    amcik_error_clear(&err);
-    if (amcik_out_open(out, path, inputs, n, &err) != AMCIK_OK)
-        return cli_report(&err);
-    return 0;
-}
-
 typedef struct solve_args {
     const char *skel, *motion, *script, *out, *stats, *summary, *threads, *frames, *prec;
     const char *to, *contacts;
@@ -64,45 +55,52 @@ typedef struct retarget_out {
     const char *json;          /* the summary's "retarget" member */
 } retarget_out;
 
-static int write_outputs(const solve_args *a, const amcik_skeleton *sk, const amcik_plan *plan,
+/* The run's outputs, declared before the work starts (cli.h). */
+typedef struct solve_outputs {
+    amcik_outset set;
+    FILE *amc, *stats, *summary, *contacts;
+} solve_outputs;
+
+static int open_outputs(solve_outputs *o, const solve_args *a)
+{
+    const cli_cmd *cmd = &cli_cmd_solve;
+    cli_outputs_begin(&o->set);
+    int rc = cli_input(cmd, &o->set, "-s", a->skel);
+    if (!rc)
+        rc = cli_input(cmd, &o->set, "-m", a->motion);
+    if (!rc)
+        rc = cli_input(cmd, &o->set, "-c", a->script);
+    if (!rc)
+        rc = cli_input(cmd, &o->set, "--to", a->to);
+    if (!rc)
+        rc = cli_output(cmd, &o->set, a->out ? "-o" : "-o (default)", a->out ? a->out : "-",
+                        &o->amc);
+    if (!rc)
+        rc = cli_output(cmd, &o->set, "--stats", a->stats, &o->stats);
+    if (!rc)
+        rc = cli_output(cmd, &o->set, "--summary", a->summary, &o->summary);
+    if (!rc)
+        rc = cli_output(cmd, &o->set, "--contacts", a->contacts, &o->contacts);
+    return rc;
+}
+
+/* Writes every output and commits them together: all or nothing. */
+static int write_outputs(solve_outputs *o, const amcik_skeleton *sk, const amcik_plan *plan,
                          const amcik_motion *out_m, const amcik_solve_report *rep,
                          const amcik_constraint_summary *sum, int precision,
                          const retarget_out *ro)
 {
-    const char *inputs[4] = {a->skel, a->motion, a->script ? a->script : a->skel,
-                             ro->rt ? ro->rt->target_skeleton : a->skel};
-    amcik_out o_amc = {0}, o_stats = {0}, o_sum = {0}, o_con = {0};
     amcik_error err;
     amcik_error_clear(&err);
-    int rc = open_output(&o_amc, a->out, inputs, 4);
-    if (!rc && a->stats)
-        rc = open_output(&o_stats, a->stats, inputs, 4);
-    if (!rc && a->summary)
-        rc = open_output(&o_sum, a->summary, inputs, 4);
-    if (!rc && a->contacts)
-        rc = open_output(&o_con, a->contacts, inputs, 4);
-    if (!rc && amcik_amc_write(out_m, sk, o_amc.fp, precision, &err) != AMCIK_OK)
-        rc = cli_report(&err);
-    if (!rc && a->stats && amcik_stats_write_csv(o_stats.fp, plan, rep, &err) != AMCIK_OK)
-        rc = cli_report(&err);
-    if (!rc && a->summary &&
-        amcik_stats_write_json(o_sum.fp, sk, plan, rep, sum, ro->json, &err) != AMCIK_OK)
-        rc = cli_report(&err);
-    if (!rc && a->contacts &&
-        amcik_retarget_write_contacts_csv(o_con.fp, ro->rt, ro->m, &err) != AMCIK_OK)
-        rc = cli_report(&err);
-    /* All or nothing: commit only when every output was written. */
-    if (!rc)
-        rc = cli_finish_output(&o_amc, 0);
-    else
-        amcik_out_abort(&o_amc);
-    if (a->stats)
-        rc = cli_finish_output(&o_stats, rc);
-    if (a->summary)
-        rc = cli_finish_output(&o_sum, rc);
-    if (a->contacts)
-        rc = cli_finish_output(&o_con, rc);
-    return rc;
+    int rc = 0;
+    if (amcik_amc_write(out_m, sk, o->amc, precision, &err) != AMCIK_OK ||
+        (o->stats && amcik_stats_write_csv(o->stats, plan, rep, &err) != AMCIK_OK) ||
+        (o->summary &&
+         amcik_stats_write_json(o->summary, sk, plan, rep, sum, ro->json, &err) != AMCIK_OK) ||
+        (o->contacts &&
+         amcik_retarget_write_contacts_csv(o->contacts, ro->rt, ro->m, &err) != AMCIK_OK))
+        rc = cli_write_failed(&o->set, &err);
+    return cli_outputs_end(&o->set, rc);
 }
 
 /* The retarget's line of the stderr table. */
@@ -123,12 +121,6 @@ static int check_args(solve_args *a, long *threads, long *precision)
     if (!a->skel || !a->motion || (!a->script && !a->to))
         return cli_usage_error(cmd, "needs -s SKEL.asf, -m MOTION.amc and -c SCRIPT.yaml "
                                     "(or --to TARGET.asf)");
-    int to_stdout = (strcmp(a->out, "-") == 0) + (a->stats && strcmp(a->stats, "-") == 0) +
-                    (a->summary && strcmp(a->summary, "-") == 0) +
-                    (a->contacts && strcmp(a->contacts, "-") == 0);
-    if (to_stdout > 1)
-        return cli_usage_error(cmd, "only one of -o, --stats, --summary and --contacts may be "
-                                    "'-' (stdout)");
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     *threads = cores > 0 ? cores : 1;
     int rc = 0;
@@ -143,14 +135,13 @@ static int check_args(solve_args *a, long *threads, long *precision)
 static int run(int argc, char **argv)
 {
     solve_args a = {0};
-    a.out = "-";
     const cli_opt opts[] = {
         {"skeleton", 's', &a.skel, NULL},    {"motion", 'm', &a.motion, NULL},
         {"script", 'c', &a.script, NULL},    {"output", 'o', &a.out, NULL},
         {"stats", 0, &a.stats, NULL},        {"summary", 0, &a.summary, NULL},
         {"threads", 'j', &a.threads, NULL},  {"frames", 0, &a.frames, NULL},
-        {"precision", 0, &a.prec, NULL},     {"quiet", 'q', NULL, &a.quiet},
-        {"strict", 0, NULL, &a.strict},      {"to", 0, &a.to, NULL},
+        {"precision", 0, &a.prec, NULL},     {"strict", 0, NULL, &a.strict},
+        {"to", 0, &a.to, NULL},
         {"contacts", 0, &a.contacts, NULL},
     };
     const char *pos[1];
@@ -160,10 +151,17 @@ static int run(int argc, char **argv)
                        0, &n_pos);
     if (rc || (rc = check_args(&a, &threads, &precision)))
         return rc;
+    a.quiet = cli_quiet;
     amcik_frameset fs;
     amcik_frameset_init(&fs);
     if (a.frames && (rc = cli_frames(&cli_cmd_solve, &fs, a.frames)))
         return rc;
+    solve_outputs outs;
+    if ((rc = open_outputs(&outs, &a))) {
+        cli_outputs_end(&outs.set, rc);
+        amcik_frameset_release(&fs);
+        return rc;
+    }
     amcik_skeleton sk, dst;
     amcik_motion src, out_m;
     amcik_script sc;
@@ -203,6 +201,8 @@ static int run(int argc, char **argv)
     if (!rc && !retarget && a.contacts)
         rc = cli_usage_error(&cli_cmd_solve, "--contacts needs a retarget (--to or a retarget: "
                                              "section)");
+    if (!rc && retarget && !a.to)
+        rc = cli_input(&cli_cmd_solve, &outs.set, "the script's retarget: to", to);
     if (!rc && retarget) {
         rc = cli_load_skeleton(&dst, to);
         amcik_retarget_options ropt;
@@ -237,7 +237,9 @@ static int run(int argc, char **argv)
         rc = cli_report(&err);
     retarget_out ro = {retarget ? &rt : NULL, retarget ? &rm : NULL, extra};
     if (!rc)
-        rc = write_outputs(&a, solve_sk, solve_plan, &out_m, &rep, sum, (int)precision, &ro);
+        rc = write_outputs(&outs, solve_sk, solve_plan, &out_m, &rep, sum, (int)precision, &ro);
+    else
+        cli_outputs_end(&outs.set, rc);
     if (!rc && !a.quiet) {
         amcik_stats_write_table(stderr, solve_plan, &rep, sum);
         if (retarget)

@@ -1,12 +1,16 @@
 /*
  * main.c - amcik's entry point: global options and the subcommand table
  * (after git's). Each subcommand lives in its own cmd_NAME.c and returns an
- * exit status; only the CLI prints or exits.
+ * exit status; only the CLI prints or exits.  Before any command runs, the
+ * standard descriptors are made safe and the signal handlers installed.
  */
 #include "cli.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 static const cli_cmd *const commands[] = {
     &cli_cmd_info, &cli_cmd_fk, &cli_cmd_cat, &cli_cmd_check, &cli_cmd_solve, &cli_cmd_diff,
@@ -37,59 +41,111 @@ static void print_help(FILE *fp)
     fprintf(fp,
             "\n"
             "Every input may be '-' (stdin), every output '-' (stdout, the default).\n"
+            "Every command takes -q (--quiet: no warnings or remarks) and -h (--help).\n"
             "Exit status: 0 success, 1 differences found (diff), 2 usage error,\n"
-            "3 bad input data, 4 I/O error, 5 unsolved frames (solve --strict).\n"
+            "3 bad input data, 4 I/O error, 5 unsolved frames (solve --strict),\n"
+            "128+N ended by signal N.\n"
             "See amcik(1) and amcik-script(5).\n");
+}
+
+/* What goes to stdout here goes through an output set too, so that a full
+ * disk or a closed pipe is reported (or ends the run) as for any output. */
+static int print_text(void (*print)(FILE *fp), const char *text)
+{
+    amcik_outset set;
+    FILE *fp;
+    cli_outputs_begin(&set);
+    int rc = cli_output(NULL, &set, "stdout", "-", &fp);
+    if (!rc && print)
+        print(fp);
+    else if (!rc)
+        fputs(text, fp);
+    return cli_outputs_end(&set, rc);
+}
+
+static void print_version(FILE *fp)
+{
+    fprintf(fp, "amcik %s\n", AMCIK_VERSION);
+}
+
+static int unknown_command(const char *name)
+{
+    const char *names[N_COMMANDS + 1];
+    for (size_t i = 0; i < N_COMMANDS; i++)
+        names[i] = commands[i]->name;
+    names[N_COMMANDS] = "help";
+    const char *near = amcik_nearest_of(name, names, N_COMMANDS + 1);
+    if (near)
+        fprintf(stderr, "amcik: unknown command '%s' (did you mean '%s'?); see 'amcik --help'\n",
+                name, near);
+    else
+        fprintf(stderr, "amcik: unknown command '%s'; see 'amcik --help'\n", name);
+    return EXIT_USAGE;
 }
 
 static int help_command(int argc, char **argv)
 {
-    if (argc < 2) {
-        print_help(stdout);
-        return EXIT_OK;
-    }
+    if (argc < 2)
+        return print_text(print_help, NULL);
     const cli_cmd *c = cli_find(argv[1]);
-    if (!c) {
-        fprintf(stderr, "amcik: unknown command '%s'; see 'amcik --help'\n", argv[1]);
-        return EXIT_USAGE;
-    }
-    fputs(c->usage, stdout);
-    return EXIT_OK;
+    if (!c)
+        return unknown_command(argv[1]);
+    return print_text(NULL, c->usage);
+}
+
+/* A standard descriptor that is closed would be taken by the next open(),
+ * and a staged output written to it would land in the wrong place: each is
+ * opened on /dev/null the wrong way round, so that using it fails (EBADF)
+ * and is reported, as coreutils' stdopen does. */
+static void keep_std_fds(void)
+{
+    for (int fd = 0; fd <= 2; fd++)
+        if (fcntl(fd, F_GETFD) < 0 && errno == EBADF) {
+            int got = open("/dev/null", fd == 0 ? O_WRONLY : O_RDONLY);
+            if (got >= 0 && got != fd) {
+                dup2(got, fd);
+                close(got);
+            }
+        }
 }
 
 int main(int argc, char **argv)
 {
+    keep_std_fds();
+    cli_signals_install();
     if (argc < 2) {
         print_help(stderr);
         return EXIT_USAGE;
     }
     const char *name = argv[1];
-    if (strcmp(name, "--help") == 0 || strcmp(name, "-h") == 0) {
-        print_help(stdout);
-        return EXIT_OK;
-    }
-    if (strcmp(name, "--version") == 0) {
-        printf("amcik %s\n", AMCIK_VERSION);
-        return EXIT_OK;
-    }
+    if (strcmp(name, "--help") == 0 || strcmp(name, "-h") == 0)
+        return print_text(print_help, NULL);
+    if (strcmp(name, "--version") == 0)
+        return print_text(print_version, NULL);
     if (strcmp(name, "help") == 0)
         return help_command(argc - 1, argv + 1);
     const cli_cmd *c = cli_find(name);
     if (!c) {
-        fprintf(stderr, "amcik: unknown command '%s'; see 'amcik --help'\n", name);
-        return EXIT_USAGE;
+        if (name[0] == '-' && name[1]) {
+            static const char *const globals[] = {"help", "version"};
+            const char *near = amcik_nearest_of(name + (name[1] == '-' ? 2 : 1), globals, 2);
+            if (near)
+                return cli_usage_error(NULL, "unknown option '%s' (did you mean '--%s'?)", name, near);
+            return cli_usage_error(NULL, "unknown option '%s' (options follow the command)", name);
+        }
+        return unknown_command(name);
     }
     for (int i = 2; i < argc; i++) {
         if (strcmp(argv[i], "--") == 0)
             break;
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            fputs(c->usage, stdout);
-            return EXIT_OK;
-        }
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0)
+            return print_text(NULL, c->usage);
     }
     int rc = c->run(argc - 1, argv + 1);
+    /* Every command writes through an output set; this catches what might
+     * still sit in stdio's buffer. */
     if (fflush(stdout) != 0 || ferror(stdout)) {
-        fprintf(stderr, "amcik: error writing to standard output\n");
+        fprintf(stderr, "amcik: standard output: write error: %s\n", strerror(errno));
         return rc ? rc : EXIT_IO;
     }
     return rc;
