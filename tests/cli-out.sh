@@ -36,6 +36,14 @@ kept() {
     same_text "$D/keep.csv" keep
 }
 
+# A clip of 36000 frames: the sample walk 100 times over, renumbered.
+BIG=$T/big.amc
+awk '/^[0-9]+\r?$/ { in_frames = 1 }
+     !in_frames { print; next }
+     { line[++n] = $0 }
+     END { f = 0; for (k = 0; k < 100; k++) for (i = 1; i <= n; i++)
+               if (line[i] ~ /^[0-9]+\r?$/) print ++f; else print line[i] }' $WALK >"$BIG"
+
 # --- help and version on a full disk -----------------------------------------
 if [ -w /dev/full ]; then
     for args in "--help" "--version" "help fk" "fk --help" "help"; do
@@ -103,6 +111,38 @@ same_text "$T/err" "amcik: standard output: cannot stage output in $T/no-such-di
 empty "$T/out"
 TMPDIR=$T expect 0 "$AMCIK" cat -s $TINY -m $TINYM
 same_file "$T/out" $TINYM
+
+# --- a write error on a regular file, and on the staged copy of stdout ------
+# A file size limit makes writes fail with EFBIG once SIGXFSZ is ignored;
+# left at its default, SIGXFSZ ends the run like any other signal.
+fresh
+(
+    trap '' XFSZ
+    ulimit -f 200
+    "$AMCIK" cat -s $SAMPLE -m $BIG -o "$D/keep.amc" 2>"$T/err"
+    echo $? >"$T/rc"
+)
+same_text "$T/rc" 4
+same_text "$T/err" "amcik: $D/keep.amc: write error: File too large"
+kept
+(
+    trap '' XFSZ
+    ulimit -f 200
+    TMPDIR=$T "$AMCIK" solve -s $SAMPLE -m $BIG -c "$T/three.yaml" -q --stats "$D/keep.csv" \
+        >/dev/null 2>"$T/err"
+    echo $? >"$T/rc"
+)
+same_text "$T/rc" 4
+same_text "$T/err" "amcik: standard output: write error: File too large (staging in $T)"
+kept
+(
+    ulimit -f 200
+    "$AMCIK" cat -s $SAMPLE -m $BIG -o "$D/keep.amc" 2>"$T/err"
+    echo $? >"$T/rc"
+)
+same_text "$T/rc" 153
+not_has "$T/err" '^amcik'
+kept
 
 # --- a FIFO output -------------------------------------------------------------
 if mkfifo "$T/fifo" 2>/dev/null; then
@@ -204,13 +244,6 @@ empty "$T/err"
 kept
 
 # --- signals: 128 + N, no temporary file, existing outputs untouched -----------
-# A clip of 36000 frames: the sample walk 100 times over, renumbered.
-BIG=$T/big.amc
-awk '/^[0-9]+\r?$/ { in_frames = 1 }
-     !in_frames { print; next }
-     { line[++n] = $0 }
-     END { f = 0; for (k = 0; k < 100; k++) for (i = 1; i <= n; i++)
-               if (line[i] ~ /^[0-9]+\r?$/) print ++f; else print line[i] }' $WALK >"$BIG"
 # Background jobs of a script ignore SIGINT; env gives it back its default.
 if ! env --default-signal=INT true 2>/dev/null; then
     echo "cli-out: signal tests skipped: env has no --default-signal (coreutils >= 8.31)"
@@ -241,8 +274,8 @@ else
         done
         return 1
     }
-    for sig in INT TERM HUP; do
-        case $sig in INT) n=2 ;; TERM) n=15 ;; HUP) n=1 ;; esac
+    for sig in INT TERM HUP PIPE; do
+        case $sig in INT) n=2 ;; TERM) n=15 ;; HUP) n=1 ;; PIPE) n=13 ;; esac
         # During the solve: a retarget solves every frame, on two threads.
         fresh
         env --default-signal=INT "$AMCIK" solve -s $SAMPLE -m "$BIG" --to "$T/short.asf" -j 2 -q \
