@@ -213,6 +213,10 @@ static char *resolve(const char *path, int exists)
     if (exists)
         return realpath(path, NULL);
     size_t len = strlen(path);
+    if (len == 0) {
+        errno = ENOENT;
+        return NULL;
+    }
     const char *slash = strrchr(path, '/');
     const char *base = slash ? slash + 1 : path;
     if (!*base || strcmp(base, ".") == 0 || strcmp(base, "..") == 0) {
@@ -602,7 +606,7 @@ int amcik_outset_commit(amcik_outset *set, amcik_error *err)
         if (o->kind != AMCIK_OUTPUT_FILE)
             continue;
         if (rename(o->tmp, o->dest) != 0)
-            rc = amcik_fail(err, AMCIK_E_IO, shown(o->path), 0, 0, "cannot replace the file: %s",
+            rc = amcik_fail(err, AMCIK_E_IO, shown(o->path), 0, 0, "cannot create output: %s",
                             strerror(errno));
         else
             o->named = 0;

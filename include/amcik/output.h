@@ -114,8 +114,10 @@ typedef struct amcik_outset {
                                 * gone (EPIPE): a CLI ends quietly with 141 */
 } amcik_outset;
 
-/* An empty set.  tmpdir is where stream outputs are staged (NULL or "":
- * "/tmp"; a CLI passes $TMPDIR); flags are AMCIK_OUTSET_* bits. */
+/* An empty set (on a new or released one).  tmpdir is where stream outputs
+ * are staged (NULL or "": "/tmp"; a CLI passes $TMPDIR); flags are
+ * AMCIK_OUTSET_* bits.  The set must stay where it is while it holds
+ * outputs: their FILE*s refer into it. */
 void amcik_outset_init(amcik_outset *set, const char *tmpdir, unsigned flags);
 
 /* Registers an input, so that no output of the set is the same file.  path
