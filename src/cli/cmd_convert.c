@@ -63,7 +63,7 @@ static int run(int argc, char **argv)
     const cli_cmd *cmd = &cli_cmd_convert;
     const char *pos[1];
     int n_pos;
-    int rc = cli_parse(cmd, argc, argv, opts, 8, pos, 0, &n_pos);
+    int rc = cli_parse(cmd, argc, argv, opts, (int)(sizeof opts / sizeof opts[0]), pos, 0, &n_pos);
     if (rc)
         return rc;
     if (!motion)
@@ -102,32 +102,32 @@ static int run(int argc, char **argv)
 
     amcik_skeleton sk, ask;
     amcik_motion m, am;
-    amcik_out out = {0}, sout = {0};
+    amcik_outset set;
+    FILE *out = NULL, *sout = NULL;
     amcik_error err;
     amcik_error_clear(&err);
+    amcik_skeleton_init(&sk);
     amcik_skeleton_init(&ask);
+    amcik_motion_init(&m);
     amcik_motion_init(&am);
+    cli_outputs_begin(&set);
+    rc = cli_input(cmd, &set, "-s", skel);
+    if (!rc)
+        rc = cli_input(cmd, &set, "-m", motion);
+    if (!rc)
+        rc = cli_output(cmd, &set, "-o", out_path, &out);
+    if (!rc && skel_out)
+        rc = cli_output(cmd, &set, "--skeleton-out", skel_out, &sout);
     int in_format = 0;
-    if (amcik_clip_load(&sk, &m, skel, motion, &in_format, cli_warn, NULL, &err) != AMCIK_OK)
-        return cli_report(&err);
+    if (!rc && amcik_clip_load(&sk, &m, skel, motion, &in_format, cli_warn, NULL, &err) != AMCIK_OK)
+        rc = cli_report(&err);
     int from_bvh = in_format == AMCIK_FORMAT_BVH;
-    if (from_bvh && !to_bvh && !skel_out) {
+    if (!rc && from_bvh && !to_bvh && !skel_out)
         rc = cli_usage_error(cmd, "a BVH clip written as AMC needs --skeleton-out OUT.asf for its skeleton");
-        goto done;
-    }
-    if (from_bvh && units && strcmp(units, "file") != 0) {
+    if (!rc && from_bvh && units && strcmp(units, "file") != 0)
         rc = cli_usage_error(cmd, "--units %s needs the ASF's length unit; a BVH file does not say its own",
                              units);
-        goto done;
-    }
-    const char *inputs[2] = {skel, motion};
-    if (amcik_out_open(&out, out_path, inputs, 2, &err) != AMCIK_OK ||
-        (skel_out && amcik_out_open(&sout, skel_out, inputs, 2, &err) != AMCIK_OK)) {
-        rc = cli_report(&err);
-        amcik_out_abort(&out);
-        goto done;
-    }
-    if (to_bvh) {
+    if (!rc && to_bvh) {
         amcik_bvh_options bo = {0};
         bo.order = order ? order_up : NULL;
         bo.precision = (int)precision;
@@ -137,29 +137,22 @@ static int run(int argc, char **argv)
             bo.scale = 2.54 / sk.length_unit;
         if (precision > 0)
             amcik_motion_touch_all(&m, &sk);   /* a BVH source re-formatted whole */
-        if (amcik_bvh_write(&m, &sk, out.fp, &bo, &err) != AMCIK_OK)
+        if (amcik_bvh_write(&m, &sk, out, &bo, &err) != AMCIK_OK)
+            rc = cli_write_failed(&set, &err);
+    } else if (!rc && from_bvh) {
+        if (to_acclaim(&sk, &m, skel_out, &ask, &am, &err) != AMCIK_OK)
             rc = cli_report(&err);
-    } else if (from_bvh) {
-        if (to_acclaim(&sk, &m, skel_out, &ask, &am, &err) != AMCIK_OK ||
-            amcik_amc_write(&am, &ask, out.fp, (int)precision, &err) != AMCIK_OK ||
-            amcik_asf_write(&ask, sout.fp, &err) != AMCIK_OK)
-            rc = cli_report(&err);
-    } else {
+        else if (amcik_amc_write(&am, &ask, out, (int)precision, &err) != AMCIK_OK ||
+                 amcik_asf_write(&ask, sout, &err) != AMCIK_OK)
+            rc = cli_write_failed(&set, &err);
+    } else if (!rc) {
         if (precision > 0)
             amcik_motion_touch_all(&m, &sk);
-        if (amcik_amc_write(&m, &sk, out.fp, (int)precision, &err) != AMCIK_OK ||
-            (skel_out && amcik_asf_write(&sk, sout.fp, &err) != AMCIK_OK))
-            rc = cli_report(&err);
+        if (amcik_amc_write(&m, &sk, out, (int)precision, &err) != AMCIK_OK ||
+            (skel_out && amcik_asf_write(&sk, sout, &err) != AMCIK_OK))
+            rc = cli_write_failed(&set, &err);
     }
-    if (rc) {
-        amcik_out_abort(&out);
-        amcik_out_abort(&sout);
-    } else {
-        rc = cli_finish_output(&out, 0);
-        if (skel_out)
-            rc = cli_finish_output(&sout, rc);
-    }
-done:
+    rc = cli_outputs_end(&set, rc);
     amcik_motion_release(&am);
     amcik_skeleton_release(&ask);
     amcik_motion_release(&m);
