@@ -3,12 +3,13 @@
 #   make            library build/libamcik.a and the binary ./amcik
 #   make check      every test (unit, malformed-input corpus, CLI, real data)
 #   make demo       the main job on the bundled sample, output in out/
+#   make docs       the README's pictures in docs/, drawn by amcik from the sample
 #   make bench      the benchmark program's figures
 #   make install    PREFIX=/usr/local DESTDIR=  (binary and man pages)
 #   make clean
 #
 # SAN=1 builds everything with AddressSanitizer and UBSan under build-san/.
-# Missing libyaml or cmocka are installed by tools/install-deps.sh.
+# Missing libyaml, cmocka or cairo are installed by tools/install-deps.sh.
 
 CC      ?= cc
 PREFIX  ?= /usr/local
@@ -26,12 +27,14 @@ BIN     := amcik
 endif
 
 DEPS_OK := $(BUILD)/.deps-ok
-PKGS    := yaml-0.1 cmocka
+PKGS    := yaml-0.1 cmocka cairo
 # pkg-config is asked only once the dependency stamp exists (see below).
 YAML_CFLAGS = $(shell pkg-config --cflags yaml-0.1 2>/dev/null)
 YAML_LIBS   = $(shell pkg-config --libs yaml-0.1 2>/dev/null)
 CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS   = $(shell pkg-config --libs cmocka 2>/dev/null)
+CAIRO_CFLAGS = $(shell pkg-config --cflags cairo 2>/dev/null)
+CAIRO_LIBS   = $(shell pkg-config --libs cairo 2>/dev/null)
 
 CPPFLAGS += -Iinclude -D_POSIX_C_SOURCE=200809L
 CFLAGS   ?=
@@ -42,7 +45,11 @@ LIB     := $(BUILD)/libamcik.a
 # The library is src/*.c; the command line, src/cli/*.c, links against it.
 CLI_SRC := $(wildcard src/cli/*.c)
 LIB_SRC := $(wildcard src/*.c)
-LIB_OBJ := $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
+LIB_OBJ := $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/report_assets.o
+# The report's player script and style sheet, kept readable in src/report/
+# and turned into C strings by tools/embed.c at build time.
+REPORT_ASSETS := src/report/player.js src/report/report.css
+EMBED_BIN := $(BUILD)/tools/embed
 CLI_OBJ := $(CLI_SRC:src/cli/%.c=$(BUILD)/obj/cli/%.o)
 TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
@@ -50,19 +57,31 @@ TEST_HELPER_OBJ := $(BUILD)/tests/helpers.o
 BENCH_BIN := $(BUILD)/bench/amcik-bench
 GEN_BIN := $(BUILD)/tools/gen-sample
 
-.PHONY: all check unit-tests cli-tests real-tests demo bench install clean deps sample
+.PHONY: all check unit-tests cli-tests real-tests demo docs bench install clean deps sample
 all: $(BIN)
 
 deps: $(DEPS_OK)
 $(DEPS_OK):
 	@mkdir -p $(BUILD)
 	@pkg-config --exists $(PKGS) 2>/dev/null || sh tools/install-deps.sh
-	@pkg-config --exists $(PKGS) || { echo "amcik: libyaml and cmocka are still missing (see above)"; exit 1; }
+	@pkg-config --exists $(PKGS) || { echo "amcik: libyaml, cmocka or cairo is still missing (see above)"; exit 1; }
 	@touch $@
 
 $(BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(HOT_CFLAGS) $(YAML_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(HOT_CFLAGS) $(YAML_CFLAGS) $(CAIRO_CFLAGS) -c $< -o $@
+
+$(EMBED_BIN): tools/embed.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $<
+
+$(BUILD)/gen/report_assets.c: $(REPORT_ASSETS) $(EMBED_BIN)
+	@mkdir -p $(dir $@)
+	$(EMBED_BIN) $@ amcik_report_js src/report/player.js amcik_report_css src/report/report.css
+
+$(BUILD)/obj/report_assets.o: $(BUILD)/gen/report_assets.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/obj/cli/%.o: src/cli/%.c $(wildcard include/amcik/*.h src/cli/*.h) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
@@ -80,7 +99,7 @@ $(LIB): $(LIB_OBJ)
 	ar rcs $@ $^
 
 $(BIN): $(CLI_OBJ) $(LIB)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIB) $(YAML_LIBS) $(LDLIBS)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIB) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
 
 $(BUILD)/tests/helpers.o: tests/helpers.c tests/helpers.h $(wildcard include/amcik/*.h) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
@@ -88,15 +107,15 @@ $(BUILD)/tests/helpers.o: tests/helpers.c tests/helpers.h $(wildcard include/amc
 
 $(BUILD)/tests/%: tests/%.c tests/helpers.h $(TEST_HELPER_OBJ) $(LIB) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(TEST_HELPER_OBJ) $(LIB) $(CMOCKA_LIBS) $(YAML_LIBS) $(LDLIBS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(TEST_HELPER_OBJ) $(LIB) $(CMOCKA_LIBS) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
 
 $(BENCH_BIN): $(wildcard bench/*.c bench/*.h) $(LIB) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $(wildcard bench/*.c) $(LIB) $(YAML_LIBS) $(LDLIBS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $(wildcard bench/*.c) $(LIB) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
 
 $(GEN_BIN): tools/gen-sample.c $(LIB) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LIB) $(YAML_LIBS) $(LDLIBS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LIB) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
 
 # Regenerates the bundled sample in motions/ (the files are committed).
 sample: $(GEN_BIN)
@@ -118,6 +137,11 @@ check: unit-tests cli-tests real-tests
 
 demo: $(BIN)
 	sh tools/demo.sh ./$(BIN)
+
+# The README's pictures (committed): amcik plot on the demo's solve of the
+# bundled walk.  tests/cli-report.sh checks that they are up to date.
+docs: $(BIN)
+	sh tools/docs.sh ./$(BIN) docs
 
 bench: $(BENCH_BIN) $(BIN)
 	$(BENCH_BIN)

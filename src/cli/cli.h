@@ -96,4 +96,5 @@ const cli_cmd *cli_find(const char *name);
 /* The subcommands, one file each (cmd_NAME.c). */
 extern const cli_cmd cli_cmd_info, cli_cmd_fk, cli_cmd_cat, cli_cmd_check, cli_cmd_solve,
     cli_cmd_diff, cli_cmd_contacts, cli_cmd_asf;
+extern const cli_cmd cli_cmd_report, cli_cmd_plot;
 #endif

@@ -12,6 +12,7 @@
  * --contacts writes the contacts found.  The script is then optional.
  */
 #include "cli.h"
+#include "report_inputs.h"
 #include "amcik/retarget.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
@@ -53,7 +54,7 @@ static int open_output(amcik_out *out, const char *path, const char *const *inpu
 
 typedef struct solve_args {
     const char *skel, *motion, *script, *out, *stats, *summary, *threads, *frames, *prec;
-    const char *to, *contacts;
+    const char *to, *contacts, *report;
     int quiet, strict;
 } solve_args;
 
@@ -151,7 +152,7 @@ static int run(int argc, char **argv)
         {"threads", 'j', &a.threads, NULL},  {"frames", 0, &a.frames, NULL},
         {"precision", 0, &a.prec, NULL},     {"quiet", 'q', NULL, &a.quiet},
         {"strict", 0, NULL, &a.strict},      {"to", 0, &a.to, NULL},
-        {"contacts", 0, &a.contacts, NULL},
+        {"contacts", 0, &a.contacts, NULL},  {"report", 0, &a.report, NULL},
     };
     const char *pos[1];
     int n_pos;
@@ -243,6 +244,11 @@ static int run(int argc, char **argv)
         if (retarget)
             retarget_table(&rt, &rm);
     }
+    if (!rc && a.report)
+        rc = cli_solve_report(a.report, &(cli_solve_run){a.skel, a.motion, a.script, retarget ? to : NULL,
+                                                         a.out, a.stats, a.summary, &sk, &src, solve_sk,
+                                                         &out_m, (int)precision, solve_plan, &rep, sum,
+                                                         extra, retarget ? &rt : NULL});
     if (!rc && a.strict && rep.status_count[AMCIK_IK_CONVERGED] != rep.frames_solved) {
         fprintf(stderr, "amcik: %ld of %ld solved frames did not converge (--strict)\n",
                 rep.frames_solved - rep.status_count[AMCIK_IK_CONVERGED], rep.frames_solved);
@@ -269,7 +275,7 @@ const cli_cmd cli_cmd_solve = {
     "       amcik solve -s SKEL.asf -m MOTION.amc --to TARGET.asf [-c SCRIPT.yaml] ...\n"
     "                   [--stats STATS.csv] [--summary SUMMARY.json] [--threads N]\n"
     "                   [--frames SEL] [--precision N] [--quiet] [--strict]\n"
-    "                   [--to TARGET.asf] [--contacts CONTACTS.csv]\n"
+    "                   [--to TARGET.asf] [--contacts CONTACTS.csv] [--report FILE.html]\n"
     "\n"
     "Every frame: the script's active constraints become effector targets and one\n"
     "simultaneous IK solve moves their chains; the frame is written.  A frame with\n"
@@ -297,5 +303,6 @@ const cli_cmd cli_cmd_solve = {
     "      --strict          exit 5 when any solved frame did not converge\n"
     "      --to FILE         retarget onto this ASF (overrides the script's retarget: to;\n"
     "                        without -c, a retarget with every default)\n"
-    "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n",
+    "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n"
+    "      --report FILE     the HTML report of the run (see amcik report)\n",
 };
