@@ -24,5 +24,6 @@ void amcik_bench_svd(void);     /* SVD per shape */
 void amcik_bench_ik(void);      /* IK tasks (a) and (b) */
 void amcik_bench_solve(void);   /* amcik solve throughput and memory */
 void amcik_bench_retarget(void);   /* a retarget against a solve of as many effectors */
+void amcik_bench_report(void);     /* the HTML report of the largest clip: time and bytes */
 
 #endif
