@@ -121,6 +121,9 @@ $(GEN_BIN): tools/gen-sample.c $(LIB) | $(DEPS_OK)
 sample: $(GEN_BIN)
 	$(GEN_BIN) motions
 
+# fontconfig's process-long caches are not amcik's leaks (tests/lsan.supp).
+export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+
 unit-tests: $(TEST_BIN)
 	@set -e; for t in $(TEST_BIN); do echo "== $$t"; AMCIK_TOP=$(CURDIR) $$t; done
 

@@ -220,6 +220,61 @@ static int parse_row(reader *r, amcik_stats_table *t, amcik_solve_row *row, long
     return read_number(r, f[13], line[13], col[13], "max_delta_deg", 1, &row->max_delta_deg);
 }
 
+/* The constraints in the order of the solve's plan, which the CSV gives
+ * only frame by frame (each frame lists its active constraints in plan
+ * order): a topological sort of "a comes before b in some frame", ties
+ * (and any inconsistency) broken by first appearance.  Rows are renumbered
+ * to the new order. */
+static int plan_order(amcik_stats_table *t, amcik_error *err)
+{
+    int n = t->n_names;
+    if (n < 2)
+        return AMCIK_OK;
+    unsigned char *before = calloc((size_t)n * (size_t)n, 1);
+    int *indeg = calloc((size_t)n, sizeof *indeg), *map = malloc((size_t)n * sizeof *map);
+    unsigned char *done = calloc((size_t)n, 1);
+    char (*names)[AMCIK_NAME_MAX] = malloc((size_t)n * sizeof *names);
+    if (!before || !indeg || !map || !done || !names) {
+        free(before);
+        free(indeg);
+        free(map);
+        free(done);
+        free(names);
+        return amcik_fail(err, AMCIK_E_NOMEM, t->path, 0, 0, "out of memory");
+    }
+    for (long r = 1; r < t->n_rows; r++) {
+        const amcik_solve_row *a = &t->rows[r - 1], *b = &t->rows[r];
+        if (a->frame == b->frame && !before[(size_t)a->eff * (size_t)n + (size_t)b->eff]) {
+            before[(size_t)a->eff * (size_t)n + (size_t)b->eff] = 1;
+            indeg[b->eff]++;
+        }
+    }
+    for (int k = 0; k < n; k++) {
+        int pick = -1;
+        for (int i = 0; i < n && pick < 0; i++)
+            if (!done[i] && indeg[i] == 0)
+                pick = i;
+        for (int i = 0; i < n && pick < 0; i++)   /* a cycle: first appearance */
+            if (!done[i])
+                pick = i;
+        done[pick] = 1;
+        map[pick] = k;
+        memcpy(names[k], t->names[pick], AMCIK_NAME_MAX);
+        for (int j = 0; j < n; j++)
+            if (before[(size_t)pick * (size_t)n + (size_t)j])
+                indeg[j]--;
+    }
+    memcpy(t->names, names, (size_t)n * sizeof *names);
+    for (long r = 0; r < t->n_rows; r++)
+        t->rows[r].eff = map[t->rows[r].eff];
+    free(before);
+    free(indeg);
+    free(map);
+    free(done);
+    free(names);
+    return AMCIK_OK;
+}
+
 int amcik_stats_csv_parse(amcik_stats_table *t, const char *text, size_t len, const char *path,
                           amcik_error *err)
 {
@@ -289,6 +344,8 @@ int amcik_stats_csv_parse(amcik_stats_table *t, const char *text, size_t len, co
             break;
         t->line[t->n_rows++] = row_line;
     }
+    if (rc == AMCIK_OK)
+        rc = plan_order(t, err);
     if (rc != AMCIK_OK)
         amcik_stats_table_release(t);
     return rc;

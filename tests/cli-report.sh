@@ -157,7 +157,7 @@ fi
 $PIX svgmap "$T/src/feet-height.svg" 0 <"$T/toes" >"$T/toes.px"
 first=$(sed -n 2p "$T/walk.csv" | cut -d, -f2)
 grep ",$first," "$T/walk.csv" | awk -F, 'NR % 37 == 1 { print $1 "," $11 }' >"$T/iters"
-$PIX svgmap "$T/plots/iterations.svg" 0 <"$T/iters" >"$T/iters.px"
+$PIX svgmap "$T/plots/iterations.svg" "$first: iterations" <"$T/iters" >"$T/iters.px"
 chan=$(grep -o 'lradius rx' "$T/plots/channels.svg" | head -n 1)
 if [ "$chan" = "lradius rx" ] && grep -q '>lradius rx (degrees)' "$T/plots/channels.svg"; then ok; else bad "channels.svg: the first panel is not 'lradius rx'"; fi
 awk '$1 ~ /^[0-9]+$/ { f = $1 } $1 == "lradius" && f % 45 == 1 { print f "," $2 }' "$T/walk.amc" >"$T/radius"

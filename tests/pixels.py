@@ -11,8 +11,9 @@ library only (zlib and struct for PNG, xml.etree for SVG):
       screen points of world points under the player's camera
       (src/report/player.js): one "X,Y" line per input line
   pixels.py svgmap SVG PANEL  < frame,value lines
-      pixel points of (frame, value) under panel PANEL's axis mapping
-      (the data-* attributes of its <g class="panel">)
+      pixel points of (frame, value) under the axis mapping of panel PANEL
+      (an index, or the panel's title): the data-* attributes of its
+      <g class="panel">
 """
 import math
 import struct
@@ -142,7 +143,14 @@ def project(args):
 def svgmap(args):
     root = ET.parse(args[0]).getroot()
     panels = [g for g in root.iter("{http://www.w3.org/2000/svg}g") if g.get("class") == "panel"]
-    g = panels[int(args[1])]
+    if args[1].isdigit():
+        g = panels[int(args[1])]
+    else:  # the panel whose title is args[1]
+        found = [p for p in panels
+                 if any(t.text == args[1] for t in p.iter("{http://www.w3.org/2000/svg}text"))]
+        if len(found) != 1:
+            raise SystemExit("%s: %d panels titled '%s'" % (args[0], len(found), args[1]))
+        g = found[0]
     m = {k: float(g.get("data-" + k)) for k in ("f0", "f1", "x0", "x1", "v0", "v1", "y0", "y1")}
     for line in sys.stdin:
         if not line.strip():

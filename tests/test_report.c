@@ -81,6 +81,16 @@ static void test_stats_csv(void **state)
     assert_int_equal(amcik_stats_table_find(&t, "b \"x\""), 1);
     amcik_stats_table_release(&t);
 
+    /* Plan order from the frames: b alone on frame 1, then a before b. */
+    assert_int_equal(parse(&t, "1,b,0,0,0,0,0,0,0,0,0,converged,0,0\n"
+                               "2,a,0,0,0,0,0,0,0,0,0,converged,0,0\n"
+                               "2,b,0,0,0,0,0,0,0,0,0,converged,0,0\n", &err), AMCIK_OK);
+    assert_string_equal(t.names[0], "a");
+    assert_string_equal(t.names[1], "b");
+    assert_int_equal(t.rows[0].eff, 1);
+    assert_int_equal(t.rows[1].eff, 0);
+    amcik_stats_table_release(&t);
+
     static const struct { const char *body; long line, col; const char *msg; } bad[] = {
         {"1,a,1,2,3,4,5,6,7,8,9,converged,0,1,2\n", 2, 37, "row has more than 14 fields"},
         {"1,,1,2,3,4,5,6,7,8,9,converged,0,1\n", 2, 3, "empty constraint name"},

@@ -26,7 +26,9 @@
 
 typedef struct amcik_stats_table {
     int n_names;
-    char (*names)[AMCIK_NAME_MAX];   /* constraints in order of first appearance */
+    char (*names)[AMCIK_NAME_MAX];   /* constraints in the solve's plan order, as the rows'
+                                        order within frames gives it (first appearance
+                                        where they do not tell) */
     long n_rows;
     amcik_solve_row *rows;           /* eff indexes names; file order */
     long *line;                      /* n_rows: the row's line in the file */

@@ -52,7 +52,7 @@ static int run(int argc, char **argv)
         fprintf(stderr, "amcik: %s: not a folder\n", dir);
         rc = EXIT_IO;
     }
-    const char *inputs[6] = {a.skel, a.motion, a.compare, a.to, a.stats, a.summary};
+    const char *inputs[7] = {a.skel, a.motion, a.compare, a.to, a.stats, a.summary, a.script};
     amcik_out out[AMCIK_PIC_COUNT];
     memset(out, 0, sizeof out);
     char path[AMCIK_PIC_COUNT][4096];
@@ -62,7 +62,7 @@ static int run(int argc, char **argv)
         if (!amcik_report_has(&d.report, p))
             continue;
         snprintf(path[p], sizeof path[p], "%s/%s.%s", dir, amcik_picture_name(p), png ? "png" : "svg");
-        if (amcik_out_open(&out[p], path[p], inputs, 6, &err) != AMCIK_OK ||
+        if (amcik_out_open(&out[p], path[p], inputs, 7, &err) != AMCIK_OK ||
             amcik_report_draw(&d.report, p, png ? AMCIK_CANVAS_PNG : AMCIK_CANVAS_SVG, out[p].fp, 1,
                               (double)scale, &err) != AMCIK_OK)
             rc = cli_report(&err);

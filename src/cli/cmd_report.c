@@ -25,11 +25,11 @@ static int run(int argc, char **argv)
         return rc;
     cli_report_data d;
     rc = cli_report_load(&cli_cmd_report, &a, &d);
-    const char *inputs[6] = {a.skel, a.motion, a.compare, a.to, a.stats, a.summary};
+    const char *inputs[7] = {a.skel, a.motion, a.compare, a.to, a.stats, a.summary, a.script};
     amcik_out out = {0};
     amcik_error err;
     amcik_error_clear(&err);
-    if (!rc && amcik_out_open(&out, out_path, inputs, 6, &err) != AMCIK_OK)
+    if (!rc && amcik_out_open(&out, out_path, inputs, 7, &err) != AMCIK_OK)
         rc = cli_report(&err);
     else if (!rc) {
         if (amcik_report_write_html(out.fp, &d.report, &err) != AMCIK_OK)

@@ -19,8 +19,10 @@
  *
  * URL hash (amcik(1), REPORT): frame=N (an AMC frame number; the player
  * starts paused there), view=front|side|top|orbit, target=x,y,z, dist=D,
- * fov=DEG, layout=overlay|side, play=1, speed=S, and `player` alone to
- * show the player over the whole window.  Once the first frame is drawn,
+ * fov=DEG, layout=overlay|side, play=1, speed=S, `player` alone to
+ * show the player over the whole window, and `bench` to draw every frame
+ * once first and put the mean milliseconds a frame took in
+ * #amcik-status's data-draw-ms.  Once the first frame is drawn,
  * #amcik-status gets data-state="ready" and data-frame; an error anywhere
  * sets data-state="error" and data-error to its message.
  */
@@ -401,6 +403,13 @@
   if (n === 0) {
     status.setAttribute("data-state", "ready");
     return;
+  }
+  if ("bench" in h) {
+    /* Draw every frame once and say what one costs: the player keeps the
+     * clip's frame rate while this stays well below 1000 / fps ms. */
+    var t0 = performance.now();
+    for (var i = 0; i < n; i++) { st.frame = i; draw(); }
+    status.setAttribute("data-draw-ms", ((performance.now() - t0) / n).toFixed(3));
   }
   seek(h.frame !== undefined ? indexOfFrame(parseFloat(h.frame)) : 0);
   status.setAttribute("data-state", "ready");
