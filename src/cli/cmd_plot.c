@@ -81,8 +81,9 @@ static int run(int argc, char **argv)
 
 const cli_cmd cli_cmd_plot = {
     "plot", run, "the report's plots and a contact sheet as SVG or PNG files",
-    "Usage: amcik plot -s SKEL.asf -m MOTION.amc -o DIR [--format svg|png] [--scale N]\n"
-    "                  [--compare OUT.amc [--to TARGET.asf]] [--stats STATS.csv] ...\n"
+    "Usage: amcik plot -s SKEL.asf -m MOTION.amc -o DIR [--format svg|png]\n"
+    "                  [--scale N] [--compare OUT.amc [--to TARGET.asf]]\n"
+    "                  [--stats STATS.csv] ...\n"
     "\n"
     "Writes one picture per file into DIR (made if missing), each only when its\n"
     "input is given, and prints the paths written:\n"
@@ -90,7 +91,7 @@ const cli_cmd cli_cmd_plot = {
     "  feet-speed     per foot, its horizontal speed (units per frame)\n"
     "  errors         per constraint, error before and after (needs --stats)\n"
     "  iterations     per constraint, iterations (needs --stats)\n"
-    "  channels       the channels moved, source and result, ASF limits (needs --compare)\n"
+    "  channels       the channels moved: source, result, limits (needs --compare)\n"
     "  sheet          the contact sheet: frames side by side, side and front view\n"
     "with the extension .svg, or .png with --format png (cairo).  The same\n"
     "inputs and options as amcik report.\n"

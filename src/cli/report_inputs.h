@@ -33,11 +33,11 @@ typedef struct cli_report_args {
 #define CLI_REPORT_USAGE                                                                      \
     "  -s, --skeleton FILE   the source ASF skeleton\n"                                       \
     "  -m, --motion FILE     the source AMC motion ('-' for stdin)\n"                         \
-    "      --compare FILE    the result AMC (of a solve or retarget) to show with the source\n" \
+    "      --compare FILE    the result of a solve or retarget of the motion (AMC)\n" \
     "      --to FILE         the result's ASF when it is on another skeleton\n"               \
     "      --stats FILE      the statistics CSV of the solve (amcik solve --stats)\n"         \
     "      --summary FILE    the summary JSON of the solve (amcik solve --summary)\n"         \
-    "  -c, --script FILE     take the feet and contact thresholds of its retarget: section\n" \
+    "  -c, --script FILE     the feet and contact thresholds of its retarget: section\n"    \
     "      --feet LIST       foot point bones (default: ltoes,rtoes, those present)\n"        \
     "      --floor, --height, --speed, --min-frames\n"                                        \
     "                        contact thresholds, as amcik contacts (default auto)\n"          \
