@@ -12,6 +12,7 @@
  * --contacts writes the contacts found.  The script is then optional.
  */
 #include "cli.h"
+#include "report_inputs.h"
 #include "amcik/retarget.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
@@ -69,7 +70,7 @@ static void clear_progress(progress *p)
 
 typedef struct solve_args {
     const char *skel, *motion, *script, *out, *stats, *summary, *threads, *frames, *prec;
-    const char *to, *contacts;
+    const char *to, *contacts, *report;
     int quiet, strict;
 } solve_args;
 
@@ -83,7 +84,7 @@ typedef struct retarget_out {
 /* The run's outputs, declared before the work starts (cli.h). */
 typedef struct solve_outputs {
     amcik_outset set;
-    FILE *amc, *stats, *summary, *contacts;
+    FILE *amc, *stats, *summary, *contacts, *report;
 } solve_outputs;
 
 static int open_outputs(solve_outputs *o, const solve_args *a)
@@ -106,6 +107,8 @@ static int open_outputs(solve_outputs *o, const solve_args *a)
         rc = cli_output(cmd, &o->set, "--summary", a->summary, &o->summary);
     if (!rc)
         rc = cli_output(cmd, &o->set, "--contacts", a->contacts, &o->contacts);
+    if (!rc)
+        rc = cli_output(cmd, &o->set, "--report", a->report, &o->report);
     return rc;
 }
 
@@ -113,7 +116,7 @@ static int open_outputs(solve_outputs *o, const solve_args *a)
 static int write_outputs(solve_outputs *o, const amcik_skeleton *sk, const amcik_plan *plan,
                          const amcik_motion *out_m, const amcik_solve_report *rep,
                          const amcik_constraint_summary *sum, int precision,
-                         const retarget_out *ro)
+                         const retarget_out *ro, const cli_solve_run *run)
 {
     amcik_error err;
     amcik_error_clear(&err);
@@ -125,6 +128,9 @@ static int write_outputs(solve_outputs *o, const amcik_skeleton *sk, const amcik
         (o->contacts &&
          amcik_retarget_write_contacts_csv(o->contacts, ro->rt, ro->m, &err) != AMCIK_OK))
         rc = cli_write_failed(&o->set, &err);
+    /* The report is one more output of the set: it reads the others back. */
+    if (!rc && o->report)
+        rc = cli_solve_report(o->report, &o->set, run);
     return cli_outputs_end(&o->set, rc);
 }
 
@@ -166,8 +172,8 @@ static int run(int argc, char **argv)
         {"stats", 0, &a.stats, NULL},        {"summary", 0, &a.summary, NULL},
         {"threads", 'j', &a.threads, NULL},  {"frames", 0, &a.frames, NULL},
         {"precision", 0, &a.prec, NULL},     {"strict", 0, NULL, &a.strict},
-        {"to", 0, &a.to, NULL},
-        {"contacts", 0, &a.contacts, NULL},
+        {"to", 0, &a.to, NULL},              {"contacts", 0, &a.contacts, NULL},
+        {"report", 0, &a.report, NULL},
     };
     const char *pos[1];
     int n_pos;
@@ -264,8 +270,12 @@ static int run(int argc, char **argv)
                             amcik_retarget_summary_json(&rt, &rm, &extra, &err) != AMCIK_OK))
         rc = cli_report(&err);
     retarget_out ro = {retarget ? &rt : NULL, retarget ? &rm : NULL, extra};
+    cli_solve_run report_run = {a.skel, a.motion, a.script, retarget ? to : NULL, a.out, a.stats,
+                                a.summary, &sk, &src, solve_sk, &out_m, (int)precision,
+                                solve_plan, &rep, sum, extra, retarget ? &rt : NULL};
     if (!rc)
-        rc = write_outputs(&outs, solve_sk, solve_plan, &out_m, &rep, sum, (int)precision, &ro);
+        rc = write_outputs(&outs, solve_sk, solve_plan, &out_m, &rep, sum, (int)precision, &ro,
+                           &report_run);
     else
         cli_outputs_end(&outs.set, rc);
     if (!rc && !a.quiet) {
@@ -303,7 +313,7 @@ const cli_cmd cli_cmd_solve = {
     "       amcik solve -s SKEL.asf -m MOTION.amc --to TARGET.asf [-c SCRIPT.yaml] ...\n"
     "                   [--stats STATS.csv] [--summary SUMMARY.json] [--threads N]\n"
     "                   [--frames SEL] [--precision N] [--quiet] [--strict]\n"
-    "                   [--to TARGET.asf] [--contacts CONTACTS.csv]\n"
+    "                   [--to TARGET.asf] [--contacts CONTACTS.csv] [--report FILE.html]\n"
     "\n"
     "Every frame: the script's active constraints become effector targets and one\n"
     "simultaneous IK solve moves their chains; the frame is written.  A frame with\n"
@@ -335,5 +345,6 @@ const cli_cmd cli_cmd_solve = {
     "                        such frames are counted on stderr and the exit is 0)\n"
     "      --to FILE         retarget onto this ASF (overrides the script's retarget: to;\n"
     "                        without -c, a retarget with every default)\n"
-    "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n",
+    "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n"
+    "      --report FILE     the HTML report of the run (see amcik report)\n",
 };
