@@ -1,0 +1,153 @@
+/*
+ * test_anatomy.c - body parts and sides from bone names across the naming
+ * conventions (anatomy.h), the default feet, and left/right counterparts.
+ */
+#include "helpers.h"
+#include "amcik/anatomy.h"
+#include "amcik/asf.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+
+#include <string.h>
+
+typedef struct named {
+    const char *name;
+    amcik_part part;
+    amcik_side side;
+    int end;
+} named;
+
+static void check_names(const named *rows, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        amcik_bone_part bp = amcik_anatomy_classify(rows[i].name);
+        if (bp.part != rows[i].part || bp.side != rows[i].side || bp.end != rows[i].end)
+            fail_msg("'%s': got %s side %d end %d, want %s side %d end %d", rows[i].name,
+                     amcik_part_name(bp.part), bp.side, bp.end, amcik_part_name(rows[i].part),
+                     rows[i].side, rows[i].end);
+    }
+}
+
+#define L AMCIK_SIDE_LEFT
+#define R AMCIK_SIDE_RIGHT
+#define C AMCIK_SIDE_CENTER
+
+static void test_cmu_names(void **state)
+{
+    (void)state;
+    static const named rows[] = {
+        {"lhipjoint", AMCIK_PART_HIP, L, 0},     {"lfemur", AMCIK_PART_THIGH, L, 0},
+        {"rtibia", AMCIK_PART_SHIN, R, 0},       {"lfoot", AMCIK_PART_FOOT, L, 0},
+        {"rtoes", AMCIK_PART_TOES, R, 0},        {"lowerback", AMCIK_PART_SPINE, C, 0},
+        {"upperback", AMCIK_PART_SPINE, C, 0},   {"thorax", AMCIK_PART_CHEST, C, 0},
+        {"lowerneck", AMCIK_PART_NECK, C, 0},    {"upperneck", AMCIK_PART_NECK, C, 0},
+        {"head", AMCIK_PART_HEAD, C, 0},         {"lclavicle", AMCIK_PART_CLAVICLE, L, 0},
+        {"rhumerus", AMCIK_PART_UPPERARM, R, 0}, {"lradius", AMCIK_PART_FOREARM, L, 0},
+        {"rwrist", AMCIK_PART_WRIST, R, 0},      {"lhand", AMCIK_PART_HAND, L, 0},
+        {"rfingers", AMCIK_PART_FINGERS, R, 0},  {"lthumb", AMCIK_PART_THUMB, L, 0},
+        {"root", AMCIK_PART_PELVIS, C, 0},       {"leg", AMCIK_PART_SHIN, C, 0},
+        {"lung", AMCIK_PART_NONE, C, 0},         {"rope", AMCIK_PART_NONE, C, 0},
+    };
+    check_names(rows, sizeof rows / sizeof rows[0]);
+}
+
+static void test_bvh_names(void **state)
+{
+    (void)state;
+    static const named rows[] = {
+        /* CMU's BVH conversions */
+        {"Hips", AMCIK_PART_PELVIS, C, 0},            {"LHipJoint", AMCIK_PART_HIP, L, 0},
+        {"LeftUpLeg", AMCIK_PART_THIGH, L, 0},         {"RightLeg", AMCIK_PART_SHIN, R, 0},
+        {"LeftToeBase", AMCIK_PART_TOES, L, 0},        {"LowerBack", AMCIK_PART_SPINE, C, 0},
+        {"Spine1", AMCIK_PART_SPINE, C, 0},            {"Neck1", AMCIK_PART_NECK, C, 0},
+        {"LeftShoulder", AMCIK_PART_CLAVICLE, L, 0},   {"RightArm", AMCIK_PART_UPPERARM, R, 0},
+        {"LeftForeArm", AMCIK_PART_FOREARM, L, 0},     {"RightHand", AMCIK_PART_HAND, R, 0},
+        {"LeftFingerBase", AMCIK_PART_FINGERS, L, 0},  {"LeftHandIndex1", AMCIK_PART_FINGERS, L, 0},
+        {"LThumb", AMCIK_PART_THUMB, L, 0},            {"RThumb", AMCIK_PART_THUMB, R, 0},
+        /* Mixamo */
+        {"mixamorig:LeftUpLeg", AMCIK_PART_THIGH, L, 0}, {"mixamorig:Spine2", AMCIK_PART_SPINE, C, 0},
+        {"mixamorig:HeadTop_End", AMCIK_PART_HEAD, C, 1},
+        {"mixamorig:RightHandThumb3", AMCIK_PART_THUMB, R, 0},
+        {"mixamorig:LeftToe_End", AMCIK_PART_TOES, L, 1},
+        /* LAFAN1, MotionBuilder, Biped, Blender, joint-style */
+        {"LeftToe", AMCIK_PART_TOES, L, 0},            {"Bip01_L_Thigh", AMCIK_PART_THIGH, L, 0},
+        {"Bip01 R Calf", AMCIK_PART_SHIN, R, 0},       {"Bip01_Pelvis", AMCIK_PART_PELVIS, C, 0},
+        {"Bip01_L_Toe0", AMCIK_PART_TOES, L, 0},       {"Bip01_R_UpperArm", AMCIK_PART_UPPERARM, R, 0},
+        {"thigh.L", AMCIK_PART_THIGH, L, 0},           {"forearm_r", AMCIK_PART_FOREARM, R, 0},
+        {"LeftHip", AMCIK_PART_THIGH, L, 0},           {"RightKnee", AMCIK_PART_SHIN, R, 0},
+        {"LeftAnkle", AMCIK_PART_FOOT, L, 0},          {"RightElbow", AMCIK_PART_FOREARM, R, 0},
+        {"LeftWrist", AMCIK_PART_WRIST, L, 0},         {"Chest", AMCIK_PART_CHEST, C, 0},
+        {"L_Clavicle", AMCIK_PART_CLAVICLE, L, 0},     {"UpperChest", AMCIK_PART_CHEST, C, 0},
+        {"End Site", AMCIK_PART_NONE, C, 1},
+    };
+    check_names(rows, sizeof rows / sizeof rows[0]);
+}
+
+static void test_skeleton(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    amcik_error err;
+    assert_int_equal(amcik_asf_load(&sk, amcik_test_data("../../motions/sample.asf"), NULL, NULL, &err), AMCIK_OK);
+    amcik_bone_part *parts = calloc((size_t)sk.n_bones, sizeof *parts);
+    amcik_anatomy_parts(&sk, parts);
+    assert_int_equal(parts[0].part, AMCIK_PART_PELVIS);
+    int lt = amcik_skeleton_find_bone(&sk, "ltoes"), rt = amcik_skeleton_find_bone(&sk, "rtoes");
+    int feet[4];
+    assert_int_equal(amcik_anatomy_feet(&sk, feet, 4), 2);
+    assert_int_equal(feet[0], lt);
+    assert_int_equal(feet[1], rt);
+    assert_int_equal(amcik_anatomy_find(&sk, parts, AMCIK_PART_SPINE, AMCIK_SIDE_CENTER),
+                     amcik_skeleton_find_bone(&sk, "lowerback"));
+    assert_int_equal(amcik_anatomy_find(&sk, parts, AMCIK_PART_CLAVICLE, AMCIK_SIDE_RIGHT),
+                     amcik_skeleton_find_bone(&sk, "rclavicle"));
+    /* Every sided bone of the sample has its mirror, and the mirror's mirror is itself. */
+    for (int b = 0; b < sk.n_bones; b++) {
+        int c = amcik_anatomy_counterpart(&sk, parts, b);
+        assert_true(c >= 0);
+        assert_int_equal(amcik_anatomy_counterpart(&sk, parts, c), b);
+        if (parts[b].side != AMCIK_SIDE_CENTER)
+            assert_int_not_equal(c, b);
+    }
+    assert_int_equal(amcik_anatomy_counterpart(&sk, parts, lt), rt);
+    free(parts);
+    amcik_skeleton_release(&sk);
+}
+
+static void test_counterpart_spellings(void **state)
+{
+    (void)state;
+    static const char *const pairs[][2] = {
+        {"LeftUpLeg", "RightUpLeg"}, {"mixamorig:LeftHand", "mixamorig:RightHand"},
+        {"thigh.L", "thigh.R"},      {"Bip01_L_Calf", "Bip01_R_Calf"},
+        {"LThumb", "RThumb"},        {"forearm_l", "forearm_r"},
+        {"LEFTFOOT", "RIGHTFOOT"},   {"lhumerus", "rhumerus"},
+    };
+    for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
+        amcik_skeleton sk;
+        amcik_skeleton_init(&sk);
+        amcik_bone bones[3];
+        memset(bones, 0, sizeof bones);
+        snprintf(bones[0].name, sizeof bones[0].name, "root");
+        snprintf(bones[1].name, sizeof bones[1].name, "%s", pairs[i][0]);
+        snprintf(bones[2].name, sizeof bones[2].name, "%s", pairs[i][1]);
+        sk.n_bones = 3;
+        sk.bones = bones;
+        amcik_bone_part parts[3];
+        amcik_anatomy_parts(&sk, parts);
+        if (amcik_anatomy_counterpart(&sk, parts, 1) != 2 || amcik_anatomy_counterpart(&sk, parts, 2) != 1)
+            fail_msg("'%s' and '%s' are not each other's counterpart", pairs[i][0], pairs[i][1]);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_cmu_names),
+        cmocka_unit_test(test_bvh_names),
+        cmocka_unit_test(test_skeleton),
+        cmocka_unit_test(test_counterpart_spellings),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
