@@ -75,6 +75,72 @@ void amcik_fk_channel_rotation(const amcik_bone *bone, const double *chan, doubl
     apply_channels(bone, chan + bone->chan_offset, angle_scale, M, NULL);
 }
 
+/* a shifted by whole turns to lie within half a turn of near. */
+static double nearest_turn(double a, double near)
+{
+    return a + 2 * AMCIK_PI * round((near - a) / (2 * AMCIK_PI));
+}
+
+/* The angle t maximising trace(X * R_axis(t)): with R = P + cos t (I - P) +
+ * sin t K (P the axis' projector, K its cross-product matrix) the trace is
+ * c0 + cos t * trace(X (I - P)) + sin t * trace(X K). */
+static double best_angle(const double X[9], int axis)
+{
+    int i = (axis + 1) % 3, j = (axis + 2) % 3;
+    return atan2(X[3 * i + j] - X[3 * j + i], X[3 * i + i] + X[3 * j + j]);
+}
+
+void amcik_fk_channel_angles(const amcik_bone *bone, const double M[9], double angle_scale,
+                             const double *prev, double *v)
+{
+    int axes[3], idx[3], n = 0;
+    for (int k = 0; k < bone->n_dof && n < 3; k++)
+        if (bone->dof[k] >= AMCIK_CH_RX && bone->dof[k] <= AMCIK_CH_RZ) {
+            axes[n] = bone->dof[k] - AMCIK_CH_RX;
+            idx[n++] = k;
+        }
+    double p[3] = {0, 0, 0}, a[3] = {0, 0, 0};
+    for (int r = 0; r < n; r++)
+        p[axes[r]] = prev[idx[r]] * angle_scale;
+    if (n == 3) {
+        amcik_rot_decompose(M, axes, p, a);
+    } else if (n == 1) {
+        double Mt[9];
+        amcik_mat3_transpose(M, Mt);
+        a[axes[0]] = nearest_turn(best_angle(Mt, axes[0]), p[axes[0]]);
+    } else if (n == 2) {
+        /* M ~ R_b(beta) * R_a(alpha), a applied first.  Start from the Euler
+         * angles with the missing axis c between them (M = R_b R_c R_a),
+         * then maximise trace(M^T R_b R_a) over alpha and beta in turn:
+         * each step is exact, the trace never falls, and with the small
+         * residuals of real motions it settles in a few steps. */
+        int ax = axes[0], bx = axes[1], cx = 3 - ax - bx;
+        int order[3] = {ax, cx, bx};
+        amcik_rot_decompose(M, order, p, a);
+        double alpha = a[ax], beta = a[bx], Mt[9];
+        amcik_mat3_transpose(M, Mt);
+        for (int it = 0; it < 100; it++) {
+            double Rb[9], Ra[9], X[9];
+            amcik_rot_axis(bx, beta, Rb);
+            amcik_mat3_mul(Mt, Rb, X);
+            double na = nearest_turn(best_angle(X, ax), alpha);
+            amcik_rot_axis(ax, na, Ra);
+            amcik_mat3_mul(Ra, Mt, X);
+            double nb = nearest_turn(best_angle(X, bx), beta);
+            int done = fabs(na - alpha) <= 1e-15 * (1 + fabs(alpha)) &&
+                       fabs(nb - beta) <= 1e-15 * (1 + fabs(beta));
+            alpha = na;
+            beta = nb;
+            if (done)
+                break;
+        }
+        a[ax] = nearest_turn(alpha, p[ax]);
+        a[bx] = nearest_turn(beta, p[bx]);
+    }
+    for (int r = 0; r < n; r++)
+        v[idx[r]] = a[axes[r]] / angle_scale;
+}
+
 /* Translation and length channels: rare, so kept off the common path. */
 static void bone_offset(const amcik_bone *b, const double *v, double off[3], int is_root)
 {

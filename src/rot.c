@@ -1,5 +1,6 @@
 /*
- * rot.c - elementary rotations, Euler order tokens and 3x3 products (rot.h).
+ * rot.c - elementary rotations, Euler order tokens, 3x3 products and unit
+ * quaternions (rot.h).
  */
 #include "amcik/rot.h"
 
@@ -145,4 +146,128 @@ void amcik_rot_decompose(const double R[9], const int axes[3], const double prev
     a[i] = best[0];
     a[j] = best[1];
     a[k] = best[2];
+}
+
+/* ------------------------------------------------------------------------ */
+/* Unit quaternions                                                          */
+
+void amcik_quat_from_mat3(const double R[9], double q[4])
+{
+    double tr = R[0] + R[4] + R[8];
+    double w, x, y, z;
+    if (tr >= R[0] && tr >= R[4] && tr >= R[8]) {
+        double s = 2.0 * sqrt(1.0 + tr);   /* 4w */
+        w = 0.25 * s;
+        x = (R[7] - R[5]) / s;
+        y = (R[2] - R[6]) / s;
+        z = (R[3] - R[1]) / s;
+    } else if (R[0] >= R[4] && R[0] >= R[8]) {
+        double s = 2.0 * sqrt(1.0 + R[0] - R[4] - R[8]);   /* 4x */
+        w = (R[7] - R[5]) / s;
+        x = 0.25 * s;
+        y = (R[1] + R[3]) / s;
+        z = (R[2] + R[6]) / s;
+    } else if (R[4] >= R[8]) {
+        double s = 2.0 * sqrt(1.0 + R[4] - R[0] - R[8]);   /* 4y */
+        w = (R[2] - R[6]) / s;
+        x = (R[1] + R[3]) / s;
+        y = 0.25 * s;
+        z = (R[5] + R[7]) / s;
+    } else {
+        double s = 2.0 * sqrt(1.0 + R[8] - R[0] - R[4]);   /* 4z */
+        w = (R[3] - R[1]) / s;
+        x = (R[2] + R[6]) / s;
+        y = (R[5] + R[7]) / s;
+        z = 0.25 * s;
+    }
+    double sign = w < 0 ? -1.0 : 1.0;
+    double n = sign / sqrt(w * w + x * x + y * y + z * z);
+    q[0] = w * n;
+    q[1] = x * n;
+    q[2] = y * n;
+    q[3] = z * n;
+}
+
+void amcik_quat_to_mat3(const double q[4], double R[9])
+{
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    double xx = x * x, yy = y * y, zz = z * z, xy = x * y, xz = x * z, yz = y * z;
+    double wx = w * x, wy = w * y, wz = w * z;
+    R[0] = 1 - 2 * (yy + zz);
+    R[1] = 2 * (xy - wz);
+    R[2] = 2 * (xz + wy);
+    R[3] = 2 * (xy + wz);
+    R[4] = 1 - 2 * (xx + zz);
+    R[5] = 2 * (yz - wx);
+    R[6] = 2 * (xz - wy);
+    R[7] = 2 * (yz + wx);
+    R[8] = 1 - 2 * (xx + yy);
+}
+
+void amcik_quat_mul(const double a[4], const double b[4], double c[4])
+{
+    double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    double z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+    c[0] = w;
+    c[1] = x;
+    c[2] = y;
+    c[3] = z;
+}
+
+void amcik_quat_exp(const double w[3], double q[4])
+{
+    double t = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    /* sin(t/2)/t by its series where the quotient would lose digits. */
+    double k = t < 1e-4 ? 0.5 - t * t / 48.0 : sin(0.5 * t) / t;
+    q[0] = cos(0.5 * t);
+    q[1] = w[0] * k;
+    q[2] = w[1] * k;
+    q[3] = w[2] * k;
+}
+
+void amcik_quat_log(const double q[4], double w[3])
+{
+    double sign = q[0] < 0 ? -1.0 : 1.0;
+    double qw = sign * q[0], x = sign * q[1], y = sign * q[2], z = sign * q[3];
+    double s = sqrt(x * x + y * y + z * z);
+    /* angle / s = 2 atan2(s, qw) / s, by its series near the identity. */
+    double k = s < 1e-8 ? 2.0 / qw : 2.0 * atan2(s, qw) / s;
+    w[0] = x * k;
+    w[1] = y * k;
+    w[2] = z * k;
+}
+
+void amcik_quat_delta(const double a[4], const double b[4], double w[3])
+{
+    double ai[4] = {a[0], -a[1], -a[2], -a[3]}, d[4];
+    amcik_quat_mul(ai, b, d);
+    amcik_quat_log(d, w);
+}
+
+void amcik_quat_slerp(const double a[4], const double b[4], double t, double q[4])
+{
+    double w[3], e[4];
+    amcik_quat_delta(a, b, w);
+    for (int i = 0; i < 3; i++)
+        w[i] *= t;
+    amcik_quat_exp(w, e);
+    amcik_quat_mul(a, e, q);
+}
+
+double amcik_quat_angle(const double a[4], const double b[4])
+{
+    double w[3];
+    amcik_quat_delta(a, b, w);
+    return sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+}
+
+double amcik_mat3_angle(const double A[9], const double B[9])
+{
+    double At[9], D[9], w[3];
+    amcik_mat3_transpose(A, At);
+    amcik_mat3_mul(At, B, D);
+    amcik_rot_log(D, w);
+    return sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
 }

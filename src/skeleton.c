@@ -69,6 +69,62 @@ int amcik_skeleton_is_descendant(const amcik_skeleton *sk, int bone, int anc)
     return 0;
 }
 
+static int differs(double x, double y, double tol)
+{
+    return fabs(x - y) > tol * fmax(1.0, fmax(fabs(x), fabs(y)));
+}
+
+int amcik_skeleton_same(const amcik_skeleton *a, const amcik_skeleton *b, double tol, char *why,
+                        size_t size)
+{
+    if (a->n_bones != b->n_bones) {
+        snprintf(why, size, "the first has %d bones and the second %d", a->n_bones, b->n_bones);
+        return 0;
+    }
+    if (a->angle_rad != b->angle_rad) {
+        snprintf(why, size, "the first measures angles in %s and the second in %s",
+                 a->angle_rad ? "radians" : "degrees", b->angle_rad ? "radians" : "degrees");
+        return 0;
+    }
+    for (int c = 0; c < 3; c++)
+        if (differs(a->root_position[c], b->root_position[c], tol)) {
+            snprintf(why, size, "the root position differs (%g in the first, %g in the second)",
+                     a->root_position[c], b->root_position[c]);
+            return 0;
+        }
+    for (int i = 0; i < a->n_bones; i++) {
+        const amcik_bone *x = &a->bones[i], *y = &b->bones[i];
+        if (strcmp(x->name, y->name) != 0) {
+            snprintf(why, size, "bone %d is '%s' in the first and '%s' in the second", i, x->name,
+                     y->name);
+            return 0;
+        }
+        if (x->parent != y->parent || x->start_translation != y->start_translation ||
+            x->n_dof != y->n_dof || memcmp(x->dof, y->dof, (size_t)x->n_dof) != 0) {
+            snprintf(why, size, "bone '%s' has another %s", x->name,
+                     x->parent != y->parent ? "parent" : "dof list");
+            return 0;
+        }
+        if (differs(x->length, y->length, tol)) {
+            snprintf(why, size, "bone '%s' has length %.6g in the first and %.6g in the second",
+                     x->name, x->length, y->length);
+            return 0;
+        }
+        for (int c = 0; c < 3; c++)
+            if (differs(x->unit_dir[c], y->unit_dir[c], tol) || differs(x->offset[c], y->offset[c], tol)) {
+                snprintf(why, size, "bone '%s' has another %s", x->name,
+                         differs(x->offset[c], y->offset[c], tol) ? "start offset" : "direction");
+                return 0;
+            }
+        for (int k = 0; k < 9; k++)
+            if (differs(x->C[k], y->C[k], tol)) {
+                snprintf(why, size, "bone '%s' has another axis frame", x->name);
+                return 0;
+            }
+    }
+    return 1;
+}
+
 /* Children lists in bone order. */
 static void link_children(amcik_skeleton *sk)
 {

@@ -56,4 +56,18 @@ void amcik_fk_bone(const amcik_skeleton *sk, int b, const double *chan, double a
 void amcik_fk_channel_rotation(const amcik_bone *bone, const double *chan,
                                double angle_scale, double M[9]);
 
+/* The inverse: bone's rotation channel values for the rotation M (in C-frame
+ * terms, as amcik_fk_channel_rotation builds it), written into v (the
+ * bone's n_dof values, in the file's unit: radians / angle_scale); the
+ * bone's other channels in v are left alone.  prev (n_dof values, may alias
+ * v) picks the solution: with three rotation channels the Euler angles
+ * nearest prev's (amcik_rot_decompose); with one or two, the angles of the
+ * rotation the channels reach that is nearest M (the largest trace of
+ * M^T * R, found by exact alternating maximisation from the Euler angles
+ * nearest prev's), each shifted by whole turns to lie nearest prev's.  How
+ * far M is from what the channels reach is amcik_mat3_angle(M, rotation of
+ * v). */
+void amcik_fk_channel_angles(const amcik_bone *bone, const double M[9], double angle_scale,
+                             const double *prev, double *v);
+
 #endif

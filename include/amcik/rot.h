@@ -100,4 +100,42 @@ static inline void amcik_sincos(double x, double *s, double *c)
 /* Rotation vector (axis * angle, radians) of the rotation R. */
 void amcik_rot_log(const double R[9], double w[3]);
 
+/* The angle (radians, 0..pi) of the rotation A^T * B: how far apart the
+ * rotations A and B are. */
+double amcik_mat3_angle(const double A[9], const double B[9]);
+
+/* ---- Unit quaternions ---------------------------------------------------
+ * q = (w, x, y, z), Hamilton's product, q and -q the same rotation; the
+ * matrix of q is the R with R * v = q v q^-1 (column vectors, as above).
+ * A rotation vector w is axis * angle (radians), as amcik_rot_log gives it.
+ * They serve interpolation (resample.c, concat.c): rotations are blended on
+ * the sphere, never angle by angle, so Euler wraps and orders play no part. */
+
+/* q of the rotation R (Shepperd's method: the largest of the four squares
+ * decides, so every R is accurate), with w >= 0. */
+void amcik_quat_from_mat3(const double R[9], double q[4]);
+
+/* R of the unit quaternion q. */
+void amcik_quat_to_mat3(const double q[4], double R[9]);
+
+/* c = a * b (apply b, then a); c may alias a or b. */
+void amcik_quat_mul(const double a[4], const double b[4], double c[4]);
+
+/* The quaternion of the rotation vector w: (cos |w|/2, sin(|w|/2) w/|w|). */
+void amcik_quat_exp(const double w[3], double q[4]);
+
+/* The rotation vector of q, of angle at most pi (q is taken as -q when w < 0). */
+void amcik_quat_log(const double q[4], double w[3]);
+
+/* The rotation vector from a to b in a's frame: log(a^-1 * b), the shortest
+ * way round, so that a * exp(result) == b. */
+void amcik_quat_delta(const double a[4], const double b[4], double w[3]);
+
+/* Spherical linear interpolation (Shoemake 1985) from a (t = 0) to b
+ * (t = 1) the shortest way round: a * exp(t * log(a^-1 * b)). */
+void amcik_quat_slerp(const double a[4], const double b[4], double t, double q[4]);
+
+/* The angle (radians, 0..pi) of the rotation taking a to b. */
+double amcik_quat_angle(const double a[4], const double b[4]);
+
 #endif

@@ -121,6 +121,15 @@ double amcik_skeleton_angle_scale(const amcik_skeleton *sk);
 int amcik_skeleton_acclaim(amcik_skeleton *dst, int **chan_map, const amcik_skeleton *src,
                            amcik_error *err);
 
+/* Whether a and b are the same skeleton for a motion: the same bones in
+ * the same order (names, parents, dof lists, start translations), lengths,
+ * directions, axis frames, start offsets and root position within tol
+ * (relative), the same angle unit.  Limits and other keywords do not
+ * count.  Returns 1 when they are; 0 with the first difference in why
+ * ("bone 'lfemur' has length 7.03469 in the first and 6.58 in the second"). */
+int amcik_skeleton_same(const amcik_skeleton *a, const amcik_skeleton *b, double tol, char *why,
+                        size_t size);
+
 /* True when bone is anc or a descendant of anc. */
 int amcik_skeleton_is_descendant(const amcik_skeleton *sk, int bone, int anc);
 

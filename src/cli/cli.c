@@ -85,6 +85,12 @@ static int unknown_option(const cli_cmd *cmd, const cli_opt *opts, int n_opts, c
 int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, int n_opts,
               const char **pos, int max_pos, int *n_pos)
 {
+    return cli_parse_each(cmd, argc, argv, opts, n_opts, pos, max_pos, n_pos, NULL, NULL);
+}
+
+int cli_parse_each(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, int n_opts,
+                   const char **pos, int max_pos, int *n_pos, cli_seen_fn seen, void *ctx)
+{
     int only_pos = 0;
     *n_pos = 0;
     for (int i = 1; i < argc; i++) {
@@ -123,6 +129,8 @@ int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, in
             if (val)
                 return cli_usage_error(cmd, "option '%s' takes no value", shown);
             *o->flag = 1;
+            if (seen && o >= opts && o < opts + n_opts && seen(ctx, o, NULL))
+                return EXIT_USAGE;
             continue;
         }
         if (!val) {
@@ -131,6 +139,8 @@ int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, in
             val = argv[++i];
         }
         *o->value = val;
+        if (seen && o >= opts && o < opts + n_opts && seen(ctx, o, val))
+            return EXIT_USAGE;
     }
     return 0;
 }

@@ -63,6 +63,14 @@ typedef struct cli_opt {
 int cli_parse(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, int n_opts,
               const char **pos, int max_pos, int *n_pos);
 
+/* cli_parse, calling seen(ctx, opt, value) at every occurrence of one of
+ * opts, in argv order (value NULL for a flag), for commands whose options
+ * are steps applied in the order given (amcik edit).  A seen that returns
+ * non-zero has printed a usage error: parsing stops with EXIT_USAGE. */
+typedef int (*cli_seen_fn)(void *ctx, const cli_opt *opt, const char *value);
+int cli_parse_each(const cli_cmd *cmd, int argc, char **argv, const cli_opt *opts, int n_opts,
+                   const char **pos, int max_pos, int *n_pos, cli_seen_fn seen, void *ctx);
+
 /* Prints "amcik: FILE:LINE:COL: message" to stderr and returns the exit
  * status for the error's code. */
 int cli_report(const amcik_error *err);
@@ -141,5 +149,5 @@ const cli_cmd *cli_find(const char *name);
 
 /* The subcommands, one file each (cmd_NAME.c). */
 extern const cli_cmd cli_cmd_info, cli_cmd_fk, cli_cmd_cat, cli_cmd_check, cli_cmd_solve,
-    cli_cmd_diff, cli_cmd_contacts, cli_cmd_asf, cli_cmd_convert;
+    cli_cmd_diff, cli_cmd_contacts, cli_cmd_asf, cli_cmd_convert, cli_cmd_edit;
 #endif

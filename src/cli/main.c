@@ -14,7 +14,7 @@
 
 static const cli_cmd *const commands[] = {
     &cli_cmd_info, &cli_cmd_fk, &cli_cmd_cat, &cli_cmd_check, &cli_cmd_solve, &cli_cmd_diff,
-    &cli_cmd_contacts, &cli_cmd_asf, &cli_cmd_convert,
+    &cli_cmd_contacts, &cli_cmd_asf, &cli_cmd_convert, &cli_cmd_edit,
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
