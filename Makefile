@@ -5,7 +5,10 @@
 #   make blender-tests  BVH against Blender's own importer/exporter (.ci/run runs it)
 #   make demo       the main job on the bundled sample, output in out/
 #   make bench      the benchmark program's figures
-#   make install    PREFIX=/usr/local DESTDIR=  (binary and man pages)
+#   make install    PREFIX=/usr/local DESTDIR=  (binary, man pages, libamcik.a,
+#                   libamcik.so.$(VERSION), the headers and amcik.pc)
+#   make install-check  the library as installed: examples/ built against a
+#                   copy installed under build/, static and shared (part of check)
 #   make clean
 #
 # SAN=1 builds everything with AddressSanitizer and UBSan under build-san/.
@@ -40,10 +43,19 @@ CFLAGS   += -std=c11 $(OPT) -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -
 LDLIBS   += -lm -pthread
 
 LIB     := $(BUILD)/libamcik.a
+# The shared library: soname libamcik.so.$(SOMAJOR), file libamcik.so.$(VERSION),
+# from position-independent objects of their own (build/pic/).
+VERSION := $(shell sed -n 's/^#define AMCIK_VERSION "\(.*\)"/\1/p' src/cli/cli.h)
+SOMAJOR := 0
+SHLIB   := $(BUILD)/libamcik.so.$(VERSION)
+LIBDIR  ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
 # The library is src/*.c; the command line, src/cli/*.c, links against it.
 CLI_SRC := $(wildcard src/cli/*.c)
 LIB_SRC := $(wildcard src/*.c)
 LIB_OBJ := $(LIB_SRC:src/%.c=$(BUILD)/obj/%.o)
+PIC_OBJ := $(LIB_SRC:src/%.c=$(BUILD)/pic/%.o)
 CLI_OBJ := $(CLI_SRC:src/cli/%.c=$(BUILD)/obj/cli/%.o)
 TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
@@ -51,7 +63,8 @@ TEST_HELPER_OBJ := $(BUILD)/tests/helpers.o
 BENCH_BIN := $(BUILD)/bench/amcik-bench
 GEN_BIN := $(BUILD)/tools/gen-sample
 
-.PHONY: all check unit-tests cli-tests real-tests blender-tests demo bench install clean deps sample
+.PHONY: all check unit-tests cli-tests real-tests blender-tests demo bench install install-check \
+        shared clean deps sample
 all: $(BIN)
 
 deps: $(DEPS_OK)
@@ -73,65 +86,52 @@ $(BUILD)/obj/cli/%.o: src/cli/%.c $(wildcard include/amcik/*.h src/cli/*.h) | $(
 # with callgrind: 21% fewer instructions); the rest stays at -O2.
 ifneq ($(SAN),1)
 HOT := fk ik svd amc bvh solve num
-$(HOT:%=$(BUILD)/obj/%.o): HOT_CFLAGS := -O3
+$(HOT:%=$(BUILD)/obj/%.o) $(HOT:%=$(BUILD)/pic/%.o): HOT_CFLAGS := -O3
 endif
 
 $(LIB): $(LIB_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BIN): $(CLI_OBJ) $(LIB)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIB) $(YAML_LIBS) $(LDLIBS)
-
-$(BUILD)/tests/helpers.o: tests/helpers.c tests/helpers.h $(wildcard include/amcik/*.h) | $(DEPS_OK)
+$(BUILD)/pic/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(HOT_CFLAGS) $(YAML_CFLAGS) -fPIC -c $< -o $@
 
-$(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(TEST_HELPER_OBJ) $(LIB) | $(DEPS_OK)
-	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(TEST_HELPER_OBJ) $(LIB) $(CMOCKA_LIBS) $(YAML_LIBS) $(LDLIBS)
+shared: $(SHLIB)
+$(SHLIB): $(PIC_OBJ)
+	$(CC) $(CFLAGS) $(LDFLAGS) -shared -Wl,-soname,libamcik.so.$(SOMAJOR) -o $@ $(PIC_OBJ) \
+	    $(YAML_LIBS) $(LDLIBS)
 
-$(BENCH_BIN): $(wildcard bench/*.c bench/*.h) $(LIB) | $(DEPS_OK)
-	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $(wildcard bench/*.c) $(LIB) $(YAML_LIBS) $(LDLIBS)
-
-$(GEN_BIN): tools/gen-sample.c $(LIB) | $(DEPS_OK)
-	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LIB) $(YAML_LIBS) $(LDLIBS)
-
-# Regenerates the bundled sample in motions/ (the files are committed).
-sample: $(GEN_BIN)
-	$(GEN_BIN) motions
-
-unit-tests: $(TEST_BIN)
-	@set -e; for t in $(TEST_BIN); do echo "== $$t"; AMCIK_TOP=$(CURDIR) $$t; done
-
-# tests/cli.sh and every tests/cli-TOPIC.sh (they share tests/lib.sh).
-cli-tests: $(BIN)
-	@set -e; for t in tests/cli.sh $(sort $(wildcard tests/cli-*.sh)); do \
-	    echo "== $$t"; AMCIK=$(CURDIR)/$(BIN) sh $$t; done
-
-real-tests: $(BIN)
-	AMCIK=$(CURDIR)/$(BIN) sh tests/real.sh
-
-# amcik's BVH against Blender's importer and exporter (skips without Blender).
-blender-tests: $(BIN)
-	AMCIK=$(CURDIR)/$(BIN) sh tests/blender.sh
-
-check: unit-tests cli-tests real-tests
-	@echo "amcik: all tests passed ($(BUILD))"
-
-demo: $(BIN)
-	sh tools/demo.sh ./$(BIN)
-
-bench: $(BENCH_BIN) $(BIN)
-	$(BENCH_BIN)
-
-install: $(BIN)
+# amcik.pc, pkg-config's description of the installed copy: written by
+# install itself, since its paths are PREFIX's (DESTDIR only stages them).
+install: $(BIN) $(LIB) $(SHLIB)
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/man/man5
 	install -m 755 $(BIN) $(DESTDIR)$(PREFIX)/bin/amcik
 	install -m 644 man/amcik.1 $(DESTDIR)$(PREFIX)/share/man/man1/amcik.1
 	install -m 644 man/amcik-script.5 $(DESTDIR)$(PREFIX)/share/man/man5/amcik-script.5
+	install -d $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR)/amcik $(DESTDIR)$(PKGCONFIGDIR)
+	install -m 644 $(LIB) $(DESTDIR)$(LIBDIR)/libamcik.a
+	install -m 755 $(SHLIB) $(DESTDIR)$(LIBDIR)/libamcik.so.$(VERSION)
+	ln -sf libamcik.so.$(VERSION) $(DESTDIR)$(LIBDIR)/libamcik.so.$(SOMAJOR)
+	ln -sf libamcik.so.$(SOMAJOR) $(DESTDIR)$(LIBDIR)/libamcik.so
+	install -m 644 include/amcik/*.h $(DESTDIR)$(INCLUDEDIR)/amcik/
+	printf '%s\n' 'prefix=$(PREFIX)' 'libdir=$(LIBDIR)' 'includedir=$(INCLUDEDIR)' '' \
+	    'Name: amcik' \
+	    'Description: Acclaim ASF/AMC and BVH motion capture: readers, writers, FK, IK, editing' \
+	    'Version: $(VERSION)' 'Requires.private: yaml-0.1' \
+	    'Cflags: -I$${includedir}' 'Libs: -L$${libdir} -lamcik' 'Libs.private: -lm -pthread' \
+	    >$(DESTDIR)$(PKGCONFIGDIR)/amcik.pc
+	chmod 644 $(DESTDIR)$(PKGCONFIGDIR)/amcik.pc
+
+# The library as a user gets it: installed under build/, examples/fk_print.c
+# compiled with pkg-config against that copy only (not include/ or build/),
+# linked statically and dynamically, and its output compared with amcik fk.
+CHECK_PREFIX := $(CURDIR)/$(BUILD)/check-install
+install-check: $(BIN)
+	@rm -rf $(CHECK_PREFIX)
+	@$(MAKE) --no-print-directory install PREFIX=$(CHECK_PREFIX) DESTDIR= >$(BUILD)/install-check.log
+	@PKG_CONFIG_PATH=$(CHECK_PREFIX)/lib/pkgconfig sh tests/install-check.sh $(CHECK_PREFIX) \
+	    $(BUILD)/examples "$(CC) $(OPT)" ./$(BIN)
 
 clean:
 	rm -rf build build-san amcik out

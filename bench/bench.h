@@ -25,5 +25,6 @@ void amcik_bench_ik(void);      /* IK tasks (a) and (b) */
 void amcik_bench_solve(void);   /* amcik solve throughput and memory */
 void amcik_bench_retarget(void);
 void amcik_bench_bvh(void);     /* BVH parse and write beside AMC's */   /* a retarget against a solve of as many effectors */
+void amcik_bench_edit(void);    /* resample, mirror and concat, output frames per second */
 
 #endif

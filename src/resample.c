@@ -110,6 +110,33 @@ static void limit_step(double *d, const double *c, int dim)
         d[k] = 2.0 * m[k] * f - c[k];
 }
 
+/* The source's rotations as quaternions, and the steps between them,
+ * computed for the frames the interpolated intervals need, once each. */
+typedef struct spline {
+    const amcik_skeleton *sk;
+    const amcik_motion *src;
+    double scale;
+    double *q;             /* n_frames * n_bones * 4 */
+    double *w;             /* (n_frames - 1) * n_bones * 3: w_j = log(q_j^-1 q_{j+1}) */
+    unsigned char *have;   /* n_frames: 1 with q, 2 with q and w_{j-1} as well */
+} spline;
+
+static void need_quats(spline *sp, long f);
+
+/* q of frame f, and w_{f-1} when f > 0. */
+static void need_frame(spline *sp, long f)
+{
+    const size_t nb = (size_t)sp->sk->n_bones;
+    need_quats(sp, f);
+    if (f == 0 || sp->have[f] == 2)
+        return;
+    need_quats(sp, f - 1);
+    for (size_t b = 0; b < nb; b++)
+        amcik_quat_delta(sp->q + ((size_t)(f - 1) * nb + b) * 4, sp->q + ((size_t)f * nb + b) * 4,
+                         sp->w + ((size_t)(f - 1) * nb + b) * 3);
+    sp->have[f] = 2;
+}
+
 static int is_rot(int ch)
 {
     return ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ;
@@ -131,6 +158,25 @@ static int n_rot(const amcik_bone *b)
     for (int k = 0; k < b->n_dof; k++)
         n += is_rot(b->dof[k]);
     return n;
+}
+
+static void need_quats(spline *sp, long f)
+{
+    if (sp->have[f])
+        return;
+    const size_t nb = (size_t)sp->sk->n_bones;
+    for (size_t b = 0; b < nb; b++) {
+        double M[9];
+        double *qb = sp->q + ((size_t)f * nb + b) * 4;
+        if (!n_rot(&sp->sk->bones[b])) {
+            qb[0] = 1;
+            qb[1] = qb[2] = qb[3] = 0;
+            continue;
+        }
+        amcik_fk_channel_rotation(&sp->sk->bones[b], amcik_motion_frame(sp->src, f), sp->scale, M);
+        amcik_quat_from_mat3(M, qb);
+    }
+    sp->have[f] = 1;
 }
 
 int amcik_resample(amcik_motion *dst, const amcik_skeleton *sk, const amcik_motion *src,
@@ -159,11 +205,13 @@ int amcik_resample(amcik_motion *dst, const amcik_skeleton *sk, const amcik_moti
     long *numbers = malloc((size_t)(n_out ? n_out : 1) * sizeof *numbers);
     double *q = malloc((size_t)(n ? n : 1) * nb * 4 * sizeof *q);
     double *w = malloc((size_t)(n > 1 ? n - 1 : 1) * nb * 3 * sizeof *w);
-    if (!fsrc || !numbers || !q || !w) {
+    unsigned char *have = calloc((size_t)(n ? n : 1), 1);
+    if (!fsrc || !numbers || !q || !w || !have) {
         free(fsrc);
         free(numbers);
         free(q);
         free(w);
+        free(have);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
     for (long k = 0; k < n_out; k++) {
@@ -181,21 +229,12 @@ int amcik_resample(amcik_motion *dst, const amcik_skeleton *sk, const amcik_moti
     if (rc) {
         free(q);
         free(w);
+        free(have);
         return rc;
     }
 
     const double scale = amcik_motion_angle_scale(src);
-    for (long f = 0; f < n; f++)
-        for (size_t b = 0; b < nb; b++) {
-            double M[9];
-            if (!n_rot(&sk->bones[b]))
-                continue;
-            amcik_fk_channel_rotation(&sk->bones[b], amcik_motion_frame(src, f), scale, M);
-            amcik_quat_from_mat3(M, q + ((size_t)f * nb + b) * 4);
-            if (f > 0)
-                amcik_quat_delta(q + ((size_t)(f - 1) * nb + b) * 4, q + ((size_t)f * nb + b) * 4,
-                                 w + ((size_t)(f - 1) * nb + b) * 3);
-        }
+    spline sp = {sk, src, scale, q, w, have};
     for (int b = 0; b < sk->n_bones; b++)
         if (n_rot(&sk->bones[b]) > 0 && n_rot(&sk->bones[b]) < 3 && r.residual_bone < 0)
             r.residual_bone = b;
@@ -216,6 +255,8 @@ int amcik_resample(amcik_motion *dst, const amcik_skeleton *sk, const amcik_moti
         const double *p2 = amcik_motion_frame(src, i + 1);
         const double *p3 = amcik_motion_frame(src, jn + 1 < n ? jn + 1 : i + 1);
         const double *prev = amcik_motion_frame(dst, k - 1);
+        for (long f = jp; f <= jn + 1 && f < n; f++)
+            need_frame(&sp, f);
         for (int b = 0; b < sk->n_bones; b++) {
             const amcik_bone *bone = &sk->bones[b];
             if (bone->n_dof == 0)
@@ -272,6 +313,7 @@ int amcik_resample(amcik_motion *dst, const amcik_skeleton *sk, const amcik_moti
     }
     free(q);
     free(w);
+    free(have);
     r.n_frames = n_out;
     if (rep)
         *rep = r;
