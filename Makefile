@@ -43,8 +43,9 @@ CFLAGS   += -std=c11 $(OPT) -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -
 LDLIBS   += -lm -pthread
 
 LIB     := $(BUILD)/libamcik.a
-# The shared library: soname libamcik.so.$(SOMAJOR), file libamcik.so.$(VERSION),
-# from position-independent objects of their own (build/pic/).
+# The shared library: soname libamcik.so.$(SOMAJOR), file libamcik.so.$(VERSION)
+# (the version is AMCIK_VERSION of src/cli/cli.h), from position-independent
+# objects of their own (build/pic/).
 VERSION := $(shell sed -n 's/^#define AMCIK_VERSION "\(.*\)"/\1/p' src/cli/cli.h)
 SOMAJOR := 0
 SHLIB   := $(BUILD)/libamcik.so.$(VERSION)
@@ -101,6 +102,53 @@ shared: $(SHLIB)
 $(SHLIB): $(PIC_OBJ)
 	$(CC) $(CFLAGS) $(LDFLAGS) -shared -Wl,-soname,libamcik.so.$(SOMAJOR) -o $@ $(PIC_OBJ) \
 	    $(YAML_LIBS) $(LDLIBS)
+
+$(BIN): $(CLI_OBJ) $(LIB)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIB) $(YAML_LIBS) $(LDLIBS)
+
+$(BUILD)/tests/helpers.o: tests/helpers.c tests/helpers.h $(wildcard include/amcik/*.h) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -c $< -o $@
+
+$(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(TEST_HELPER_OBJ) $(LIB) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(TEST_HELPER_OBJ) $(LIB) $(CMOCKA_LIBS) $(YAML_LIBS) $(LDLIBS)
+
+$(BENCH_BIN): $(wildcard bench/*.c bench/*.h) $(LIB) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $(wildcard bench/*.c) $(LIB) $(YAML_LIBS) $(LDLIBS)
+
+$(GEN_BIN): tools/gen-sample.c $(LIB) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LIB) $(YAML_LIBS) $(LDLIBS)
+
+# Regenerates the bundled sample in motions/ (the files are committed).
+sample: $(GEN_BIN)
+	$(GEN_BIN) motions
+
+unit-tests: $(TEST_BIN)
+	@set -e; for t in $(TEST_BIN); do echo "== $$t"; AMCIK_TOP=$(CURDIR) $$t; done
+
+# tests/cli.sh and every tests/cli-TOPIC.sh (they share tests/lib.sh).
+cli-tests: $(BIN)
+	@set -e; for t in tests/cli.sh $(sort $(wildcard tests/cli-*.sh)); do \
+	    echo "== $$t"; AMCIK=$(CURDIR)/$(BIN) sh $$t; done
+
+real-tests: $(BIN)
+	AMCIK=$(CURDIR)/$(BIN) sh tests/real.sh
+
+# amcik's BVH against Blender's importer and exporter (skips without Blender).
+blender-tests: $(BIN)
+	AMCIK=$(CURDIR)/$(BIN) sh tests/blender.sh
+
+check: unit-tests cli-tests real-tests install-check
+	@echo "amcik: all tests passed ($(BUILD))"
+
+demo: $(BIN)
+	sh tools/demo.sh ./$(BIN)
+
+bench: $(BENCH_BIN) $(BIN)
+	$(BENCH_BIN)
 
 # amcik.pc, pkg-config's description of the installed copy: written by
 # install itself, since its paths are PREFIX's (DESTDIR only stages them).

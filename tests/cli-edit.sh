@@ -255,9 +255,12 @@ expect 0 "$AMCIK" convert -m "$T/wm.bvh" -o "$T/c2.amc" --skeleton-out "$T/c2.as
 "$AMCIK" fk -s "$T/c1.asf" -m "$T/c1.amc" --precision 17 >"$T/fa.csv"
 "$AMCIK" fk -s "$T/c2.asf" -m "$T/c2.amc" --precision 17 >"$T/fb.csv"
 fk_close "$T/fa.csv" "$T/fb.csv" 1e-9
-# An AMC clip written as BVH after editing.
+# An AMC clip written as BVH after editing, at the rate its header states.
 expect 0 $ED -s $SAMPLE -m $WALK -o "$T/e.bvh" --frames 1-20 -q
 has "$T/e.bvh" "^Frames: 20$"
+has "$T/e.bvh" "^Frame Time: 0.008333333333333333$"
+expect 0 $ED -s $SAMPLE -m "$T/w30.amc" -o "$T/e30.bvh" --frames 1-20 -q
+has "$T/e30.bvh" "^Frame Time: 0.03333333333333333$"
 # Concatenated BVH clips on different skeletons.
 expect 0 "$AMCIK" convert -s "$T/other.asf" -m $WALK -o "$T/o.bvh"
 expect 3 $ED -m "$T/w.bvh" -o "$T/x.bvh" --concat "$T/o.bvh"

@@ -490,6 +490,9 @@ static int run(int argc, char **argv)
     }
     if (!rc) {
         if (out_format == AMCIK_FORMAT_BVH) {
+            /* Frame Time from the rate worked out above (an AMC header's
+             * :SAMPLES-PER-SECOND included). */
+            cur.frame_rate = rate;
             amcik_bvh_options bo = {0};
             bo.precision = (int)precision;
             if (amcik_bvh_write(&cur, &sk, out, &bo, &err) != AMCIK_OK)
