@@ -183,9 +183,9 @@ expect 0 $ED -s "$T/sym.asf" -m $WALK -o "$T/m4.amc" --mirror --map "$T/map.txt"
 same_file "$T/m4.amc" "$T/m1.amc"
 expect 2 $ED -s "$T/sym.asf" -m $WALK -o "$T/x.amc" --mirror --map lfemur=rfemur,rfemur=ltibia
 has "$T/err" "amcik edit: --map: 'rfemur' is paired twice"
-printf 'lfemur rfemur extra\n' >"$T/map2.txt"
+printf 'lfemur rfemur\n\n# a comment\nlfemur rfemur extra\n' >"$T/map2.txt"
 expect 2 $ED -s "$T/sym.asf" -m $WALK -o "$T/x.amc" --mirror --map "$T/map2.txt"
-has "$T/err" "amcik edit: --map: $T/map2.txt:1: expected a pair 'left=right', found 'lfemur rfemur extra'"
+has "$T/err" "amcik edit: --map: $T/map2.txt:4: expected a pair 'left=right', found 'lfemur rfemur extra'"
 # Pairing bones that are not images is an asymmetry like any other.
 expect 3 $ED -s "$T/sym.asf" -m $WALK -o "$T/x.amc" --mirror --map lfemur=rtibia
 same_text "$T/err" "amcik: $T/sym.asf: skeleton is not symmetric: 'lfemur' and 'rtibia' hang from 'lhipjoint' and 'rfemur', which are not mirror images"

@@ -22,7 +22,7 @@
  *    with w_j = log(q_j^-1 q_{j+1}) the rotation from frame j to j+1 and
  *    B0, B~2 = B2 + B3, B3 the Catmull-Rom blending functions.  It passes
  *    through every source rotation, its angular velocity is continuous at
- *    them (slerp's jumps at every sample: a visible jerk when upsampling),
+ *    them (slerp's jumps at every sample, a visible jerk when upsampling),
  *    it follows the shortest way between neighbours, whatever the Euler
  *    angles' wraps, and for rotations about one axis it is exactly the
  *    Catmull-Rom curve of the angle, as the translations get.  At the ends

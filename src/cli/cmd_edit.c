@@ -145,12 +145,13 @@ static int parse_map(const amcik_skeleton *sk, const char *spec, int *partner)
     }
     int rc = 0;
     long line = 1;
-    char *save = NULL;
-    for (char *item = strtok_r(text, inline_list ? "," : "\n", &save); item && !rc;
-         item = strtok_r(NULL, inline_list ? "," : "\n", &save), line++) {
-        char where[64] = "";
+    for (char *item = text; item && !rc; line++) {
+        char *next = strchr(item, inline_list ? ',' : '\n');
+        if (next)
+            *next++ = '\0';
+        char where[300] = "";
         if (!inline_list) {
-            snprintf(where, sizeof where, "%s:%ld: ", spec, line);
+            snprintf(where, sizeof where, "%.255s:%ld: ", spec, line);
             char *hash = strchr(item, '#');
             if (hash)
                 *hash = '\0';
@@ -160,12 +161,15 @@ static int parse_map(const amcik_skeleton *sk, const char *spec, int *partner)
             if (*c == '=' || *c == '\r' || *c == '\t')
                 *c = ' ';
         int n = sscanf(item, "%64s %64s %1s", a, b, extra);
-        if (n <= 0 && !inline_list)
+        if (n <= 0 && !inline_list) {
+            item = next;
             continue;
+        }
         if (n != 2)
             rc = cli_usage_error(cmd, "--map: %sexpected a pair 'left=right', found '%s'", where, item);
         else
             rc = add_pair(sk, partner, a, b, where);
+        item = next;
     }
     free(text);
     return rc;
@@ -462,9 +466,14 @@ static int run(int argc, char **argv)
                                      "%g: resample one of them first", x->arg, orate, rate);
             amcik_concat_options co = {x->blend, up, (int)precision};
             amcik_concat_report rep;
-            if (!rc && amcik_concat(&next, &sk, &cur, &om, &co, &rep, &err) != AMCIK_OK)
-                rc = err.code == AMCIK_E_ARG ? cli_usage_error(cmd, "--concat '%s': %s", x->arg, err.msg)
-                     : (snprintf(err.path, sizeof err.path, "%s", x->arg), cli_report(&err));
+            if (!rc && amcik_concat(&next, &sk, &cur, &om, &co, &rep, &err) != AMCIK_OK) {
+                if (err.code == AMCIK_E_ARG) {
+                    rc = cli_usage_error(cmd, "--concat '%s': %s", x->arg, err.msg);
+                } else {
+                    snprintf(err.path, sizeof err.path, "%s", x->arg);
+                    rc = cli_report(&err);
+                }
+            }
             if (!rc && !cli_quiet) {
                 fprintf(stderr, "amcik edit: --concat %s: %ld + %ld frames", x->arg, cur.n_frames,
                         om.n_frames);
