@@ -206,12 +206,6 @@ int amcik_concat(amcik_motion *dst, const amcik_skeleton *sk, const amcik_motion
     root_position(sk, va + root->chan_offset, mv.to);
     root_position(sk, vb + root->chan_offset, mv.from);
     mv.to[up] = mv.from[up] = 0;
-    r.turn_deg = turn * 180.0 / AMCIK_PI;
-    double t0[3], M0[9], x0[3];
-    moved_root(sk, &mv, vb + root->chan_offset, sa, t0, M0);
-    root_position(sk, vb + root->chan_offset, x0);
-    for (int c = 0; c < 3; c++)
-        r.shift[c] = t0[c] + sk->root_position[c] - x0[c];
 
     for (long i = na - N; i < n_out; i++) {
         const int blend = i < na;
@@ -268,6 +262,21 @@ int amcik_concat(amcik_motion *dst, const amcik_skeleton *sk, const amcik_motion
                 residual(&r, bone, bi, M, v, sa, dst->frame_number[i]);
             amcik_motion_set_bone_written(dst, sk, i, bi, v, prec);
         }
+    }
+    /* The move as written: B's first frame after the blend, its heading and
+     * root position in the output against B's. */
+    if (nb > N) {
+        written_frame(b, sk, N, prec, conv, vb);
+        const double *out = amcik_motion_frame(dst, na);
+        double x0[3], x1[3];
+        root_position(sk, vb + root->chan_offset, x0);
+        root_position(sk, out + root->chan_offset, x1);
+        for (int c = 0; c < 3; c++)
+            r.shift[c] = x1[c] - x0[c];
+        r.turn_deg = wrap(heading(root, out + root->chan_offset, sa, up) -
+                          heading(root, vb + root->chan_offset, sa, up)) * 180.0 / AMCIK_PI;
+    } else {
+        r.turn_deg = turn * 180.0 / AMCIK_PI;
     }
     free(va);
     free(vb);

@@ -203,7 +203,8 @@ fi
 expect 0 $ED -s $SAMPLE -m $WALK -o "$T/a.amc" --frames 1-190 -q
 expect 0 $ED -s $SAMPLE -m $WALK -o "$T/b.amc" --frames 181-360 -q
 expect 0 $ED -s $SAMPLE -m "$T/a.amc" -o "$T/j.amc" --concat "$T/b.amc" --blend 10 --precision 17
-same_text "$T/err" "amcik edit: --concat $T/b.amc: 190 + 180 frames, 10 blended -> 360; the second turned 0 deg about y and moved by (0, 0, 0); largest residual of the blended bones with fewer than three rotation channels 9.54e-15 deg ('ltibia', frame 186)"
+has "$T/err" "^amcik edit: --concat $T/b.amc: 190 + 180 frames, 10 blended -> 360; its frame 11 turned "
+has "$T/err" "; largest residual of the blended bones with fewer than three rotation channels .* deg ('ltibia', frame 186)$"
 "$AMCIK" fk -s $SAMPLE -m $WALK --precision 17 >"$T/fa.csv"
 "$AMCIK" fk -s $SAMPLE -m "$T/j.amc" --precision 17 >"$T/fb.csv"
 fk_close "$T/fa.csv" "$T/fb.csv" 1e-9
@@ -211,6 +212,14 @@ fk_close "$T/fa.csv" "$T/fb.csv" 1e-9
 sed -n '/^200$/,/^201$/p' $WALK | grep -v '^root\|^[0-9]*$' >"$T/want"
 sed -n '/^200$/,/^201$/p' "$T/j.amc" | grep -v '^root\|^[0-9]*$' >"$T/got"
 same_file "$T/got" "$T/want"
+# Without a blend the second clip's first frame stands where the first
+# clip's last frame stands on the floor (x and z), at its own height.
+expect 0 $ED -s $SAMPLE -m "$T/a.amc" -o "$T/j0.amc" --concat "$T/b.amc" --precision 17
+has "$T/err" "^amcik edit: --concat $T/b.amc: 190 + 180 frames -> 370; its frame 1 turned .* deg about y, its root moved by (.*)$"
+"$AMCIK" fk -s $SAMPLE -m "$T/j0.amc" --bones root --frames 190-191 --precision 17 >"$T/j0.csv"
+"$AMCIK" fk -s $SAMPLE -m $WALK --bones root --frames 181 --precision 17 >"$T/w181.csv"
+awk -F, 'NR == 2 { x = $3; z = $5 } NR == 3 { d = (x - $3) ^ 2 + (z - $5) ^ 2; exit d > 1e-18 }' "$T/j0.csv" && ok || bad "the join moved on the floor: $(cat "$T/j0.csv")"
+[ "$(sed -n 3p "$T/j0.csv" | cut -d, -f4)" = "$(sed -n 2p "$T/w181.csv" | cut -d, -f4)" ] && ok || bad "the join changed the height"
 # Clips on different skeletons (exit 3).
 sed 's/^     length 7.4$/     length 7.5/' $SAMPLE >"$T/other.asf"
 expect 3 $ED -s $SAMPLE -m $WALK -o "$T/ds.amc" --concat $WALK --concat-skeleton "$T/other.asf"

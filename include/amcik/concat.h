@@ -42,8 +42,12 @@ typedef struct amcik_concat_options {
 
 typedef struct amcik_concat_report {
     long n_frames;            /* frames written */
-    double turn_deg;          /* B's turn about the vertical, degrees, in (-180, 180] */
-    double shift[3];          /* where B's first root position went, minus where it was */
+    /* The move as written: B's first frame after the blend (frame N), its
+     * heading in the output minus its own (degrees, in (-180, 180]) and its
+     * root position in the output minus its own (the turn worked out, and no
+     * shift, when all of B is blended). */
+    double turn_deg;
+    double shift[3];
     double max_residual_deg;  /* blended bones with one or two rotation channels, as written */
     int residual_bone;        /* its bone, -1 when none */
     long residual_frame;      /* its frame number */

@@ -479,9 +479,13 @@ static int run(int argc, char **argv)
                         om.n_frames);
                 if (x->blend)
                     fprintf(stderr, ", %ld blended", x->blend);
-                fprintf(stderr, " -> %ld; the second turned %.6g deg about %c and moved by (%.6g, "
-                        "%.6g, %.6g)", rep.n_frames, rep.turn_deg, "xyz"[up], rep.shift[0],
-                        rep.shift[1], rep.shift[2]);
+                if (om.n_frames > x->blend)
+                    fprintf(stderr, " -> %ld; its frame %ld turned %.6g deg about %c, its root moved "
+                            "by (%.6g, %.6g, %.6g)", rep.n_frames, x->blend + 1, rep.turn_deg + 0.0,
+                            "xyz"[up], rep.shift[0] + 0.0, rep.shift[1] + 0.0, rep.shift[2] + 0.0);
+                else
+                    fprintf(stderr, " -> %ld; it turned %.6g deg about %c", rep.n_frames,
+                            rep.turn_deg + 0.0, "xyz"[up]);
                 if (rep.residual_bone >= 0)
                     fprintf(stderr, "; largest residual of the blended bones with fewer than three "
                             "rotation channels %.3g deg ('%s', frame %ld)", rep.max_residual_deg,
