@@ -26,5 +26,6 @@ void amcik_bench_solve(void);   /* amcik solve throughput and memory */
 void amcik_bench_retarget(void);   /* a retarget against a solve of as many effectors */
 void amcik_bench_bvh(void);        /* BVH parse and write beside AMC's */
 void amcik_bench_report(void);     /* the HTML report of the largest clip: time and bytes */
+void amcik_bench_edit(void);       /* resample, mirror and concat, output frames per second */
 
 #endif
