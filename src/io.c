@@ -11,6 +11,7 @@
 #include "amcik/io.h"
 
 #include <errno.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -21,7 +22,55 @@ static int is_stdio(const char *path)
     return path[0] == '-' && path[1] == '\0';
 }
 
+/* What compressed files and archives start with: saying what such a file
+ * is beats "unexpected NUL byte" at some column of its first line. */
+static const struct magic {
+    const char *bytes;
+    size_t n;
+    const char *what, *tool;
+} magics[] = {
+    {"\x1f\x8b", 2, "gzip-compressed", "gunzip -c"},
+    {"BZh", 3, "bzip2-compressed", "bunzip2 -c"},
+    {"\xfd" "7zXZ", 5, "xz-compressed", "unxz -c"},
+    {"\x28\xb5\x2f\xfd", 4, "zstd-compressed", "unzstd -c"},
+    {"PK\x03\x04", 4, "a zip archive", "unzip -p"},
+};
+
+static int binary_start(const char *path, const char *buf, size_t n, amcik_error *err)
+{
+    for (size_t i = 0; i < sizeof magics / sizeof magics[0]; i++)
+        if (n >= magics[i].n && memcmp(buf, magics[i].bytes, magics[i].n) == 0)
+            return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                              "looks %s, not text (decompress it first: %s %s | amcik ... -)",
+                              magics[i].what, magics[i].tool, path);
+    return AMCIK_OK;
+}
+
+/* The first NUL byte, at z, as an error at its line and column. */
+static int nul_byte(const char *path, const char *buf, const char *z, amcik_error *err)
+{
+    long line = 1;
+    const char *bol = buf;
+    for (const char *p = buf; (p = memchr(p, '\n', (size_t)(z - p))) != NULL; p++) {
+        line++;
+        bol = p + 1;
+    }
+    return amcik_fail(err, AMCIK_E_DATA, path, line, (long)(z - bol) + 1,
+                      "unexpected NUL byte: not a text file");
+}
+
+static int too_big(const char *path, size_t max, amcik_error *err)
+{
+    return amcik_fail(err, AMCIK_E_DATA, path, 0, 0, "input is larger than %zu bytes (the most amcik reads)",
+                      max);
+}
+
 int amcik_read_file(const char *path, char **data, size_t *len, amcik_error *err)
+{
+    return amcik_read_file_max(path, AMCIK_READ_MAX, data, len, err);
+}
+
+int amcik_read_file_max(const char *path, size_t max, char **data, size_t *len, amcik_error *err)
 {
     FILE *fp = is_stdio(path) ? stdin : fopen(path, "rb");
     *data = NULL;
@@ -29,15 +78,23 @@ int amcik_read_file(const char *path, char **data, size_t *len, amcik_error *err
     if (!fp)
         return amcik_fail(err, AMCIK_E_IO, path, 0, 0, "cannot open: %s", strerror(errno));
     size_t cap = 1 << 16, n = 0;
+    char *buf = NULL;
+    int rc = AMCIK_OK;
     struct stat st;
-    if (fp != stdin && fstat(fileno(fp), &st) == 0 && S_ISREG(st.st_mode))
+    if (fp != stdin && fstat(fileno(fp), &st) == 0 && S_ISREG(st.st_mode)) {
+        if ((uintmax_t)st.st_size > max) {
+            rc = too_big(path, max, err);
+            goto done;
+        }
         cap = (size_t)st.st_size + 2;   /* room to see end of file without growing */
-    char *buf = malloc(cap);
-    if (!buf)
+    }
+    if (cap > max + 2)
+        cap = max + 2;
+    if (!(buf = malloc(cap)))
         goto nomem;
     for (;;) {
         if (n + 1 >= cap) {
-            size_t ncap = cap * 2;
+            size_t ncap = cap > max / 2 ? max + 2 : cap * 2;
             char *nb = realloc(buf, ncap);
             if (!nb)
                 goto nomem;
@@ -45,28 +102,37 @@ int amcik_read_file(const char *path, char **data, size_t *len, amcik_error *err
             cap = ncap;
         }
         size_t got = fread(buf + n, 1, cap - 1 - n, fp);
+        const char *z = memchr(buf + n, '\0', got);
+        int at_start = n < 8;
         n += got;
+        /* Checked as the bytes come, so that /dev/zero, /dev/urandom or a
+         * compressed stream stops at its first block. */
+        if ((at_start && (rc = binary_start(path, buf, n, err))) ||
+            (z && (rc = nul_byte(path, buf, z, err))))
+            goto done;
+        if (n > max) {
+            rc = too_big(path, max, err);
+            goto done;
+        }
         if (got == 0)
             break;
     }
     if (ferror(fp)) {
-        int e = errno;
-        free(buf);
-        if (fp != stdin)
-            fclose(fp);
-        return amcik_fail(err, AMCIK_E_IO, path, 0, 0, "read error: %s", strerror(e));
+        rc = amcik_fail(err, AMCIK_E_IO, path, 0, 0, "read error: %s", strerror(errno));
+        goto done;
     }
-    if (fp != stdin)
-        fclose(fp);
     buf[n] = '\0';
     *data = buf;
     *len = n;
-    return AMCIK_OK;
+    buf = NULL;
+    goto done;
 nomem:
+    rc = amcik_fail(err, AMCIK_E_NOMEM, path, 0, 0, "out of memory reading the file");
+done:
     free(buf);
     if (fp != stdin)
         fclose(fp);
-    return amcik_fail(err, AMCIK_E_NOMEM, path, 0, 0, "out of memory reading the file");
+    return rc;
 }
 
 static int same_file(const char *a, const char *b)
