@@ -71,7 +71,8 @@ typedef struct mark {
 
 typedef struct reader {
     const char *end, *next;
-    const char *line, *eol;   /* current line, without its terminator */
+    const char *line, *eol;   /* current line's content: its comment and trailing blanks cut */
+    const char *raw;          /* its end without the terminator (for :documentation) */
     long lineno;
     int again;                /* hand out the current line once more */
     const char *path;
@@ -162,7 +163,7 @@ static int PRINTF(3, 4) fail_at(reader *r, const char *at, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    int rc = vfail(r, r->lineno, r->line, (size_t)(r->eol - r->line), (long)(at - r->line) + 1,
+    int rc = vfail(r, r->lineno, r->line, (size_t)(r->raw - r->line), (long)(at - r->line) + 1,
                    fmt, ap);
     va_end(ap);
     return rc;
@@ -179,7 +180,7 @@ static int PRINTF(3, 4) fail_mark(reader *r, const mark *mk, const char *fmt, ..
 
 static mark mark_tok(const reader *r, tok t)
 {
-    return (mark){r->line, (size_t)(r->eol - r->line), r->lineno, t.s, t.n};
+    return (mark){r->line, (size_t)(r->raw - r->line), r->lineno, t.s, t.n};
 }
 
 /* The end of the file: just past the last character, which is the start of
@@ -188,7 +189,7 @@ static mark mark_eof(const reader *r)
 {
     if (r->lineno == 0 || r->next[-1] == '\n')
         return (mark){r->end, 0, r->lineno + 1, r->end, 0};
-    return (mark){r->line, (size_t)(r->eol - r->line), r->lineno, r->end, 0};
+    return (mark){r->line, (size_t)(r->raw - r->line), r->lineno, r->end, 0};
 }
 
 static int nomem(reader *r)
@@ -213,13 +214,19 @@ static int next_line(reader *r)
     r->line = s;
     if (e > s && e[-1] == '\r')
         e--;
-    r->eol = e;
+    r->eol = r->raw = e;
     if (e - s > AMCIK_ASF_LINE_MAX)
         return fail_at(r, s + AMCIK_ASF_LINE_MAX, "line is longer than %d bytes",
                        AMCIK_ASF_LINE_MAX);
     const char *z = memchr(s, '\0', (size_t)(e - s));
     if (z)
         return fail_at(r, z, "unexpected NUL byte");
+    /* A '#' that starts a token starts a comment, also after values. */
+    for (const char *h = s; (h = memchr(h, '#', (size_t)(e - h))) != NULL; h++)
+        if (h == s || is_blank(h[-1])) {
+            r->eol = trim_end(s, h);
+            break;
+        }
     return 1;
 }
 
@@ -279,8 +286,10 @@ static int axis_order(reader *r, tok t, const char *what, char order[4])
     if (!t.n)
         return fail_at(r, t.s, "expected an axis order for '%s', found end of line", what);
     if (t.n == 3) {
-        for (int i = 0; i < 3; i++)
-            buf[i] = (char)(lower((unsigned char)t.s[i]) - 'a' + 'A');
+        for (int i = 0; i < 3; i++) {
+            int c = lower((unsigned char)t.s[i]);
+            buf[i] = (char)(c >= 'a' && c <= 'z' ? c - 'a' + 'A' : '?');
+        }
         buf[3] = '\0';
     }
     if (t.n != 3 || amcik_rot_order(buf, axes) != 0)
@@ -342,10 +351,12 @@ typedef struct bone_info {
     int has_parent;
 } bone_info;
 
-enum section { S_VERSION, S_NAME, S_UNITS, S_DOC, S_ROOT, S_BONEDATA, S_HIERARCHY, N_SECTIONS };
+enum section {
+    S_VERSION, S_NAME, S_NAMESPACE, S_UNITS, S_DOC, S_ROOT, S_BONEDATA, S_HIERARCHY, N_SECTIONS
+};
 
 static const char *const section_names[N_SECTIONS] = {
-    ":version", ":name", ":units", ":documentation", ":root", ":bonedata", ":hierarchy",
+    ":version", ":name", ":namespace", ":units", ":documentation", ":root", ":bonedata", ":hierarchy",
 };
 
 typedef struct parser {
@@ -359,6 +370,23 @@ typedef struct parser {
     amcik_warn_fn warn;
     void *warn_ctx;
 } parser;
+
+/* A warning at `at` in the current line. */
+static void PRINTF(3, 4) warn_at(parser *P, const char *at, const char *fmt, ...)
+{
+    reader *r = &P->r;
+    if (!P->warn)
+        return;
+    char msg[sizeof r->err->msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    amcik_error w;
+    amcik_fail(&w, AMCIK_OK, r->path, r->lineno, (long)(at - r->line) + 1, "%s", msg);
+    amcik_error_set_context(&w, r->line, (size_t)(r->raw - r->line));
+    P->warn(P->warn_ctx, &w);
+}
 
 static void bone_init(amcik_bone *b)
 {
@@ -423,8 +451,10 @@ static int parse_units(parser *P)
                                t.n ? SHOW(t) : "end of line");
             if ((rc = expect_eol(r, p, "angle")))
                 return rc;
-        } else if ((rc = keep_line(r, start, &sk->units_extra))) {
-            return rc;
+        } else {
+            warn_at(P, k.s, "unknown ':units' keyword '%s' kept as it is", SHOW(k));
+            if ((rc = keep_line(r, start, &sk->units_extra)))
+                return rc;
         }
     }
     return rc;
@@ -439,14 +469,18 @@ static int parse_documentation(parser *P, const char *rest)
         return nomem(r);
     int rc;
     while ((rc = next_line(r)) > 0) {
-        const char *p = skip_blank(r->line, r->eol);
-        if (p < r->eol && *p == '#')
+        const char *p = skip_blank(r->line, r->raw), *le = r->raw;
+        if (p < le && *p == '#')
             continue;
-        if (p < r->eol && *p == ':') {
+        if (p < le && *p == ':') {
             r->again = 1;
             break;
         }
-        if (append_line(doc, r->line, (size_t)(r->eol - r->line)) != AMCIK_OK)
+        /* Kept verbatim but for carriage returns at its end, which the
+         * writer's line end would turn into a different line. */
+        while (le > r->line && le[-1] == '\r')
+            le--;
+        if (append_line(doc, r->line, (size_t)(le - r->line)) != AMCIK_OK)
             return nomem(r);
     }
     if (rc < 0)
@@ -500,8 +534,10 @@ static int parse_root(parser *P)
         } else if (tok_is(k, "orientation")) {
             if ((rc = once(r, &seen, 3, k)) || (rc = numbers_line(r, p, "orientation", root->axis, 3)))
                 return rc;
-        } else if ((rc = keep_line(r, start, &root->extra))) {
-            return rc;
+        } else {
+            warn_at(P, k.s, "unknown ':root' keyword '%s' kept as it is", SHOW(k));
+            if ((rc = keep_line(r, start, &root->extra)))
+                return rc;
         }
     }
     return rc;
@@ -528,11 +564,21 @@ static int push_bone(parser *P, const amcik_bone *b, const mark *name)
     return AMCIK_OK;
 }
 
+/* Whether a name reads back as itself where the writer puts it: first on
+ * a :hierarchy line, and first on an AMC bone line. */
+static int name_writable(tok t)
+{
+    size_t digits = 0;
+    while (digits < t.n && t.s[digits] >= '0' && t.s[digits] <= '9')
+        digits++;
+    return t.s[0] != ':' && digits < t.n && !tok_is(t, "begin") && !tok_is(t, "end");
+}
+
 enum bone_key { K_ID, K_NAME, K_DIR, K_LEN, K_AXIS, K_DOF, K_LIMITS };
 
 static int starts_limit_line(int c)
 {
-    return c == '(' || c == '+' || c == '-' || c == '.' || (c >= '0' && c <= '9');
+    return c == '(' || c == ',' || c == '+' || c == '-' || c == '.' || (c >= '0' && c <= '9');
 }
 
 /* Limit values from *p to the end of the line. */
@@ -574,7 +620,7 @@ static int finish_bone(parser *P, amcik_bone *b, const keys *seen, const mark *m
     if (b->length < 0)
         return fail_mark(r, &mk[K_LEN], "bone '%s' has a negative length '%s'", b->name,
                          amcik_show(mk[K_LEN].at, mk[K_LEN].at_len).s);
-    if (seen->line[K_LIMITS]) {
+    if (seen->line[K_LIMITS] && (n_lim > 0 || b->n_dof > 0)) {
         if (n_lim % 2)
             return fail_mark(r, &mk[K_LIMITS], "bone '%s' has an odd number of limit values (%d)",
                              b->name, n_lim);
@@ -626,6 +672,11 @@ static int parse_bone_lines(parser *P, amcik_bone *b, long begin_line)
         }
         const char *start = p;
         tok k = next_tok(&p, r->eol, 0);
+        /* "limits(-160 20)": the parenthesis separates as a blank would. */
+        if (k.n > 6 && (k.s[6] == '(' || k.s[6] == ',') && tok_is((tok){k.s, 6}, "limits")) {
+            k.n = 6;
+            p = k.s + 6;
+        }
         int key = tok_is(k, "id") ? K_ID : tok_is(k, "name") ? K_NAME
                 : tok_is(k, "direction") ? K_DIR : tok_is(k, "length") ? K_LEN
                 : tok_is(k, "axis") ? K_AXIS : tok_is(k, "dof") ? K_DOF
@@ -664,6 +715,9 @@ static int parse_bone_lines(parser *P, amcik_bone *b, long begin_line)
                                AMCIK_NAME_MAX - 1);
             if (t.n == 4 && memcmp(t.s, "root", 4) == 0)
                 return fail_at(r, t.s, "a bone cannot be named 'root' (the name belongs to the :root)");
+            if (!name_writable(t))
+                return fail_at(r, t.s, "a bone cannot be named '%s' (a name is not a number, "
+                               "'begin' or 'end' and does not start with ':')", SHOW(t));
             memcpy(b->name, t.s, t.n);
             b->name[t.n] = '\0';
             rc = expect_eol(r, p, "name");
@@ -703,6 +757,9 @@ static int parse_bone_lines(parser *P, amcik_bone *b, long begin_line)
             if (tok_is(k, "begin"))
                 return fail_at(r, k.s, "expected 'end' for the 'begin' on line %ld, found 'begin'",
                                begin_line);
+            /* The Acclaim spec's other bone keywords are kept in silence. */
+            if (!tok_is(k, "bodymass") && !tok_is(k, "cofmass"))
+                warn_at(P, k.s, "unknown bone keyword '%s' kept as it is", SHOW(k));
             rc = keep_line(r, start, &b->extra);
             break;
         }
@@ -927,13 +984,7 @@ static int parse_file(parser *P)
             if (tok_is(k, section_names[i]))
                 s = i;
         if (s < 0) {
-            if (P->warn) {
-                amcik_error w;
-                amcik_fail(&w, AMCIK_OK, r->path, r->lineno, (long)(k.s - r->line) + 1,
-                           "unknown keyword '%s' skipped", SHOW(k));
-                amcik_error_set_context(&w, r->line, (size_t)(r->eol - r->line));
-                P->warn(P->warn_ctx, &w);
-            }
+            warn_at(P, k.s, "unknown keyword '%s' skipped with its section", SHOW(k));
             while ((rc = next_content(r, &p)) > 0 && *p != ':')
                 ;
             if (rc < 0)
@@ -946,11 +997,13 @@ static int parse_file(parser *P)
                            P->section_line[s]);
         P->section_line[s] = r->lineno;
         rc = AMCIK_OK;
-        if (s != S_VERSION && s != S_NAME && s != S_DOC && (rc = expect_eol(r, p, section_names[s])))
+        if (s != S_VERSION && s != S_NAME && s != S_NAMESPACE && s != S_DOC &&
+            (rc = expect_eol(r, p, section_names[s])))
             return rc;
         switch (s) {
         case S_VERSION:
-        case S_NAME: {
+        case S_NAME:
+        case S_NAMESPACE: {
             const char *v = skip_blank(p, r->eol), *e = trim_end(v, r->eol);
             if (v == e)
                 return fail_at(r, v, "expected a value for '%s', found end of line", section_names[s]);
@@ -959,7 +1012,7 @@ static int parse_file(parser *P)
                 return nomem(r);
             memcpy(d, v, (size_t)(e - v));
             d[e - v] = '\0';
-            *(s == S_VERSION ? &sk->version : &sk->name) = d;
+            *(s == S_VERSION ? &sk->version : s == S_NAME ? &sk->name : &sk->name_space) = d;
             break;
         }
         case S_UNITS:
@@ -1003,7 +1056,8 @@ int amcik_asf_parse(amcik_skeleton *sk, const char *text, size_t len, const char
     memset(&P, 0, sizeof P);
     /* A UTF-8 byte order mark, as some Windows editors write, is not text. */
     size_t bom = len >= 3 && memcmp(text, "\xEF\xBB\xBF", 3) == 0 ? 3 : 0;
-    P.r = (reader){text + len, text + bom, text + bom, text + bom, 0, 0, path ? path : "", err};
+    P.r = (reader){.end = text + len, .next = text + bom, .line = text + bom, .eol = text + bom,
+                   .raw = text + bom, .path = path ? path : "", .err = err};
     P.sk = sk;
     P.warn = warn;
     P.warn_ctx = warn_ctx;
@@ -1092,12 +1146,24 @@ int amcik_asf_write(const amcik_skeleton *sk, FILE *out, amcik_error *err)
         fprintf(out, ":version %s\n", sk->version);
     if (sk->name)
         fprintf(out, ":name %s\n", sk->name);
+    if (sk->name_space)
+        fprintf(out, ":namespace %s\n", sk->name_space);
     fprintf(out, ":units\n  mass %s\n  length %s\n  angle %s\n", fmt_num(a, sk->mass),
             fmt_num(b, sk->length_unit), sk->angle_rad ? "rad" : "deg");
     put_lines(out, "  ", sk->units_extra);
     if (sk->documentation) {
-        fputs(":documentation\n", out);
-        put_lines(out, "", sk->documentation);
+        /* A first line that starts with ':' came from the keyword's own
+         * line, and only there does it read back as documentation. */
+        const char *doc = sk->documentation;
+        fputs(":documentation", out);
+        if (doc[0] == ':') {
+            const char *e = strchr(doc, '\n');
+            size_t len = e ? (size_t)(e - doc) : strlen(doc);
+            fprintf(out, " %.*s", (int)len, doc);
+            doc += len + (e != NULL);
+        }
+        putc('\n', out);
+        put_lines(out, "", doc);
     }
     const amcik_bone *root = &sk->bones[0];
     fputs(":root\n", out);

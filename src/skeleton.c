@@ -36,6 +36,7 @@ void amcik_skeleton_release(amcik_skeleton *sk)
     free(sk->topo);
     free(sk->version);
     free(sk->name);
+    free(sk->name_space);
     free(sk->documentation);
     free(sk->units_extra);
     amcik_skeleton_init(sk);
@@ -208,6 +209,7 @@ int amcik_skeleton_copy(amcik_skeleton *dst, const amcik_skeleton *src, amcik_er
     *dst = *src;
     dst->version = dup_or_null(src->version, &fail);
     dst->name = dup_or_null(src->name, &fail);
+    dst->name_space = dup_or_null(src->name_space, &fail);
     dst->documentation = dup_or_null(src->documentation, &fail);
     dst->units_extra = dup_or_null(src->units_extra, &fail);
     dst->bones = malloc((size_t)src->n_bones * sizeof *dst->bones);

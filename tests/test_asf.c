@@ -235,17 +235,23 @@ static void test_odd(void **state)
     warnings ws = {0};
     load_ok(&sk, amcik_test_data("odd.asf"), &ws);
 
-    assert_int_equal(ws.n, 2);
-    assert_int_equal(ws.last[0].line, 6);
-    assert_int_equal(ws.last[0].column, 1);
-    assert_string_equal(ws.last[0].msg, "unknown keyword ':namespace' skipped");
-    assert_string_equal(ws.last[0].context, ":namespace ODD");
-    assert_int_equal(ws.last[1].line, 52);
-    assert_int_equal(ws.last[1].column, 1);
-    assert_string_equal(ws.last[1].msg, "unknown keyword ':future-keyword' skipped");
-    assert_string_equal(ws.last[1].path, amcik_test_data("odd.asf"));
+    /* :namespace is known, bodymass and cofmass are the spec's; the
+     * vendor keywords are kept, with a warning each. */
+    assert_int_equal(ws.n, 3);
+    assert_int_equal(ws.last[0].line, 12);
+    assert_int_equal(ws.last[0].column, 2);
+    assert_string_equal(ws.last[0].msg, "unknown ':units' keyword 'force' kept as it is");
+    assert_string_equal(ws.last[0].context, "\tforce 9.81 N");
+    assert_int_equal(ws.last[1].line, 24);
+    assert_int_equal(ws.last[1].column, 4);
+    assert_string_equal(ws.last[1].msg, "unknown ':root' keyword 'vendorroot' kept as it is");
+    assert_int_equal(ws.last[2].line, 52);
+    assert_int_equal(ws.last[2].column, 1);
+    assert_string_equal(ws.last[2].msg, "unknown keyword ':future-keyword' skipped with its section");
+    assert_string_equal(ws.last[2].path, amcik_test_data("odd.asf"));
 
     assert_string_equal(sk.name, "Odd Subject");
+    assert_string_equal(sk.name_space, "ODD");
     assert_true(sk.mass == 70 && sk.length_unit == 1);
     assert_int_equal(sk.angle_rad, 1);
     assert_string_equal(sk.units_extra, "force 9.81 N\n");
@@ -529,24 +535,22 @@ static void test_real_skeletons(void **state)
         skip();
     }
     struct {
-        const char *lfemur_len, *rthumb_len, *rthumb_axis2, *name;
-        int warnings;
+        const char *lfemur_len, *rthumb_len, *rthumb_axis2, *name, *name_space;
     } want[] = {
-        {"7.03469", "0.865083", "-2.19363e-014", "VICON", 0},
-        {"7.28989", "0.713662", "-2.85299e-015", "Michael Jackson", 1},
-        {"6.57749", "0.944599", "-2.85299e-015", "Modern Dance", 1},
-        {"6.92462", "0.718216", "6.68868e-015", "Walk Skeleton", 1},
+        {"7.03469", "0.865083", "-2.19363e-014", "VICON", NULL},
+        {"7.28989", "0.713662", "-2.85299e-015", "Michael Jackson", "MJACKSON"},
+        {"6.57749", "0.944599", "-2.85299e-015", "Modern Dance", "MODERNDANCE"},
+        {"6.92462", "0.718216", "6.68868e-015", "Walk Skeleton", "WALK"},
     };
     for (size_t i = 0; i < sizeof real_asf / sizeof real_asf[0]; i++) {
         amcik_skeleton sk;
         warnings ws = {0};
         load_ok(&sk, amcik_test_shared(real_asf[i]), &ws);
-        assert_int_equal(ws.n, want[i].warnings);
-        if (ws.n) {
-            assert_int_equal(ws.last[0].line, 5);
-            assert_int_equal(ws.last[0].column, 1);
-            assert_string_equal(ws.last[0].msg, "unknown keyword ':namespace' skipped");
-        }
+        assert_int_equal(ws.n, 0);   /* :namespace is known */
+        if (want[i].name_space)
+            assert_string_equal(sk.name_space, want[i].name_space);
+        else
+            assert_null(sk.name_space);
         assert_string_equal(sk.name, want[i].name);
         assert_string_equal(sk.version, "1.10");
         assert_int_equal(sk.n_bones, 31);

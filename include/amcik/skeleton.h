@@ -61,6 +61,7 @@ typedef struct amcik_bone {
 typedef struct amcik_skeleton {
     char *version;                /* ":version" value, or NULL */
     char *name;                   /* ":name" value, or NULL */
+    char *name_space;             /* ":namespace" value (CMU's files have one), or NULL */
     char *documentation;          /* ":documentation" lines, verbatim, or NULL */
     char *units_extra;            /* ":units" lines other than mass/length/angle, or NULL */
     double mass;                  /* ":units mass", 1 when absent */
