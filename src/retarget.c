@@ -130,25 +130,29 @@ void amcik_retarget_release(amcik_retargeting *rt)
 }
 
 /* Rest pose: every channel 0 makes every G the identity, so a bone's end is
- * the root position plus the bone vectors on its path. */
-static double rest_height(const amcik_skeleton *sk, int b)
-{
-    double y = sk->root_position[1];
-    for (; b > 0; b = sk->bones[b].parent)
-        y += sk->bones[b].unit_dir[1] * sk->bones[b].length;
-    return y;
-}
-
+ * the root position plus the bone vectors on its path (bone.rest_end). */
 double amcik_hip_height(const amcik_skeleton *sk, const int *feet, int n_feet)
 {
     double low = HUGE_VAL;
     int n = n_feet > 0 ? n_feet : sk->n_bones;
     for (int i = 0; i < n; i++) {
-        double y = rest_height(sk, n_feet > 0 ? feet[i] : i);
+        double y = sk->bones[n_feet > 0 ? feet[i] : i].rest_end[1];
         if (y < low)
             low = y;
     }
     return sk->root_position[1] - low;
+}
+
+/* The bone after b in a depth-first walk of the subtree of top, or -1:
+ * with the child and sibling links no stack is needed, and a whole walk
+ * costs one visit per bone. */
+static int subtree_next(const amcik_skeleton *sk, int b, int top)
+{
+    if (sk->bones[b].first_child >= 0)
+        return sk->bones[b].first_child;
+    while (b != top && sk->bones[b].next_sibling < 0)
+        b = sk->bones[b].parent;
+    return b == top ? -1 : sk->bones[b].next_sibling;
 }
 
 void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark)
@@ -156,13 +160,12 @@ void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark)
     double root_y = sk->root_position[1];
     for (int c = sk->bones[0].first_child; c >= 0; c = sk->bones[c].next_sibling) {
         double low = HUGE_VAL;
-        for (int b = 1; b < sk->n_bones; b++)
-            if (amcik_skeleton_is_descendant(sk, b, c))
-                low = fmin(low, rest_height(sk, b));
+        for (int b = c; b >= 0; b = subtree_next(sk, b, c))
+            low = fmin(low, sk->bones[b].rest_end[1]);
         if (!(low < root_y))
             continue;
-        for (int b = 1; b < sk->n_bones; b++)
-            if (sk->bones[b].n_dof && amcik_skeleton_is_descendant(sk, b, c))
+        for (int b = c; b >= 0; b = subtree_next(sk, b, c))
+            if (sk->bones[b].n_dof)
                 mark[b] = 1;
     }
 }

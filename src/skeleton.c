@@ -134,8 +134,10 @@ static int derive_bone(amcik_skeleton *sk, int i, const char *path, amcik_error 
             b->has_offset_channels = 1;
     memset(b->unit_dir, 0, sizeof b->unit_dir);
     memset(b->local, 0, sizeof b->local);
-    if (i == 0)
+    if (i == 0) {
+        memcpy(b->rest_end, sk->root_position, sizeof b->rest_end);
         return AMCIK_OK;
+    }
     double n = sqrt(b->direction[0] * b->direction[0] + b->direction[1] * b->direction[1] +
                     b->direction[2] * b->direction[2]);
     if (!(n > 0) || !isfinite(n))
@@ -145,6 +147,7 @@ static int derive_bone(amcik_skeleton *sk, int i, const char *path, amcik_error 
     for (int k = 0; k < 3; k++) {
         b->unit_dir[k] = b->direction[k] / n;
         v[k] = b->unit_dir[k] * b->length;
+        b->rest_end[k] = sk->bones[b->parent].rest_end[k] + v[k];   /* the parent came first */
     }
     amcik_mat3_vec(b->Cinv, v, b->local);
     return AMCIK_OK;

@@ -53,6 +53,8 @@ typedef struct amcik_bone {
     double Cpinv_C[9];            /* C_parent^-1 * C (root: C) */
     double unit_dir[3];           /* unit(direction); zero for the root */
     double local[3];              /* C^-1 * unit(direction) * length */
+    double rest_end[3];           /* the bone's end with every channel 0: the root position
+                                     plus the bone vectors of the path, root side first */
     unsigned char c_identity;     /* C == I exactly: G_b = F_b */
     unsigned char cpc_identity;   /* C_parent^-1 * C == I exactly: F_b = F_p * M_b */
     unsigned char has_offset_channels;  /* a tx, ty, tz or l channel (not the root) */

@@ -18,21 +18,42 @@ static void print_limits(const amcik_bone *b)
         printf(" (%g %g)", b->limits[k][0], b->limits[k][1]);
 }
 
-static void print_tree(const amcik_skeleton *sk, int b, int depth)
+/* Deeper bones are indented as this depth and say their own: a chain of
+ * thousands of bones would otherwise print gigabytes of spaces. */
+#define TREE_INDENT_MAX 32
+
+/* One line per bone, depth first from the root, without recursion (the
+ * tree may be as deep as it has bones). */
+static void print_tree(const amcik_skeleton *sk)
 {
-    const amcik_bone *bone = &sk->bones[b];
-    printf("%*s%s", 2 * depth + 2, "", bone->name);
-    if (bone->n_dof) {
-        printf("  dof");
-        for (int k = 0; k < bone->n_dof; k++)
-            printf(" %s", amcik_channel_name(bone->dof[k]));
+    int b = 0, depth = 0;
+    while (b >= 0) {
+        const amcik_bone *bone = &sk->bones[b];
+        if (depth <= TREE_INDENT_MAX)
+            printf("%*s%s", 2 * depth + 2, "", bone->name);
+        else
+            printf("%*s[depth %d] %s", 2 * TREE_INDENT_MAX + 2, "", depth, bone->name);
+        if (bone->n_dof) {
+            printf("  dof");
+            for (int k = 0; k < bone->n_dof; k++)
+                printf(" %s", amcik_channel_name(bone->dof[k]));
+        }
+        print_limits(bone);
+        if (b > 0)
+            printf("  length %g", bone->length);
+        printf("\n");
+        if (bone->first_child >= 0) {
+            b = bone->first_child;
+            depth++;
+            continue;
+        }
+        while (b >= 0 && sk->bones[b].next_sibling < 0) {
+            b = sk->bones[b].parent;
+            depth--;
+        }
+        if (b >= 0)
+            b = sk->bones[b].next_sibling;
     }
-    print_limits(bone);
-    if (b > 0)
-        printf("  length %g", bone->length);
-    printf("\n");
-    for (int c = bone->first_child; c >= 0; c = sk->bones[c].next_sibling)
-        print_tree(sk, c, depth + 1);
 }
 
 static void print_skeleton(const amcik_skeleton *sk, const char *path)
@@ -46,7 +67,7 @@ static void print_skeleton(const amcik_skeleton *sk, const char *path)
            sk->angle_rad ? "rad" : "deg");
     printf("bones: %d (with the root), channels: %d\n", sk->n_bones, sk->n_channels);
     printf("hierarchy:\n");
-    print_tree(sk, 0, 0);
+    print_tree(sk);
 }
 
 /* Limits of the channel in the motion's angle unit. */
