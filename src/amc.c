@@ -110,6 +110,12 @@ typedef struct amc_parser {
     int *dof_bones;           /* n_lines: the bones with dof, in skeleton order */
     long *seen_frame;         /* n_bones: last frame index the bone's line was in */
     long *seen_line;          /* n_bones: and the line number there */
+    const amcik_amc_read_options *opt;   /* never NULL */
+    long frame;               /* index of the frame being read, -1 before the first */
+    int in_bone_line;         /* an error now is in a bone line ... */
+    int unterminated;         /* ... of a last line without its newline */
+    size_t data_end;          /* end of the frames kept: the file, or where a cut frame starts */
+    long rate_line;           /* line of :SAMPLES-PER-SECOND, 0 when none */
 } amc_parser;
 
 static int PRINTF(3, 4) fail_at(amc_parser *P, const char *at, const char *fmt, ...)
@@ -134,6 +140,21 @@ static void at_eof(amc_parser *P)
     } else {
         P->ce = P->end;
     }
+}
+
+static void PRINTF(3, 4) warn_at(amc_parser *P, const char *at, const char *fmt, ...)
+{
+    if (!P->opt->warn)
+        return;
+    char msg[sizeof P->err->msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    amcik_error w;
+    amcik_fail(&w, AMCIK_OK, P->path, P->lineno, (long)(at - P->line) + 1, "%s", msg);
+    amcik_error_set_context(&w, P->line, (size_t)(P->ce - P->line));
+    P->opt->warn(P->opt->warn_ctx, &w);
 }
 
 static int nomem(amc_parser *P)
@@ -271,22 +292,64 @@ static int grow_frames(amc_parser *P)
     return AMCIK_OK;
 }
 
+static int keyword_is(const char *q, size_t n, const char *word)
+{
+    if (strlen(word) != n)
+        return 0;
+    for (size_t i = 0; i < n; i++)
+        if ((q[i] >= 'a' && q[i] <= 'z' ? q[i] - 'a' + 'A' : q[i]) != word[i])
+            return 0;
+    return 1;
+}
+
+/* The end of a line's content: its end, or a '#' comment after blanks. */
+static int at_end(const char *s, const char *ce)
+{
+    return s == ce || *s == '#';
+}
+
+/* ":SAMPLES-PER-SECOND N": the clip's frame rate, a positive number. */
+static int frame_rate(amc_parser *P, const char *q, size_t n)
+{
+    const char *s = q + n, *stop;
+    double v = 0;
+    while (s < P->ce && is_ws(*s))
+        s++;
+    if (P->rate_line)
+        return fail_at(P, q, "duplicate '%s' (first on line %ld)", amcik_show(q, n).s, P->rate_line);
+    if (at_end(s, P->ce))
+        return fail_at(P, s, "expected a frame rate after '%s', found end of line", amcik_show(q, n).s);
+    int st = amcik_scan_double(s, P->ce, &stop, &v);
+    if (st != AMCIK_NUM_OK || (stop < P->ce && !is_ws(*stop)) || !(v > 0))
+        return bad_token(P, s, "expected a positive frame rate, found '%s'");
+    while (stop < P->ce && is_ws(*stop))
+        stop++;
+    if (!at_end(stop, P->ce))
+        return bad_token(P, stop, "expected end of line after the frame rate, found '%s'");
+    P->m->frame_rate = v;
+    P->rate_line = P->lineno;
+    return AMCIK_OK;
+}
+
 static int header_keyword(amc_parser *P, const char *q, int *unit, long *unit_line)
 {
     size_t n = tok_len(q, P->ce);
-    int rad = -1;
-    if (n == 8) {
-        char up[9];
-        for (size_t i = 0; i < 8; i++)
-            up[i] = (char)(q[i] >= 'a' && q[i] <= 'z' ? q[i] - 'a' + 'A' : q[i]);
-        up[8] = '\0';
-        rad = strcmp(up, ":RADIANS") == 0 ? 1 : strcmp(up, ":DEGREES") == 0 ? 0 : -1;
+    int rad = keyword_is(q, n, ":RADIANS") ? 1 : keyword_is(q, n, ":DEGREES") ? 0 : -1;
+    if (keyword_is(q, n, ":SAMPLES-PER-SECOND"))
+        return frame_rate(P, q, n);
+    if (rad < 0) {
+        /* Kept in the header bytes either way. */
+        if (!keyword_is(q, n, ":FULLY-SPECIFIED"))
+            warn_at(P, q, "unknown keyword '%s' kept in the header", amcik_show(q, n).s);
+        return AMCIK_OK;
     }
-    if (rad < 0)
-        return AMCIK_OK;   /* :FULLY-SPECIFIED and vendor keywords: kept in the header */
     if (*unit >= 0 && *unit != rad)
         return fail_at(P, q, "'%s' contradicts '%s' on line %ld", amcik_show(q, n).s,
                        rad ? ":DEGREES" : ":RADIANS", *unit_line);
+    if (*unit < 0 && rad != P->sk->angle_rad)
+        warn_at(P, q, "'%s' disagrees with the skeleton's ':units angle %s': the motion's values "
+                "are read as %s", amcik_show(q, n).s, P->sk->angle_rad ? "rad" : "deg",
+                rad ? "radians" : "degrees");
     *unit = rad;
     *unit_line = P->lineno;
     return AMCIK_OK;
@@ -329,7 +392,7 @@ static int count_tokens(const char *s, const char *ce)
     while (s < ce) {
         while (s < ce && is_ws(*s))
             s++;
-        if (s == ce)
+        if (at_end(s, ce))
             break;
         n++;
         s += tok_len(s, ce);
@@ -357,6 +420,7 @@ static int parse_lines(amc_parser *P)
             ce--;
         P->line = p;
         P->ce = ce;
+        P->unterminated = nlp == NULL;
         if (ce - p > AMCIK_AMC_LINE_MAX)
             return fail_at(P, p + AMCIK_AMC_LINE_MAX, "line is longer than %d bytes",
                            AMCIK_AMC_LINE_MAX);
@@ -390,7 +454,7 @@ static int parse_lines(amc_parser *P)
                 const char *s = t;
                 while (s < ce && is_ws(*s))
                     s++;
-                if (s < ce)
+                if (!at_end(s, ce))
                     return bad_token(P, s, "expected end of line after the frame number, found '%s'");
                 if (f >= 0 && num <= m->frame_number[f])
                     return fail_at(P, q, "frame number %ld does not increase (the previous frame is %ld)",
@@ -402,6 +466,7 @@ static int parse_lines(amc_parser *P)
                 }
                 m->frame_off[f] = (size_t)(p - text);
                 m->frame_number[f] = num;
+                P->frame = f;
                 frame_start = p;
                 k = 0;
                 p = next;
@@ -418,6 +483,7 @@ static int parse_lines(amc_parser *P)
             continue;
         }
         /* A bone line. */
+        P->in_bone_line = f >= 0;
         while (t < ce && !is_ws(*t))
             t++;
         size_t n = (size_t)(t - q);
@@ -455,7 +521,7 @@ static int parse_lines(amc_parser *P)
         for (int i = 0; i < bone->n_dof; i++) {
             while (s < ce && is_ws(*s))
                 s++;
-            if (s == ce)
+            if (at_end(s, ce))
                 return fail_at(P, s, "bone '%s' has %d value%s but its dof lists %d", bone->name, i,
                                i == 1 ? "" : "s", bone->n_dof);
             const char *stop;
@@ -472,23 +538,58 @@ static int parse_lines(amc_parser *P)
         }
         while (s < ce && is_ws(*s))
             s++;
-        if (s < ce) {
+        if (!at_end(s, ce)) {
             int extra = count_tokens(s, ce);
             return fail_at(P, s, "bone '%s' has %d values but its dof lists %d", bone->name,
                            bone->n_dof + extra, bone->n_dof);
         }
+        P->in_bone_line = 0;
         p = next;
     }
     if (!any) {
         at_eof(P);
         return fail_at(P, P->line, "file is empty (expected an AMC header and frames)");
     }
+    m->angle_rad = unit >= 0 ? unit : sk->angle_rad;
     if (f >= 0 && k < nl) {
         at_eof(P);
-        return missing_bone(P, f, P->ce);
+        P->in_bone_line = P->unterminated = 1;   /* the cut is at the end */
+        for (int i = 0; i < nl; i++)
+            if (P->seen_frame[P->dof_bones[i]] != f)
+                return fail_at(P, P->ce, "no line for bone '%s'", sk->bones[P->dof_bones[i]].name);
     }
     m->n_frames = f + 1;
-    m->angle_rad = unit >= 0 ? unit : sk->angle_rad;
+    return AMCIK_OK;
+}
+
+/* An error in the last frame, in a last line without its newline or at the
+ * end of the file, is a cut file (a copy or export that stopped): it is
+ * named as such, or with allow_truncated the frames before it are the
+ * motion. */
+static int truncated(amc_parser *P)
+{
+    amcik_motion *m = P->m;
+    long f = P->frame;
+    if (!P->opt->allow_truncated) {
+        char why[sizeof P->err->msg];
+        memcpy(why, P->err->msg, sizeof why);
+        /* Cut to fit, the reason last: the news is the truncation. */
+        int n = snprintf(P->err->msg, sizeof P->err->msg, "file ends inside frame %ld: truncated? (",
+                         m->frame_number[f]);
+        snprintf(P->err->msg + n, sizeof P->err->msg - (size_t)n, "%.*s)",
+                 (int)(sizeof P->err->msg - (size_t)n - 2), why);
+        return AMCIK_E_DATA;
+    }
+    if (P->opt->warn) {
+        amcik_error w = *P->err;
+        w.code = AMCIK_OK;
+        snprintf(w.msg, sizeof w.msg, "file ends inside frame %ld: truncated; reading the %ld "
+                 "complete frame%s before it", m->frame_number[f], f, f == 1 ? "" : "s");
+        P->opt->warn(P->opt->warn_ctx, &w);
+    }
+    amcik_error_clear(P->err);
+    m->n_frames = f;
+    P->data_end = m->frame_off[f];
     return AMCIK_OK;
 }
 
@@ -504,6 +605,13 @@ static int bad_skeleton(const amcik_skeleton *sk, amcik_error *err)
 int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                     const char *path, amcik_error *err)
 {
+    return amcik_amc_parse_with(m, sk, text, len, path, NULL, err);
+}
+
+int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                         const char *path, const amcik_amc_read_options *opt, amcik_error *err)
+{
+    static const amcik_amc_read_options none = {0};
     amcik_motion_init(m);
     m->text = text;
     m->text_len = len;
@@ -521,6 +629,9 @@ int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_
     P.path = path ? path : "";
     P.err = err;
     P.line = P.ce = text;
+    P.opt = opt ? opt : &none;
+    P.frame = -1;
+    P.data_end = len;
     m->n_bones = sk->n_bones;
     m->n_channels = sk->n_channels;
     rc = setup(&P);
@@ -530,12 +641,15 @@ int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_
             lines++;
         rc = alloc_frames(&P, (long)(lines / (size_t)(m->n_lines + 1) + 1));
     }
-    if (!rc)
+    if (!rc) {
         rc = parse_lines(&P);
+        if (rc == AMCIK_E_DATA && P.in_bone_line && P.unterminated)
+            rc = truncated(&P);
+    }
     if (!rc) {
         size_t nf = (size_t)m->n_frames, nl = (size_t)m->n_lines, nb = (size_t)m->n_bones;
-        m->frame_off[nf] = len;
-        m->header_len = nf ? m->frame_off[0] : len;
+        m->frame_off[nf] = P.data_end;
+        m->header_len = nf ? m->frame_off[0] : P.data_end;
         m->header = malloc(m->header_len + 1);
         if (!m->header || alloc_array((void **)&m->dirty, nf, nb, 1, 1)) {
             rc = nomem(&P);
@@ -561,17 +675,40 @@ int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_
 
 int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path, amcik_error *err)
 {
+    return amcik_amc_load_with(m, sk, path, NULL, err);
+}
+
+int amcik_amc_load_with(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                        const amcik_amc_read_options *opt, amcik_error *err)
+{
     char *text;
     size_t len;
     amcik_motion_init(m);
     int rc = amcik_read_file(path, &text, &len, err);
     if (rc)
         return rc;
-    return amcik_amc_parse(m, sk, text, len, path, err);
+    return amcik_amc_parse_with(m, sk, text, len, path, opt, err);
 }
 
 /* ------------------------------------------------------------------------ */
 /* Motions in memory                                                         */
+
+/* The N of a ":SAMPLES-PER-SECOND N" line of a header, 0 when none is. */
+static double header_frame_rate(const char *h)
+{
+    static const char key[] = ":SAMPLES-PER-SECOND";
+    for (const char *line = h; *line; line += strcspn(line, "\n") + (line[strcspn(line, "\n")] != 0)) {
+        const char *q = line + strspn(line, " \t");
+        size_t n = strcspn(q, " \t\r\n");
+        double v;
+        const char *stop;
+        if (keyword_is(q, n, key) &&
+            amcik_scan_double(q + n + strspn(q + n, " \t"), q + strcspn(q, "\r\n"), &stop, &v) ==
+                AMCIK_NUM_OK && v > 0)
+            return v;
+    }
+    return 0;
+}
 
 int amcik_motion_create(amcik_motion *m, const amcik_skeleton *sk, long n_frames, long first,
                         int angle_rad, const char *header, amcik_error *err)
@@ -601,6 +738,7 @@ int amcik_motion_create(amcik_motion *m, const amcik_skeleton *sk, long n_frames
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
     memcpy(m->header, header, m->header_len + 1);
+    m->frame_rate = header_frame_rate(header);
     for (long f = 0; f < n_frames; f++)
         m->frame_number[f] = first + f;
     return AMCIK_OK;

@@ -202,7 +202,7 @@ static void test_misc_errors(void **state)
     assert_int_equal(amcik_asf_load(&sk, amcik_test_data("tiny.asf"), NULL, NULL, &err), AMCIK_OK);
     static const char no_line_end[] = "1\nroot 1 2 3 4 5 6\nleg 1 2 3";
     expect_amc_error(&sk, no_line_end, sizeof no_line_end - 1, 3, 10,
-                     "frame 1 has no line for bone 'foot'");
+                     "file ends inside frame 1: truncated? (no line for bone 'foot')");
     amcik_motion m;
     assert_int_equal(amcik_amc_load(&m, &sk, amcik_test_data("no-such.amc"), &err), AMCIK_E_IO);
     assert_null(m.text);

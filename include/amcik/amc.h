@@ -24,9 +24,12 @@
  * header and no frame is a valid motion of zero frames, but a file with no
  * non-blank line is refused (what a failed export leaves); blank and '#'
  * lines may appear between bone lines and are kept with the line before
- * them; a bone without dof must not have a line; numbers follow asf.h's
- * NUM (finite, whole token) and read bit for bit as strtod() would.  A
- * re-formatted value that is a negative zero is written "0".
+ * them, and a '#' that starts a token ends a line's content (a comment
+ * after the values, kept in the bytes); a bone without dof must not have a
+ * line; numbers follow asf.h's NUM (finite, whole token) and read bit for
+ * bit as strtod() would; ":SAMPLES-PER-SECOND N" (N > 0, at most once) is
+ * the frame rate.  A re-formatted value that is a negative zero is
+ * written "0".  A bone line that was re-formatted loses its comment.
  *
  * Memory: the text (1x the file) plus 8 bytes per value, 6 per bone line,
  * 16 per frame and 1 per bone and frame (dirty): about 1.9x the file for
@@ -67,18 +70,48 @@ typedef struct amcik_motion {
 void amcik_motion_init(amcik_motion *m);
 void amcik_motion_release(amcik_motion *m);   /* accepts NULL; idempotent */
 
-/* Parses text against sk.  The motion takes ownership of text (which must
- * hold len bytes followed by a NUL) whether or not the call succeeds. */
+/* How to read: what the plain calls below do with a NULL (no warnings,
+ * a truncated file is an error). */
+typedef struct amcik_amc_read_options {
+    amcik_warn_fn warn;      /* warnings (code AMCIK_OK, FILE:LINE:COL); may be NULL */
+    void *warn_ctx;
+    int allow_truncated;     /* a file that ends inside a frame is its complete frames,
+                                with a warning, instead of an error */
+} amcik_amc_read_options;
+
+/* Parses text against sk.  The buffer must hold len bytes followed by a NUL
+ * (as amcik_read_file() gives); the motion takes ownership of it whether or
+ * not the call succeeds.  On success m is complete; on failure (AMCIK_E_DATA
+ * with FILE:LINE:COL, AMCIK_E_NOMEM, AMCIK_E_ARG for a skeleton without
+ * bones) m is released, holds nothing and err is filled.  Any bytes are
+ * safe: a NUL inside the text is an error, never the end.
+ *
+ * A file that ends inside a frame (its last frame lacks bone lines, or an
+ * error is in a last line without its newline) fails with "file ends inside
+ * frame N: truncated? (WHY)"; with opt->allow_truncated the motion is the
+ * frames before frame N and the warning "file ends inside frame N:
+ * truncated; reading the K complete frames before it" is sent.  The bytes
+ * of the cut frame are then not part of the motion (the writer leaves them
+ * out).  Warnings: header keywords other than :FULLY-SPECIFIED, :DEGREES,
+ * :RADIANS and :SAMPLES-PER-SECOND ("unknown keyword ':X' kept in the
+ * header"), and a unit keyword that disagrees with the skeleton's
+ * ":units angle". */
+int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                         const char *path, const amcik_amc_read_options *opt,
+                         amcik_error *err);
 int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                     const char *path, amcik_error *err);
 
-/* Reads path ("-" for stdin) and parses it. */
+/* Reads path ("-" for stdin, see amcik_read_file()) and parses it. */
+int amcik_amc_load_with(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                        const amcik_amc_read_options *opt, amcik_error *err);
 int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path,
                    amcik_error *err);
 
 /* A motion of n_frames frames numbered first, first+1, ..., every value 0,
  * with the given header text (copied; may be NULL for ":FULLY-SPECIFIED" and
- * the angle keyword). */
+ * the angle keyword).  A ":SAMPLES-PER-SECOND N" line of the header sets
+ * frame_rate, as reading it would. */
 int amcik_motion_create(amcik_motion *m, const amcik_skeleton *sk, long n_frames,
                         long first, int angle_rad, const char *header, amcik_error *err);
 
