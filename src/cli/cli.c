@@ -153,12 +153,33 @@ int cli_load_skeleton(amcik_skeleton *sk, const char *path)
     return 0;
 }
 
-int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path)
+static int motion_failed(const amcik_error *err)
+{
+    int rc = cli_report(err);
+    if (strncmp(err->msg, "file ends inside frame ", 23) == 0)
+        fprintf(stderr, "amcik: hint: --allow-truncated reads the complete frames before it\n");
+    return rc;
+}
+
+int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                    int allow_truncated)
 {
     amcik_error err;
     amcik_error_clear(&err);
-    if (amcik_amc_load(m, sk, path, &err) != AMCIK_OK)
-        return cli_report(&err);
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_amc_load_with(m, sk, path, &o, &err) != AMCIK_OK)
+        return motion_failed(&err);
+    return 0;
+}
+
+int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                     const char *path, int allow_truncated)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_amc_parse_with(m, sk, text, len, path, &o, &err) != AMCIK_OK)
+        return motion_failed(&err);
     return 0;
 }
 

@@ -69,7 +69,20 @@ int cli_double(const cli_cmd *cmd, const char *opt, const char *text, double *ou
 
 /* Loads a skeleton; on failure reports and returns the exit status. */
 int cli_load_skeleton(amcik_skeleton *sk, const char *path);
-int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path);
+
+/* The option of every command that reads a motion: a clip cut inside a
+ * frame is read as its complete frames, with a warning (amcik(1), INPUT). */
+#define CLI_OPT_ALLOW_TRUNCATED(flag) {"allow-truncated", 0, NULL, (flag)}
+#define CLI_HELP_ALLOW_TRUNCATED \
+    "      --allow-truncated  a motion cut inside a frame: read its complete frames\n"
+
+/* Loads a motion (warnings through cli_warn; allow_truncated as the option);
+ * on failure reports and returns the exit status.  cli_parse_motion()
+ * parses text already read (it takes the text, as amcik_amc_parse()). */
+int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                    int allow_truncated);
+int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                     const char *path, int allow_truncated);
 
 /* Parses a comma-separated list of bone names given to option opt into
  * bones[0 .. *n), in the order written; an unknown name (with a "did you

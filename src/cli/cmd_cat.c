@@ -8,15 +8,17 @@
 static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL, *out_path = "-", *prec = NULL;
+    int allow_truncated = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},
         {"motion", 'm', &motion, NULL},
         {"output", 'o', &out_path, NULL},
         {"precision", 0, &prec, NULL},
+        CLI_OPT_ALLOW_TRUNCATED(&allow_truncated),
     };
     const char *pos[1];
     int n_pos;
-    int rc = cli_parse(&cli_cmd_cat, argc, argv, opts, 4, pos, 0, &n_pos);
+    int rc = cli_parse(&cli_cmd_cat, argc, argv, opts, 5, pos, 0, &n_pos);
     if (rc)
         return rc;
     if (!skel || !motion)
@@ -33,7 +35,7 @@ static int run(int argc, char **argv)
     amcik_motion_init(&m);
     rc = cli_load_skeleton(&sk, skel);
     if (!rc)
-        rc = cli_load_motion(&m, &sk, motion);
+        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
     const char *inputs[2] = {skel, motion};
     if (!rc && amcik_out_open(&out, out_path, inputs, 2, &err) != AMCIK_OK)
         rc = cli_report(&err);
@@ -61,5 +63,6 @@ const cli_cmd cli_cmd_cat = {
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
     "  -o, --output FILE     where to write (default '-', stdout)\n"
-    "      --precision N     re-format every value with N significant digits (1-17)\n",
+    "      --precision N     re-format every value with N significant digits (1-17)\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

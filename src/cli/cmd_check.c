@@ -11,16 +11,17 @@
 static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL, *script = NULL;
-    int quiet = 0;
+    int quiet = 0, allow_truncated = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},
         {"motion", 'm', &motion, NULL},
         {"script", 'c', &script, NULL},
         {"quiet", 'q', NULL, &quiet},
+        CLI_OPT_ALLOW_TRUNCATED(&allow_truncated),
     };
     const char *pos[1];
     int n_pos;
-    int rc = cli_parse(&cli_cmd_check, argc, argv, opts, 4, pos, 0, &n_pos);
+    int rc = cli_parse(&cli_cmd_check, argc, argv, opts, 5, pos, 0, &n_pos);
     if (rc)
         return rc;
     if (!skel || !script)
@@ -37,7 +38,7 @@ static int run(int argc, char **argv)
     if (!rc && amcik_script_load(&sc, script, &sk, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && motion)
-        rc = cli_load_motion(&m, &sk, motion);
+        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
     if (!rc && motion && amcik_script_check_motion(&sc, &m, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && !quiet)
@@ -61,5 +62,6 @@ const cli_cmd cli_cmd_check = {
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -c, --script FILE     the YAML constraint script\n"
     "  -m, --motion FILE     also check frame ranges against this motion\n"
-    "  -q, --quiet           print nothing on success\n",
+    "  -q, --quiet           print nothing on success\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

@@ -45,12 +45,14 @@ static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL, *script = NULL, *out_path = "-", *feet_list = NULL;
     const char *format = "csv", *floor_t = NULL, *height_t = NULL, *speed_t = NULL, *min_t = NULL;
+    int allow_truncated = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},   {"motion", 'm', &motion, NULL},
         {"script", 'c', &script, NULL},   {"output", 'o', &out_path, NULL},
         {"feet", 0, &feet_list, NULL},    {"format", 0, &format, NULL},
         {"floor", 0, &floor_t, NULL},     {"height", 0, &height_t, NULL},
         {"speed", 0, &speed_t, NULL},     {"min-frames", 0, &min_t, NULL},
+        CLI_OPT_ALLOW_TRUNCATED(&allow_truncated),
     };
     const char *pos[1];
     int n_pos;
@@ -113,7 +115,7 @@ static int run(int argc, char **argv)
     if (!rc && min_t && !(rc = cli_int(&cli_cmd_contacts, "--min-frames", min_t, 1, 1000000, &min_frames)))
         cp.min_frames = (int)min_frames;
     if (!rc)
-        rc = cli_load_motion(&m, &sk, motion);
+        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
     if (!rc) {
         cp.body = amcik_hip_height(&sk, feet, n_feet);
         if (amcik_contacts_detect(&cs, &sk, &m, feet, n_feet, &cp, &err) != AMCIK_OK)
@@ -165,5 +167,6 @@ const cli_cmd cli_cmd_contacts = {
     "      --min-frames N    the fewest frames of a contact (default 4)\n"
     "  -c, --script FILE     start from this script's retarget: contacts: section\n"
     "      --format FMT      csv (default) or json\n"
-    "  -o, --output FILE     where to write (default '-', stdout)\n",
+    "  -o, --output FILE     where to write (default '-', stdout)\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

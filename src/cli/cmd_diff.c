@@ -105,16 +105,6 @@ static int infer_layout(amcik_skeleton *sk, const char *text, size_t len, const 
     return 0;
 }
 
-static int load_text_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
-                            const char *path)
-{
-    amcik_error err;
-    amcik_error_clear(&err);
-    if (amcik_amc_parse(m, sk, text, len, path, &err) != AMCIK_OK)
-        return cli_report(&err);
-    return 0;
-}
-
 static void channel_label(const amcik_skeleton *sk, int inferred, int c, char *buf, size_t n)
 {
     for (int b = 0; b < sk->n_bones; b++) {
@@ -240,15 +230,16 @@ static int report(const amcik_skeleton *sk, int inferred, const amcik_motion *a,
 static int run(int argc, char **argv)
 {
     const char *skel = NULL, *tol_text = NULL;
-    int positions = 0;
+    int positions = 0, allow_truncated = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},
         {"tol", 0, &tol_text, NULL},
         {"positions", 0, NULL, &positions},
+        CLI_OPT_ALLOW_TRUNCATED(&allow_truncated),
     };
     const char *pos[2];
     int n_pos;
-    int rc = cli_parse(&cli_cmd_diff, argc, argv, opts, 3, pos, 2, &n_pos);
+    int rc = cli_parse(&cli_cmd_diff, argc, argv, opts, 4, pos, 2, &n_pos);
     if (rc)
         return rc;
     if (n_pos != 2)
@@ -279,8 +270,8 @@ static int run(int argc, char **argv)
         free(ta);
         free(tb);
     } else {
-        rc = load_text_motion(&a, &sk, ta, la, pos[0]);
-        int rb = load_text_motion(&b, &sk, tb, lb, pos[1]);
+        rc = cli_parse_motion(&a, &sk, ta, la, pos[0], allow_truncated);
+        int rb = cli_parse_motion(&b, &sk, tb, lb, pos[1], allow_truncated);
         rc = rc ? rc : rb;
     }
     if (!rc) {
@@ -319,5 +310,6 @@ const cli_cmd cli_cmd_diff = {
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton (needed for --positions)\n"
     "      --tol X           absolute tolerance (default 1e-6)\n"
-    "      --positions       also compare bone end positions by FK\n",
+    "      --positions       also compare bone end positions by FK\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

@@ -86,15 +86,17 @@ static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL, *out_path = "-", *bones = NULL, *frames = NULL;
     const char *format = "csv", *units = "file", *prec_text = NULL;
+    int allow_truncated = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL}, {"motion", 'm', &motion, NULL},
         {"output", 'o', &out_path, NULL}, {"bones", 0, &bones, NULL},
         {"frames", 0, &frames, NULL},   {"format", 0, &format, NULL},
         {"units", 0, &units, NULL},     {"precision", 0, &prec_text, NULL},
+        CLI_OPT_ALLOW_TRUNCATED(&allow_truncated),
     };
     const char *pos[1];
     int n_pos;
-    int rc = cli_parse(&cli_cmd_fk, argc, argv, opts, 8, pos, 0, &n_pos);
+    int rc = cli_parse(&cli_cmd_fk, argc, argv, opts, 9, pos, 0, &n_pos);
     if (rc)
         return rc;
     if (!skel || !motion)
@@ -135,7 +137,7 @@ static int run(int argc, char **argv)
     else if (!rc)
         memset(sel, 1, (size_t)sk.n_bones);
     if (!rc)
-        rc = cli_load_motion(&m, &sk, motion);
+        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
     if (!rc)
         rc = cli_frames_inside(&cli_cmd_fk, &fs, &m);
     const char *inputs[2] = {skel, motion};
@@ -176,5 +178,6 @@ const cli_cmd cli_cmd_fk = {
     "      --format FMT      csv (default) or json\n"
     "      --units U         file (default), m or cm\n"
     "      --precision N     significant digits (default 10; 17 round-trips doubles)\n"
-    "  -o, --output FILE     where to write (default '-', stdout)\n",
+    "  -o, --output FILE     where to write (default '-', stdout)\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

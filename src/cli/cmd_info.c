@@ -88,6 +88,10 @@ static void print_motion(const amcik_skeleton *sk, const amcik_motion *m, const 
     if (m->n_frames > 0)
         printf(" (%ld to %ld)", m->frame_number[0], m->frame_number[m->n_frames - 1]);
     printf(", angles in %s\n", m->angle_rad ? "radians" : "degrees");
+    if (m->frame_rate > 0)
+        printf("frame rate: %g per second (:SAMPLES-PER-SECOND)\n", m->frame_rate);
+    else
+        printf("frame rate: %g per second (none given: CMU's)\n", amcik_motion_frame_rate(m));
     int shown = 0;
     for (int b = 0; b < sk->n_bones; b++) {
         const amcik_bone *bone = &sk->bones[b];
@@ -124,8 +128,9 @@ static void print_motion(const amcik_skeleton *sk, const amcik_motion *m, const 
 static int run(int argc, char **argv)
 {
     const char *pos[2];
-    int n_pos;
-    int rc = cli_parse(&cli_cmd_info, argc, argv, NULL, 0, pos, 2, &n_pos);
+    int n_pos, allow_truncated = 0;
+    const cli_opt opts[] = {CLI_OPT_ALLOW_TRUNCATED(&allow_truncated)};
+    int rc = cli_parse(&cli_cmd_info, argc, argv, opts, 1, pos, 2, &n_pos);
     if (rc)
         return rc;
     if (n_pos < 1)
@@ -136,7 +141,7 @@ static int run(int argc, char **argv)
     amcik_motion_init(&m);
     rc = cli_load_skeleton(&sk, pos[0]);
     if (!rc && n_pos > 1)
-        rc = cli_load_motion(&m, &sk, pos[1]);
+        rc = cli_load_motion(&m, &sk, pos[1], allow_truncated);
     if (!rc) {
         print_skeleton(&sk, pos[0]);
         if (n_pos > 1)
@@ -149,10 +154,12 @@ static int run(int argc, char **argv)
 
 const cli_cmd cli_cmd_info = {
     "info", run, "describe a skeleton and, optionally, a motion",
-    "Usage: amcik info SKEL.asf [MOTION.amc]\n"
+    "Usage: amcik info SKEL.asf [MOTION.amc] [--allow-truncated]\n"
     "\n"
     "Prints the skeleton's bones, dofs, hierarchy (as an indented tree) and\n"
-    "limits.  With a motion: its frame count, first and last frame numbers and\n"
-    "every channel whose values leave the ASF limits (how many frames, the\n"
-    "worst value and its frame).\n",
+    "limits.  With a motion: its frame count, first and last frame numbers,\n"
+    "frame rate and every channel whose values leave the ASF limits (how many\n"
+    "frames, the worst value and its frame).\n"
+    "\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

@@ -54,7 +54,7 @@ static int open_output(amcik_out *out, const char *path, const char *const *inpu
 typedef struct solve_args {
     const char *skel, *motion, *script, *out, *stats, *summary, *threads, *frames, *prec;
     const char *to, *contacts;
-    int quiet, strict;
+    int quiet, strict, allow_truncated;
 } solve_args;
 
 /* What a retarget adds to the outputs; all NULL for a plain solve. */
@@ -152,6 +152,7 @@ static int run(int argc, char **argv)
         {"precision", 0, &a.prec, NULL},     {"quiet", 'q', NULL, &a.quiet},
         {"strict", 0, NULL, &a.strict},      {"to", 0, &a.to, NULL},
         {"contacts", 0, &a.contacts, NULL},
+        CLI_OPT_ALLOW_TRUNCATED(&a.allow_truncated),
     };
     const char *pos[1];
     int n_pos;
@@ -186,7 +187,7 @@ static int run(int argc, char **argv)
     memset(&rep, 0, sizeof rep);
     rc = cli_load_skeleton(&sk, a.skel);
     if (!rc)
-        rc = cli_load_motion(&src, &sk, a.motion);
+        rc = cli_load_motion(&src, &sk, a.motion, a.allow_truncated);
     if (!rc && a.frames)
         rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
@@ -297,5 +298,6 @@ const cli_cmd cli_cmd_solve = {
     "      --strict          exit 5 when any solved frame did not converge\n"
     "      --to FILE         retarget onto this ASF (overrides the script's retarget: to;\n"
     "                        without -c, a retarget with every default)\n"
-    "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n",
+    "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };
