@@ -4,6 +4,7 @@
 #   make check      every test (unit, malformed-input corpus, CLI, real data)
 #   make demo       the main job on the bundled sample, output in out/
 #   make bench      the benchmark program's figures
+#   make fuzz       the libFuzzer harnesses of tests/fuzz/, FUZZ_SECONDS each (clang)
 #   make install    PREFIX=/usr/local DESTDIR=  (binary and man pages)
 #   make clean
 #
@@ -50,7 +51,7 @@ TEST_HELPER_OBJ := $(BUILD)/tests/helpers.o
 BENCH_BIN := $(BUILD)/bench/amcik-bench
 GEN_BIN := $(BUILD)/tools/gen-sample
 
-.PHONY: all check unit-tests cli-tests real-tests demo bench install clean deps sample
+.PHONY: all check unit-tests cli-tests real-tests demo bench install clean deps sample fuzz fuzz-build
 all: $(BIN)
 
 deps: $(DEPS_OK)
@@ -116,6 +117,34 @@ real-tests: $(BIN)
 check: unit-tests cli-tests real-tests
 	@echo "amcik: all tests passed ($(BUILD))"
 
+# libFuzzer harnesses (tests/fuzz/fuzz_NAME.c, one file each): the library
+# built again with clang's coverage instrumentation, ASan and UBSan.
+FUZZ_CC      ?= clang
+FUZZ_SECONDS ?= 60
+FUZZ_BUILD   := build-fuzz
+FUZZ_FLAGS   := -std=c11 -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined \
+                -fno-sanitize-recover=all -Wall -Wextra -pthread
+FUZZ_SRC     := $(wildcard tests/fuzz/fuzz_*.c)
+FUZZ_BIN     := $(FUZZ_SRC:tests/fuzz/%.c=$(FUZZ_BUILD)/%)
+FUZZ_LIB_OBJ := $(LIB_SRC:src/%.c=$(FUZZ_BUILD)/obj/%.o)
+
+$(FUZZ_BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link $(YAML_CFLAGS) -c $< -o $@
+
+$(FUZZ_BUILD)/libamcik.a: $(FUZZ_LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FUZZ_BUILD)/libamcik.a
+	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_FLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_BUILD)/libamcik.a \
+	    $(YAML_LIBS) -lm
+
+fuzz-build: $(FUZZ_BIN)
+
+fuzz: fuzz-build
+	sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
 demo: $(BIN)
 	sh tools/demo.sh ./$(BIN)
 
@@ -129,4 +158,4 @@ install: $(BIN)
 	install -m 644 man/amcik-script.5 $(DESTDIR)$(PREFIX)/share/man/man5/amcik-script.5
 
 clean:
-	rm -rf build build-san amcik out
+	rm -rf build build-san build-fuzz amcik out
