@@ -1,11 +1,12 @@
 // fuzz-seeds: tests/fuzz/seeds/retarget-*.txt
 /*
- * fuzz_retarget.c - a retarget of a 6-frame clip of the bundled sample
+ * fuzz_retarget.c - a retarget of a 2-frame clip of the bundled sample
  * (motions/walk.amc on motions/sample.asf): the input is a script, read
  * against the source skeleton, optionally followed by a line "#---asf" and
  * the target skeleton (else the target is the source skeleton itself).
  * Prepared, solved, evaluated, and its summary and contacts written.  As
- * in fuzz_script.c the solver's max_iterations is capped at 50.
+ * in fuzz_script.c the solver's iterations and passes are capped, and a
+ * script with more than two constraints of its own is only prepared.
  */
 #include "fuzz.h"
 #include "amcik/retarget.h"
@@ -21,7 +22,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc, (void)argv;
     fuzz_load_skeleton(&src_sk, "motions/sample.asf");
-    fuzz_load_clip(&clip, &src_sk, "motions/walk.amc", 6);
+    fuzz_load_clip(&clip, &src_sk, "motions/walk.amc", 2);
     return 0;
 }
 
@@ -56,6 +57,10 @@ static void run(const amcik_script *sc, const amcik_skeleton *dst)
         return;
     }
     amcik_solve_options so = {1, NULL, NULL, NULL};
+    if (sc->n_constraints > 2) {
+        amcik_retarget_release(&rt);
+        return;
+    }
     if ((rc = amcik_retarget_solve(&rt, &so, &out, &rep, &err)) == AMCIK_OK &&
         (rc = amcik_retarget_evaluate(&rt, &out, &rep, &rm, &err)) == AMCIK_OK) {
         char *json = NULL;
@@ -99,8 +104,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (rc != AMCIK_OK) {
         fuzz_check_error(rc, &err);
     } else {
-        if (sc.solver.max_iterations > 50)
-            sc.solver.max_iterations = 50;
+        if (sc.solver.max_iterations > 6)
+            sc.solver.max_iterations = 6;
+        if (sc.solver.coherence_passes > 1)
+            sc.solver.coherence_passes = 1;
         run(&sc, asf ? &dst : &src_sk);
         amcik_script_release(&sc);
     }

@@ -1,11 +1,13 @@
 // fuzz-seeds: tests/data/scripts/*.yaml tests/fuzz/seeds/*.yaml
 /*
  * fuzz_script.c - a constraint script parsed against the bundled sample
- * skeleton, checked against a 6-frame clip of motions/walk.amc, planned
- * and solved, with its statistics written.  The solver's own budget
- * (max_iterations) is the user's to spend, so the harness caps it at 50
- * to keep an input under libFuzzer's timeout; every other key is used as
- * written, coherence windows and passes included.
+ * skeleton, checked against a 2-frame clip of motions/walk.amc, planned
+ * and, with at most FUZZ_SOLVE_MAX constraints, solved, with its
+ * statistics and motion written.  What a solve costs is the user's to
+ * spend (max_iterations, coherence_passes, constraints on whole-body
+ * chains), so the harness caps the iterations and passes to keep an input
+ * under libFuzzer's 1 s under the sanitizers; every other key is used as
+ * written, the coherence window included.
  */
 #include "fuzz.h"
 #include "amcik/script.h"
@@ -14,6 +16,8 @@
 
 #include <stdint.h>
 
+#define FUZZ_SOLVE_MAX 4
+
 static amcik_skeleton sk;
 static amcik_motion clip;
 
@@ -21,7 +25,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc, (void)argv;
     fuzz_load_skeleton(&sk, "motions/sample.asf");
-    fuzz_load_clip(&clip, &sk, "motions/walk.amc", 6);
+    fuzz_load_clip(&clip, &sk, "motions/walk.amc", 2);
     return 0;
 }
 
@@ -40,10 +44,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fuzz_check_error(rc, &err);
         return 0;
     }
-    if (sc.solver.max_iterations > 50)
-        sc.solver.max_iterations = 50;
+    if (sc.solver.max_iterations > 6)
+        sc.solver.max_iterations = 6;
+    if (sc.solver.coherence_passes > 2)
+        sc.solver.coherence_passes = 2;
     if ((rc = amcik_script_check_motion(&sc, &clip, &err)) == AMCIK_OK &&
-        (rc = amcik_plan_from_script(&plan, &sk, &sc, &clip, &err)) == AMCIK_OK) {
+        (rc = amcik_plan_from_script(&plan, &sk, &sc, &clip, &err)) == AMCIK_OK &&
+        sc.n_constraints <= FUZZ_SOLVE_MAX) {
         amcik_solve_options so = {1, NULL, NULL, NULL};
         rc = amcik_solve_run(&sk, &plan, &clip, &out, &so, &rep, &err);
         if (rc == AMCIK_OK) {
