@@ -184,32 +184,50 @@ int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *
     return amcik_skeleton_finish(sk, NULL, err);
 }
 
-static const char *mapped_name(const amcik_retarget *r, const char *name, int *via_map)
+/* The target name of a source bone; *entry is its map entry, or -1. */
+static const char *mapped_name(const amcik_retarget *r, const char *name, int *entry)
 {
-    *via_map = 0;
+    *entry = -1;
     for (int i = 0; r && i < r->n_map; i++)
         if (strcmp(r->map_from[i], name) == 0) {
-            *via_map = 1;
+            *entry = i;
             return r->map_to[i];
         }
     return name;
 }
+
+static int match(const amcik_skeleton *src, const amcik_skeleton *dst, const amcik_retarget *r,
+                 const char *path, int *map, int *entry, amcik_error *err);
 
 int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
                          const amcik_retarget *r, const char *dst_path, int *map,
                          amcik_error *err)
 {
     const char *path = dst_path ? dst_path : "";
+    int *entry = malloc((size_t)src->n_bones * sizeof *entry);
+    if (!entry)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    int rc = match(src, dst, r, path, map, entry, err);
+    free(entry);
+    return rc;
+}
+
+/* An error about the map entry e of r: at its place in the script. */
+#define AT_ENTRY(r, e) (r)->path, (r)->map_at[e].line, (r)->map_at[e].column
+
+static int match(const amcik_skeleton *src, const amcik_skeleton *dst, const amcik_retarget *r,
+                 const char *path, int *map, int *entry, amcik_error *err)
+{
     map[0] = 0;
+    entry[0] = -1;
     for (int b = 1; b < src->n_bones; b++) {
-        int via;
-        const char *name = mapped_name(r, src->bones[b].name, &via);
+        const char *name = mapped_name(r, src->bones[b].name, &entry[b]);
         int d = amcik_skeleton_find_bone(dst, name);
         if (d <= 0) {
-            if (via)
-                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+            if (entry[b] >= 0)
+                return amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, entry[b]),
                                   "retarget map sends bone '%s' to '%s', which is not in the "
-                                  "target skeleton", src->bones[b].name, name);
+                                  "target skeleton '%s'", src->bones[b].name, name, path);
             const char *near = amcik_nearest_name(name, dst->bones[0].name, (size_t)dst->n_bones,
                                                   sizeof dst->bones[0]);
             if (near)
@@ -221,10 +239,17 @@ int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
                               "retarget: map)", name);
         }
         for (int a = 1; a < b; a++)
-            if (map[a] == d)
-                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+            if (map[a] == d) {
+                /* Two names meet only through the map: at the entry that does it. */
+                int e = entry[b] >= 0 ? entry[b] : entry[a];
+                if (e < 0)   /* a skeleton built with two bones of one name */
+                    return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                                      "source bones '%s' and '%s' both go to target bone '%s'",
+                                      src->bones[a].name, src->bones[b].name, name);
+                return amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
                                   "source bones '%s' and '%s' both go to target bone '%s'",
                                   src->bones[a].name, src->bones[b].name, name);
+            }
         map[b] = d;
     }
     for (int b = 1; b < src->n_bones; b++) {
@@ -730,8 +755,10 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
     int nf = rt->n_follow, nt = rt->n_feet, nc = sc->n_constraints;
     int ne = nf + 2 * nt + nc;
     long n = rt->naive.n_frames;
+    const amcik_retarget *r = &sc->retarget;
+    amcik_pos at = r->follow_at.line ? r->follow_at : r->at;
     if (ne > MAX_EFFECTORS)
-        return amcik_fail(err, AMCIK_E_DATA, sc->path, 0, 0,
+        return amcik_fail(err, AMCIK_E_DATA, sc->path, at.line, at.column,
                           "a retarget of %d follow effectors, %d feet and %d constraints needs "
                           "%d effectors, more than %d", nf, nt, nc, ne, MAX_EFFECTORS);
     int rc = amcik_plan_alloc(&rt->plan1, ne, n, ds->n_channels, err);
@@ -892,7 +919,8 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     rt->root_scale_auto = r->root_scale_auto;
     if (r->root_scale_auto) {
         if (!(rt->hip_src > 0) || !(rt->hip_dst > 0)) {
-            rc = amcik_fail(err, AMCIK_E_DATA, sc->path, 0, 0,
+            amcik_pos at = r->root_scale_at.line ? r->root_scale_at : r->at;
+            rc = amcik_fail(err, AMCIK_E_DATA, sc->path, at.line, at.column,
                             "root_scale: auto needs the root above the feet in the rest pose "
                             "(hip heights %g and %g); give a number", rt->hip_src, rt->hip_dst);
             goto done;

@@ -13,9 +13,9 @@
  *                    constraints: [constraint*]  [none]
  *                    retarget: retarget }        [absent]
  *   solver     ::= { method: pinv|dls|sdls [sdls]   tolerance: NUM > 0 [1.0e-4]
- *                    max_iterations: INT >= 1 [100] damping: NUM >= 0 [0.05]
+ *                    max_iterations: INT 1..100000 [100]   damping: NUM >= 0 [0.05]
  *                    joint_limits: BOOL [true]      stay_close: NUM >= 0 [0.01]
- *                    coherence: INT >= 0 [8]        coherence_passes: INT >= 1 [3] }
+ *                    coherence: INT 0..120 [8]      coherence_passes: INT 1..10 [3] }
  *   root       ::= { translate: BOOL | [x|y|z, ...] [false]   rotate: BOOL [false] }
  *   constraint ::= { name: NAME                  required, unique
  *                    effector: BONE              required; the END of the bone
@@ -70,6 +70,7 @@
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -198,44 +199,90 @@ static node *add_kid(node *parent)
 
 static int build_node(ctx *c, yaml_event_t *ev, node *out, int depth);
 
-/* A key just built at kids[n-1]: must be a scalar and new in the mapping. */
-static int check_key(ctx *c, const node *map)
+/* The keys of a mapping being built: kid index + 1 per slot, 0 empty;
+ * open addressing, at most half full, so that a check is O(1). */
+typedef struct key_set {
+    int *slot;
+    size_t mask;             /* slots - 1; 0 before the first key */
+    int n;
+} key_set;
+
+static size_t text_hash(const char *s)
 {
-    const node *key = &map->kids[map->n - 1];
+    uint64_t h = 1469598103934665603ULL;   /* FNV-1a */
+    for (; *s; s++)
+        h = (h ^ (unsigned char)*s) * 1099511628211ULL;
+    return (size_t)h;
+}
+
+static int key_set_grow(key_set *ks, const node *map)
+{
+    size_t size = ks->mask ? 2 * (ks->mask + 1) : 16;
+    int *slot = calloc(size, sizeof *slot);
+    if (!slot)
+        return -1;
+    for (size_t i = 0; ks->mask && i <= ks->mask; i++)
+        if (ks->slot[i]) {
+            size_t j = text_hash(map->kids[ks->slot[i] - 1].text) & (size - 1);
+            while (slot[j])
+                j = (j + 1) & (size - 1);
+            slot[j] = ks->slot[i];
+        }
+    free(ks->slot);
+    ks->slot = slot;
+    ks->mask = size - 1;
+    return 0;
+}
+
+/* A key just built at kids[n-1]: must be a scalar and new in the mapping. */
+static int check_key(ctx *c, const node *map, key_set *ks)
+{
+    int at = map->n - 1;
+    const node *key = &map->kids[at];
     if (key->kind != NODE_SCALAR)
         return fail(c, key, "mapping keys must be names, found a %s",
                     key->kind == NODE_LIST ? "list" : "mapping");
-    for (int i = 0; i + 1 < map->n; i += 2)
-        if (strcmp(map->kids[i].text, key->text) == 0)
-            return fail(c, key, "duplicate key '%s' (first at line %ld)", key->text,
-                        map->kids[i].line);
+    if (2 * ((size_t)ks->n + 1) > ks->mask + 1 && key_set_grow(ks, map))
+        return no_memory(c);
+    size_t j = text_hash(key->text) & ks->mask;
+    for (; ks->slot[j]; j = (j + 1) & ks->mask) {
+        const node *first = &map->kids[ks->slot[j] - 1];
+        if (strcmp(first->text, key->text) == 0)
+            return fail(c, key, "duplicate key '%s' (first at line %ld)", key->text, first->line);
+    }
+    ks->slot[j] = at + 1;
+    ks->n++;
     return AMCIK_OK;
 }
 
 /* Builds the items of a list or the pairs of a mapping up to its end event. */
 static int build_children(ctx *c, node *out, yaml_event_type_t end, int depth)
 {
+    key_set keys = {NULL, 0, 0};
+    int rc;
     for (;;) {
         yaml_event_t kid;
-        int rc = next_event(c, &kid);
-        if (rc)
-            return rc;
+        if ((rc = next_event(c, &kid)))
+            break;
         if (kid.type == end) {
             yaml_event_delete(&kid);
-            return AMCIK_OK;
+            break;
         }
         node *slot = add_kid(out);
         if (!slot) {
             yaml_event_delete(&kid);
-            return no_memory(c);
+            rc = no_memory(c);
+            break;
         }
         rc = build_node(c, &kid, slot, depth + 1);
         /* Mapping children alternate key, value: odd counts end on a key. */
         if (!rc && out->kind == NODE_MAP && out->n % 2 == 1)
-            rc = check_key(c, out);
+            rc = check_key(c, out, &keys);
         if (rc)
-            return rc;
+            break;
     }
+    free(keys.slot);
+    return rc;
 }
 
 static int build_scalar(ctx *c, const yaml_event_t *ev, node *out)
@@ -469,13 +516,18 @@ static int get_long(ctx *c, const node *k, const node *v, long min, long max, lo
     return AMCIK_OK;
 }
 
-static int get_int(ctx *c, const node *k, const node *v, int min, int *out)
+static int get_int_in(ctx *c, const node *k, const node *v, int min, int max, int *out)
 {
     long x;
-    int rc = get_long(c, k, v, min, INT_MAX, &x);
+    int rc = get_long(c, k, v, min, max, &x);
     if (!rc)
         *out = (int)x;
     return rc;
+}
+
+static int get_int(ctx *c, const node *k, const node *v, int min, int *out)
+{
+    return get_int_in(c, k, v, min, INT_MAX, out);
 }
 
 /* Sets *out to 1 or 0 and returns 1 when v is a boolean, else returns 0. */
@@ -574,19 +626,23 @@ static int get_bone_list(ctx *c, const node *k, const node *v, int **out, int *n
     if (v->kind != NODE_LIST)
         return fail(c, v, "'%s' must be a list of bones, found %s", k->text, describe(c, v));
     int *bones = malloc(((size_t)v->n + 1) * sizeof *bones);
-    if (!bones)
+    unsigned char *listed = calloc((size_t)c->sk->n_bones, 1);
+    if (!bones || !listed) {
+        free(bones);
+        free(listed);
         return no_memory(c);
+    }
     for (int i = 0; i < v->n; i++) {
         int rc = get_bone(c, k, &v->kids[i], &bones[i]);
-        for (int j = 0; !rc && j < i; j++)
-            if (bones[j] == bones[i])
-                rc = fail(c, &v->kids[i], "'%s' lists bone '%s' twice", k->text,
-                          v->kids[i].text);
+        if (!rc && listed[bones[i]]++)
+            rc = fail(c, &v->kids[i], "'%s' lists bone '%s' twice", k->text, v->kids[i].text);
         if (rc) {
             free(bones);
+            free(listed);
             return rc;
         }
     }
+    free(listed);
     *out = bones;
     *n_out = v->n;
     return AMCIK_OK;
@@ -709,7 +765,8 @@ static int solver_tolerance(ctx *c, const node *k, const node *v, void *obj)
 
 static int solver_max_iterations(ctx *c, const node *k, const node *v, void *obj)
 {
-    return get_int(c, k, v, 1, &((amcik_solver_opts *)obj)->max_iterations);
+    return get_int_in(c, k, v, 1, AMCIK_MAX_ITERATIONS_MAX,
+                      &((amcik_solver_opts *)obj)->max_iterations);
 }
 
 static int solver_damping(ctx *c, const node *k, const node *v, void *obj)
@@ -729,12 +786,13 @@ static int solver_stay_close(ctx *c, const node *k, const node *v, void *obj)
 
 static int solver_coherence(ctx *c, const node *k, const node *v, void *obj)
 {
-    return get_int(c, k, v, 0, &((amcik_solver_opts *)obj)->coherence);
+    return get_int_in(c, k, v, 0, AMCIK_COHERENCE_MAX, &((amcik_solver_opts *)obj)->coherence);
 }
 
 static int solver_coherence_passes(ctx *c, const node *k, const node *v, void *obj)
 {
-    return get_int(c, k, v, 1, &((amcik_solver_opts *)obj)->coherence_passes);
+    return get_int_in(c, k, v, 1, AMCIK_COHERENCE_PASSES_MAX,
+                      &((amcik_solver_opts *)obj)->coherence_passes);
 }
 
 static const key_def solver_keys[] = {
@@ -1115,7 +1173,8 @@ static int ret_map(ctx *c, const node *k, const node *v, void *obj)
         return AMCIK_OK;
     r->map_from = malloc((size_t)n * sizeof *r->map_from);
     r->map_to = malloc((size_t)n * sizeof *r->map_to);
-    if (!r->map_from || !r->map_to)
+    r->map_at = malloc((size_t)n * sizeof *r->map_at);
+    if (!r->map_from || !r->map_to || !r->map_at)
         return no_memory(c);
     for (int i = 0; i < n; i++) {
         const node *from = &v->kids[2 * i], *to = &v->kids[2 * i + 1];
@@ -1124,6 +1183,7 @@ static int ret_map(ctx *c, const node *k, const node *v, void *obj)
             (rc = get_string(c, from, to, "a bone name", r->map_to[i], sizeof r->map_to[i])))
             return rc;
         memcpy(r->map_from[i], from->text, strlen(from->text) + 1);
+        r->map_at[i] = (amcik_pos){to->line, to->column};
         for (int j = 0; j < i; j++)
             if (strcmp(r->map_to[j], r->map_to[i]) == 0)
                 return fail(c, to, "'%s' sends both '%s' and '%s' to '%s'", k->text,
@@ -1136,6 +1196,7 @@ static int ret_map(ctx *c, const node *k, const node *v, void *obj)
 static int ret_root_scale(ctx *c, const node *k, const node *v, void *obj)
 {
     amcik_retarget *r = ((rstate *)obj)->r;
+    r->root_scale_at = (amcik_pos){v->line, v->column};
     return get_auto_number(c, k, v, POSITIVE, &r->root_scale_auto, &r->root_scale);
 }
 
@@ -1143,6 +1204,7 @@ static int ret_follow(ctx *c, const node *k, const node *v, void *obj)
 {
     rstate *st = obj;
     st->has_follow = 1;
+    st->r->follow_at = (amcik_pos){v->line, v->column};
     return get_bone_list(c, k, v, &st->r->follow, &st->r->n_follow);
 }
 
@@ -1150,6 +1212,7 @@ static int contacts_feet(ctx *c, const node *k, const node *v, void *obj)
 {
     rstate *st = obj;
     st->has_feet = 1;
+    st->r->feet_at = (amcik_pos){v->line, v->column};
     return get_bone_list(c, k, v, &st->r->feet, &st->r->n_feet);
 }
 
@@ -1213,6 +1276,8 @@ static int parse_retarget(ctx *c, const node *k, const node *v)
     amcik_retarget *r = &c->s->retarget;
     rstate st = {r, 0, 0};
     r->present = 1;
+    r->at = (amcik_pos){k->line, k->column};
+    memcpy(r->path, c->s->path, sizeof r->path);
     int rc = walk_section(c, k, v, retarget_keys, N_KEYS(retarget_keys), &st);
     if (!rc && !st.has_follow)
         rc = default_bones(c, follow, 4, &r->follow, &r->n_follow);
@@ -1320,6 +1385,7 @@ void amcik_script_release(amcik_script *s)
     amcik_frameset_release(&s->frames);
     free(s->retarget.map_from);
     free(s->retarget.map_to);
+    free(s->retarget.map_at);
     free(s->retarget.follow);
     free(s->retarget.feet);
     amcik_script_init(s);

@@ -231,7 +231,10 @@ static void test_match(void **state)
     assert_int_equal(amcik_script_parse(&sc, text, strlen(text), "m.yaml", &a, &err), AMCIK_OK);
     assert_int_equal(amcik_retarget_match(&a, &b, &sc.retarget, "r.asf", map, &err), AMCIK_E_DATA);
     assert_string_equal(err.msg, "retarget map sends bone 'lfoot' to 'nosuch', which is not in the "
-                                 "target skeleton");
+                                 "target skeleton 'r.asf'");
+    assert_string_equal(err.path, "m.yaml");   /* at the map entry */
+    assert_int_equal(err.line, 3);
+    assert_int_equal(err.column, 16);
     amcik_script_release(&sc);
     amcik_skeleton_release(&b);
     amcik_skeleton_release(&a);

@@ -16,6 +16,17 @@
 
 typedef enum amcik_method { AMCIK_METHOD_PINV, AMCIK_METHOD_DLS, AMCIK_METHOD_SDLS } amcik_method;
 
+/* The largest values the solver: keys take (amcik-script(5)): each bounds
+ * the work of a run, and past them nothing is gained. */
+#define AMCIK_MAX_ITERATIONS_MAX 100000
+#define AMCIK_COHERENCE_MAX 120          /* frames each side: a second of CMU's 120 Hz */
+#define AMCIK_COHERENCE_PASSES_MAX 10
+
+/* A place in the script, for errors found after reading it. */
+typedef struct amcik_pos {
+    long line, column;       /* 1-based; 0 when the script does not say (a default) */
+} amcik_pos;
+
 typedef struct amcik_solver_opts {
     amcik_method method;     /* default SDLS */
     double tolerance;        /* 1e-4, skeleton length units */
@@ -62,6 +73,10 @@ typedef struct amcik_constraint {
 
 typedef struct amcik_retarget {
     int present;             /* the script has a retarget: section */
+    char path[4096];         /* the script's, for errors at the places below */
+    amcik_pos at;            /* the retarget: key */
+    amcik_pos root_scale_at, follow_at, feet_at;   /* their values; 0 when absent */
+    amcik_pos *map_at;       /* n_map: each map entry's target name */
     char to[4096];           /* target ASF, resolved relative to the script's folder; "" if unset */
     int n_map;
     char (*map_from)[AMCIK_NAME_MAX], (*map_to)[AMCIK_NAME_MAX];
@@ -95,7 +110,11 @@ void amcik_script_init(amcik_script *s);
 void amcik_script_release(amcik_script *s);
 
 /* Parses and validates a script against sk; errors carry the script's
- * FILE:LINE:COL.  s is initialised by the call. */
+ * FILE:LINE:COL.  s is initialised by the call and, on failure, released.
+ * text holds len bytes and need not be NUL-terminated; any bytes are safe
+ * (a NUL or invalid UTF-8 is an error).  Work is linear in the script's
+ * size (duplicate keys are found through a hash), and the solver: keys are
+ * bounded (AMCIK_*_MAX above), so a script cannot make a run endless. */
 int amcik_script_parse(amcik_script *s, const char *text, size_t len, const char *path,
                        const amcik_skeleton *sk, amcik_error *err);
 int amcik_script_load(amcik_script *s, const char *path, const amcik_skeleton *sk,
