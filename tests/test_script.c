@@ -726,7 +726,15 @@ static const struct bad bad_rows[] = {
     {"version: 1\nsolver: {max_iterations: 0}\n",
      "t.yaml:2:26: 'max_iterations' must be at least 1, found '0'"},
     {"version: 1\nsolver: {max_iterations: 99999999999999999999}\n",
-     "t.yaml:2:26: 'max_iterations' must be at most 2147483647, found '99999999999999999999'"},
+     "t.yaml:2:26: 'max_iterations' must be at most 100000, found '99999999999999999999'"},
+    {"version: 1\nsolver: {max_iterations: 100001}\n",
+     "t.yaml:2:26: 'max_iterations' must be at most 100000, found '100001'"},
+    {"version: 1\nsolver: {coherence: 2147483647}\n",
+     "t.yaml:2:21: 'coherence' must be at most 120, found '2147483647'"},
+    {"version: 1\nsolver: {coherence: -1}\n",
+     "t.yaml:2:21: 'coherence' must be at least 0, found '-1'"},
+    {"version: 1\nsolver:\n  coherence_passes: 11\n",
+     "t.yaml:3:21: 'coherence_passes' must be at most 10, found '11'"},
     {"version: 1\nsolver: {max_iterations: -99999999999999999999}\n",
      "t.yaml:2:26: 'max_iterations' must be at least 1, found '-99999999999999999999'"},
     {"version: 1\nsolver: {damping: -0.1}\n",
@@ -1163,9 +1171,51 @@ static void test_configs(void **state)
     assert_true(n >= 7);
 }
 
+/* The bounds of the solver keys are accepted, one past them is not (the
+ * rows of test_errors). */
+static void test_solver_bounds(void **state)
+{
+    amcik_script s;
+    parse_ok("version: 1\nsolver: {max_iterations: 100000, coherence: 120, coherence_passes: 10}\n",
+             *state, &s);
+    assert_int_equal(s.solver.max_iterations, AMCIK_MAX_ITERATIONS_MAX);
+    assert_int_equal(s.solver.coherence, AMCIK_COHERENCE_MAX);
+    assert_int_equal(s.solver.coherence_passes, AMCIK_COHERENCE_PASSES_MAX);
+    amcik_script_release(&s);
+}
+
+/* 80,000 keys in one mapping: the duplicate check is a hash, not a scan
+ * of the keys before (which took 17 s); the repeat at the end is found
+ * and named with the line of the first. */
+static void test_many_keys(void **state)
+{
+    enum { N = 80000 };
+    size_t cap = (size_t)N * 16 + 64, len = 0;
+    char *yaml = malloc(cap);
+    assert_non_null(yaml);
+    len += (size_t)snprintf(yaml + len, cap - len, "version: 1\n");
+    for (int i = 0; i < N; i++)
+        len += (size_t)snprintf(yaml + len, cap - len, "k%d: %d\n", i, i);
+    len += (size_t)snprintf(yaml + len, cap - len, "k4711: 0\n");
+    amcik_script s;
+    amcik_error err;
+    assert_int_equal(amcik_script_parse(&s, yaml, len, "t.yaml", *state, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "duplicate key 'k4711' (first at line 4713)");
+    assert_int_equal(err.line, N + 2);
+    assert_int_equal(err.column, 1);
+    /* Without the repeat every key is read, and the first unknown one named. */
+    len -= strlen("k4711: 0\n");
+    assert_int_equal(amcik_script_parse(&s, yaml, len, "t.yaml", *state, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "unknown key 'k0'");
+    assert_int_equal(err.line, 2);
+    free(yaml);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_solver_bounds),
+        cmocka_unit_test(test_many_keys),
         cmocka_unit_test(test_solver_opts_default),
         cmocka_unit_test(test_init_release),
         cmocka_unit_test(test_minimal_defaults),

@@ -12,6 +12,10 @@ build=$1
 seconds=$2
 shift 2
 names=${*:-$(ls tests/fuzz/fuzz_*.c | sed 's|tests/fuzz/fuzz_||; s|\.c$||')}
+# ASan's return of freed memory to the system is what a loaded machine
+# stalls in (a "timeout" inside madvise that replays in 5 ms): kept off.
+ASAN_OPTIONS=${ASAN_OPTIONS:-allocator_release_to_os_interval_ms=-1}
+export ASAN_OPTIONS
 status=0
 for name in $names; do
     bin=$build/fuzz_$name
