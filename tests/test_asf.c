@@ -81,6 +81,7 @@ static void same_skeleton(const amcik_skeleton *x, const amcik_skeleton *y)
 {
     same_string(x->version, y->version, "version");
     same_string(x->name, y->name, "name");
+    same_string(x->name_space, y->name_space, "name_space");
     same_string(x->documentation, y->documentation, "documentation");
     same_string(x->units_extra, y->units_extra, "units_extra");
     same_doubles(&x->mass, &y->mass, 1, "mass", "-");
@@ -625,9 +626,183 @@ static void test_every_real_skeleton(void **state)
     assert_true(n >= 4);
 }
 
+/* A one-bone skeleton whose bone block holds the given lines. */
+static void parse_bone(amcik_skeleton *sk, const char *lines, warnings *ws)
+{
+    char text[2048];
+    int n = snprintf(text, sizeof text,
+                     ":root\n:bonedata\n  begin\n    name a\n    direction 0 1 0\n    length 1\n"
+                     "%s  end\n:hierarchy\n  begin\n    root a\n  end\n", lines);
+    parse_ok(sk, text, (size_t)n, ws);
+}
+
+/* Limits as other writers spell them (Vicon, HDM05, by hand): parentheses
+ * and commas separate, also glued to the keyword and to each other. */
+static void test_limits_spellings(void **state)
+{
+    (void)state;
+    static const char *const two[] = {
+        "    dof rx rz\n    limits(-160 20)\n           (-70 70)\n",
+        "    dof rx rz\n    limits (-160,20)(-70,70)\n",
+        "    dof rx rz\n    limits(-160,20),(-70,70)\n",
+        "    dof rx rz\n    LIMITS(-160 20) (-70 70)\n",
+        "    dof rx rz\n    limits,(-160, 20)\n    ,(-70, 70)\n",
+        "    dof rx rz\n    limits (-160 20) # the knee\n           (-70 70) # and the twist\n",
+        "    dof rx rz\n    limits -160 20 -70 70\n",
+    };
+    for (size_t i = 0; i < sizeof two / sizeof two[0]; i++) {
+        amcik_skeleton sk;
+        warnings ws = {0};
+        parse_bone(&sk, two[i], &ws);
+        assert_int_equal(ws.n, 0);
+        const amcik_bone *a = &sk.bones[1];
+        assert_int_equal(a->has_limits, 1);
+        expect_limits(a, 0, -160, 20);
+        expect_limits(a, 1, -70, 70);
+        assert_null(a->extra);   /* nothing of the line was kept aside */
+        amcik_skeleton_release(&sk);
+    }
+    amcik_skeleton sk;
+    parse_bone(&sk, "    dof ry\n    limits(-inf,inf)\n", NULL);
+    expect_limits(&sk.bones[1], 0, -HUGE_VAL, HUGE_VAL);
+    amcik_skeleton_release(&sk);
+    /* An empty limits on a bone without dof is no limits (and so writes back). */
+    parse_bone(&sk, "    limits\n", NULL);
+    assert_int_equal(sk.bones[1].has_limits, 0);
+    check_round_trip(&sk);
+    amcik_skeleton_release(&sk);
+}
+
+/* A '#' that starts a token is a comment, after values too. */
+static void test_comments_after_values(void **state)
+{
+    (void)state;
+    static const char text[] =
+        ":version 1.10 # Acclaim\n:name Hand Made # by me\n:units\n  mass 2 # kg\n"
+        "  length 0.5 # m\n  angle rad # radians\n:root\n  order TX TY TZ RX RY RZ # six\n"
+        "  axis XYZ # order\n  position 1 2 3 # start\n  orientation 0 0 0 #\n:bonedata\n"
+        "  begin # a bone\n    id 4 # its id\n    name a#b # a name with '#' inside\n"
+        "    direction 0 -1 0 # down\n    length 2.5 # long\n    axis 0 0 0 XZY # axes\n"
+        "    dof rx rz # two\n    limits (-1 1) (-2 2) # range\n  end # done\n"
+        ":hierarchy # links\n  begin\n    root a#b # one child\n  end # over\n";
+    amcik_skeleton sk;
+    warnings ws = {0};
+    parse_ok(&sk, text, sizeof text - 1, &ws);
+    assert_int_equal(ws.n, 0);
+    assert_string_equal(sk.version, "1.10");
+    assert_string_equal(sk.name, "Hand Made");
+    assert_true(sk.mass == 2 && sk.length_unit == 0.5 && sk.angle_rad == 1);
+    assert_true(sk.root_position[2] == 3);
+    const amcik_bone *a = &sk.bones[1];
+    assert_string_equal(a->name, "a#b");
+    assert_int_equal(a->id, 4);
+    assert_true(a->length == 2.5 && a->direction[1] == -1);
+    assert_string_equal(a->axis_order, "XZY");
+    assert_int_equal(a->n_dof, 2);
+    expect_limits(a, 1, -2, 2);
+    assert_int_equal(a->parent, 0);
+    check_round_trip(&sk);
+    amcik_skeleton_release(&sk);
+}
+
+/* Every line the reader keeps without understanding it is a warning with
+ * its line and column; the Acclaim spec's bodymass and cofmass are not. */
+static void test_unknown_lines_warn(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    warnings ws = {0};
+    parse_bone(&sk, "    bodymass 2\n    cofmass 0.5\n    vicon-colour red\n    limits[1 2]\n", &ws);
+    assert_int_equal(ws.n, 2);
+    assert_string_equal(ws.last[0].msg, "unknown bone keyword 'vicon-colour' kept as it is");
+    assert_string_equal(ws.last[0].path, "mem.asf");
+    assert_int_equal(ws.last[0].line, 9);
+    assert_int_equal(ws.last[0].column, 5);
+    assert_string_equal(ws.last[1].msg, "unknown bone keyword 'limits[1' kept as it is");
+    assert_int_equal(ws.last[1].line, 10);
+    assert_string_equal(sk.bones[1].extra, "bodymass 2\ncofmass 0.5\nvicon-colour red\nlimits[1 2]\n");
+    amcik_skeleton_release(&sk);
+}
+
+/* :namespace (every CMU skeleton has one) is read, kept and written back. */
+static void test_namespace(void **state)
+{
+    (void)state;
+    static const char text[] = "\xEF\xBB\xBF:name N\n:namespace WALK\n:root\n:bonedata\n"
+                               ":hierarchy\n begin\n end\n";
+    amcik_skeleton sk;
+    warnings ws = {0};
+    parse_ok(&sk, text, sizeof text - 1, &ws);
+    assert_int_equal(ws.n, 0);
+    assert_string_equal(sk.name_space, "WALK");
+    size_t len;
+    char *out = write_to_string(&sk, &len);
+    assert_non_null(strstr(out, "\n:name N\n:namespace WALK\n"));
+    free(out);
+    check_round_trip(&sk);
+    amcik_skeleton_release(&sk);
+}
+
+/* What an outside fuzzing campaign found the writer could not give back:
+ * documentation that starts with ':' (on the keyword's line) or whose line
+ * ends in a bare CR. */
+static void test_documentation_round_trip(void **state)
+{
+    (void)state;
+    static const char colon[] = ":documentation :name is not a section here\nsecond\n"
+                                ":root\n:bonedata\n:hierarchy\n begin\n end\n";
+    amcik_skeleton sk;
+    parse_ok(&sk, colon, sizeof colon - 1, NULL);
+    assert_string_equal(sk.documentation, ":name is not a section here\nsecond\n");
+    assert_null(sk.name);
+    size_t len;
+    char *out = write_to_string(&sk, &len);
+    assert_non_null(strstr(out, "\n:documentation :name is not a section here\nsecond\n"));
+    free(out);
+    check_round_trip(&sk);
+    amcik_skeleton_release(&sk);
+    static const char cr[] = ":documentation\nends in CR\r\r\nnext\r\n:root\n:bonedata\n"
+                             ":hierarchy\n begin\n end\n";
+    parse_ok(&sk, cr, sizeof cr - 1, NULL);
+    assert_string_equal(sk.documentation, "ends in CR\nnext\n");
+    check_round_trip(&sk);
+    amcik_skeleton_release(&sk);
+}
+
+/* A 65,535-bone chain (the most bones a skeleton has) reads, and the rest
+ * pose is derived in one pass: the end of the chain is 65,534 below. */
+static void test_long_chain(void **state)
+{
+    (void)state;
+    enum { N = 65534 };
+    size_t cap = (size_t)N * 100 + 256, n = 0;
+    char *text = malloc(cap);
+    assert_non_null(text);
+    n += (size_t)snprintf(text + n, cap - n, ":root\n:bonedata\n");
+    for (int i = 1; i <= N; i++)
+        n += (size_t)snprintf(text + n, cap - n,
+                              " begin\n name b%d\n direction 0 -1 0\n length 1\n dof rx\n end\n", i);
+    n += (size_t)snprintf(text + n, cap - n, ":hierarchy\n begin\n root b1\n");
+    for (int i = 1; i < N; i++)
+        n += (size_t)snprintf(text + n, cap - n, " b%d b%d\n", i, i + 1);
+    n += (size_t)snprintf(text + n, cap - n, " end\n");
+    amcik_skeleton sk;
+    parse_ok(&sk, text, n, NULL);
+    assert_int_equal(sk.n_bones, N + 1);
+    assert_true(sk.bones[N].rest_end[1] == -(double)N);
+    free(text);
+    amcik_skeleton_release(&sk);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_limits_spellings),
+        cmocka_unit_test(test_comments_after_values),
+        cmocka_unit_test(test_unknown_lines_warn),
+        cmocka_unit_test(test_namespace),
+        cmocka_unit_test(test_documentation_round_trip),
+        cmocka_unit_test(test_long_chain),
         cmocka_unit_test(test_tiny),
         cmocka_unit_test(test_odd),
         cmocka_unit_test(test_crlf),
