@@ -104,6 +104,31 @@ static void expect_values(const amcik_motion *m, const amcik_skeleton *sk, long 
         }
 }
 
+typedef struct warnings {
+    int n;
+    amcik_error last[4];
+} warnings;
+
+static void keep_warning(void *ctx, const amcik_error *w)
+{
+    warnings *ws = ctx;
+    if (ws->n < 4)
+        ws->last[ws->n] = *w;
+    ws->n++;
+}
+
+/* Parses a copy with options: returns the status, the error in *err. */
+static int parse_with(amcik_motion *m, const amcik_skeleton *sk, const char *s, int allow_truncated,
+                      warnings *ws, amcik_error *err)
+{
+    size_t len = strlen(s);
+    char *text = malloc(len + 1);
+    assert_non_null(text);
+    memcpy(text, s, len + 1);
+    amcik_amc_read_options o = {keep_warning, ws, allow_truncated};
+    return amcik_amc_parse_with(m, sk, text, len, "mem.amc", &o, err);
+}
+
 typedef struct fixture {
     amcik_skeleton sk;
     amcik_motion m;
@@ -741,9 +766,185 @@ static void test_scan_random(void **state)
     assert_int_equal(n_compared, 100007);
 }
 
+/* '#' after the values of a line is a comment, kept in the bytes. */
+static void test_comments_after_values(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load_skeleton(&sk, amcik_test_data("tiny.asf"));
+    static const char text[] = ":DEGREES # the unit\n1 # first frame\nroot 1 2 3 4 5 6 # root\n"
+                               "leg 10 20 30\t# leg\nfoot 1 2 #\n";
+    amcik_motion m;
+    warnings ws = {0};
+    amcik_error err;
+    assert_int_equal(parse_with(&m, &sk, text, 0, &ws, &err), AMCIK_OK);
+    assert_int_equal(ws.n, 0);
+    assert_int_equal(m.n_frames, 1);
+    expect_values(&m, &sk, 0, "root", (const double[]){1, 2, 3, 4, 5, 6});
+    expect_values(&m, &sk, 0, "foot", (const double[]){1, 2});
+    expect_output(&m, &sk, 0, text);
+    amcik_motion_release(&m);
+    /* A value glued to '#' is not a comment. */
+    static const char glued[] = "1\nroot 1 2 3 4 5 6\nleg 10 20 30#x\nfoot 1 2\n";
+    assert_int_equal(parse_with(&m, &sk, glued, 0, &ws, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "expected a number for bone 'leg', found '30#x'");
+    amcik_skeleton_release(&sk);
+}
+
+/* A UTF-8 byte order mark before the first line: skipped as text, kept
+ * in the bytes. */
+static void test_byte_order_mark(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load_skeleton(&sk, amcik_test_data("tiny.asf"));
+    static const char text[] = "\xEF\xBB\xBF:FULLY-SPECIFIED\n:DEGREES\n1\nroot 1 2 3 4 5 6\n"
+                               "leg 10 20 30\nfoot 1 2\n";
+    amcik_motion m;
+    warnings ws = {0};
+    amcik_error err;
+    assert_int_equal(parse_with(&m, &sk, text, 0, &ws, &err), AMCIK_OK);
+    assert_int_equal(ws.n, 0);
+    assert_int_equal(m.n_frames, 1);
+    expect_output(&m, &sk, 0, text);
+    amcik_motion_release(&m);
+    static const char bare[] = "\xEF\xBB\xBF" "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot 1 2\n";
+    assert_int_equal(parse_with(&m, &sk, bare, 0, &ws, &err), AMCIK_OK);
+    assert_int_equal(m.frame_number[0], 1);
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+}
+
+/* :SAMPLES-PER-SECOND is the clip's frame rate; copy and create keep it. */
+static void test_frame_rate(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load_skeleton(&sk, amcik_test_data("tiny.asf"));
+    static const char text[] = ":FULLY-SPECIFIED\n:samples-per-second 60 # Hz\n:DEGREES\n1\n"
+                               "root 1 2 3 4 5 6\nleg 10 20 30\nfoot 1 2\n";
+    amcik_motion m, c, n;
+    warnings ws = {0};
+    amcik_error err;
+    assert_int_equal(parse_with(&m, &sk, text, 0, &ws, &err), AMCIK_OK);
+    assert_int_equal(ws.n, 0);
+    assert_true(m.frame_rate == 60);
+    assert_true(amcik_motion_frame_rate(&m) == 60);
+    expect_output(&m, &sk, 0, text);
+    assert_int_equal(amcik_motion_copy(&c, &m, &err), AMCIK_OK);
+    assert_true(c.frame_rate == 60);
+    assert_int_equal(amcik_motion_create(&n, &sk, 2, 1, 0, m.header, &err), AMCIK_OK);
+    assert_true(n.frame_rate == 60);
+    amcik_motion_release(&n);
+    amcik_motion_release(&c);
+    amcik_motion_release(&m);
+    assert_int_equal(amcik_motion_create(&n, &sk, 2, 1, 0, NULL, &err), AMCIK_OK);
+    assert_true(n.frame_rate == 0);
+    assert_true(amcik_motion_frame_rate(&n) == AMCIK_DEFAULT_FRAME_RATE);
+    amcik_motion_release(&n);
+    amcik_skeleton_release(&sk);
+}
+
+/* Header keywords: unknown ones are kept with a warning; a unit that
+ * disagrees with the skeleton's is used, with a warning. */
+static void test_header_warnings(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load_skeleton(&sk, amcik_test_data("tiny.asf"));   /* angle deg */
+    static const char text[] = "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:VICON-EXPORT 2.1\n  :radians\n"
+                               "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot 1 2\n";
+    amcik_motion m;
+    warnings ws = {0};
+    amcik_error err;
+    assert_int_equal(parse_with(&m, &sk, text, 0, &ws, &err), AMCIK_OK);
+    assert_int_equal(m.angle_rad, 1);
+    assert_int_equal(ws.n, 2);
+    assert_string_equal(ws.last[0].msg, "unknown keyword ':VICON-EXPORT' kept in the header");
+    assert_int_equal(ws.last[0].line, 3);
+    assert_int_equal(ws.last[0].column, 1);
+    assert_int_equal(ws.last[0].code, AMCIK_OK);
+    assert_string_equal(ws.last[1].msg, "':radians' disagrees with the skeleton's ':units angle deg': "
+                                        "the motion's values are read as radians");
+    assert_string_equal(ws.last[1].path, "mem.amc");
+    assert_int_equal(ws.last[1].line, 4);
+    assert_int_equal(ws.last[1].column, 3);
+    expect_output(&m, &sk, 0, text);
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+}
+
+/* A file that ends inside a frame: named as truncated, or with
+ * allow_truncated its complete frames, written back as the file up to the
+ * cut frame. */
+static void test_truncated(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load_skeleton(&sk, amcik_test_data("tiny.asf"));
+    static const char whole[] = ":DEGREES\n1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot 1 2\n"
+                                "2\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot 1 2\n";
+    static const struct {
+        size_t cut;
+        long line, column;
+        const char *why;
+    } cuts[] = {
+        {sizeof whole - 1 - 5, 9, 5, "bone 'foot' has 0 values but its dof lists 2"},
+        {sizeof whole - 1 - 3, 9, 7, "bone 'foot' has 1 value but its dof lists 2"},
+        {sizeof whole - 1 - 9, 9, 1, "no line for bone 'foot'"},
+        {sizeof whole - 1 - 13, 8, 10, "bone 'leg' has 2 values but its dof lists 3"},
+        {sizeof whole - 1 - 1, 9, 9, "found"},   /* "foot 1 2" without its newline: complete */
+    };
+    for (size_t i = 0; i < sizeof cuts / sizeof cuts[0]; i++) {
+        char text[sizeof whole];
+        memcpy(text, whole, cuts[i].cut);
+        text[cuts[i].cut] = '\0';
+        amcik_motion m;
+        warnings ws = {0};
+        amcik_error err;
+        int rc = parse_with(&m, &sk, text, 0, &ws, &err);
+        if (strcmp(cuts[i].why, "found") == 0) {
+            assert_int_equal(rc, AMCIK_OK);   /* a last line without newline that is whole */
+            assert_int_equal(m.n_frames, 2);
+            amcik_motion_release(&m);
+            continue;
+        }
+        char want[256];
+        snprintf(want, sizeof want, "file ends inside frame 2: truncated? (%s)", cuts[i].why);
+        assert_int_equal(rc, AMCIK_E_DATA);
+        assert_string_equal(err.msg, want);
+        assert_int_equal(err.line, cuts[i].line);
+        assert_int_equal(err.column, cuts[i].column);
+        assert_int_equal(ws.n, 0);
+        assert_int_equal(parse_with(&m, &sk, text, 1, &ws, &err), AMCIK_OK);
+        assert_int_equal(m.n_frames, 1);
+        assert_int_equal(ws.n, 1);
+        assert_string_equal(ws.last[0].msg,
+                            "file ends inside frame 2: truncated; reading the 1 complete frame before it");
+        assert_int_equal(ws.last[0].line, cuts[i].line);
+        char *prefix = strndup(whole, 50);   /* the header and frame 1 */
+        expect_output(&m, &sk, 0, prefix);
+        free(prefix);
+        amcik_motion_release(&m);
+    }
+    /* A frame missing a bone in the middle of the file is no truncation. */
+    static const char middle[] = "1\nroot 1 2 3 4 5 6\nleg 10 20 30\n2\nroot 1 2 3 4 5 6\n"
+                                 "leg 10 20 30\nfoot 1 2\n";
+    amcik_motion m;
+    amcik_error err;
+    assert_int_equal(parse_with(&m, &sk, middle, 1, NULL, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "frame 1 has no line for bone 'foot'");
+    amcik_skeleton_release(&sk);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_comments_after_values),
+        cmocka_unit_test(test_byte_order_mark),
+        cmocka_unit_test(test_frame_rate),
+        cmocka_unit_test(test_header_warnings),
+        cmocka_unit_test(test_truncated),
         cmocka_unit_test_setup_teardown(test_tiny_values, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_unchanged_round_trip, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_set_bone_write, setup_tiny, teardown_tiny),
