@@ -6,8 +6,9 @@
  * any case, a leading UTF-8 byte order mark is skipped.  The grammar:
  *
  *   file      ::= (blank | comment | section)*
- *   comment   ::= WS* '#' ANY*                     -- ignored wherever it appears
- *   section   ::= ':version' REST | ':name' REST
+ *   comment   ::= WS* '#' ANY*                     -- ignored wherever it appears,
+ *                                                     also after a line's tokens
+ *   section   ::= ':version' REST | ':name' REST | ':namespace' REST
  *               | ':units' NL unit*
  *               | ':documentation' REST? NL doc*
  *               | ':root' NL root*
@@ -21,12 +22,14 @@
  *               | 'orientation' NUM NUM NUM
  *               | WORD REST                        -- kept in bones[0].extra
  *   bone      ::= 'begin' NL field* 'end'
- *   field     ::= 'id' INT | 'name' WORD | 'direction' NUM NUM NUM | 'length' NUM
+ *   field     ::= 'id' INT | 'name' NAME | 'direction' NUM NUM NUM | 'length' NUM
  *               | 'axis' NUM NUM NUM ORDER | 'dof' CHANNEL* | 'limits' LIM+ (NL LIM+)*
  *               | WORD REST                        -- vendor keyword, kept in bone.extra
- *   LIM       ::= NUM | 'inf' | '-inf'             -- '(' ')' ',' count as blanks;
- *                                                     continuation lines start with
- *                                                     '(' or a number
+ *                                                     (a warning but for bodymass, cofmass)
+ *   LIM       ::= NUM | 'inf' | '-inf'             -- '(' ')' ',' count as blanks, also
+ *                                                     right after 'limits'; continuation
+ *                                                     lines start with '(', ',' or a number
+ *   NAME      ::= WORD, not all digits, not 'begin' or 'end', not starting with ':' 
  *   link      ::= WORD WORD*                       -- parent child child ...
  *   CHANNEL   ::= 'tx' | 'ty' | 'tz' | 'rx' | 'ry' | 'rz' | 'l'
  *   ORDER     ::= three distinct letters of 'xyz'

@@ -3,25 +3,39 @@
  *
  * The reader fills an amcik_skeleton (see skeleton.h) and finishes it, so a
  * skeleton that loads is complete and consistent.  Every problem is an
- * AMCIK_E_DATA error with file, line and column; unknown top-level keywords
- * (":namespace" appears in real files) are skipped with a warning through the
- * optional warn callback.
+ * AMCIK_E_DATA error with file, line and column; every line kept without
+ * being understood is a warning through the optional warn callback, and
+ * nothing is skipped in silence.
  *
  * What the reader decides (the full grammar opens src/asf.c):
  *  - :root, :bonedata and :hierarchy are required, :hierarchy after
- *    :bonedata; every known section and every keyword of a block at most once.
+ *    :bonedata; every known section and every keyword of a block at most
+ *    once.  :namespace (CMU's files have one) is kept in sk->name_space.
  *  - A bone needs name, direction and length; id defaults to the bone's
  *    position, axis to "0 0 0 XYZ", dof to none.  Other per-bone keywords
  *    (bodymass, cofmass, ...) are kept, trimmed, one per line, in
  *    bone.extra; other :root keywords in bones[0].extra; other :units keys
- *    in units_extra.  Axis order tokens are stored upper case.
+ *    in units_extra.  Axis order tokens are three distinct letters of xyz
+ *    (ASCII, any case), stored upper case.  A bone name is not a number,
+ *    'begin' or 'end' and does not start with ':' (it would not read back).
  *  - Limits accept "inf" and "-inf" (the Acclaim spec's unbounded limit);
- *    every other number follows NUM below: finite, whole token.
- *  - Warnings carry code AMCIK_OK, the keyword's line and column, and the
- *    message "unknown keyword ':namespace' skipped".
- *  - Comment lines ('#' first) are ignored everywhere, :documentation
- *    included; its other lines are kept verbatim (trailing blank lines
- *    dropped).
+ *    every other number follows NUM below: finite, whole token.  '(' ')'
+ *    and ',' separate, also glued to 'limits' ("limits(-160,20)").  An
+ *    empty 'limits' on a bone without dof is no limits.
+ *  - Warnings carry code AMCIK_OK, the keyword's line and column, and one
+ *    of the messages "unknown bone keyword 'K' kept as it is" (not for
+ *    bodymass and cofmass), "unknown ':root' keyword 'K' kept as it is",
+ *    "unknown ':units' keyword 'K' kept as it is" and "unknown keyword ':K'
+ *    skipped with its section".
+ *  - A '#' that starts a line or a token starts a comment, after values
+ *    too; comment lines are ignored everywhere, :documentation included;
+ *    its other lines are kept verbatim (carriage returns at their end and
+ *    trailing blank lines dropped).
+ *
+ * The buffer contract: amcik_asf_parse() reads exactly len bytes, which
+ * need not end in a NUL; any bytes are safe (a NUL byte is an error at its
+ * line and column).  On failure the skeleton holds nothing (released) and
+ * err says why; on success it is finished.  Work is linear in the file.
  */
 #ifndef AMCIK_ASF_H
 #define AMCIK_ASF_H
