@@ -8,9 +8,16 @@
  *   file    ::= header frame*                   -- not empty: some non-blank line
  *   header  ::= (blank | comment | keyword)*    -- kept verbatim in m->header
  *   comment ::= WS* '#' ANY* NL
- *   keyword ::= WS* ':' WORD ANY* NL            -- ':DEGREES' / ':RADIANS' set the unit
- *   frame   ::= WS* DIGIT+ WS* NL (bone | blank | comment)*
- *   bone    ::= WS* NAME (WS+ NUM){n_dof} WS* NL
+ *   keyword ::= WS* ':' WORD ANY* NL            -- ':DEGREES' / ':RADIANS' set the unit,
+ *                                                  ':SAMPLES-PER-SECOND' NUM the frame rate;
+ *                                                  others but ':FULLY-SPECIFIED' warn
+ *   frame   ::= WS* DIGIT+ WS* TAIL NL (bone | blank | comment)*
+ *   bone    ::= WS* NAME (WS+ NUM){n_dof} WS* TAIL NL
+ *   TAIL    ::= ('#' ANY*)?                     -- a comment after the values
+ *
+ * A file that ends inside its last frame (bone lines missing at the end, or
+ * an error in a last line without its newline) is "truncated?": an error,
+ * or with allow_truncated the frames before it (amc.h).
  *
  * Every bone of the skeleton with at least one dof has exactly one line per
  * frame, in any order; a bone without dof has none.  Frame numbers strictly
