@@ -1006,7 +1006,7 @@ static const key_def constraint_keys[] = {
 };
 
 /* Marks in on[] the bones a chain value selects. */
-static int select_chain(ctx *c, const cstate *st, unsigned char *on)
+static int select_chain(ctx *c, const cstate *st, unsigned char *on, unsigned char *path)
 {
     const amcik_skeleton *sk = c->sk;
     const node *k = st->chain_key, *v = st->chain;
@@ -1015,12 +1015,16 @@ static int select_chain(ctx *c, const cstate *st, unsigned char *on)
     if (v->kind == NODE_MAP || (!single && n == 0))
         return fail(c, v, "'%s' must be a bone or a list of bones, found %s", k->text,
                     describe(c, v));
+    /* The effector's path, marked once: a list is checked in its length,
+     * not in its length times the skeleton's depth. */
+    for (int p = eff; p >= 0; p = sk->bones[p].parent)
+        path[p] = 1;
     for (int i = 0; i < n; i++) {
         const node *e = single ? v : &v->kids[i];
         int b, rc = get_bone(c, k, e, &b);
         if (rc)
             return rc;
-        if (!amcik_skeleton_is_descendant(sk, eff, b))
+        if (!path[b])
             return fail(c, e, "chain bone '%s' does not lead to effector '%s'", e->text,
                         sk->bones[eff].name);
         if (single) {
@@ -1044,10 +1048,14 @@ static int resolve_chain(ctx *c, const cstate *st)
     const amcik_skeleton *sk = c->sk;
     amcik_constraint *con = st->con;
     int n = 0, dof = 0;
-    unsigned char *on = calloc((size_t)sk->n_bones, 1);
-    if (!on)
+    unsigned char *on = calloc((size_t)sk->n_bones, 1), *path = calloc((size_t)sk->n_bones, 1);
+    if (!on || !path) {
+        free(on);
+        free(path);
         return no_memory(c);
-    int rc = select_chain(c, st, on);
+    }
+    int rc = select_chain(c, st, on, path);
+    free(path);
     for (int b = con->effector; !rc && b >= 0; b = sk->bones[b].parent)
         if (on[b]) {
             n++;
