@@ -33,7 +33,7 @@ static const struct magic {
     {"BZh", 3, "bzip2-compressed", "bunzip2 -c"},
     {"\xfd" "7zXZ", 5, "xz-compressed", "unxz -c"},
     {"\x28\xb5\x2f\xfd", 4, "zstd-compressed", "unzstd -c"},
-    {"PK\x03\x04", 4, "a zip archive", "unzip -p"},
+    {"PK\x03\x04", 4, "like a zip archive", "unzip -p"},
 };
 
 static int binary_start(const char *path, const char *buf, size_t n, amcik_error *err)

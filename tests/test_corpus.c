@@ -16,11 +16,14 @@
 
 #include "amcik/amc.h"
 #include "amcik/asf.h"
+#include "amcik/io.h"
 
 #include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #define BAD_DIR "tests/data/bad"
@@ -298,6 +301,72 @@ static void test_mutations(void **state)
     amcik_skeleton_release(&good);
 }
 
+/* The reader's limits: a regular file larger than the limit is refused
+ * before it is read, a stream as soon as it passes it; compressed files are
+ * named with the command that decompresses them. */
+static void test_read_limits(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/amcik-corpus-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char path[64], fifo[64];
+    snprintf(path, sizeof path, "%s/big.amc", dir);
+    snprintf(fifo, sizeof fifo, "%s/fifo", dir);
+    FILE *fp = fopen(path, "wb");
+    assert_non_null(fp);
+    for (int i = 0; i < 1000; i++)
+        fputc('a', fp);
+    assert_int_equal(fclose(fp), 0);
+    char *data;
+    size_t len;
+    amcik_error err;
+    assert_int_equal(amcik_read_file_max(path, 1000, &data, &len, &err), AMCIK_OK);
+    assert_int_equal(len, 1000);
+    free(data);
+    assert_int_equal(amcik_read_file_max(path, 999, &data, &len, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "input is larger than 999 bytes (the most amcik reads)");
+    assert_null(data);
+    /* A stream that does not end: a child writes until the reader stops. */
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        FILE *w = fopen(fifo, "wb");
+        char block[4096];
+        memset(block, 'a', sizeof block);
+        while (w && fwrite(block, 1, sizeof block, w) == sizeof block)
+            ;
+        _exit(0);
+    }
+    assert_int_equal(amcik_read_file_max(fifo, 100000, &data, &len, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "input is larger than 100000 bytes (the most amcik reads)");
+    assert_string_equal(err.path, fifo);
+    waitpid(pid, NULL, 0);   /* the writer ends on SIGPIPE or EPIPE */
+    static const struct {
+        const char *bytes, *what;
+    } magic[] = {
+        {"\x1f\x8b\x08\x00\x00\x00\x00\x00", "looks gzip-compressed, not text (decompress it first: gunzip -c "},
+        {"BZh91AY&SY", "looks bzip2-compressed, not text (decompress it first: bunzip2 -c "},
+        {"\xfd" "7zXZ", "looks xz-compressed, not text (decompress it first: unxz -c "},
+        {"\x28\xb5\x2f\xfd\x04", "looks zstd-compressed, not text (decompress it first: unzstd -c "},
+        {"PK\x03\x04\x14", "looks like a zip archive, not text (decompress it first: unzip -p "},
+    };
+    for (size_t i = 0; i < sizeof magic / sizeof magic[0]; i++) {
+        fp = fopen(path, "wb");
+        assert_non_null(fp);
+        fwrite(magic[i].bytes, 1, strlen(magic[i].bytes) + 1, fp);
+        assert_int_equal(fclose(fp), 0);
+        char want[256];
+        snprintf(want, sizeof want, "%s%s | amcik ... -)", magic[i].what, path);
+        assert_int_equal(amcik_read_file(path, &data, &len, &err), AMCIK_E_DATA);
+        assert_string_equal(err.msg, want);
+        assert_int_equal(err.line, 0);
+    }
+    unlink(path);
+    unlink(fifo);
+    rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -305,6 +374,7 @@ int main(void)
         cmocka_unit_test(test_nul_bytes),
         cmocka_unit_test(test_misc_errors),
         cmocka_unit_test(test_mutations),
+        cmocka_unit_test(test_read_limits),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
