@@ -344,9 +344,17 @@ static int header_keyword(amc_parser *P, const char *q, int *unit, long *unit_li
     int rad = keyword_is(q, n, ":RADIANS") ? 1 : keyword_is(q, n, ":DEGREES") ? 0 : -1;
     if (keyword_is(q, n, ":SAMPLES-PER-SECOND"))
         return frame_rate(P, q, n);
+    int known = rad >= 0 || keyword_is(q, n, ":FULLY-SPECIFIED");
+    if (known) {
+        const char *s = q + n;
+        while (s < P->ce && is_ws(*s))
+            s++;
+        if (!at_end(s, P->ce))
+            return bad_token(P, s, "expected end of line after the keyword, found '%s'");
+    }
     if (rad < 0) {
         /* Kept in the header bytes either way. */
-        if (!keyword_is(q, n, ":FULLY-SPECIFIED"))
+        if (!known)
             warn_at(P, q, "unknown keyword '%s' kept in the header", amcik_show(q, n).s);
         return AMCIK_OK;
     }
