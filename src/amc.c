@@ -711,16 +711,16 @@ int amcik_amc_load_with(amcik_motion *m, const amcik_skeleton *sk, const char *p
 /* The N of a ":SAMPLES-PER-SECOND N" line of a header, 0 when none is. */
 static double header_frame_rate(const char *h)
 {
-    static const char key[] = ":SAMPLES-PER-SECOND";
-    for (const char *line = h; *line; line += strcspn(line, "\n") + (line[strcspn(line, "\n")] != 0)) {
-        const char *q = line + strspn(line, " \t");
+    const char *line = h;
+    while (*line) {
+        size_t len = strcspn(line, "\n");
+        const char *q = line + strspn(line, " \t"), *end = line + strcspn(line, "\r\n"), *stop;
         size_t n = strcspn(q, " \t\r\n");
         double v;
-        const char *stop;
-        if (keyword_is(q, n, key) &&
-            amcik_scan_double(q + n + strspn(q + n, " \t"), q + strcspn(q, "\r\n"), &stop, &v) ==
-                AMCIK_NUM_OK && v > 0)
+        if (keyword_is(q, n, ":SAMPLES-PER-SECOND") &&
+            amcik_scan_double(q + n + strspn(q + n, " \t"), end, &stop, &v) == AMCIK_NUM_OK && v > 0)
             return v;
+        line += len + (line[len] == '\n');
     }
     return 0;
 }
