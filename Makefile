@@ -10,6 +10,7 @@
 #                   libamcik.so.$(VERSION), the headers and amcik.pc)
 #   make install-check  the library as installed: examples/ built against a
 #                   copy installed under build/, static and shared (part of check)
+#   make fuzz       the libFuzzer harnesses of tests/fuzz/, FUZZ_SECONDS each (clang)
 #   make clean
 #
 # SAN=1 builds everything with AddressSanitizer and UBSan under build-san/.
@@ -72,7 +73,7 @@ BENCH_BIN := $(BUILD)/bench/amcik-bench
 GEN_BIN := $(BUILD)/tools/gen-sample
 
 .PHONY: all check unit-tests cli-tests real-tests blender-tests demo docs bench install install-check \
-        shared clean deps sample
+        shared clean deps sample fuzz fuzz-build
 all: $(BIN)
 
 deps: $(DEPS_OK)
@@ -170,6 +171,38 @@ blender-tests: $(BIN)
 check: unit-tests cli-tests real-tests install-check
 	@echo "amcik: all tests passed ($(BUILD))"
 
+# libFuzzer harnesses (tests/fuzz/fuzz_NAME.c, one file each): the library
+# built again with clang's coverage instrumentation, ASan and UBSan.
+FUZZ_CC      ?= clang
+FUZZ_SECONDS ?= 60
+FUZZ_BUILD   := build-fuzz
+FUZZ_FLAGS   := -std=c11 -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined \
+                -fno-sanitize-recover=all -Wall -Wextra -pthread
+FUZZ_SRC     := $(wildcard tests/fuzz/fuzz_*.c)
+FUZZ_BIN     := $(FUZZ_SRC:tests/fuzz/%.c=$(FUZZ_BUILD)/%)
+FUZZ_LIB_OBJ := $(LIB_SRC:src/%.c=$(FUZZ_BUILD)/obj/%.o) $(FUZZ_BUILD)/obj/report_assets.o
+
+$(FUZZ_BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link $(YAML_CFLAGS) $(CAIRO_CFLAGS) -c $< -o $@
+
+$(FUZZ_BUILD)/obj/report_assets.o: $(BUILD)/gen/report_assets.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_FLAGS) -c $< -o $@
+
+$(FUZZ_BUILD)/libamcik.a: $(FUZZ_LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FUZZ_BUILD)/libamcik.a
+	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_FLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_BUILD)/libamcik.a \
+	    $(YAML_LIBS) $(CAIRO_LIBS) -lm
+
+fuzz-build: $(FUZZ_BIN)
+
+fuzz: fuzz-build
+	sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
 demo: $(BIN)
 	sh tools/demo.sh ./$(BIN)
 
@@ -213,4 +246,4 @@ install-check: $(BIN)
 	    $(BUILD)/examples "$(CC) $(OPT)" ./$(BIN)
 
 clean:
-	rm -rf build build-san amcik out
+	rm -rf build build-san build-fuzz amcik out

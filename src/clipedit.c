@@ -118,45 +118,6 @@ static int find_rate_line(const char *h, size_t len, size_t *ls, size_t *vs, siz
     return found;
 }
 
-int amcik_motion_stated_rate(const amcik_motion *m, const char *path, double *rate,
-                             amcik_error *err)
-{
-    *rate = m->frame_rate > 0 ? m->frame_rate : 0;
-    if (m->format == AMCIK_MOTION_BVH || *rate > 0 || !m->header)
-        return AMCIK_OK;
-    size_t ls, vs, ve;
-    long line, twice;
-    if (!find_rate_line(m->header, m->header_len, &ls, &vs, &ve, &line, &twice))
-        return AMCIK_OK;
-    const char *h = m->header;
-    if (twice)
-        return amcik_fail(err, AMCIK_E_DATA, path, twice, 1,
-                          "':SAMPLES-PER-SECOND' appears twice (first on line %ld)", line);
-    if (vs == ve)
-        return amcik_fail(err, AMCIK_E_DATA, path, line, (long)(vs - ls) + 1,
-                          "':SAMPLES-PER-SECOND' needs a positive number of frames per second, "
-                          "found end of line");
-    size_t te = vs;
-    while (te < ve && !is_ws(h[te]))
-        te++;
-    size_t rest = te;
-    while (rest < ve && is_ws(h[rest]))
-        rest++;
-    const char *stop;
-    double v = 0;
-    if (amcik_scan_double(h + vs, h + te, &stop, &v) != AMCIK_NUM_OK || stop != h + te || !(v > 0))
-        return amcik_fail(err, AMCIK_E_DATA, path, line, (long)(vs - ls) + 1,
-                          "':SAMPLES-PER-SECOND' needs a positive number of frames per second, "
-                          "found '%s'",
-                          amcik_show(h + vs, te - vs).s);
-    if (rest < ve)
-        return amcik_fail(err, AMCIK_E_DATA, path, line, (long)(rest - ls) + 1,
-                          "unexpected '%s' after the frame rate",
-                          amcik_show(h + rest, ve - rest).s);
-    *rate = v;
-    return AMCIK_OK;
-}
-
 /* The AMC header with its rate set to rate: the existing keyword's value
  * replaced, or a keyword line added after the last keyword line. */
 static void amc_header(buf *out, const char *h, size_t len, double rate, const char *eol)

@@ -128,25 +128,29 @@ void amcik_retarget_release(amcik_retargeting *rt)
 }
 
 /* Rest pose: every channel 0 makes every G the identity, so a bone's end is
- * the root position plus the bone vectors on its path. */
-static double rest_height(const amcik_skeleton *sk, int b)
-{
-    double y = sk->root_position[1];
-    for (; b > 0; b = sk->bones[b].parent)
-        y += sk->bones[b].unit_dir[1] * sk->bones[b].length;
-    return y;
-}
-
+ * the root position plus the bone vectors on its path (bone.rest_end). */
 double amcik_hip_height(const amcik_skeleton *sk, const int *feet, int n_feet)
 {
     double low = HUGE_VAL;
     int n = n_feet > 0 ? n_feet : sk->n_bones;
     for (int i = 0; i < n; i++) {
-        double y = rest_height(sk, n_feet > 0 ? feet[i] : i);
+        double y = sk->bones[n_feet > 0 ? feet[i] : i].rest_end[1];
         if (y < low)
             low = y;
     }
     return sk->root_position[1] - low;
+}
+
+/* The bone after b in a depth-first walk of the subtree of top, or -1:
+ * with the child and sibling links no stack is needed, and a whole walk
+ * costs one visit per bone. */
+static int subtree_next(const amcik_skeleton *sk, int b, int top)
+{
+    if (sk->bones[b].first_child >= 0)
+        return sk->bones[b].first_child;
+    while (b != top && sk->bones[b].next_sibling < 0)
+        b = sk->bones[b].parent;
+    return b == top ? -1 : sk->bones[b].next_sibling;
 }
 
 void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark)
@@ -154,13 +158,12 @@ void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark)
     double root_y = sk->root_position[1];
     for (int c = sk->bones[0].first_child; c >= 0; c = sk->bones[c].next_sibling) {
         double low = HUGE_VAL;
-        for (int b = 1; b < sk->n_bones; b++)
-            if (amcik_skeleton_is_descendant(sk, b, c))
-                low = fmin(low, rest_height(sk, b));
+        for (int b = c; b >= 0; b = subtree_next(sk, b, c))
+            low = fmin(low, sk->bones[b].rest_end[1]);
         if (!(low < root_y))
             continue;
-        for (int b = 1; b < sk->n_bones; b++)
-            if (sk->bones[b].n_dof && amcik_skeleton_is_descendant(sk, b, c))
+        for (int b = c; b >= 0; b = subtree_next(sk, b, c))
+            if (sk->bones[b].n_dof)
                 mark[b] = 1;
     }
 }
@@ -203,32 +206,50 @@ int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *
     return amcik_skeleton_finish(sk, NULL, err);
 }
 
-static const char *mapped_name(const amcik_retarget *r, const char *name, int *via_map)
+/* The target name of a source bone; *entry is its map entry, or -1. */
+static const char *mapped_name(const amcik_retarget *r, const char *name, int *entry)
 {
-    *via_map = 0;
+    *entry = -1;
     for (int i = 0; r && i < r->n_map; i++)
         if (strcmp(r->map_from[i], name) == 0) {
-            *via_map = 1;
+            *entry = i;
             return r->map_to[i];
         }
     return name;
 }
+
+static int match(const amcik_skeleton *src, const amcik_skeleton *dst, const amcik_retarget *r,
+                 const char *path, int *map, int *entry, amcik_error *err);
 
 int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
                          const amcik_retarget *r, const char *dst_path, int *map,
                          amcik_error *err)
 {
     const char *path = dst_path ? dst_path : "";
+    int *entry = malloc((size_t)src->n_bones * sizeof *entry);
+    if (!entry)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    int rc = match(src, dst, r, path, map, entry, err);
+    free(entry);
+    return rc;
+}
+
+/* An error about the map entry e of r: at its place in the script. */
+#define AT_ENTRY(r, e) (r)->path, (r)->map_at[e].line, (r)->map_at[e].column
+
+static int match(const amcik_skeleton *src, const amcik_skeleton *dst, const amcik_retarget *r,
+                 const char *path, int *map, int *entry, amcik_error *err)
+{
     map[0] = 0;
+    entry[0] = -1;
     for (int b = 1; b < src->n_bones; b++) {
-        int via;
-        const char *name = mapped_name(r, src->bones[b].name, &via);
+        const char *name = mapped_name(r, src->bones[b].name, &entry[b]);
         int d = amcik_skeleton_find_bone(dst, name);
         if (d <= 0) {
-            if (via)
-                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+            if (entry[b] >= 0)
+                return amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, entry[b]),
                                   "retarget map sends bone '%s' to '%s', which is not in the "
-                                  "target skeleton", src->bones[b].name, name);
+                                  "target skeleton '%s'", src->bones[b].name, name, path);
             const char *near = amcik_nearest_name(name, dst->bones[0].name, (size_t)dst->n_bones,
                                                   sizeof dst->bones[0]);
             if (near)
@@ -240,10 +261,17 @@ int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
                               "retarget: map)", name);
         }
         for (int a = 1; a < b; a++)
-            if (map[a] == d)
-                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+            if (map[a] == d) {
+                /* Two names meet only through the map: at the entry that does it. */
+                int e = entry[b] >= 0 ? entry[b] : entry[a];
+                if (e < 0)   /* a skeleton built with two bones of one name */
+                    return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                                      "source bones '%s' and '%s' both go to target bone '%s'",
+                                      src->bones[a].name, src->bones[b].name, name);
+                return amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
                                   "source bones '%s' and '%s' both go to target bone '%s'",
                                   src->bones[a].name, src->bones[b].name, name);
+            }
         map[b] = d;
     }
     for (int b = 1; b < src->n_bones; b++) {
@@ -907,7 +935,8 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     rt->root_scale_auto = r->root_scale_auto;
     if (r->root_scale_auto) {
         if (!(rt->hip_src > 0) || !(rt->hip_dst > 0)) {
-            rc = amcik_fail(err, AMCIK_E_DATA, sc->path, 0, 0,
+            amcik_pos at = r->root_scale_at.line ? r->root_scale_at : r->at;
+            rc = amcik_fail(err, AMCIK_E_DATA, sc->path, at.line, at.column,
                             "root_scale: auto needs the root above the feet in the rest pose "
                             "(hip heights %g and %g); give a number", rt->hip_src, rt->hip_dst);
             goto done;

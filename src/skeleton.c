@@ -37,6 +37,7 @@ void amcik_skeleton_release(amcik_skeleton *sk)
     free(sk->topo);
     free(sk->version);
     free(sk->name);
+    free(sk->name_space);
     free(sk->documentation);
     free(sk->units_extra);
     amcik_skeleton_init(sk);
@@ -200,6 +201,7 @@ static int derive_bone(amcik_skeleton *sk, int i, const char *path, amcik_error 
         if (has_offset || b->start_translation)
             return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
                               "the root '%s' cannot have a start offset", b->name);
+        memcpy(b->rest_end, sk->root_position, sizeof b->rest_end);
         return AMCIK_OK;
     }
     b->has_start = has_offset || b->start_translation;
@@ -213,6 +215,9 @@ static int derive_bone(amcik_skeleton *sk, int i, const char *path, amcik_error 
     for (int k = 0; k < 3; k++) {
         b->unit_dir[k] = b->direction[k] / n;
         v[k] = b->unit_dir[k] * b->length;
+        /* The parent came first (topo order); a start offset is in rest
+         * world coordinates, and start translations are 0 at rest. */
+        b->rest_end[k] = sk->bones[b->parent].rest_end[k] + b->offset[k] + v[k];
     }
     amcik_mat3_vec(b->Cinv, v, b->local);
     return AMCIK_OK;
@@ -277,6 +282,7 @@ int amcik_skeleton_copy(amcik_skeleton *dst, const amcik_skeleton *src, amcik_er
     *dst = *src;
     dst->version = dup_or_null(src->version, &fail);
     dst->name = dup_or_null(src->name, &fail);
+    dst->name_space = dup_or_null(src->name_space, &fail);
     dst->documentation = dup_or_null(src->documentation, &fail);
     dst->units_extra = dup_or_null(src->units_extra, &fail);
     dst->bones = malloc((size_t)src->n_bones * sizeof *dst->bones);

@@ -118,7 +118,7 @@ same_file "$T/got" "$T/want"
 # A malformed rate in the header is an error of the file.
 { echo ':FULLY-SPECIFIED'; echo ':SAMPLES-PER-SECOND fast'; sed -n '/^1$/,$p' $TINYM; } >"$T/bad.amc"
 expect 3 $ED -s $TINY -m "$T/bad.amc" -o "$T/x.amc" --fps 30
-same_text "$T/err" "amcik: $T/bad.amc:2:21: ':SAMPLES-PER-SECOND' needs a positive number of frames per second, found 'fast'"
+same_text "$T/err" "amcik: $T/bad.amc:2:21: expected a positive frame rate, found 'fast'"
 
 # 120 -> 60 -> 120: every other frame exactly, on the sample and every real clip.
 exact_60() {

@@ -339,14 +339,14 @@ fi
 # --- -q silences warnings, on every command -----------------------------------
 sed '3a :frobnicate 1' $TINY >"$T/warn.asf"
 sed '3a :frobnicate 1' $SAMPLE >"$T/warn-sample.asf"
-WARN="amcik: warning: $T/warn.asf:4:1: unknown keyword ':frobnicate' skipped"
+WARN="amcik: warning: $T/warn.asf:4:1: unknown keyword ':frobnicate' skipped with its section"
 expect 0 "$AMCIK" info "$T/warn.asf"
 same_text "$T/err" "$WARN"
 expect 0 "$AMCIK" info -q "$T/warn.asf"
 empty "$T/err"
 has "$T/out" '^bones: 4 (with the root), channels: 11$'
 expect 0 "$AMCIK" check -s "$T/warn-sample.asf" -c configs/lift-offset.yaml
-has "$T/err" "unknown keyword ':frobnicate' skipped"
+has "$T/err" "unknown keyword ':frobnicate' skipped with its section"
 has "$T/out" ': ok, 1 constraint$'
 expect 0 "$AMCIK" check -q -s "$T/warn-sample.asf" -c configs/lift-offset.yaml
 empty "$T/err"

@@ -331,49 +331,6 @@ static void test_trim_crlf_and_numbers(void **state)
     amcik_skeleton_release(&sk);
 }
 
-static void test_stated_rate(void **state)
-{
-    (void)state;
-    amcik_skeleton sk;
-    amcik_motion m;
-    amcik_error err;
-    load("tests/data/tiny.asf", "tests/data/tiny.amc", &sk, &m);
-    double rate = -1;
-    assert_int_equal(amcik_motion_stated_rate(&m, "t.amc", &rate, &err), AMCIK_OK);
-    assert_true(rate == 0);
-    amcik_motion_release(&m);
-    static const struct { const char *header; int rc; double rate; const char *msg; long line, col; } cases[] = {
-        {":FULLY-SPECIFIED\n:samples-per-second 29.97\n", AMCIK_OK, 29.97, "", 0, 0},
-        {"# x\n:SAMPLES-PER-SECOND\t60  \n:DEGREES\n", AMCIK_OK, 60, "", 0, 0},
-        {":SAMPLES-PER-SECOND 0\n", AMCIK_E_DATA, 0,
-         "':SAMPLES-PER-SECOND' needs a positive number of frames per second, found '0'", 1, 21},
-        {":DEGREES\n:SAMPLES-PER-SECOND\n", AMCIK_E_DATA, 0,
-         "':SAMPLES-PER-SECOND' needs a positive number of frames per second, found end of line", 2, 20},
-        {":SAMPLES-PER-SECOND 120 fps\n", AMCIK_E_DATA, 0, "unexpected 'fps' after the frame rate", 1, 25},
-        {":SAMPLES-PER-SECOND 12x\n", AMCIK_E_DATA, 0,
-         "':SAMPLES-PER-SECOND' needs a positive number of frames per second, found '12x'", 1, 21},
-        {":SAMPLES-PER-SECOND 120\n:SAMPLES-PER-SECOND 120\n", AMCIK_E_DATA, 0,
-         "':SAMPLES-PER-SECOND' appears twice (first on line 1)", 2, 1},
-    };
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        char text[256];
-        snprintf(text, sizeof text, "%s1\nroot 0 0 0 0 0 0\nleg 0 0 0\nfoot 0 0\n", cases[i].header);
-        m = parse_amc(&sk, text);
-        amcik_error_clear(&err);
-        assert_int_equal(amcik_motion_stated_rate(&m, "t.amc", &rate, &err), cases[i].rc);
-        if (cases[i].rc == AMCIK_OK) {
-            assert_true(rate == cases[i].rate);
-        } else {
-            assert_string_equal(err.msg, cases[i].msg);
-            assert_string_equal(err.path, "t.amc");
-            assert_int_equal(err.line, cases[i].line);
-            assert_int_equal(err.column, cases[i].col);
-        }
-        amcik_motion_release(&m);
-    }
-    amcik_skeleton_release(&sk);
-}
-
 /* ---- resample.h ------------------------------------------------------- */
 
 /* Linear translations and turns at constant rates about fixed axes: the
@@ -467,10 +424,8 @@ static void test_resample_header(void **state)
     assert_string_equal(out, "#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n:SAMPLES-PER-SECOND 60\n"
                              "1\nroot 1 2 3 4 5 6\nleg 10 20 30\nfoot -6.12195e-015 5\n"
                              "2\nroot -0 0.25 1e2 -4 5.5 6\nleg 12 22.5 32\nfoot 9 10\n");
-    double rate;
     amcik_motion back = parse_amc(&sk, out);
-    assert_int_equal(amcik_motion_stated_rate(&back, "x", &rate, &err), AMCIK_OK);
-    assert_true(rate == 60);
+    assert_true(back.frame_rate == 60);
     amcik_motion_release(&back);
     free(out);
     /* An existing keyword is rewritten in place. */
@@ -1137,7 +1092,6 @@ int main(void)
         cmocka_unit_test(test_channel_angles),
         cmocka_unit_test(test_trim_bytes),
         cmocka_unit_test(test_trim_crlf_and_numbers),
-        cmocka_unit_test(test_stated_rate),
         cmocka_unit_test(test_resample_exact),
         cmocka_unit_test(test_resample_header),
         cmocka_unit_test(test_resample_real),

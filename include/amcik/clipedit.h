@@ -56,14 +56,6 @@ int amcik_motion_assemble(amcik_motion *dst, const amcik_skeleton *sk, const amc
                           double frame_rate, const amcik_frame_source *src, const long *numbers,
                           long n_frames, amcik_error *err);
 
-/* The frame rate the clip's file states: a BVH clip's 1 / Frame Time, an
- * AMC motion's ":SAMPLES-PER-SECOND N" header keyword (any case), or 0 in
- * *rate when it states none.  AMCIK_E_DATA, at the keyword's line and
- * column of path, when the keyword's value is not one positive finite
- * number or the keyword appears twice. */
-int amcik_motion_stated_rate(const amcik_motion *m, const char *path, double *rate,
-                             amcik_error *err);
-
 /* Keeps the frames of src that fs selects (by frame number; in the clip's
  * order, each once), numbered from 1, or with their own numbers when
  * keep_numbers is set.  AMCIK_E_ARG when a range of fs reaches outside the

@@ -65,6 +65,8 @@ typedef struct amcik_bone {
     double Cpinv_C[9];            /* C_parent^-1 * C (root: C) */
     double unit_dir[3];           /* unit(direction); zero for the root */
     double local[3];              /* C^-1 * unit(direction) * length */
+    double rest_end[3];           /* the bone's end with every channel 0: the root position
+                                     plus the bone vectors of the path, root side first */
     unsigned char c_identity;     /* C == I exactly: G_b = F_b */
     unsigned char cpc_identity;   /* C_parent^-1 * C == I exactly: F_b = F_p * M_b */
     unsigned char has_offset_channels;  /* a tx, ty, tz or l channel moving the end (not the root) */
@@ -75,6 +77,7 @@ typedef struct amcik_bone {
 typedef struct amcik_skeleton {
     char *version;                /* ":version" value, or NULL */
     char *name;                   /* ":name" value, or NULL */
+    char *name_space;             /* ":namespace" value (CMU's files have one), or NULL */
     char *documentation;          /* ":documentation" lines, verbatim, or NULL */
     char *units_extra;            /* ":units" lines other than mass/length/angle, or NULL */
     double mass;                  /* ":units mass", 1 when absent */

@@ -393,9 +393,7 @@ static int run(int argc, char **argv)
     if (!rc && keep_numbers && out_format == AMCIK_FORMAT_BVH)
         rc = cli_usage_error(cmd, "--keep-numbers has no effect on BVH output, whose frames carry no "
                              "numbers");
-    double stated = 0;
-    if (!rc && amcik_motion_stated_rate(&cur, motion, &stated, &err) != AMCIK_OK)
-        rc = cli_report(&err);
+    double stated = cur.frame_rate;   /* what the file states (the readers check it), or 0 */
     if (!rc && from_fps && stated > 0 && stated != from_rate)
         rc = cli_usage_error(cmd, "--from-fps %s contradicts the clip's own rate of %g frames per "
                              "second", from_fps, stated);
@@ -458,9 +456,7 @@ static int run(int argc, char **argv)
             amcik_skeleton osk;
             amcik_motion om;
             rc = load_other(x, &sk, in_format, motion, &osk, &om);
-            double orate = 0;
-            if (!rc && amcik_motion_stated_rate(&om, x->arg, &orate, &err) != AMCIK_OK)
-                rc = cli_report(&err);
+            double orate = rc ? 0 : om.frame_rate;
             if (!rc && orate > 0 && orate != rate)
                 rc = cli_usage_error(cmd, "--concat '%s' is at %g frames per second and the clip at "
                                      "%g: resample one of them first", x->arg, orate, rate);

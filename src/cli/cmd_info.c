@@ -18,21 +18,42 @@ static void print_limits(FILE *fp, const amcik_bone *b)
         fprintf(fp, " (%g %g)", b->limits[k][0], b->limits[k][1]);
 }
 
-static void print_tree(FILE *fp, const amcik_skeleton *sk, int b, int depth)
+/* Deeper bones are indented as this depth and say their own: a chain of
+ * thousands of bones would otherwise print gigabytes of spaces. */
+#define TREE_INDENT_MAX 32
+
+/* One line per bone, depth first from the root, without recursion (the
+ * tree may be as deep as it has bones). */
+static void print_tree(FILE *fp, const amcik_skeleton *sk)
 {
-    const amcik_bone *bone = &sk->bones[b];
-    fprintf(fp, "%*s%s", 2 * depth + 2, "", bone->name);
-    if (bone->n_dof) {
-        fprintf(fp, "  dof");
-        for (int k = 0; k < bone->n_dof; k++)
-            fprintf(fp, " %s", amcik_channel_name(bone->dof[k]));
+    int b = 0, depth = 0;
+    while (b >= 0) {
+        const amcik_bone *bone = &sk->bones[b];
+        if (depth <= TREE_INDENT_MAX)
+            fprintf(fp, "%*s%s", 2 * depth + 2, "", bone->name);
+        else
+            fprintf(fp, "%*s[depth %d] %s", 2 * TREE_INDENT_MAX + 2, "", depth, bone->name);
+        if (bone->n_dof) {
+            fprintf(fp, "  dof");
+            for (int k = 0; k < bone->n_dof; k++)
+                fprintf(fp, " %s", amcik_channel_name(bone->dof[k]));
+        }
+        print_limits(fp, bone);
+        if (b > 0)
+            fprintf(fp, "  length %g", bone->length);
+        fprintf(fp, "\n");
+        if (bone->first_child >= 0) {
+            b = bone->first_child;
+            depth++;
+            continue;
+        }
+        while (b >= 0 && sk->bones[b].next_sibling < 0) {
+            b = sk->bones[b].parent;
+            depth--;
+        }
+        if (b >= 0)
+            b = sk->bones[b].next_sibling;
     }
-    print_limits(fp, bone);
-    if (b > 0)
-        fprintf(fp, "  length %g", bone->length);
-    fprintf(fp, "\n");
-    for (int c = bone->first_child; c >= 0; c = sk->bones[c].next_sibling)
-        print_tree(fp, sk, c, depth + 1);
 }
 
 static void print_skeleton(FILE *fp, const amcik_skeleton *sk, const char *path)
@@ -46,7 +67,7 @@ static void print_skeleton(FILE *fp, const amcik_skeleton *sk, const char *path)
            sk->angle_rad ? "rad" : "deg");
     fprintf(fp, "bones: %d (with the root), channels: %d\n", sk->n_bones, sk->n_channels);
     fprintf(fp, "hierarchy:\n");
-    print_tree(fp, sk, 0, 0);
+    print_tree(fp, sk);
 }
 
 /* Limits of the channel in the motion's angle unit. */
@@ -67,6 +88,10 @@ static void print_motion(FILE *fp, const amcik_skeleton *sk, const amcik_motion 
     if (m->n_frames > 0)
         fprintf(fp, " (%ld to %ld)", m->frame_number[0], m->frame_number[m->n_frames - 1]);
     fprintf(fp, ", angles in %s\n", m->angle_rad ? "radians" : "degrees");
+    if (m->frame_rate > 0)
+        fprintf(fp, "frame rate: %g per second (:SAMPLES-PER-SECOND)\n", m->frame_rate);
+    else
+        fprintf(fp, "frame rate: %g per second (none given: CMU's)\n", amcik_motion_frame_rate(m));
     int shown = 0;
     for (int b = 0; b < sk->n_bones; b++) {
         const amcik_bone *bone = &sk->bones[b];
@@ -103,13 +128,15 @@ static void print_motion(FILE *fp, const amcik_skeleton *sk, const amcik_motion 
 static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL;
+    const char *pos[2];
+    int n_pos, allow_truncated = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},
         {"motion", 'm', &motion, NULL},
+        CLI_OPT_ALLOW_TRUNCATED(&allow_truncated),
     };
-    const char *pos[2];
-    int n_pos;
-    int rc = cli_parse(&cli_cmd_info, argc, argv, opts, 2, pos, 2, &n_pos);
+    int rc = cli_parse(&cli_cmd_info, argc, argv, opts, (int)(sizeof opts / sizeof opts[0]), pos, 2,
+                       &n_pos);
     if (rc)
         return rc;
     /* Positionals fill what the options left open: the skeleton, then the motion. */
@@ -139,7 +166,7 @@ static int run(int argc, char **argv)
     if (!rc)
         rc = cli_load_skeleton(&sk, skel);
     if (!rc && motion)
-        rc = cli_load_motion(&m, &sk, motion);
+        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
     if (!rc) {
         print_skeleton(out, &sk, skel);
         if (motion)
@@ -153,15 +180,16 @@ static int run(int argc, char **argv)
 
 const cli_cmd cli_cmd_info = {
     "info", run, "describe a skeleton and, optionally, a motion",
-    "Usage: amcik info SKEL.asf [MOTION.amc]\n"
-    "       amcik info -s SKEL.asf [-m MOTION.amc]\n"
+    "Usage: amcik info SKEL.asf [MOTION.amc] [--allow-truncated]\n"
+    "       amcik info -s SKEL.asf [-m MOTION.amc] [--allow-truncated]\n"
     "\n"
     "Prints the skeleton's bones, dofs, hierarchy (as an indented tree) and\n"
-    "limits.  With a motion: its frame count, first and last frame numbers and\n"
-    "every channel whose values leave the ASF limits (how many frames, the\n"
-    "worst value and its frame).\n"
+    "limits.  With a motion: its frame count, first and last frame numbers,\n"
+    "frame rate and every channel whose values leave the ASF limits (how many\n"
+    "frames, the worst value and its frame).\n"
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton (or the first argument)\n"
     "  -m, --motion FILE     the AMC motion (or the second argument; '-' for stdin)\n"
-    "  -q, --quiet           no warnings\n",
+    "  -q, --quiet           no warnings\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

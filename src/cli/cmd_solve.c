@@ -71,7 +71,7 @@ static void clear_progress(progress *p)
 typedef struct solve_args {
     const char *skel, *motion, *script, *out, *stats, *summary, *threads, *frames, *prec;
     const char *to, *contacts, *report;
-    int quiet, strict;
+    int quiet, strict, allow_truncated;
 } solve_args;
 
 /* What a retarget adds to the outputs; all NULL for a plain solve. */
@@ -173,7 +173,7 @@ static int run(int argc, char **argv)
         {"threads", 'j', &a.threads, NULL},  {"frames", 0, &a.frames, NULL},
         {"precision", 0, &a.prec, NULL},     {"strict", 0, NULL, &a.strict},
         {"to", 0, &a.to, NULL},              {"contacts", 0, &a.contacts, NULL},
-        {"report", 0, &a.report, NULL},
+        {"report", 0, &a.report, NULL},      CLI_OPT_ALLOW_TRUNCATED(&a.allow_truncated),
     };
     const char *pos[1];
     int n_pos;
@@ -215,7 +215,7 @@ static int run(int argc, char **argv)
     memset(&rep, 0, sizeof rep);
     rc = cli_load_skeleton(&sk, a.skel);
     if (!rc)
-        rc = cli_load_motion(&src, &sk, a.motion);
+        rc = cli_load_motion(&src, &sk, a.motion, a.allow_truncated);
     if (!rc && a.frames)
         rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
@@ -346,5 +346,6 @@ const cli_cmd cli_cmd_solve = {
     "      --to FILE         retarget onto this ASF (overrides the script's retarget: to;\n"
     "                        without -c, a retarget with every default)\n"
     "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n"
-    "      --report FILE     the HTML report of the run (see amcik report)\n",
+    "      --report FILE     the HTML report of the run (see amcik report)\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

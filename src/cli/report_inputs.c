@@ -140,14 +140,14 @@ int cli_report_load(const cli_cmd *cmd, const cli_report_args *a, cli_report_dat
     if (!rc)
         rc = pick_feet(cmd, a, d);
     if (!rc)
-        rc = cli_load_motion(&d->m, &d->sk, a->motion);
+        rc = cli_load_motion(&d->m, &d->sk, a->motion, a->allow_truncated);
     const amcik_skeleton *res_sk = &d->sk;
     if (!rc && a->to) {
         rc = cli_load_skeleton(&d->res_sk, a->to);
         res_sk = &d->res_sk;
     }
     if (!rc && a->compare)
-        rc = cli_load_motion(&d->res, res_sk, a->compare);
+        rc = cli_load_motion(&d->res, res_sk, a->compare, a->allow_truncated);
     if (!rc && a->stats && amcik_stats_csv_load(&d->stats, a->stats, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && a->summary && amcik_json_load(&d->summary, a->summary, &err) != AMCIK_OK)

@@ -15,6 +15,7 @@
 typedef struct cli_report_args {
     const char *skel, *motion, *compare, *to, *stats, *summary, *script, *feet;
     const char *floor, *height, *speed, *min_frames, *channels, *sheet_frames, *title;
+    int allow_truncated;
 } cli_report_args;
 
 /* The option table entries for cli_report_args, spliced into a command's. */
@@ -26,7 +27,7 @@ typedef struct cli_report_args {
     {"floor", 0, &(a).floor, NULL}, {"height", 0, &(a).height, NULL},                      \
     {"speed", 0, &(a).speed, NULL}, {"min-frames", 0, &(a).min_frames, NULL},              \
     {"channels", 0, &(a).channels, NULL}, {"sheet-frames", 0, &(a).sheet_frames, NULL},    \
-    {"title", 0, &(a).title, NULL}
+    {"title", 0, &(a).title, NULL}, CLI_OPT_ALLOW_TRUNCATED(&(a).allow_truncated)
 
 /* The usage lines of those options. */
 #define CLI_REPORT_USAGE                                                                      \
@@ -43,7 +44,8 @@ typedef struct cli_report_args {
     "      --channels N|all  moved channels plotted, largest change first (default 8)\n"      \
     "      --sheet-frames N  frames of the contact sheet (default 8)\n"                       \
     "      --title TEXT      the title (default: 'amcik report: MOTION')\n"                   \
-    "  -q, --quiet           no notes on stderr\n"
+    "  -q, --quiet           no notes on stderr\n"                                            \
+    CLI_HELP_ALLOW_TRUNCATED
 
 typedef struct cli_report_data {
     amcik_skeleton sk, res_sk;

@@ -1,9 +1,7 @@
+// fuzz-seeds: tests/data/bvh/*.bvh tests/data/bad-bvh/*.bvh
 /*
- * fuzz_bvh.c - libFuzzer harness for the BVH reader (bvh.h).
- *
- *   clang -g -O1 -fsanitize=fuzzer,address,undefined -Iinclude -D_POSIX_C_SOURCE=200809L \
- *       tests/fuzz/fuzz_bvh.c src/[a-z]*.c -lyaml -lm -pthread -o fuzz_bvh
- *   ./fuzz_bvh -max_len=8192 tests/data/bvh tests/data/bad-bvh
+ * fuzz_bvh.c - libFuzzer harness for the BVH reader (bvh.h); built and run
+ * with the others by `make fuzz` (tests/fuzz/fuzz.h).
  *
  * Whatever the bytes, the reader returns AMCIK_OK or AMCIK_E_DATA with a
  * line and column (never a crash, a leak or undefined behaviour: the
