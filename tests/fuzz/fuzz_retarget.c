@@ -56,7 +56,7 @@ static void run(const amcik_script *sc, const amcik_skeleton *dst)
         fuzz_check_failure(rc, &err);
         return;
     }
-    amcik_solve_options so = {1, NULL, NULL, NULL};
+    amcik_solve_options so = {.threads = 1};
     if (sc->n_constraints > 2) {
         amcik_retarget_release(&rt);
         return;

@@ -51,7 +51,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if ((rc = amcik_script_check_motion(&sc, &clip, &err)) == AMCIK_OK &&
         (rc = amcik_plan_from_script(&plan, &sk, &sc, &clip, &err)) == AMCIK_OK &&
         sc.n_constraints <= FUZZ_SOLVE_MAX) {
-        amcik_solve_options so = {1, NULL, NULL, NULL};
+        amcik_solve_options so = {.threads = 1};
         rc = amcik_solve_run(&sk, &plan, &clip, &out, &so, &rep, &err);
         if (rc == AMCIK_OK) {
             fuzz_buf w;
