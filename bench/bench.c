@@ -1,7 +1,7 @@
 /*
  * bench.c - the benchmark program behind `make bench`: prints the figures the
  * issues ask for (parse/FK/write speed and memory, SVD, IK, solve).  Not a
- * test: nothing here passes or fails.  `amcik-bench [io|svd|ik|solve]...`
+ * test: nothing here passes or fails.  `amcik-bench [io|svd|ik|solve|retarget|bvh|matrix]...`
  * runs only the named parts.
  */
 #include "bench.h"
@@ -52,7 +52,7 @@ int main(int argc, char **argv)
     static const struct { const char *name; void (*run)(void); } parts[] = {
         {"io", amcik_bench_io}, {"svd", amcik_bench_svd}, {"ik", amcik_bench_ik},
         {"solve", amcik_bench_solve}, {"retarget", amcik_bench_retarget},
-        {"bvh", amcik_bench_bvh},
+        {"bvh", amcik_bench_bvh}, {"matrix", amcik_bench_matrix},
     };
     const int n = (int)(sizeof parts / sizeof parts[0]);
     setvbuf(stdout, NULL, _IOLBF, 0);

@@ -23,7 +23,8 @@ void amcik_bench_io(void);      /* AMC parse, FK, AMC write, peak RSS */
 void amcik_bench_svd(void);     /* SVD per shape */
 void amcik_bench_ik(void);      /* IK tasks (a) and (b) */
 void amcik_bench_solve(void);   /* amcik solve throughput and memory */
-void amcik_bench_retarget(void);
-void amcik_bench_bvh(void);     /* BVH parse and write beside AMC's */   /* a retarget against a solve of as many effectors */
+void amcik_bench_retarget(void);  /* a retarget against a solve of as many effectors */
+void amcik_bench_matrix(void);    /* every real clip onto every other real skeleton */
+void amcik_bench_bvh(void);     /* BVH parse and write beside AMC's */
 
 #endif

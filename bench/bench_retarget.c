@@ -172,3 +172,141 @@ void amcik_bench_retarget(void)
                  dst, real ? 1.0 : 0.8);
     }
 }
+
+/* ---- The matrix of the hard-frames issue ----------------------------------
+ * Every real clip onto every other real skeleton: the retarget against the
+ * 8-effector script on the source clip (one_clip's "script"), medians of
+ * MATRIX_RUNS runs on one thread, with the retarget's figures.  Only pairs
+ * whose "clip:skeleton" contains $AMCIK_BENCH_MATRIX run when it is set
+ * (e.g. "acrobatics:md"), so one pair can be run under callgrind. */
+
+#define MATRIX_RUNS 3
+
+typedef struct subject {
+    const char *dir, *asf, *clips[8];
+} subject;
+
+static const subject subjects[] = {
+    {"subject-a", "skeleton.asf",
+     {"walk", "running", "jump", "shoot", "gymnastics", "acrobatics", "IK", NULL}},
+    {"subject-131", "131.asf", {"131_01", "131_02", "131_03", "131_04", NULL}},
+    {"subject-md", "md.asf", {"md_walk", "md_03", NULL}},
+    {"subject-walk", "walk.asf", {"walk_03", NULL}},
+};
+
+/* One pair: the ratio of the medians, or 0 when something failed. */
+static double matrix_pair(const amcik_skeleton *a, const amcik_motion *m, const amcik_skeleton *b,
+                          const amcik_script *sc, amcik_retarget_metrics *keep, long *unreach)
+{
+    amcik_script empty;
+    amcik_script_init(&empty);
+    amcik_solve_options so = {.threads = 1};
+    amcik_error err;
+    double t_rt[MATRIX_RUNS], t_sc[MATRIX_RUNS];
+    for (int r = 0; r < MATRIX_RUNS; r++) {
+        amcik_retargeting rt;
+        amcik_motion out;
+        amcik_solve_report rep;
+        amcik_retarget_metrics mm;
+        double t0 = bench_now();
+        if (amcik_retarget_prepare(&rt, a, m, b, &empty, NULL, &err) != AMCIK_OK ||
+            amcik_retarget_solve(&rt, &so, &out, &rep, &err) != AMCIK_OK ||
+            amcik_retarget_evaluate(&rt, &out, &rep, &mm, &err) != AMCIK_OK) {
+            printf("  retarget failed: %s\n", err.msg);
+            return 0;
+        }
+        t_rt[r] = bench_now() - t0;
+        if (r == 0) {
+            *keep = mm;
+            *unreach = 0;
+            for (long i = 0; i < rep.n_rows; i++)
+                *unreach += rep.rows[i].eff < rt.eff_floor && rep.rows[i].status == AMCIK_IK_UNREACHABLE;
+        } else {
+            amcik_retarget_metrics_release(&mm);
+        }
+        amcik_solve_report_release(&rep);
+        amcik_motion_release(&out);
+        amcik_retarget_release(&rt);
+        amcik_plan plan;
+        t0 = bench_now();
+        if (amcik_plan_from_script(&plan, a, sc, m, &err) != AMCIK_OK ||
+            amcik_solve_run(a, &plan, m, &out, &so, &rep, &err) != AMCIK_OK) {
+            printf("  solve failed: %s\n", err.msg);
+            return 0;
+        }
+        t_sc[r] = bench_now() - t0;
+        amcik_plan_release(&plan);
+        amcik_solve_report_release(&rep);
+        amcik_motion_release(&out);
+    }
+    return bench_median(t_rt, MATRIX_RUNS) / bench_median(t_sc, MATRIX_RUNS);
+}
+
+void amcik_bench_matrix(void)
+{
+    const char *only = getenv("AMCIK_BENCH_MATRIX");
+    char path[512];
+    const int n_sub = (int)(sizeof subjects / sizeof subjects[0]);
+    if (!strstr(bench_data("subject-a/skeleton.asf", "sample.asf", path, sizeof path), "shared")) {
+        printf("== retarget matrix: skipped, ../shared/mocap is absent\n");
+        return;
+    }
+    printf("== retarget matrix, one thread: within 1e-3 (lowest over the follow and pin "
+           "effectors), rows marked unreachable, extra jump, cost against the 8-effector script\n");
+    printf("  %-12s %-13s %6s %9s %7s %8s %6s\n", "clip", "onto", "frames", "within%", "unreach",
+           "jump", "cost");
+    double worst_ratio = 0, worst_jump = 0;
+    for (int s = 0; s < n_sub; s++) {
+        amcik_skeleton a;
+        amcik_error err;
+        snprintf(path, sizeof path, "../shared/mocap/cmu/%s/%s", subjects[s].dir, subjects[s].asf);
+        if (amcik_asf_load(&a, path, NULL, NULL, &err) != AMCIK_OK) {
+            printf("  cannot load %s: %s\n", path, err.msg);
+            return;
+        }
+        for (int c = 0; subjects[s].clips[c]; c++) {
+            amcik_motion m;
+            char text[8192];
+            amcik_script sc;
+            snprintf(path, sizeof path, "../shared/mocap/cmu/%s/%s.amc", subjects[s].dir,
+                     subjects[s].clips[c]);
+            int loaded = amcik_amc_load(&m, &a, path, &err) == AMCIK_OK;
+            if (!loaded || script_for(&a, &m, text, sizeof text) != 0 ||
+                amcik_script_parse(&sc, text, strlen(text), "bench.yaml", &a, &err) != AMCIK_OK) {
+                printf("  cannot set up %s: %s\n", path, err.msg);
+                if (loaded)
+                    amcik_motion_release(&m);
+                continue;
+            }
+            for (int t = 0; t < n_sub; t++) {
+                char name[128];
+                snprintf(name, sizeof name, "%s:%s", subjects[s].clips[c], subjects[t].asf);
+                if (t == s || (only && *only && !strstr(name, only)))
+                    continue;
+                amcik_skeleton b;
+                snprintf(path, sizeof path, "../shared/mocap/cmu/%s/%s", subjects[t].dir,
+                         subjects[t].asf);
+                if (amcik_asf_load(&b, path, NULL, NULL, &err) != AMCIK_OK) {
+                    printf("  cannot load %s: %s\n", path, err.msg);
+                    continue;
+                }
+                amcik_retarget_metrics mm;
+                long unreach = 0;
+                double ratio = matrix_pair(&a, &m, &b, &sc, &mm, &unreach);
+                if (ratio > 0) {
+                    printf("  %-12s %-13s %6ld %8.2f%% %7ld %7.2f° %5.2fx\n", subjects[s].clips[c],
+                           subjects[t].asf, m.n_frames, 100 * mm.within_min, unreach,
+                           mm.max_extra_jump_deg, ratio);
+                    worst_ratio = ratio > worst_ratio ? ratio : worst_ratio;
+                    worst_jump = mm.max_extra_jump_deg > worst_jump ? mm.max_extra_jump_deg : worst_jump;
+                    amcik_retarget_metrics_release(&mm);
+                }
+                amcik_skeleton_release(&b);
+            }
+            amcik_script_release(&sc);
+            amcik_motion_release(&m);
+        }
+        amcik_skeleton_release(&a);
+    }
+    printf("  worst: extra jump %.2f deg, cost %.2fx (floor: 5 deg, 2x)\n", worst_jump, worst_ratio);
+}

@@ -13,17 +13,42 @@
  *   1. the active set: a variable at a bound whose gradient pushes it outward
  *      is held and left out of the solve (the clamping loop of Baerlocher &
  *      Boulic); any other variable is free;
- *   2. dx = lsq(J_free, e) by the chosen method (svd.c: truncated
- *      pseudo-inverse, damped least squares, or Buss & Kim's selectively damped
- *      least squares); a variable the step would carry past a bound is moved
- *      to the bound, held, and the rest re-solved for the error that remains
+ *   2. column weights: free variable j's column is scaled by s_j =
+ *      sqrt(w_j * phi_j), w_j = 1 - stiffness (amcik_ik_set_weights) and
+ *      phi_j the soft limit: 1 away from the bound the gradient pushes the
+ *      variable toward, falling smoothly (smoothstep) to 0 over the last
+ *      SOFT_LIMIT_MARGIN of its allowed interval.  So a joint nearing its
+ *      bound gives its share of the correction to the others continuously,
+ *      as Chan & Dubey's weighted least-norm scheme does, rather than all
+ *      at once when the active set switches it off;
+ *   3. dx = S lsq(J_free S, e), the weighted least-norm step, by the
+ *      chosen method (svd.c: truncated pseudo-inverse, damped least
+ *      squares, or Buss & Kim's selectively damped least squares); a
+ *      variable the step would carry past a bound is moved to the bound,
+ *      held, and the rest re-solved for the error that remains
  *      (linearised), until no bound is crossed;
- *   3. the secondary objective: stay_close * (source - x), projected on the
- *      null space of J_free, is added, so redundant chains do not drift;
- *   4. backtracking: the step is halved until the weighted squared error
+ *   4. the secondary objective: stay_close times the pull toward the
+ *      source, weighted and projected on the null space of J_free S
+ *      (secondary()), is added, so that redundant chains do not drift;
+ *   5. backtracking: the step is halved until the weighted squared error
  *      decreases; an iteration that cannot decrease it ends the solve.
- * It stops at the tolerance (every active effector), at stagnation
- * (unreachable: the least-squares optimum), or at the iteration limit.
+ * It stops at the tolerance (every active effector, position and
+ * orientation each against its own), at stagnation (unreachable: the
+ * least-squares optimum), or at the iteration limit.
+ *
+ * Reach, before the iterations: a position target t at distance d from r,
+ * the start of the first moving bone on the effector's path (fixed: nothing
+ * above it moves; no root translation may move), is compared with the span
+ * L of the chain, the summed lengths of its rigid segments (from r to the
+ * next moving bone's start, and so on to the effector), which no pose can
+ * exceed.  Beyond REACH_KNEE * L the solve aims at r + d' (t - r) / d with
+ * d' = a + (b - a) (1 - exp(-(d - a) / (b - a))), a = REACH_KNEE * L and b =
+ * REACH_TOP * L: the goal is drawn in continuously (C1 in t) onto a sphere
+ * just inside the reach, so a target leaving the reach moves the solution
+ * smoothly.  Where that moves the goal by more than the tolerance the
+ * effector is beyond reach: its part is solved toward the goal in at most
+ * AMCIK_IK_REACH_ITERATIONS iterations and ends unreachable, whatever the
+ * iterations find; errors and statuses are always against the real target.
  *
  * Only the bones the effectors depend on are posed, and of those only the
  * ones below a variable are re-posed per evaluation.  Every buffer is sized
@@ -41,6 +66,9 @@
 #define STAGNATION_STEPS 4       /* crawling steps in a row that end the solve */
 #define OPTIMALITY_TOL 3e-3      /* relative gradient below which a crawl is at the optimum */
 #define PINV_RCOND 1e-9
+#define SOFT_LIMIT_MARGIN (10.0 * AMCIK_PI / 180.0)  /* radians; at most a quarter of the interval */
+#define REACH_KNEE 0.999         /* share of the chain's span up to which a target is left as it is */
+#define REACH_TOP 1.0            /* share of the span the goal of a far target approaches */
 #define SDLS_GAMMA_MAX (AMCIK_PI / 4.0)  /* Buss & Kim's suggested maximum joint change */
 
 const char *amcik_ik_status_name(amcik_ik_status s)
@@ -67,6 +95,7 @@ void amcik_ik_options_default(amcik_ik_options *o)
 {
     o->method = AMCIK_LSQ_SDLS;
     o->tolerance = 1e-4;
+    o->orientation_tolerance = 0.01 * AMCIK_PI / 180.0;
     o->max_iterations = 100;
     o->damping = 0.05;
     o->joint_limits = 1;
@@ -93,6 +122,8 @@ typedef struct ik_ws {
     double *lo, *hi;    /* n_var: allowed interval this frame */
     double *lo_f, *hi_f;/* n_var: the same in the motion's unit, to clamp after conversion */
     double *grad;       /* n_var */
+    double *scale;      /* n_var: column weights s_j of this iteration */
+    double *goal;       /* n_eff * 3: position goals (the targets, drawn in when beyond reach) */
     double *J;          /* m_max x n_var, column-major, ld m_max */
     double *Jf;         /* m_max x n_var, the free columns compacted */
     double *e, *e2;     /* m_max: weighted error; the error left for the free ones */
@@ -127,6 +158,8 @@ static size_t ws_layout(const amcik_ik_problem *p, ik_ws *w, double *base)
     TAKE(w->lo_f, n);
     TAKE(w->hi_f, n);
     TAKE(w->grad, n);
+    TAKE(w->scale, n);
+    TAKE(w->goal, 3 * (size_t)(p->n_eff > 0 ? p->n_eff : 1));
     TAKE(w->J, (size_t)m * n);
     TAKE(w->Jf, (size_t)m * n);
     TAKE(w->e, m);
@@ -283,6 +316,7 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
     p->var_kind = calloc((size_t)(n_var > 0 ? n_var : 1), 1);
     p->lo = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->lo);
     p->hi = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->hi);
+    p->var_weight = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->var_weight);
     p->axes = calloc((size_t)(n_var > 0 ? n_var : 1) * 3, sizeof *p->axes);
     p->affects = calloc((size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_var > 0 ? n_var : 1), 1);
     p->var_on = malloc((size_t)(n_var > 0 ? n_var : 1));
@@ -304,7 +338,10 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
     p->result.eff_error_before = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
     p->result.eff_error_after = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
     p->result.eff_rot_error_after = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
+    p->result.eff_rot_error_before = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof(double));
+    p->result.eff_beyond = calloc((size_t)(n_eff > 0 ? n_eff : 1), 1);
     if (!p->eff || !p->var_chan || !p->var_bone || !p->var_kind || !p->lo || !p->hi || !p->axes ||
+        !p->var_weight || !p->result.eff_rot_error_before || !p->result.eff_beyond ||
         !p->affects || !p->var_on || !p->flags || !p->idx || !p->bone_var0 ||
         !p->rel || !p->comp_eff0 || !p->comp_var0 || !p->comp_dyn0 ||
         !p->comp_eff || !p->comp_var || !p->comp_dyn || !p->all_eff || !p->all_var ||
@@ -327,6 +364,7 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
             double f = is_rot(kind) ? unit : 1.0;
             p->lo[j] = sk->bones[b].limits[k][0] * f;
             p->hi[j] = sk->bones[b].limits[k][1] * f;
+            p->var_weight[j] = 1.0;
             j++;
         }
     }
@@ -360,6 +398,7 @@ void amcik_ik_problem_release(amcik_ik_problem *p)
     free(p->var_kind);
     free(p->lo);
     free(p->hi);
+    free(p->var_weight);
     free(p->axes);
     free(p->affects);
     free(p->var_on);
@@ -381,8 +420,16 @@ void amcik_ik_problem_release(amcik_ik_problem *p)
     free(p->result.eff_error_before);
     free(p->result.eff_error_after);
     free(p->result.eff_rot_error_after);
+    free(p->result.eff_rot_error_before);
+    free(p->result.eff_beyond);
     amcik_pose_release(&p->pose);
     memset(p, 0, sizeof *p);
+}
+
+void amcik_ik_set_weights(amcik_ik_problem *p, const double *weight)
+{
+    for (int j = 0; j < p->n_var; j++)
+        p->var_weight[j] = weight[p->var_chan[j]];
 }
 
 /* Writes the variables of a component into the channel vector (file units). */
@@ -426,8 +473,8 @@ static void effector_point(const amcik_ik_problem *p, int i, double pos[3])
 /* Weighted error vector of the component's active effectors at the current
  * pose and its squared norm; per-effector errors into pos_err/rot_err when
  * given. */
-static double error_vector(const amcik_ik_problem *p, const ik_comp *cp, double *e, double *pos_err,
-                           double *rot_err)
+static double error_vector(const amcik_ik_problem *p, const ik_comp *cp, const double *goal,
+                           double *e, double *pos_err, double *rot_err)
 {
     double sum = 0;
     int row = 0;
@@ -439,7 +486,7 @@ static double error_vector(const amcik_ik_problem *p, const ik_comp *cp, double 
         double sw = sqrt(ef->weight), pos[3], d2 = 0;
         effector_point(p, i, pos);
         for (int c = 0; c < 3; c++) {
-            double d = ef->target[c] - pos[c];
+            double d = goal[3 * i + c] - pos[c];
             e[row++] = sw * d;
             d2 += d * d;
         }
@@ -508,15 +555,16 @@ static double evaluate(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, const d
 {
     put_vars(p, cp, w, x, w->cur);
     pose_bones(p, cp->dyn, cp->n_dyn, w->cur);
-    return error_vector(p, cp, w->e, pos_err, rot_err);
+    return error_vector(p, cp, w->goal, w->e, pos_err, rot_err);
 }
 
 static int converged(const amcik_ik_problem *p, const ik_comp *cp, const double *pos_err,
-                     const double *rot_err, double tol)
+                     const double *rot_err, const amcik_ik_options *o)
 {
     for (int k = 0; k < cp->n_eff; k++) {
         int i = cp->eff[k];
-        if (p->eff[i].active && (pos_err[i] > tol || (p->eff[i].orientation && rot_err[i] > tol)))
+        if (p->eff[i].active && (pos_err[i] > o->tolerance ||
+                                 (p->eff[i].orientation && rot_err[i] > o->orientation_tolerance)))
             return 0;
     }
     return 1;
@@ -531,13 +579,18 @@ static void lsq_params(const amcik_ik_options *o, amcik_lsq_params *lp)
     lp->block_rows = 3;
 }
 
-/* Solves the free columns of J for rhs into dfree; returns the numerical
- * rank of J_free (singular values above the relative threshold). */
-static int solve_free(ik_ws *w, int m, int nf, const double *rhs, const amcik_lsq_params *lp)
+/* Solves the free columns of J, each scaled by its weight, for rhs into
+ * dfree (in the scaled coordinates); returns the numerical rank of the
+ * scaled J_free (singular values above the relative threshold). */
+static int solve_free(const ik_comp *cp, ik_ws *w, int m, int nf, const double *rhs,
+                      const amcik_lsq_params *lp)
 {
-    for (int k = 0; k < nf; k++)
-        memcpy(w->Jf + (size_t)k * m, w->J + (size_t)w->free_idx[k] * w->m_max,
-               (size_t)m * sizeof(double));
+    for (int k = 0; k < nf; k++) {
+        const double *col = w->J + (size_t)w->free_idx[k] * w->m_max;
+        double *dst = w->Jf + (size_t)k * m, sc = w->scale[cp->var[w->free_idx[k]]];
+        for (int r = 0; r < m; r++)
+            dst[r] = col[r] * sc;
+    }
     if (amcik_svd(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, w->svd_work) != AMCIK_SVD_OK) {
         memset(w->dfree, 0, (size_t)nf * sizeof(double));
         return 0;
@@ -559,14 +612,24 @@ static int list_free(const ik_comp *cp, ik_ws *w)
     return nf;
 }
 
-/* z = c (x_src - x) on the free variables minus its part in the row space of
- * J_free (the first `rank` right singular vectors), added to the step. */
-static void null_space_pull(const ik_comp *cp, ik_ws *w, int rank, double gain)
+static double clamp(double v, double lo, double hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+/* The secondary objective (the top of the file, 4): q = stay_close times
+ * the pull toward the source, on the free variables, taken as S P S q with
+ * P the projector on the null space of the scaled J_free (the first `rank`
+ * right singular vectors span its row space), and added to the step.
+ * J S P = 0, so the step's effect on the effectors is unchanged to first
+ * order; |S P S q| <= |q|, and it descends |x - source|^2, slower for stiff
+ * joints and those near a bound. */
+static void secondary(const ik_comp *cp, ik_ws *w, int rank, const amcik_ik_options *o)
 {
     int nf = list_free(cp, w);
     for (int k = 0; k < nf; k++) {
         int j = cp->var[w->free_idx[k]];
-        w->z[k] = gain * (w->x_src[j] - w->x[j]);
+        w->z[k] = w->scale[j] * o->stay_close * (w->x_src[j] - w->x[j]);
     }
     for (int c = 0; c < rank; c++) {
         const double *v = w->V + (size_t)c * nf;
@@ -576,12 +639,14 @@ static void null_space_pull(const ik_comp *cp, ik_ws *w, int rank, double gain)
         for (int k = 0; k < nf; k++)
             w->z[k] -= dot * v[k];
     }
-    for (int k = 0; k < nf; k++)
-        w->dx[cp->var[w->free_idx[k]]] += w->z[k];
+    for (int k = 0; k < nf; k++) {
+        int j = cp->var[w->free_idx[k]];
+        w->dx[j] += w->scale[j] * w->z[k];
+    }
 }
 
-/* The step of one iteration into w->dx, with the clamping loop.  Returns
- * the rank of the last free Jacobian. */
+/* The step of one iteration into w->dx (the top of the file, 3 and 4),
+ * with the clamping loop.  Returns the rank of the last free Jacobian. */
 static int compute_step(const ik_comp *cp, ik_ws *w, int m, const amcik_ik_options *o)
 {
     amcik_lsq_params lp;
@@ -597,11 +662,11 @@ static int compute_step(const ik_comp *cp, ik_ws *w, int m, const amcik_ik_optio
         int nf = list_free(cp, w);
         if (nf == 0)
             return rank;
-        rank = solve_free(w, m, nf, w->e2, &lp);
+        rank = solve_free(cp, w, m, nf, w->e2, &lp);
         int crossed = 0;
         for (int k = 0; k < nf; k++) {
             int j = cp->var[w->free_idx[k]];
-            double to = w->x[j] + w->dfree[k];
+            double to = w->x[j] + w->scale[j] * w->dfree[k];
             if (!o->joint_limits || (to >= w->lo[j] && to <= w->hi[j]))
                 continue;
             /* Move j to its bound, take that move out of the error left. */
@@ -616,17 +681,24 @@ static int compute_step(const ik_comp *cp, ik_ws *w, int m, const amcik_ik_optio
         }
         if (!crossed) {
             for (int k = 0; k < nf; k++)
-                w->dx[cp->var[w->free_idx[k]]] = w->dfree[k];
+                w->dx[cp->var[w->free_idx[k]]] = w->scale[cp->var[w->free_idx[k]]] * w->dfree[k];
             break;
         }
     }
     if (o->stay_close > 0 && rank > 0)
-        null_space_pull(cp, w, rank, o->stay_close);
+        secondary(cp, w, rank, o);
     return rank;
 }
 
+static double smoothstep(double x)
+{
+    x = x < 0 ? 0 : (x > 1 ? 1 : x);
+    return x * x * (3 - 2 * x);
+}
+
 /* A variable at a bound whose descent direction points outward is held;
- * a disabled one always is.  Records the gradient J^T e on the way. */
+ * a disabled one always is.  Records the gradient J^T e on the way, and
+ * the column weights (the top of the file, 2). */
 static void update_held(const amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, int m,
                         const amcik_ik_options *o)
 {
@@ -641,6 +713,14 @@ static void update_held(const amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, 
         if (!w->held[j] && o->joint_limits &&
             ((w->x[j] <= w->lo[j] && g < 0) || (w->x[j] >= w->hi[j] && g > 0)))
             w->held[j] = 1;
+        double weight = p->var_weight[j], width = w->hi[j] - w->lo[j];
+        if (o->joint_limits && isfinite(width) && !getenv("NOSOFT")) {
+            double margin = fmin(is_rot(p->var_kind[j]) ? SOFT_LIMIT_MARGIN : 0.1 * width, 0.25 * width);
+            double room = g >= 0 ? w->hi[j] - w->x[j] : w->x[j] - w->lo[j];
+            if (margin > 0 && room < margin)
+                weight *= smoothstep(room / margin);
+        }
+        w->scale[j] = sqrt(weight);
     }
 }
 
@@ -650,13 +730,57 @@ static void trial_point(const ik_comp *cp, ik_ws *w, double alpha, const amcik_i
     for (int k = 0; k < cp->n_var; k++) {
         int j = cp->var[k];
         double t = w->x[j] + alpha * w->dx[j];
-        if (o->joint_limits) {
-            if (t < w->lo[j])
-                t = w->lo[j];
-            if (t > w->hi[j])
-                t = w->hi[j];
+        w->trial[j] = o->joint_limits ? clamp(t, w->lo[j], w->hi[j]) : t;
+    }
+}
+
+static double distance3(const double *a, const double *b)
+{
+    double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+/* The position goals of the frame (the top of the file, Reach), at the
+ * pose just set up: every bone's start and the effectors' rigid segments
+ * are those of any pose. */
+static void reach_setup(amcik_ik_problem *p, ik_ws *w, const amcik_ik_options *o)
+{
+    const amcik_skeleton *sk = p->sk;
+    for (int i = 0; i < p->n_eff; i++) {
+        const amcik_ik_effector *ef = &p->eff[i];
+        double *goal = w->goal + 3 * i;
+        memcpy(goal, ef->target, 3 * sizeof *goal);
+        p->result.eff_beyond[i] = 0;
+        if (!ef->active)
+            continue;
+        double prev[3], span = 0;
+        int top = -1, translates = 0;
+        effector_point(p, i, prev);
+        for (int b = ef->bone; b >= 0 && !translates; b = sk->bones[b].parent) {
+            int moving = 0;
+            for (int j = p->bone_var0[b]; j < p->bone_var0[b + 1]; j++)
+                if (p->var_on[j]) {
+                    moving = 1;
+                    translates |= !is_rot(p->var_kind[j]);
+                }
+            if (!moving)
+                continue;
+            const double *r = p->pose.start + 3 * b;
+            span += distance3(prev, r);
+            memcpy(prev, r, sizeof prev);
+            top = b;
         }
-        w->trial[j] = t;
+        if (top < 0 || translates || !(span > 0))
+            continue;
+        double d = distance3(ef->target, prev), a = REACH_KNEE * span, b = REACH_TOP * span;
+        if (!(d > a) || getenv("NOREACH"))
+            continue;
+        double in = a + (b - a) * (1 - exp(-(d - a) / (b - a)));
+        if (d - in <= o->tolerance)
+            continue;
+        for (int c = 0; c < 3; c++)
+            goal[c] = prev[c] + (ef->target[c] - prev[c]) * (in / d);
+        p->result.eff_beyond[i] = 1;
     }
 }
 
@@ -672,36 +796,38 @@ static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const 
         if (v > hi)
             hi = v;
         int rot = is_rot(p->var_kind[j]);
-        w->x_src[j] = w->x[j] = w->trial[j] = rot ? v * p->angle_scale : v;
-        w->lo[j] = o->joint_limits ? (rot ? lo * p->angle_scale : lo) : -HUGE_VAL;
-        w->hi[j] = o->joint_limits ? (rot ? hi * p->angle_scale : hi) : HUGE_VAL;
+        double to_x = rot ? p->angle_scale : 1.0;
+        w->x_src[j] = w->x[j] = w->trial[j] = v * to_x;
+        w->lo[j] = o->joint_limits ? lo * to_x : -HUGE_VAL;
+        w->hi[j] = o->joint_limits ? hi * to_x : HUGE_VAL;
         w->lo_f[j] = o->joint_limits ? lo : -HUGE_VAL;
         w->hi_f[j] = o->joint_limits ? hi : HUGE_VAL;
         if (!p->var_on[j]) {
             w->lo[j] = w->hi[j] = w->x[j];
             w->lo_f[j] = w->hi_f[j] = v;
         } else if (start) {
-            double s = start[p->var_chan[j]];
-            s = s < w->lo_f[j] ? w->lo_f[j] : (s > w->hi_f[j] ? w->hi_f[j] : s);
+            double s = clamp(start[p->var_chan[j]], w->lo_f[j], w->hi_f[j]);
             w->cur[p->var_chan[j]] = s;
-            w->x[j] = w->trial[j] = rot ? s * p->angle_scale : s;
+            w->x[j] = w->trial[j] = s * to_x;
         }
         w->held[j] = 0;
     }
     pose_bones(p, p->rel, p->n_rel, w->cur);
+    reach_setup(p, w, o);
 }
 
 /* How far from a least-squares optimum the free variables are: the
- * gradient J_free^T e relative to |J_free| |e|, 0 at a stationary point.  Near
- * a target out of reach the error is orthogonal to everything the chain can
- * still do, and this falls to 0 while the error stays. */
+ * weighted gradient S J_free^T e relative to |J_free S| |e|, 0 at a
+ * stationary point.  Near a target out of reach the error is orthogonal
+ * to everything the chain can still do, and this falls to 0 while the
+ * error stays. */
 static double optimality(const ik_comp *cp, ik_ws *w, int m, int rank)
 {
     double g2 = 0, e2 = 0;
     for (int k = 0; k < cp->n_var; k++) {
         int j = cp->var[k];
         if (!w->held[j])
-            g2 += w->grad[j] * w->grad[j];
+            g2 += w->grad[j] * w->grad[j] * w->scale[j] * w->scale[j];
     }
     for (int r = 0; r < m; r++)
         e2 += w->e[r] * w->e[r];
@@ -710,23 +836,46 @@ static double optimality(const ik_comp *cp, ik_ws *w, int m, int rank)
     return sqrt(g2 / e2) / w->s[0];
 }
 
+/* Errors against the real targets of the effectors whose goal was drawn
+ * in, at the pose of the component just evaluated. */
+static void beyond_errors(amcik_ik_problem *p, const ik_comp *cp, double *pos_err)
+{
+    for (int k = 0; k < cp->n_eff; k++) {
+        int i = cp->eff[k];
+        if (!p->result.eff_beyond[i])
+            continue;
+        double pos[3];
+        effector_point(p, i, pos);
+        pos_err[i] = distance3(p->eff[i].target, pos);
+    }
+}
+
 /* Iterates one component to its end; fills the per-effector results. */
 static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
                             const amcik_ik_options *o)
 {
     amcik_ik_result *r = &p->result;
-    double E = error_vector(p, cp, w->e, r->eff_error_before, r->eff_rot_error_after);
-    for (int k = 0; k < cp->n_eff; k++)
-        r->eff_error_after[cp->eff[k]] = r->eff_error_before[cp->eff[k]];
+    double E = error_vector(p, cp, w->goal, w->e, r->eff_error_before, r->eff_rot_error_before);
+    int beyond = 0, max_iterations = o->max_iterations;
+    for (int k = 0; k < cp->n_eff; k++) {
+        int i = cp->eff[k];
+        r->eff_error_after[i] = r->eff_error_before[i];
+        r->eff_rot_error_after[i] = r->eff_rot_error_before[i];
+        beyond |= p->eff[i].active && r->eff_beyond[i];
+    }
+    if (beyond)
+        beyond_errors(p, cp, r->eff_error_before);
+    if (beyond && max_iterations > AMCIK_IK_REACH_ITERATIONS)
+        max_iterations = AMCIK_IK_REACH_ITERATIONS;
     int iterations = 0, slow = 0;
     amcik_ik_status status;
     double alpha0 = 1.0;
     for (;;) {
-        if (converged(p, cp, r->eff_error_after, r->eff_rot_error_after, o->tolerance)) {
+        if (converged(p, cp, r->eff_error_after, r->eff_rot_error_after, o)) {
             status = AMCIK_IK_CONVERGED;
             break;
         }
-        if (iterations >= o->max_iterations) {
+        if (iterations >= max_iterations) {
             status = AMCIK_IK_MAX_ITERATIONS;
             break;
         }
@@ -755,7 +904,7 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
         alpha0 = alpha * 2 < 1 ? alpha * 2 : 1;
         for (int k = 0; k < cp->n_var; k++)
             w->x[cp->var[k]] = w->trial[cp->var[k]];
-        E_new = error_vector(p, cp, w->e, r->eff_error_after, r->eff_rot_error_after);
+        E_new = error_vector(p, cp, w->goal, w->e, r->eff_error_after, r->eff_rot_error_after);
         /* Stagnation: the error norm falling by less than STAGNATION_REL a
          * step, several steps running, at a near-stationary point, is the
          * slow crawl toward a pose that cannot reach (the least-squares
@@ -765,11 +914,17 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
                    ? slow + 1
                    : 0;
         E = E_new;
-        if (slow >= STAGNATION_STEPS &&
-            !converged(p, cp, r->eff_error_after, r->eff_rot_error_after, o->tolerance)) {
+        if (slow >= STAGNATION_STEPS && !converged(p, cp, r->eff_error_after, r->eff_rot_error_after, o)) {
             status = AMCIK_IK_UNREACHABLE;
             break;
         }
+    }
+    /* The pose of the component is that of x here (the last evaluation
+     * was of x, or of the accepted trial that became x). */
+    if (beyond) {
+        beyond_errors(p, cp, r->eff_error_after);
+        if (status != AMCIK_IK_SINGULAR)
+            status = AMCIK_IK_UNREACHABLE;
     }
     for (int k = 0; k < cp->n_eff; k++) {
         r->eff_status[cp->eff[k]] = status;
@@ -840,6 +995,7 @@ const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *sr
     size_t n = (size_t)p->n_eff;
     memset(r->eff_error_before, 0, n * sizeof(double));
     memset(r->eff_error_after, 0, n * sizeof(double));
+    memset(r->eff_rot_error_before, 0, n * sizeof(double));
     memset(r->eff_rot_error_after, 0, n * sizeof(double));
     memset(r->eff_iterations, 0, n * sizeof(int));
     for (size_t i = 0; i < n; i++)
@@ -850,8 +1006,9 @@ const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *sr
         int any = 0;
         for (int k = 0; k < cp.n_eff; k++)
             any |= p->eff[cp.eff[k]].active;
-        if (any)
-            solve_component(p, &cp, &w, o);
+        if (!any)
+            continue;
+        solve_component(p, &cp, &w, o);
     }
     finish_result(p, &w, out);
     return r;

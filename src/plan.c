@@ -27,7 +27,9 @@
  * since nothing switches.
  */
 #include "amcik/solve.h"
+#include "amcik/anatomy.h"
 #include "amcik/fk.h"
+#include "amcik/rot.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -38,6 +40,7 @@ void amcik_plan_init(amcik_plan *p)
 {
     memset(p, 0, sizeof *p);
     amcik_ik_options_default(&p->opts);
+    p->velocity_prior = AMCIK_VELOCITY_PRIOR_DEFAULT;
     p->coherence = AMCIK_COHERENCE_DEFAULT;
     p->coherence_passes = AMCIK_COHERENCE_PASSES_DEFAULT;
 }
@@ -51,6 +54,7 @@ void amcik_plan_release(amcik_plan *p)
     free(p->eff);
     free(p->t);
     free(p->root_mask);
+    free(p->weight);
     amcik_plan_init(p);
 }
 
@@ -60,7 +64,10 @@ int amcik_plan_alloc(amcik_plan *p, int n_eff, long n_frames, int n_channels, am
     p->eff = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof *p->eff);
     p->t = calloc((size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_frames > 0 ? n_frames : 1), sizeof *p->t);
     p->root_mask = calloc((size_t)(n_channels > 0 ? n_channels : 1), 1);
-    int ok = p->eff && p->t && p->root_mask;
+    p->weight = malloc((size_t)(n_channels > 0 ? n_channels : 1) * sizeof *p->weight);
+    int ok = p->eff && p->t && p->root_mask && p->weight;
+    for (int c = 0; ok && c < n_channels; c++)
+        p->weight[c] = 1.0;
     if (ok) {
         p->n_eff = n_eff;
         for (int i = 0; i < n_eff && ok; i++) {
@@ -222,12 +229,28 @@ void amcik_plan_set_solver(amcik_plan *p, const amcik_solver_opts *so)
                      : so->method == AMCIK_METHOD_DLS ? AMCIK_LSQ_DLS
                                                       : AMCIK_LSQ_SDLS;
     p->opts.tolerance = so->tolerance;
+    p->opts.orientation_tolerance = so->orientation_tolerance * (AMCIK_PI / 180.0);
     p->opts.max_iterations = so->max_iterations;
     p->opts.damping = so->damping;
     p->opts.joint_limits = so->joint_limits;
     p->opts.stay_close = so->stay_close;
+    p->velocity_prior = so->velocity_prior;
     p->coherence = so->coherence;
     p->coherence_passes = so->coherence_passes;
+}
+
+void amcik_plan_set_stiffness(amcik_plan *p, const amcik_solver_opts *so, const amcik_skeleton *sk,
+                              const int *bone_map)
+{
+    for (int b = 0; b < sk->n_bones; b++) {
+        double st = so->stiffness_anatomy ? amcik_role_stiffness(amcik_bone_role_of(sk->bones[b].name))
+                                          : so->stiffness_all;
+        for (int i = 0; i < so->n_stiffness; i++)
+            if ((bone_map ? bone_map[so->stiffness_bone[i]] : so->stiffness_bone[i]) == b)
+                st = so->stiffness_value[i];
+        for (int k = 0; k < sk->bones[b].n_dof; k++)
+            p->weight[sk->bones[b].chan_offset + k] = 1.0 - st;
+    }
 }
 
 int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
@@ -309,6 +332,7 @@ int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_
     if (rc)
         return rc;
     amcik_plan_set_solver(p, &sc->solver);
+    amcik_plan_set_stiffness(p, &sc->solver, sk, NULL);
     rc = amcik_plan_add_script(p, 0, sk, sc, NULL, src, err);
     if (rc == AMCIK_OK)
         amcik_plan_floor_targets(p);

@@ -110,6 +110,7 @@ void amcik_retarget_release(amcik_retargeting *rt)
         return;
     free(rt->bone_map);
     free(rt->follow);
+    free(rt->follow_scale);
     free(rt->feet_src);
     free(rt->feet_dst);
     free(rt->floor);
@@ -757,6 +758,8 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
     amcik_plan *p1 = &rt->plan1, *p2 = &rt->plan;
     amcik_plan_set_solver(p1, &sc->solver);
     amcik_plan_set_solver(p2, &sc->solver);
+    amcik_plan_set_stiffness(p1, &sc->solver, ds, rt->bone_map);
+    amcik_plan_set_stiffness(p2, &sc->solver, ds, rt->bone_map);
     rt->eff_follow = 0;
     rt->eff_pin = nf;
     rt->eff_floor = nf + nt;
@@ -776,7 +779,7 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
         rt->frames_pass2 += pinned;
         for (int i = 0; i < nf; i++) {
             size_t s = (size_t)f * ne + rt->eff_follow + i;
-            scaled(rt, fol_pos + 3 * ((size_t)f * nf + i), p1->t[s].pos);
+            memcpy(p1->t[s].pos, fol_pos + 3 * ((size_t)f * nf + i), 3 * sizeof(double));
             p1->t[s].active = 1;
             p2->t[s] = p1->t[s];
             /* A follow effector gives way on its limb while the foot is pinned. */
@@ -819,6 +822,47 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
 }
 
 /* ---- Preparing ------------------------------------------------------------- */
+
+/* The summed lengths of the bones from base down to b. */
+static double limb_length(const amcik_skeleton *sk, int base, int b)
+{
+    double len = 0;
+    for (; b > 0; b = sk->bones[b].parent) {
+        len += sk->bones[b].length;
+        if (b == base)
+            break;
+    }
+    return len;
+}
+
+/* The follow targets in rel (n_frames * n_follow * 3), in place: each
+ * effector's vector from its limb's base in the source, scaled by the
+ * ratio of the limb lengths and set at the limb's base in the naive copy
+ * (the file header), or, for a follow bone without a moving limb above
+ * it, the source point scaled as the root is. */
+static int follow_targets(amcik_retargeting *rt, const int *base_dst, double *rel, amcik_error *err)
+{
+    amcik_pose pose;
+    int nf = rt->n_follow;
+    if (amcik_pose_init(&pose, rt->dst_sk, err) != AMCIK_OK)
+        return AMCIK_E_NOMEM;
+    double ang = amcik_motion_angle_scale(&rt->naive);
+    for (long f = 0; f < rt->naive.n_frames; f++) {
+        amcik_fk(rt->dst_sk, amcik_motion_frame(&rt->naive, f), ang, &pose);
+        for (int i = 0; i < nf; i++) {
+            double *q = rel + 3 * ((size_t)f * nf + i), t[3];
+            double k = rt->follow_scale[i];
+            if (k > 0)
+                for (int d = 0; d < 3; d++)
+                    t[d] = pose.start[3 * base_dst[i] + d] + k * q[d];
+            else
+                scaled(rt, q, t);
+            memcpy(q, t, sizeof t);
+        }
+    }
+    amcik_pose_release(&pose);
+    return AMCIK_OK;
+}
 
 static int pick_bones(const amcik_skeleton *sk, int present, const int *given, int n_given,
                       const char *const *names, int n_names, int **out, int *n_out)
@@ -868,7 +912,7 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     double *fol_pos = NULL, *feet_pos = NULL;
     char *header = NULL;
     amcik_pose pose = {0};
-    int rc = AMCIK_OK, *follow_src = NULL;
+    int rc = AMCIK_OK, *follow_src = NULL, *base_src = NULL, *base_dst = NULL;
     rt->bone_map = malloc((size_t)src_sk->n_bones * sizeof *rt->bone_map);
     if (!rt->bone_map) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
@@ -886,13 +930,17 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     }
     int nf = rt->n_follow, nt = rt->n_feet;
     rt->follow = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *rt->follow);
+    rt->follow_scale = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *rt->follow_scale);
+    base_src = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *base_src);
+    base_dst = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *base_dst);
     rt->feet_dst = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *rt->feet_dst);
     rt->floor = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *rt->floor);
     size_t n1 = (size_t)(n > 0 ? n : 1);
     fol_pos = malloc(n1 * (size_t)(nf > 0 ? nf : 1) * 3 * sizeof *fol_pos);
     feet_pos = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * 3 * sizeof *feet_pos);
     header = malloc(4096);
-    if (!rt->follow || !rt->feet_dst || !rt->floor || !fol_pos || !feet_pos || !header) {
+    if (!rt->follow || !rt->follow_scale || !base_src || !base_dst || !rt->feet_dst || !rt->floor ||
+        !fol_pos || !feet_pos || !header) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -923,10 +971,22 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     if ((rc = amcik_pose_init(&pose, src_sk, err)))
         goto done;
     double ang = amcik_motion_angle_scale(src);
+    for (int i = 0; i < nf; i++) {
+        int bs = limb_base(src_sk, follow_src[i]), bd = limb_base(dst_sk, rt->follow[i]);
+        double ls = bs > 0 ? limb_length(src_sk, bs, follow_src[i]) : 0;
+        double ld = bd > 0 ? limb_length(dst_sk, bd, rt->follow[i]) : 0;
+        base_src[i] = bs;
+        base_dst[i] = bd;
+        rt->follow_scale[i] = ls > 0 && ld > 0 && bs > 0 && bd > 0 ? ld / ls : 0;
+    }
     for (long f = 0; f < n; f++) {
         amcik_fk(src_sk, amcik_motion_frame(src, f), ang, &pose);
-        for (int i = 0; i < nf; i++)
-            memcpy(fol_pos + 3 * ((size_t)f * nf + i), pose.end + 3 * follow_src[i], 3 * sizeof(double));
+        for (int i = 0; i < nf; i++) {
+            double *q = fol_pos + 3 * ((size_t)f * nf + i);
+            for (int k = 0; k < 3; k++)
+                q[k] = pose.end[3 * follow_src[i] + k] -
+                       (rt->follow_scale[i] > 0 ? pose.start[3 * base_src[i] + k] : 0);
+        }
         for (int j = 0; j < nt; j++)
             memcpy(feet_pos + 3 * ((size_t)f * nt + j), pose.end + 3 * rt->feet_src[j],
                    3 * sizeof(double));
@@ -971,10 +1031,14 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     make_header(rt, o, header, 4096);
     if ((rc = naive_copy(rt, src, header, err)))
         goto done;
+    if ((rc = follow_targets(rt, base_dst, fol_pos, err)))
+        goto done;
     rc = build_plans(rt, sc, fol_pos, feet_pos, err);
 done:
     amcik_pose_release(&pose);
     free(follow_src);
+    free(base_src);
+    free(base_dst);
     free(fol_pos);
     free(feet_pos);
     free(header);

@@ -13,9 +13,13 @@
  *                    constraints: [constraint*]  [none]
  *                    retarget: retarget }        [absent]
  *   solver     ::= { method: pinv|dls|sdls [sdls]   tolerance: NUM > 0 [1.0e-4]
+ *                    orientation_tolerance: NUM > 0 [0.01], degrees
  *                    max_iterations: INT >= 1 [100] damping: NUM >= 0 [0.05]
  *                    joint_limits: BOOL [true]      stay_close: NUM >= 0 [0.01]
- *                    coherence: INT >= 0 [8]        coherence_passes: INT >= 1 [3] }
+ *                    velocity_prior: 0 <= NUM < 1 [0.8]
+ *                    stiffness: anatomy | none | NUM | {BONE: NUM, ...} [anatomy],
+ *                               values 0 <= NUM < 1
+ *                    coherence: INT >= 0 [0]        coherence_passes: INT >= 1 [3] }
  *   root       ::= { translate: BOOL | [x|y|z, ...] [false]   rotate: BOOL [false] }
  *   constraint ::= { name: NAME                  required, unique
  *                    effector: BONE              required; the END of the bone
@@ -64,6 +68,7 @@
  */
 #include "amcik/script.h"
 #include "amcik/io.h"
+#include "amcik/rot.h"
 #include "amcik/solve.h"
 
 #include <errno.h>
@@ -727,6 +732,75 @@ static int solver_stay_close(ctx *c, const node *k, const node *v, void *obj)
     return get_number(c, k, v, NONNEG, &((amcik_solver_opts *)obj)->stay_close);
 }
 
+static int solver_orientation_tolerance(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_number(c, k, v, POSITIVE, &((amcik_solver_opts *)obj)->orientation_tolerance);
+}
+
+/* A number in [0, 1), what names it ("'velocity_prior'"). */
+static int get_unit_share(ctx *c, const node *k, const node *v, const char *what, double *out)
+{
+    double x;
+    int rc = get_number(c, k, v, NONNEG, &x);
+    if (!rc && !(x < 1))
+        rc = fail(c, v, "%s must be below 1, found %s", what, describe(c, v));
+    if (!rc)
+        *out = x;
+    return rc;
+}
+
+static int solver_velocity_prior(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_unit_share(c, k, v, "'velocity_prior'", &((amcik_solver_opts *)obj)->velocity_prior);
+}
+
+/* anatomy | none | NUM | {BONE: NUM, ...}. */
+static int solver_stiffness(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_solver_opts *so = obj;
+    if (v->kind == NODE_SCALAR && v->plain && strcmp(v->text, "anatomy") == 0)
+        return AMCIK_OK;
+    if (v->kind == NODE_SCALAR && v->plain && strcmp(v->text, "none") == 0) {
+        so->stiffness_anatomy = 0;
+        so->stiffness_all = 0;
+        return AMCIK_OK;
+    }
+    if (v->kind == NODE_SCALAR) {
+        double x;
+        if (scalar_number(v, &x) != NUM_OK)
+            return fail(c, v, "'%s' must be anatomy, none, a number or a mapping of bones to "
+                              "numbers, found %s", k->text, describe(c, v));
+        int rc = get_unit_share(c, k, v, "'stiffness'", &x);
+        if (!rc) {
+            so->stiffness_anatomy = 0;
+            so->stiffness_all = x;
+        }
+        return rc;
+    }
+    if (v->kind != NODE_MAP)
+        return fail(c, v, "'%s' must be anatomy, none, a number or a mapping of bones to numbers, "
+                          "found %s", k->text, describe(c, v));
+    int n = v->n / 2;
+    if (n == 0)
+        return AMCIK_OK;
+    so->stiffness_bone = malloc((size_t)n * sizeof *so->stiffness_bone);
+    so->stiffness_value = malloc((size_t)n * sizeof *so->stiffness_value);
+    if (!so->stiffness_bone || !so->stiffness_value)
+        return no_memory(c);
+    for (int i = 0; i < n; i++) {
+        const node *bk = &v->kids[2 * i], *bv = &v->kids[2 * i + 1];
+        char what[AMCIK_NAME_MAX + 32];
+        int rc = find_bone(c, bk, &so->stiffness_bone[i]);
+        snprintf(what, sizeof what, "the stiffness of '%s'", bk->text);
+        if (!rc)
+            rc = get_unit_share(c, bk, bv, what, &so->stiffness_value[i]);
+        if (rc)
+            return rc;
+        so->n_stiffness = i + 1;
+    }
+    return AMCIK_OK;
+}
+
 static int solver_coherence(ctx *c, const node *k, const node *v, void *obj)
 {
     return get_int(c, k, v, 0, &((amcik_solver_opts *)obj)->coherence);
@@ -742,6 +816,8 @@ static const key_def solver_keys[] = {
     {"max_iterations", solver_max_iterations}, {"damping", solver_damping},
     {"joint_limits", solver_joint_limits}, {"stay_close", solver_stay_close},
     {"coherence", solver_coherence}, {"coherence_passes", solver_coherence_passes},
+    {"orientation_tolerance", solver_orientation_tolerance},
+    {"velocity_prior", solver_velocity_prior}, {"stiffness", solver_stiffness},
 };
 
 static int root_translate(ctx *c, const node *k, const node *v, void *obj)
@@ -1286,12 +1362,19 @@ void amcik_solver_opts_default(amcik_solver_opts *o)
               : ik.method == AMCIK_LSQ_DLS  ? AMCIK_METHOD_DLS
                                             : AMCIK_METHOD_SDLS;
     o->tolerance = ik.tolerance;
+    o->orientation_tolerance = ik.orientation_tolerance * (180.0 / AMCIK_PI);
     o->max_iterations = ik.max_iterations;
     o->damping = ik.damping;
     o->joint_limits = ik.joint_limits;
     o->stay_close = ik.stay_close;
+    o->velocity_prior = AMCIK_VELOCITY_PRIOR_DEFAULT;
     o->coherence = AMCIK_COHERENCE_DEFAULT;
     o->coherence_passes = AMCIK_COHERENCE_PASSES_DEFAULT;
+    o->stiffness_anatomy = 1;
+    o->stiffness_all = 0;
+    o->n_stiffness = 0;
+    o->stiffness_bone = NULL;
+    o->stiffness_value = NULL;
 }
 
 void amcik_script_init(amcik_script *s)
@@ -1322,6 +1405,8 @@ void amcik_script_release(amcik_script *s)
     free(s->retarget.map_to);
     free(s->retarget.follow);
     free(s->retarget.feet);
+    free(s->solver.stiffness_bone);
+    free(s->solver.stiffness_value);
     amcik_script_init(s);
 }
 

@@ -1,18 +1,23 @@
 /*
  * solve.c - a plan solved over every frame (solve.h).
  *
- * Frames are independent: each starts from its own source pose, so they are
- * handed out in chunks to a pool of pthreads through one atomic counter, each
- * thread with its own IK problem (whose workspace is sized once), and every
- * frame's statistics rows have a fixed place.  The output and the rows are
+ * Frames follow their predecessor (solve.h: the velocity prior), so the
+ * clip is cut into fixed blocks that are handed out whole to a pool of
+ * pthreads through one atomic counter, each thread with its own IK problem
+ * (whose workspace is sized once).  A block is solved in order after its
+ * lead-in (solved, not recorded); each frame starts from, and is drawn
+ * toward in the null space, its source plus velocity_prior times the
+ * previous frame's correction (the IK's own solution, before the settle
+ * rounds it: rounding is no information to carry on).  Every frame's
+ * statistics rows have a fixed place.  The output and the rows are
  * therefore the same bytes for any thread count.
  *
  * A frame: the plan's active targets become effector targets, the union of
  * their chains (plus the root channels the script frees) may move, one
  * simultaneous solve.  Floors ("above") are checked on the solved pose and,
  * where an effector dips below, added as a target at the floor and the frame
- * is solved again from its source, so a floor acts only where it would be
- * violated.
+ * is solved again from the same start, so a floor acts only where it would
+ * be violated.
  *
  * Settling (solve.h): right after a frame's IK, in the same worker, its
  * solution is rounded line by line to the output's digits (a line whose
@@ -37,7 +42,6 @@
 #include <string.h>
 #include <time.h>
 
-#define CHUNK 16
 #define FLOOR_SLACK 1e-9   /* below the floor by more than this counts as a violation */
 #define COHERENCE_JUMP 1.0 /* degrees of extra change a frame that make a step rough */
 
@@ -53,11 +57,13 @@ typedef struct solve_job {
     const double *start;       /* n_frames * n_channels starting poses, or NULL: the source */
     const unsigned char *todo; /* n_frames: frames this pass solves, or NULL: every frame */
     double *src_pos;           /* n_frames * n_eff * 3: source effector positions, once known */
+    double *src_rot;           /* n_frames * n_eff: source orientation errors (radians), likewise */
     unsigned char *src_pos_known;  /* n_frames */
     const unsigned char *work; /* n_frames: selected, with an active target (progress) */
     int precision;             /* the output's digits, 1..17 */
     int report;                /* this pass reports progress */
     long progress_before, progress_total;
+    long block, lead_in;       /* the temporal scheme: amcik_solve_block(), _lead_in() */
     atomic_long next;
     atomic_long done;
 } solve_job;
@@ -70,9 +76,13 @@ typedef struct worker {
     double *sol;               /* n_channels: the IK's result while it is settled */
     double *wsrc;              /* n_channels: the source frame as written */
     double *pos_after;         /* n_eff * 3: effector positions of the settled pose */
+    double *rot_after;         /* n_eff: orientation errors of the settled pose (radians) */
     unsigned char *changed;    /* n_bones: the settled line differs from the source's */
     unsigned char *use_above;  /* n_eff: floors acting in this frame */
     double *above_pos;         /* n_eff * 3: their targets */
+    double *prior;             /* n_channels: the prior point and start of the frame */
+    double *prev;              /* n_channels: the previous frame's IK solution ... */
+    long prev_frame;           /* ... of this frame index, -1 when none */
     long frames;               /* progress: frames of the chunk with something to solve */
     pthread_t thread;
 } worker;
@@ -105,6 +115,25 @@ static void set_targets(worker *w, long f, const unsigned char *use_above, const
     }
 }
 
+/* The frame's start: the source, a coherence pass's start, or the prior
+ * point src + velocity_prior * (prev - src_prev) on the variables. */
+static const double *frame_start(worker *w, long f)
+{
+    const solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels;
+    if (job->start)
+        return job->start + (size_t)f * nc;
+    if (w->prev_frame < 0 || w->prev_frame != f - 1 || !(job->plan->velocity_prior > 0))
+        return NULL;
+    const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
+    double g = job->plan->velocity_prior;
+    for (int j = 0; j < w->ik.n_var; j++) {
+        int c = w->ik.var_chan[j];
+        w->prior[c] = src[c] + g * (w->prev[c] - src0[c]);
+    }
+    return w->prior;
+}
+
 /* Solves frame f into w->chan; returns 0 when nothing was active. */
 static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned char *use_above,
                        double *above_pos)
@@ -123,7 +152,7 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     }
     if (!any && !any_above)
         return 0;
-    const double *start = w->job->start ? w->job->start + (size_t)f * w->job->sk->n_channels : NULL;
+    const double *start = frame_start(w, f);
     memcpy(w->chan, src, (size_t)w->job->sk->n_channels * sizeof(double));
     *res = NULL;
     if (any) {
@@ -197,14 +226,14 @@ static double rot_error(const amcik_ik_problem *ik, int i)
 static int pose_holds(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
 {
     const amcik_plan *plan = w->job->plan;
-    double tol = plan->opts.tolerance;
+    double tol = plan->opts.tolerance, rot_tol = plan->opts.orientation_tolerance;
     amcik_ik_effector_positions(&w->ik, w->chan, w->pos_after);
     for (int i = 0; i < plan->n_eff; i++) {
         const amcik_ik_effector *e = &w->ik.eff[i];
         const double *p = w->pos_after + 3 * i;
         if (e->active) {
             if (r->eff_status[i] == AMCIK_IK_CONVERGED &&
-                (amcik_distance3(e->target, p) > tol || (e->orientation && rot_error(&w->ik, i) > tol)))
+                (amcik_distance3(e->target, p) > tol || (e->orientation && rot_error(&w->ik, i) > rot_tol)))
                 return 0;
         } else if (plan->eff[i].above && !use_above[i] && effector_in_range(plan, f, i) &&
                    p[1] < plan->eff[i].floor - tol) {
@@ -276,9 +305,15 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
     solve_job *job = w->job;
     const amcik_plan *plan = job->plan;
     settle_frame(w, f, r, use_above);
+    /* The settled pose is the one posed last. */
+    for (int i = 0; i < plan->n_eff; i++)
+        w->rot_after[i] = w->ik.eff[i].active && w->ik.eff[i].orientation ? rot_error(&w->ik, i) : 0;
     double *pos_before = job->src_pos + (size_t)f * plan->n_eff * 3;
+    double *rot_before = job->src_rot + (size_t)f * plan->n_eff;
     if (!job->src_pos_known[f]) {
         amcik_ik_effector_positions(&w->ik, w->wsrc, pos_before);
+        for (int i = 0; i < plan->n_eff; i++)
+            rot_before[i] = w->ik.eff[i].orientation ? rot_error(&w->ik, i) : 0;
         job->src_pos_known[f] = 1;
     }
     double max_delta;
@@ -296,6 +331,8 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
         row->eff = i;
         row->error_before = amcik_distance3(e->target, pos_before + 3 * i);
         row->error_after = amcik_distance3(e->target, row->achieved);
+        row->rot_error_before_deg = rot_before[i] * (180.0 / AMCIK_PI);
+        row->rot_error_after_deg = w->rot_after[i] * (180.0 / AMCIK_PI);
         row->iterations = r->eff_iterations[i];
         row->status = r->eff_status[i];
         row->at_limits = at_limits;
@@ -305,24 +342,40 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
     job->frame_status[f] = (signed char)r->status;
 }
 
+static int frame_selected(const solve_job *job, long f)
+{
+    return (!job->o->frames || amcik_frameset_contains(job->o->frames, job->src->frame_number[f])) &&
+           (!job->todo || job->todo[f]);
+}
+
+/* Blocks, in order from one atomic counter; each solved in order from its
+ * lead-in on (solve.h).  A coherence pass (job->start) solves its frames
+ * from their starts alone, so a block needs no lead-in there. */
 static void *work(void *arg)
 {
     worker *w = arg;
     solve_job *job = w->job;
     long n = job->src->n_frames;
+    size_t nc = (size_t)job->sk->n_channels;
     for (;;) {
-        long f0 = atomic_fetch_add(&job->next, CHUNK);
-        if (f0 >= n)
+        long b = atomic_fetch_add(&job->next, 1), f0 = b * job->block;
+        if (f0 >= n || b < 0)
             break;
-        long f1 = f0 + CHUNK < n ? f0 + CHUNK : n, counted = 0;
-        for (long f = f0; f < f1; f++) {
-            if (job->o->frames && !amcik_frameset_contains(job->o->frames, job->src->frame_number[f]))
+        long f1 = f0 + job->block < n ? f0 + job->block : n, counted = 0;
+        long lead = job->start || job->plan->velocity_prior <= 0 ? f0
+                    : f0 > job->lead_in ? f0 - job->lead_in : 0;
+        w->prev_frame = -1;
+        for (long f = lead; f < f1; f++) {
+            if (!frame_selected(job, f))
                 continue;
-            if (job->todo && !job->todo[f])
-                continue;
-            counted += job->work[f];
+            int keep = f >= f0;
+            counted += keep && job->work[f];
             const amcik_ik_result *r = NULL;
-            if (solve_frame(w, f, &r, w->use_above, w->above_pos) && r)
+            if (!solve_frame(w, f, &r, w->use_above, w->above_pos) || !r)
+                continue;
+            memcpy(w->prev, w->chan, nc * sizeof *w->prev);
+            w->prev_frame = f;
+            if (keep)
                 record_frame(w, f, r, w->use_above);
         }
         long done = atomic_fetch_add(&job->done, counted) + counted;
@@ -342,6 +395,9 @@ static void worker_release(worker *w)
     free(w->changed);
     free(w->use_above);
     free(w->above_pos);
+    free(w->rot_after);
+    free(w->prior);
+    free(w->prev);
     memset(w, 0, sizeof *w);
 }
 
@@ -362,8 +418,12 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     w->changed = malloc((size_t)sk->n_bones);
     w->use_above = calloc(ne, 1);
     w->above_pos = calloc(ne * 3, sizeof *w->above_pos);
+    w->rot_after = calloc(ne, sizeof *w->rot_after);
+    w->prior = malloc(nc * sizeof *w->prior);
+    w->prev = malloc(nc * sizeof *w->prev);
+    w->prev_frame = -1;
     if (!movable || !eff || !w->chan || !w->sol || !w->wsrc || !w->pos_after || !w->changed ||
-        !w->use_above || !w->above_pos) {
+        !w->use_above || !w->above_pos || !w->rot_after || !w->prior || !w->prev) {
         free(movable);
         free(eff);
         worker_release(w);
@@ -385,6 +445,8 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     free(eff);
     if (rc)
         worker_release(w);
+    else if (plan->weight)
+        amcik_ik_set_weights(&w->ik, plan->weight);
     return rc;
 }
 
@@ -394,6 +456,41 @@ void amcik_solve_report_release(amcik_solve_report *r)
         return;
     free(r->rows);
     memset(r, 0, sizeof *r);
+}
+
+long amcik_solve_lead_in(double velocity_prior)
+{
+    if (!(velocity_prior > 0))
+        return 0;
+    if (!(velocity_prior < 1))
+        return AMCIK_SOLVE_BLOCK_MIN;
+    return (long)ceil(log(AMCIK_LEAD_IN_RESIDUE) / log(velocity_prior));
+}
+
+long amcik_solve_block(double velocity_prior)
+{
+    long l = amcik_solve_lead_in(velocity_prior);
+    return 4 * l > AMCIK_SOLVE_BLOCK_MIN ? 4 * l : AMCIK_SOLVE_BLOCK_MIN;
+}
+
+/* |step| of an angle from a to b in degrees, the step wrapped into
+ * (-180, 180]: the change modulo 360. */
+static double angle_step(double a, double b)
+{
+    double d = fmod(b - a, 360.0);
+    if (d > 180)
+        d -= 360;
+    else if (d <= -180)
+        d += 360;
+    return fabs(d);
+}
+
+/* How far a rotation channel's step from frame 0 to 1 of b exceeds the
+ * same step of a, in degrees (to_deg: the motions' unit to degrees). */
+static double extra_step(const double *a0, const double *a1, const double *b0, const double *b1,
+                         int c, double to_deg)
+{
+    return angle_step(b0[c] * to_deg, b1[c] * to_deg) - angle_step(a0[c] * to_deg, a1[c] * to_deg);
 }
 
 double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
@@ -410,8 +507,7 @@ double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const a
             for (int k = 0; k < bn->n_dof; k++) {
                 if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
                     continue;
-                int c = bn->chan_offset + k;
-                double extra = (fabs(b1[c] - b0[c]) - fabs(a1[c] - a0[c])) * to_deg;
+                double extra = extra_step(a0, a1, b0, b1, bn->chan_offset + k, to_deg);
                 if (extra > worst) {
                     worst = extra;
                     *frame = b->frame_number[f];
@@ -554,7 +650,7 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
             for (int k = 0; k < sk->bones[b].n_dof && !rough; k++) {
                 int c = sk->bones[b].chan_offset + k, ch = sk->bones[b].dof[k];
                 if (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ)
-                    rough = (fabs(b1[c] - b0[c]) - fabs(a1[c] - a0[c])) * to_deg > COHERENCE_JUMP;
+                    rough = extra_step(a0, a1, b0, b1, c, to_deg) > COHERENCE_JUMP;
             }
         if (!rough)
             continue;
@@ -720,10 +816,14 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job.row_used = calloc(slots, 1);
     job.frame_status = malloc(n1);
     job.src_pos = malloc(slots * 3 * sizeof *job.src_pos);
+    job.src_rot = malloc(slots * sizeof *job.src_rot);
+    job.block = amcik_solve_block(plan->velocity_prior);
+    job.lead_in = amcik_solve_lead_in(plan->velocity_prior);
     job.src_pos_known = calloc(n1, 1);
     unsigned char *work_frames = malloc(n1);
     worker *ws = calloc((size_t)threads, sizeof *ws);
-    if (!job.rows || !job.row_used || !job.frame_status || !job.src_pos || !job.src_pos_known ||
+    if (!job.rows || !job.row_used || !job.frame_status || !job.src_pos || !job.src_rot ||
+        !job.src_pos_known ||
         !work_frames || !ws) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
@@ -770,6 +870,7 @@ done:
     free(job.row_used);
     free(job.frame_status);
     free(job.src_pos);
+    free(job.src_rot);
     free(job.src_pos_known);
     free(work_frames);
     free(ws);

@@ -3,15 +3,29 @@
  * a chosen set of channels, all effectors together in one stacked Jacobian.
  *
  * Life cycle: amcik_ik_problem_init() once per problem (which effectors,
- * which channels may move; every buffer is sized there), then per frame set
- * the targets in problem->eff[i] and call amcik_ik_solve(), which allocates
- * nothing.  A problem is not shared between threads; make one per thread.
+ * which channels may move; every buffer is sized there), optionally
+ * amcik_ik_set_weights() (per-channel stiffness), then per frame set the
+ * targets in problem->eff[i] and call amcik_ik_solve() or one of its
+ * variants, which allocate nothing.  A problem is not shared between
+ * threads; make one per thread.
  *
  * Joint limits: a channel the solver moves stays inside its allowed interval
  * [min(lo, source), max(hi, source)], lo and hi from the ASF.  Real captures
  * break their own limits (CMU wrists, thumbs), so the solver never yanks a
  * joint back into a range the capture itself left, and never moves it
- * further outside.
+ * further outside.  Near a bound a channel's freedom fades continuously (see
+ * ik.c: soft limits) instead of switching off at the bound.
+ *
+ * Weights: each channel's share of a correction is weighted (1 - stiffness,
+ * Blender's IK stiffness; a weighted least-norm step after Chan & Dubey,
+ * "A weighted least-norm solution based scheme for avoiding joint limits
+ * for redundant joint manipulators", IEEE Trans. Robotics and Automation
+ * 11(2), 1995), so that a stiff wrist gives way to a free shoulder.
+ *
+ * Reach: a target farther from the first moving joint of its chain than the
+ * chain can span (the summed lengths of its rigid segments) is drawn in
+ * continuously onto the reachable sphere, solved as the closest reach in at
+ * most AMCIK_IK_REACH_ITERATIONS iterations and reported unreachable.
  */
 #ifndef AMCIK_IK_H
 #define AMCIK_IK_H
@@ -33,9 +47,13 @@ const char *amcik_ik_status_name(amcik_ik_status s);   /* "converged", ... */
  * 1 < unreachable 2 < singular 3. */
 int amcik_ik_status_severity(amcik_ik_status s);
 
+/* Iterations a part with a target beyond its chain's reach is given. */
+#define AMCIK_IK_REACH_ITERATIONS 8
+
 typedef struct amcik_ik_options {
     amcik_lsq_method method;   /* default SDLS */
-    double tolerance;          /* 1e-4: position error, skeleton units; orientation, radians */
+    double tolerance;          /* 1e-4: position error, skeleton units */
+    double orientation_tolerance;  /* 0.01 degrees, in radians: orientation error */
     int max_iterations;        /* 100 */
     double damping;            /* 0.05: lambda of DLS */
     int joint_limits;          /* 1 */
@@ -64,7 +82,9 @@ typedef struct amcik_ik_result {
     double error_after;
     double *eff_error_before;  /* per effector position error (owned by the problem) */
     double *eff_error_after;
-    double *eff_rot_error_after;  /* per effector orientation error, radians (0 without) */
+    double *eff_rot_error_before; /* per effector orientation error, radians (0 without) */
+    double *eff_rot_error_after;
+    unsigned char *eff_beyond;    /* per effector: its target lay beyond its chain's reach */
     amcik_ik_status *eff_status;  /* per effector: the status of its independent part */
     int *eff_iterations;          /* per effector: iterations of its part */
 } amcik_ik_result;
@@ -79,6 +99,7 @@ typedef struct amcik_ik_problem {
     unsigned char *var_kind;   /* amcik_channel of the variable */
     unsigned char *affects;    /* n_eff * n_var: effector i descends from var j's bone */
     double *lo, *hi;           /* n_var: the ASF limits in the motion's unit (+-HUGE_VAL) */
+    double *var_weight;        /* n_var: 1 - stiffness (all 1 after init) */
     unsigned char *var_on;     /* n_var, per frame: 0 keeps the variable at its source value
                                   (all 1 after init) */
     double angle_scale;        /* motion unit -> radians */
@@ -109,6 +130,10 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
                           const amcik_ik_effector *eff, const unsigned char *movable,
                           int angle_rad, amcik_error *err);
 void amcik_ik_problem_release(amcik_ik_problem *p);
+
+/* Sets the weight of every variable from weight[c] (n_channels values in
+ * (0, 1]: 1 - stiffness of channel c). */
+void amcik_ik_set_weights(amcik_ik_problem *p, const double *weight);
 
 /* Solves one frame from the source pose src (sk->n_channels values) into out
  * (may equal src).  Channels that are not variables are copied.  Returns a

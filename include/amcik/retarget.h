@@ -56,6 +56,8 @@ typedef struct amcik_retargeting {
     amcik_motion naive;        /* the naive copy, on dst_sk */
     int n_follow;
     int *follow;               /* n_follow target bones */
+    double *follow_scale;      /* n_follow: the ratio of limb lengths of each (0: scaled as the
+                                  root, the follow bone has no moving limb above it) */
     int n_feet;
     int *feet_src, *feet_dst;  /* n_feet: the contact points' bones */
     amcik_contact_params contact_params;   /* as resolved: body = hip_src */

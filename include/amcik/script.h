@@ -19,12 +19,23 @@ typedef enum amcik_method { AMCIK_METHOD_PINV, AMCIK_METHOD_DLS, AMCIK_METHOD_SD
 typedef struct amcik_solver_opts {
     amcik_method method;     /* default SDLS */
     double tolerance;        /* 1e-4, skeleton length units */
+    double orientation_tolerance;   /* 0.01, degrees */
     int max_iterations;      /* 100 */
     double damping;          /* 0.05, lambda of dls */
     int joint_limits;        /* 1 */
     double stay_close;       /* 0.01, pull toward the source pose */
-    int coherence;           /* 8: frames each side of the coherence passes; 0 turns them off */
+    double velocity_prior;   /* 0.8, in [0, 1): share of the previous frame's correction */
+    int coherence;           /* 0: frames each side of the coherence passes; 0 turns them off */
     int coherence_passes;    /* 3 */
+    /* stiffness: anatomy (the default: each bone's anatomical default,
+     * anatomy.h), none or NUM (every bone 0 or NUM), or {BONE: NUM, ...}
+     * (those bones, the others anatomy).  Values in [0, 1).  The arrays
+     * belong to the script. */
+    int stiffness_anatomy;   /* 1: bones not listed take their anatomical default */
+    double stiffness_all;    /* with stiffness_anatomy 0: every bone not listed */
+    int n_stiffness;
+    int *stiffness_bone;     /* n_stiffness bone indices */
+    double *stiffness_value; /* n_stiffness values */
 } amcik_solver_opts;
 
 typedef enum amcik_target_kind {

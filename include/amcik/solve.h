@@ -4,9 +4,25 @@
  * solved frame by frame, in parallel, into an output motion plus one
  * statistics row per frame per active constraint.
  *
- * Determinism: every frame starts from its own source pose and the rows have
- * fixed places, so the output and the statistics are the same bytes for any
- * thread count.
+ * Temporal coherence: each frame's solve knows the previous frame's (its
+ * correction d = solution - source): it starts from, and is drawn toward in
+ * the null space of its effectors, the prior point src + velocity_prior *
+ * d, so that the output's change between frames stays close to the
+ * source's (a velocity prior) while velocity_prior < 1 pulls the free part
+ * of the correction back to the source, by that factor a frame.  A frame
+ * with nothing to solve (or not selected) starts the chain again from the
+ * source.
+ *
+ * Determinism: frames depend on their predecessor, so the clip is cut into
+ * fixed blocks of amcik_solve_block() frames (a function of velocity_prior
+ * only, never of the thread count).  A thread takes a whole block and
+ * solves it in order, after a lead-in of amcik_solve_lead_in() frames
+ * before it, solved from the source up and discarded: every block starts
+ * from the same state whichever thread runs it and whatever ran before, and
+ * the prior's decay makes the lead-in's start vanish (velocity_prior^lead_in
+ * <= AMCIK_LEAD_IN_RESIDUE) by the block's first frame, so the blocks join
+ * where the sequential solve would be.  The rows have fixed places: the
+ * output and the statistics are the same bytes for any thread count.
  *
  * The written file is the product: the solve finishes in the output's
  * precision (amcik_solve_options.precision).  Each solved frame is
@@ -26,9 +42,18 @@
 #include "amcik/ik.h"
 #include "amcik/script.h"
 
-/* The coherence passes' defaults (solver: coherence, coherence_passes). */
-#define AMCIK_COHERENCE_DEFAULT 8
+/* The coherence passes' defaults (solver: coherence, coherence_passes):
+ * off, the velocity prior keeps the output smooth; they stay for scripts
+ * that set them. */
+#define AMCIK_COHERENCE_DEFAULT 0
 #define AMCIK_COHERENCE_PASSES_DEFAULT 3
+
+/* The velocity prior's default (solver: velocity_prior). */
+#define AMCIK_VELOCITY_PRIOR_DEFAULT 0.8
+/* Blocks: at least this many frames, and at least 4 lead-ins. */
+#define AMCIK_SOLVE_BLOCK_MIN 256
+/* What is left of the lead-in's start at a block's first frame. */
+#define AMCIK_LEAD_IN_RESIDUE 1e-3
 
 /* One effector of the plan: what a constraint becomes. */
 typedef struct amcik_plan_effector {
@@ -56,6 +81,9 @@ typedef struct amcik_plan {
     amcik_plan_target *t;      /* n_frames * n_eff */
     unsigned char *root_mask;  /* n_channels: root channels that may move in every solved frame */
     amcik_ik_options opts;
+    double velocity_prior;     /* in [0, 1): the share of the previous frame's correction the
+                                  next starts from; 0 solves every frame from its source alone */
+    double *weight;            /* n_channels: 1 - stiffness of each channel (all 1 after alloc) */
     int coherence;             /* > 0: passes from neighbour-smoothed starts over this many
                                   frames each side (solve.c); 0: none */
     int coherence_passes;      /* how many such passes */
@@ -76,6 +104,21 @@ int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_
 
 /* The solver options of a script (solver: section) into p->opts. */
 void amcik_plan_set_solver(amcik_plan *p, const amcik_solver_opts *so);
+
+/* The weight (1 - stiffness) of every channel of sk into p->weight: the
+ * script's stiffness of its bone (solver: stiffness), else the anatomical
+ * default of the bone's name (anatomy.h).  sc names bones of the skeleton
+ * it was read against; bone_map, when not NULL, turns them into bones of sk
+ * (as for amcik_plan_add_script()). */
+void amcik_plan_set_stiffness(amcik_plan *p, const amcik_solver_opts *so, const amcik_skeleton *sk,
+                              const int *bone_map);
+
+/* Lead-in frames and block length of the temporal scheme for a velocity
+ * prior (see the top of this file): the smallest L with prior^L <=
+ * AMCIK_LEAD_IN_RESIDUE (0 for a prior of 0), and max(AMCIK_SOLVE_BLOCK_MIN,
+ * 4 L). */
+long amcik_solve_lead_in(double velocity_prior);
+long amcik_solve_block(double velocity_prior);
 
 /* Fills plan effectors first .. first + sc->n_constraints - 1 of an allocated
  * plan (amcik_plan_alloc over src's frames) with the script's constraints,
@@ -99,6 +142,7 @@ typedef struct amcik_solve_row {
     int eff;                  /* plan effector index */
     double target[3], achieved[3];
     double error_before, error_after;
+    double rot_error_before_deg, rot_error_after_deg;   /* orientation error, degrees (0 without) */
     int iterations;
     amcik_ik_status status;
     int at_limits;
@@ -154,7 +198,9 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
                     amcik_error *err);
 
 /* The largest amount by which a rotation channel's change between
- * consecutive frames of b exceeds its change in a (degrees), with where. */
+ * consecutive frames of b exceeds its change in a (degrees), with where.
+ * Changes are steps modulo 360 degrees (wrapped into (-180, 180]): a
+ * channel going from 179 to -179 steps by 2. */
 double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
                         long *frame, int *bone, int *dof);
 
