@@ -41,14 +41,14 @@
  * above it moves; no root translation may move), is compared with the span
  * L of the chain, the summed lengths of its rigid segments (from r to the
  * next moving bone's start, and so on to the effector), which no pose can
- * exceed.  Beyond REACH_KNEE * L the solve aims at r + d' (t - r) / d with
- * d' = a + (b - a) (1 - exp(-(d - a) / (b - a))), a = REACH_KNEE * L and b =
- * REACH_TOP * L: the goal is drawn in continuously (C1 in t) onto a sphere
- * just inside the reach, so a target leaving the reach moves the solution
- * smoothly.  Where that moves the goal by more than the tolerance the
- * effector is beyond reach: its part is solved toward the goal in at most
- * AMCIK_IK_REACH_ITERATIONS iterations and ends unreachable, whatever the
- * iterations find; errors and statuses are always against the real target.
+ * exceed.  A target farther than L + tolerance is beyond reach: the solve
+ * aims at the closest point any pose could come to, r + L (t - r) / d (a
+ * goal that moves continuously with the target), for at most
+ * AMCIK_IK_REACH_ITERATIONS iterations (a stretched chain is singular, and
+ * the last bit of stretch would only be crawled toward), and the part ends
+ * unreachable at once, whatever the iterations find; errors and statuses
+ * are always against the real target.  Smoothness where a target nears
+ * or leaves the reach comes from solve.c's rate limit, not from here.
  *
  * Only the bones the effectors depend on are posed, and of those only the
  * ones below a variable are re-posed per evaluation.  Every buffer is sized
@@ -67,8 +67,6 @@
 #define OPTIMALITY_TOL 3e-3      /* relative gradient below which a crawl is at the optimum */
 #define PINV_RCOND 1e-9
 #define SOFT_LIMIT_MARGIN (10.0 * AMCIK_PI / 180.0)  /* radians; at most a quarter of the interval */
-#define REACH_KNEE 0.999         /* share of the chain's span up to which a target is left as it is */
-#define REACH_TOP 1.0            /* share of the span the goal of a far target approaches */
 #define SDLS_GAMMA_MAX (AMCIK_PI / 4.0)  /* Buss & Kim's suggested maximum joint change */
 
 const char *amcik_ik_status_name(amcik_ik_status s)
@@ -100,6 +98,7 @@ void amcik_ik_options_default(amcik_ik_options *o)
     o->damping = 0.05;
     o->joint_limits = 1;
     o->stay_close = 0.01;
+    o->max_step = 0;
 }
 
 /* One independent part of the problem: effectors that share no variable
@@ -714,7 +713,7 @@ static void update_held(const amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, 
             ((w->x[j] <= w->lo[j] && g < 0) || (w->x[j] >= w->hi[j] && g > 0)))
             w->held[j] = 1;
         double weight = p->var_weight[j], width = w->hi[j] - w->lo[j];
-        if (o->joint_limits && isfinite(width) && !getenv("NOSOFT")) {
+        if (o->joint_limits && isfinite(width)) {
             double margin = fmin(is_rot(p->var_kind[j]) ? SOFT_LIMIT_MARGIN : 0.1 * width, 0.25 * width);
             double room = g >= 0 ? w->hi[j] - w->x[j] : w->x[j] - w->lo[j];
             if (margin > 0 && room < margin)
@@ -772,20 +771,17 @@ static void reach_setup(amcik_ik_problem *p, ik_ws *w, const amcik_ik_options *o
         }
         if (top < 0 || translates || !(span > 0))
             continue;
-        double d = distance3(ef->target, prev), a = REACH_KNEE * span, b = REACH_TOP * span;
-        if (!(d > a) || getenv("NOREACH"))
-            continue;
-        double in = a + (b - a) * (1 - exp(-(d - a) / (b - a)));
-        if (d - in <= o->tolerance)
+        double d = distance3(ef->target, prev);
+        if (!(d > span + o->tolerance))
             continue;
         for (int c = 0; c < 3; c++)
-            goal[c] = prev[c] + (ef->target[c] - prev[c]) * (in / d);
+            goal[c] = prev[c] + (ef->target[c] - prev[c]) * (span / d);
         p->result.eff_beyond[i] = 1;
     }
 }
 
 static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const double *start,
-                        const amcik_ik_options *o)
+                        const double *near, const amcik_ik_options *o)
 {
     memcpy(w->cur, src, (size_t)p->sk->n_channels * sizeof(double));
     for (int j = 0; j < p->n_var; j++) {
@@ -802,6 +798,17 @@ static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const 
         w->hi[j] = o->joint_limits ? hi * to_x : HUGE_VAL;
         w->lo_f[j] = o->joint_limits ? lo : -HUGE_VAL;
         w->hi_f[j] = o->joint_limits ? hi : HUGE_VAL;
+        if (near && rot && o->max_step > 0 && p->var_on[j]) {
+            /* The rate box, inside the allowed interval (a point on its
+             * bound when the box lies outside it). */
+            double step = o->max_step / p->angle_scale, c = near[p->var_chan[j]];
+            double blo = clamp(c - step, w->lo_f[j], w->hi_f[j]);
+            double bhi = clamp(c + step, w->lo_f[j], w->hi_f[j]);
+            w->lo_f[j] = blo;
+            w->hi_f[j] = bhi;
+            w->lo[j] = blo * to_x;
+            w->hi[j] = bhi * to_x;
+        }
         if (!p->var_on[j]) {
             w->lo[j] = w->hi[j] = w->x[j];
             w->lo_f[j] = w->hi_f[j] = v;
@@ -989,6 +996,13 @@ const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *sr
                                            const double *start, double *out,
                                            const amcik_ik_options *o)
 {
+    return amcik_ik_solve_near(p, src, start, NULL, out, o);
+}
+
+const amcik_ik_result *amcik_ik_solve_near(amcik_ik_problem *p, const double *src,
+                                           const double *start, const double *near, double *out,
+                                           const amcik_ik_options *o)
+{
     ik_ws w;
     ws_layout(p, &w, p->ws);
     amcik_ik_result *r = &p->result;
@@ -1000,7 +1014,7 @@ const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *sr
     memset(r->eff_iterations, 0, n * sizeof(int));
     for (size_t i = 0; i < n; i++)
         r->eff_status[i] = AMCIK_IK_CONVERGED;
-    frame_setup(p, &w, src, start, o);
+    frame_setup(p, &w, src, start, near, o);
     for (int c = 0; c < p->n_comp; c++) {
         ik_comp cp = component(p, c);
         int any = 0;

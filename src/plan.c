@@ -41,6 +41,7 @@ void amcik_plan_init(amcik_plan *p)
     memset(p, 0, sizeof *p);
     amcik_ik_options_default(&p->opts);
     p->velocity_prior = AMCIK_VELOCITY_PRIOR_DEFAULT;
+    p->opts.max_step = AMCIK_MAX_JUMP_DEFAULT * (AMCIK_PI / 180.0);
     p->coherence = AMCIK_COHERENCE_DEFAULT;
     p->coherence_passes = AMCIK_COHERENCE_PASSES_DEFAULT;
 }
@@ -235,6 +236,7 @@ void amcik_plan_set_solver(amcik_plan *p, const amcik_solver_opts *so)
     p->opts.joint_limits = so->joint_limits;
     p->opts.stay_close = so->stay_close;
     p->velocity_prior = so->velocity_prior;
+    p->opts.max_step = so->max_jump * (AMCIK_PI / 180.0);
     p->coherence = so->coherence;
     p->coherence_passes = so->coherence_passes;
 }

@@ -117,6 +117,9 @@ void amcik_retarget_release(amcik_retargeting *rt)
     free(rt->pins);
     free(rt->pin_w);
     free(rt->pin_of);
+    free(rt->pin_w2);
+    free(rt->pin_of2);
+    free(rt->feet_path);
     free(rt->root_shift);
     free(rt->lift);
     free(rt->pass2);
@@ -405,19 +408,25 @@ static double smoothstep(double x)
 }
 
 /* Pin weights of every foot: 1 over its contacts, easing over the blend
- * frames before and after (the gap to a neighbouring contact of the same
- * foot split in two, nothing eased at the clip's ends), 0 elsewhere; and
- * the contact each weighted frame belongs to. */
+ * frames before and after (nothing eased at the clip's ends), 0 elsewhere;
+ * and the contact each weighted frame belongs to.  Between two contacts of
+ * one foot closer than two blends the correction is handed from the one to
+ * the other across the gap (the first's weight falling as the second's
+ * rises, summing to 1) instead of easing out and back in: a short lift
+ * between two stances would otherwise release and take up the whole
+ * correction within a frame or two. */
 static void pin_weights(amcik_retargeting *rt)
 {
     const amcik_contacts *cs = &rt->contacts;
     int nt = rt->n_feet;
     long n = cs->n_frames;
-    for (size_t i = 0; i < (size_t)n * (size_t)nt; i++)
-        rt->pin_of[i] = -1;
+    for (size_t i = 0; i < (size_t)n * (size_t)nt; i++) {
+        rt->pin_of[i] = rt->pin_of2[i] = -1;
+        rt->pin_w[i] = rt->pin_w2[i] = 0;
+    }
     for (int k = 0; k < cs->n; k++) {
         const amcik_contact *c = &cs->c[k];
-        int j = c->foot;
+        int j = c->foot, next = -1;
         long prev_last = -1, next_first = n;
         for (int q = 0; q < cs->n; q++) {
             const amcik_contact *o = &cs->c[q];
@@ -425,20 +434,16 @@ static void pin_weights(amcik_retargeting *rt)
                 continue;
             if (o->last < c->first && o->last > prev_last)
                 prev_last = o->last;
-            if (o->first > c->last && o->first < next_first)
+            if (o->first > c->last && o->first < next_first) {
                 next_first = o->first;
+                next = q;
+            }
         }
         long gap_in = c->first - prev_last - 1, gap_out = next_first - c->last - 1;
-        long b_in = prev_last < 0 ? rt->blend : gap_in - gap_in / 2;
-        long b_out = next_first >= n ? rt->blend : gap_out / 2;
-        if (b_in > rt->blend)
-            b_in = rt->blend;
-        if (b_out > rt->blend)
-            b_out = rt->blend;
-        if (b_in > c->first)
-            b_in = c->first;
-        if (b_out > n - 1 - c->last)
-            b_out = n - 1 - c->last;
+        int handed_in = prev_last >= 0 && gap_in <= 2 * rt->blend;
+        int hand_out = next >= 0 && gap_out <= 2 * rt->blend;
+        long b_in = handed_in ? 0 : gap_in < rt->blend ? gap_in : rt->blend;
+        long b_out = hand_out ? 0 : gap_out < rt->blend ? gap_out : rt->blend;
         for (long f = c->first - b_in; f <= c->last + b_out; f++) {
             double w = 1.0;
             if (f < c->first)
@@ -448,33 +453,61 @@ static void pin_weights(amcik_retargeting *rt)
             rt->pin_w[(size_t)f * nt + j] = w;
             rt->pin_of[(size_t)f * nt + j] = k;
         }
+        for (long f = c->last + 1; hand_out && f < next_first; f++) {
+            double s2 = smoothstep((double)(f - c->last) / (double)(gap_out + 1));
+            size_t i = (size_t)f * nt + j;
+            rt->pin_of[i] = k;
+            rt->pin_w[i] = 1 - s2;
+            rt->pin_of2[i] = next;
+            rt->pin_w2[i] = s2;
+        }
     }
+}
+
+/* Where contact k of foot j holds its point in frame g: its pin across
+ * (x and z), the scaled source's point up (y).  Held horizontally: skate
+ * is horizontal drift, and the point's rise and fall while planted (a
+ * heel or a toe rolling) is the source's. */
+static void pin_point(const amcik_retargeting *rt, int k, long g, int j, double *p)
+{
+    const double *pin = rt->pins + 3 * k;
+    p[0] = pin[0];
+    p[1] = rt->feet_path[3 * ((size_t)g * rt->n_feet + j) + 1];
+    p[2] = pin[2];
 }
 
 /* The pin target of foot j in frame f.  path is the foot point's own path
  * (n_frames * n_feet * 3), plus offs (the same layout) when not NULL.  Over
- * the contact the target is the pin; in an ease it is the path plus w times
- * the offset from the path to the pin at the contact's nearer end: the
- * offset is blended in, not the position, so a foot swinging in to land is
- * not drawn toward its landing spot early (which the joints would pay for
- * in speed), and the target still meets the pin when the contact starts. */
+ * the contact the target is the pin point; in an ease it is the path plus w
+ * times the offset from the path to the pin point at the contact's nearer
+ * end (and, in a gap handed between two contacts, plus w2 times the next
+ * one's): the offset is blended in, not the position, so a foot swinging in
+ * to land is not drawn toward its landing spot early (which the joints
+ * would pay for in speed), and the target still meets the pin when the
+ * contact starts.  Never below the floor. */
 static void pin_target(const amcik_retargeting *rt, long f, int j, const double *path,
                        const double *offs, double *t)
 {
     int nt = rt->n_feet;
     size_t i = (size_t)f * nt + j;
-    const amcik_contact *c = &rt->contacts.c[rt->pin_of[i]];
-    const double *pin = rt->pins + 3 * rt->pin_of[i];
+    int k = rt->pin_of[i];
+    const amcik_contact *c = &rt->contacts.c[k];
     if (f >= c->first && f <= c->last) {
-        memcpy(t, pin, 3 * sizeof *t);
+        pin_point(rt, k, f, j, t);
     } else {
-        long g = f < c->first ? c->first : c->last;
-        double w = rt->pin_w[i];
-        for (int d = 0; d < 3; d++) {
+        for (int d = 0; d < 3; d++)
+            t[d] = path[3 * i + d] + (offs ? offs[3 * i + d] : 0);
+        for (int h = 0; h < 2; h++) {
+            int kk = h ? rt->pin_of2[i] : k;
+            if (kk < 0)
+                continue;
+            const amcik_contact *ck = &rt->contacts.c[kk];
+            long g = f < ck->first ? ck->first : ck->last;
             size_t ig = (size_t)g * nt + j;
-            double bf = path[3 * i + d] + (offs ? offs[3 * i + d] : 0);
-            double bg = path[3 * ig + d] + (offs ? offs[3 * ig + d] : 0);
-            t[d] = bf + w * (pin[d] - bg);
+            double w = h ? rt->pin_w2[i] : rt->pin_w[i], pg[3];
+            pin_point(rt, kk, g, j, pg);
+            for (int d = 0; d < 3; d++)
+                t[d] += w * (pg[d] - path[3 * ig + d] - (offs ? offs[3 * ig + d] : 0));
         }
     }
     if (t[1] < rt->floor[j])
@@ -617,7 +650,7 @@ static int pass2_plan(amcik_retargeting *rt, amcik_motion *m1, amcik_error *err)
                         continue;
                     /* The target moves with the shift at the contact's end
                      * (pin_target), by w of it relative to the hip. */
-                    double w = rt->pin_w[i], t0[3], d[3];
+                    double w = rt->pin_w[i] + rt->pin_w2[i], t0[3], d[3];
                     pin_target(rt, f, j, base, offs, t0);
                     for (int k = 0; k < 3; k++)
                         d[k] = t0[k] - hips[3 * i + k] - w * (shift[3 * f + k] + dl[k]);
@@ -823,6 +856,30 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
 
 /* ---- Preparing ------------------------------------------------------------- */
 
+/* The base of the limb that ends in bone b: going up from b while the
+ * parent is not the root and has no other child (the limb hangs from the
+ * nearest branching bone: thorax for an arm, the root for a leg), then the
+ * first bone with channels from there down to b (CMU's lclavicle and lfemur,
+ * Mixamo's LeftShoulder and LeftUpLeg); -1 when none has channels. */
+static int limb_root(const amcik_skeleton *sk, int b)
+{
+    int top = b;
+    while (top > 0) {
+        int p = sk->bones[top].parent;
+        if (p <= 0 || sk->bones[sk->bones[p].first_child].next_sibling >= 0)
+            break;
+        top = p;
+    }
+    int base = -1;
+    for (int a = b; a > 0; a = sk->bones[a].parent) {
+        if (sk->bones[a].n_dof)
+            base = a;
+        if (a == top)
+            break;
+    }
+    return base;
+}
+
 /* The summed lengths of the bones from base down to b. */
 static double limb_length(const amcik_skeleton *sk, int base, int b)
 {
@@ -972,7 +1029,7 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
         goto done;
     double ang = amcik_motion_angle_scale(src);
     for (int i = 0; i < nf; i++) {
-        int bs = limb_base(src_sk, follow_src[i]), bd = limb_base(dst_sk, rt->follow[i]);
+        int bs = limb_root(src_sk, follow_src[i]), bd = limb_root(dst_sk, rt->follow[i]);
         double ls = bs > 0 ? limb_length(src_sk, bs, follow_src[i]) : 0;
         double ld = bd > 0 ? limb_length(dst_sk, bd, rt->follow[i]) : 0;
         base_src[i] = bs;
@@ -1013,11 +1070,13 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
 
     rt->pin_w = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->pin_w);
     rt->pin_of = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * sizeof *rt->pin_of);
+    rt->pin_w2 = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->pin_w2);
+    rt->pin_of2 = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * sizeof *rt->pin_of2);
     rt->root_shift = calloc(n1 * 3, sizeof *rt->root_shift);
     rt->lift = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->lift);
     rt->pass2 = calloc(n1, 1);
     rt->carry = calloc(n1 * (size_t)(nf + 2 * nt + sc->n_constraints), 1);
-    if (!rt->pin_w || !rt->pin_of || !rt->root_shift || !rt->lift || !rt->pass2 || !rt->carry) {
+    if (!rt->pin_w || !rt->pin_of || !rt->pin_w2 || !rt->pin_of2 || !rt->root_shift || !rt->lift || !rt->pass2 || !rt->carry) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -1033,7 +1092,9 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
         goto done;
     if ((rc = follow_targets(rt, base_dst, fol_pos, err)))
         goto done;
-    rc = build_plans(rt, sc, fol_pos, feet_pos, err);
+    rt->feet_path = feet_pos;
+    feet_pos = NULL;
+    rc = build_plans(rt, sc, fol_pos, rt->feet_path, err);
 done:
     amcik_pose_release(&pose);
     free(follow_src);

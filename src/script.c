@@ -16,7 +16,7 @@
  *                    orientation_tolerance: NUM > 0 [0.01], degrees
  *                    max_iterations: INT >= 1 [100] damping: NUM >= 0 [0.05]
  *                    joint_limits: BOOL [true]      stay_close: NUM >= 0 [0.01]
- *                    velocity_prior: 0 <= NUM < 1 [0.8]
+ *                    velocity_prior: 0 <= NUM < 1 [0.8]   max_jump: NUM >= 0 [4], degrees
  *                    stiffness: anatomy | none | NUM | {BONE: NUM, ...} [anatomy],
  *                               values 0 <= NUM < 1
  *                    coherence: INT >= 0 [0]        coherence_passes: INT >= 1 [3] }
@@ -801,6 +801,11 @@ static int solver_stiffness(ctx *c, const node *k, const node *v, void *obj)
     return AMCIK_OK;
 }
 
+static int solver_max_jump(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_number(c, k, v, NONNEG, &((amcik_solver_opts *)obj)->max_jump);
+}
+
 static int solver_coherence(ctx *c, const node *k, const node *v, void *obj)
 {
     return get_int(c, k, v, 0, &((amcik_solver_opts *)obj)->coherence);
@@ -818,6 +823,7 @@ static const key_def solver_keys[] = {
     {"coherence", solver_coherence}, {"coherence_passes", solver_coherence_passes},
     {"orientation_tolerance", solver_orientation_tolerance},
     {"velocity_prior", solver_velocity_prior}, {"stiffness", solver_stiffness},
+    {"max_jump", solver_max_jump},
 };
 
 static int root_translate(ctx *c, const node *k, const node *v, void *obj)
@@ -1368,6 +1374,7 @@ void amcik_solver_opts_default(amcik_solver_opts *o)
     o->joint_limits = ik.joint_limits;
     o->stay_close = ik.stay_close;
     o->velocity_prior = AMCIK_VELOCITY_PRIOR_DEFAULT;
+    o->max_jump = AMCIK_MAX_JUMP_DEFAULT;
     o->coherence = AMCIK_COHERENCE_DEFAULT;
     o->coherence_passes = AMCIK_COHERENCE_PASSES_DEFAULT;
     o->stiffness_anatomy = 1;

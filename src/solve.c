@@ -81,6 +81,7 @@ typedef struct worker {
     unsigned char *use_above;  /* n_eff: floors acting in this frame */
     double *above_pos;         /* n_eff * 3: their targets */
     double *prior;             /* n_channels: the prior point and start of the frame */
+    double *near;              /* n_channels: the centre of its rate limit */
     double *prev;              /* n_channels: the previous frame's IK solution ... */
     long prev_frame;           /* ... of this frame index, -1 when none */
     long frames;               /* progress: frames of the chunk with something to solve */
@@ -116,22 +117,27 @@ static void set_targets(worker *w, long f, const unsigned char *use_above, const
 }
 
 /* The frame's start: the source, a coherence pass's start, or the prior
- * point src + velocity_prior * (prev - src_prev) on the variables. */
-static const double *frame_start(worker *w, long f)
+ * point src + velocity_prior * (prev - src_prev) on the variables; and
+ * where there is a previous frame, *near = src + (prev - src_prev), the
+ * centre of the rate limit (NULL otherwise). */
+static const double *frame_start(worker *w, long f, const double **near)
 {
     const solve_job *job = w->job;
     size_t nc = (size_t)job->sk->n_channels;
+    *near = NULL;
     if (job->start)
         return job->start + (size_t)f * nc;
-    if (w->prev_frame < 0 || w->prev_frame != f - 1 || !(job->plan->velocity_prior > 0))
+    if (w->prev_frame < 0 || w->prev_frame != f - 1)
         return NULL;
     const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
     double g = job->plan->velocity_prior;
     for (int j = 0; j < w->ik.n_var; j++) {
         int c = w->ik.var_chan[j];
+        w->near[c] = src[c] + (w->prev[c] - src0[c]);
         w->prior[c] = src[c] + g * (w->prev[c] - src0[c]);
     }
-    return w->prior;
+    *near = w->near;
+    return g > 0 ? w->prior : NULL;
 }
 
 /* Solves frame f into w->chan; returns 0 when nothing was active. */
@@ -152,12 +158,12 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     }
     if (!any && !any_above)
         return 0;
-    const double *start = frame_start(w, f);
+    const double *near, *start = frame_start(w, f, &near);
     memcpy(w->chan, src, (size_t)w->job->sk->n_channels * sizeof(double));
     *res = NULL;
     if (any) {
         set_targets(w, f, use_above, above_pos);
-        *res = amcik_ik_solve_from(&w->ik, src, start, w->chan, &plan->opts);
+        *res = amcik_ik_solve_near(&w->ik, src, start, near, w->chan, &plan->opts);
     }
     if (!any_above)
         return 1;
@@ -177,7 +183,7 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     if (!again)
         return any;
     set_targets(w, f, use_above, above_pos);
-    *res = amcik_ik_solve_from(&w->ik, src, start, w->chan, &plan->opts);
+    *res = amcik_ik_solve_near(&w->ik, src, start, near, w->chan, &plan->opts);
     return 1;
 }
 
@@ -397,6 +403,7 @@ static void worker_release(worker *w)
     free(w->above_pos);
     free(w->rot_after);
     free(w->prior);
+    free(w->near);
     free(w->prev);
     memset(w, 0, sizeof *w);
 }
@@ -420,10 +427,11 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     w->above_pos = calloc(ne * 3, sizeof *w->above_pos);
     w->rot_after = calloc(ne, sizeof *w->rot_after);
     w->prior = malloc(nc * sizeof *w->prior);
+    w->near = malloc(nc * sizeof *w->near);
     w->prev = malloc(nc * sizeof *w->prev);
     w->prev_frame = -1;
     if (!movable || !eff || !w->chan || !w->sol || !w->wsrc || !w->pos_after || !w->changed ||
-        !w->use_above || !w->above_pos || !w->rot_after || !w->prior || !w->prev) {
+        !w->use_above || !w->above_pos || !w->rot_after || !w->prior || !w->near || !w->prev) {
         free(movable);
         free(eff);
         worker_release(w);

@@ -250,11 +250,15 @@ static void test_unreachable_stretches(void **state)
     double got[3];
     solve_arm(&sk, target, chan, 0, &o, &r, got);
     assert_int_equal(r.status, AMCIK_IK_UNREACHABLE);
-    /* The closest reachable point: the arm straight toward the target. */
-    assert_near(got[0], 0, 1e-3);
-    assert_near(got[1], 5, 1e-3);
-    assert_near(got[2], 0, 1e-3);
-    assert_near(r.error_after, 3, 1e-3);
+    /* Beyond the arm's span (5): recognised at once and solved toward the
+     * closest reachable point, the arm straight toward the target, in a
+     * few iterations rather than crawled to it (a straight arm is
+     * singular): within 1% of the span. */
+    assert_true(r.iterations <= AMCIK_IK_REACH_ITERATIONS);
+    assert_near(got[0], 0, 0.05);
+    assert_near(got[1], 5, 0.05);
+    assert_near(got[2], 0, 0.05);
+    assert_near(r.error_after, 3, 0.05);
     assert_true(r.error_before > r.error_after);
     amcik_skeleton_release(&sk);
 }

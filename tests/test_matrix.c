@@ -5,14 +5,20 @@
  * units: one CMU unit is 1/0.45 inch) through the clavicle.  Per run:
  *   - the extra jump (wrapped steps, solve.h) at most 5 degrees;
  *   - every follow and pin effector (the lifted hand) within 1e-3 of its
- *     target on 99% of the rows whose target lies inside the chain's reach;
+ *     target on 99% of the rows whose target can be reached;
  *   - every row further than 1e-3 from its target marked unreachable, and
  *     every row whose target lies beyond the chain's reach among them.
- * The reach is computed here from the written pose alone: the distance from
- * the start of the first moving bone of the chain to the target against the
- * summed lengths of the chain's rigid segments (between the starts of
- * consecutive moving bones, and from the last to the effector), which no
- * pose can exceed.  The hand lift also checks natural joint use: the wrist
+ * Whether a target can be reached is decided here, not by the solve: beyond
+ * the chain's reach it cannot (from the written pose alone: the distance
+ * from the start of the first moving bone of the chain to the target
+ * against the summed lengths of the chain's rigid segments, between the
+ * starts of consecutive moving bones and from the last to the effector,
+ * which no pose can exceed); inside, a row the solve marked unreachable is
+ * solved again on its own, with every target of its frame, the frame alone
+ * (no prior, no rate limit, no stiffness), for up to 1000 iterations from
+ * the source and from the written pose: if either reaches 1e-3, the target
+ * could be reached and the row counts as a miss; if neither does, the
+ * joint limits keep it out of reach.  The hand lift also checks natural joint use: the wrist
  * and the hand take less than a quarter of the angular correction (the sum
  * over frames of every chain channel's |change| in degrees).  The table it
  * prints is the issue's matrix (cost ratios: `amcik-bench matrix`).
@@ -75,9 +81,57 @@ static void load_amc(amcik_motion *m, const amcik_skeleton *sk, int s, int c)
 
 /* Rows of one effector, counted. */
 typedef struct tally {
-    long rows, within, marked, beyond, reachable, reachable_within, unmarked_misses,
+    long rows, within, marked, beyond, limited, reachable, reachable_within, unmarked_misses,
         beyond_unmarked;
 } tally;
+
+/* Whether the targets of the rows [r0, r1) of one frame can all be met
+ * within REACH_TOL of those of effectors [e0, e1): a plain solve of the
+ * frame alone from src's pose and from out's (the top of the file). */
+static int reachable_alone(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
+                           const amcik_motion *out, const amcik_solve_report *rep, long r0, long r1,
+                           int e0, int e1)
+{
+    long f = amcik_motion_find_frame(src, rep->rows[r0].frame);
+    int n = (int)(r1 - r0), ok = 0;
+    amcik_ik_effector *eff = calloc((size_t)n, sizeof *eff);
+    unsigned char *mv = calloc((size_t)sk->n_channels, 1);
+    for (int c = 0; c < sk->n_channels; c++)
+        mv[c] = plan->root_mask[c];
+    for (int k = 0; k < n; k++) {
+        const amcik_solve_row *row = &rep->rows[r0 + k];
+        const amcik_plan_effector *pe = &plan->eff[row->eff];
+        eff[k].bone = pe->bone;
+        memcpy(eff[k].point, pe->point, sizeof eff[k].point);
+        eff[k].weight = pe->weight;
+        for (int c = 0; c < sk->n_channels; c++)
+            mv[c] |= pe->chain[c];
+    }
+    amcik_ik_problem ik;
+    amcik_error err;
+    assert_int_equal(amcik_ik_problem_init(&ik, sk, n, eff, mv, src->angle_rad, &err), AMCIK_OK);
+    for (int k = 0; k < n; k++) {
+        ik.eff[k].active = 1;
+        memcpy(ik.eff[k].target, rep->rows[r0 + k].target, sizeof ik.eff[k].target);
+    }
+    amcik_ik_options o = plan->opts;
+    o.max_iterations = 1000;
+    o.max_step = 0;
+    double *x = malloc((size_t)sk->n_channels * sizeof *x);
+    for (int start = 0; start < 2 && !ok; start++) {
+        const amcik_ik_result *r = amcik_ik_solve_from(&ik, amcik_motion_frame(src, f),
+                                                       start ? amcik_motion_frame(out, f) : NULL, x, &o);
+        ok = 1;
+        for (int k = 0; k < n; k++)
+            if (rep->rows[r0 + k].eff >= e0 && rep->rows[r0 + k].eff < e1)
+                ok &= r->eff_error_after[k] <= REACH_TOL;
+    }
+    free(x);
+    amcik_ik_problem_release(&ik);
+    free(eff);
+    free(mv);
+    return ok;
+}
 
 /* Whether the target lies beyond what the chain can span in the posed
  * frame: moving[b] marks the bones that move (the chain's, with channels). */
@@ -102,20 +156,28 @@ static int beyond_reach(const amcik_skeleton *sk, const amcik_pose *pose, int ef
     return written_dist(pose->start + 3 * path[n - 1], target) > span;
 }
 
-/* Tallies the rows of effectors [e0, e1) of a solve; the plan's chains say
- * what moves.  Returns the lowest share of reachable rows within REACH_TOL
- * over the effectors with reachable rows (1 when none). */
-static double tally_rows(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *out,
-                         const amcik_solve_report *rep, int e0, int e1, tally *all)
+/* Tallies the rows of effectors [e0, e1) of a solve of src into out; the
+ * plan's chains say what moves.  Returns the lowest share of reachable rows
+ * within REACH_TOL over the effectors with reachable rows (1 when none). */
+static double tally_rows(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
+                         const amcik_motion *out, const amcik_solve_report *rep, int e0, int e1,
+                         tally *all)
 {
     amcik_pose pose;
     amcik_error err;
     assert_int_equal(amcik_pose_init(&pose, sk, &err), AMCIK_OK);
     tally *t = calloc((size_t)(e1 - e0 + 1), sizeof *t);
     unsigned char *moving = calloc((size_t)sk->n_bones, 1);
-    long posed = -1;
+    long posed = -1, r0 = 0, r1 = 0;
+    int alone = -1;   /* reachable_alone() of the frame of rows [r0, r1), -1 not asked */
     for (long r = 0; r < rep->n_rows; r++) {
         const amcik_solve_row *row = &rep->rows[r];
+        if (r >= r1) {
+            r0 = r;
+            for (r1 = r; r1 < rep->n_rows && rep->rows[r1].frame == row->frame; r1++)
+                ;
+            alone = -1;
+        }
         if (row->eff < e0 || row->eff >= e1)
             continue;
         long f = amcik_motion_find_frame(out, row->frame);
@@ -132,6 +194,11 @@ static double tally_rows(const amcik_skeleton *sk, const amcik_plan *plan, const
         tally *q = &t[row->eff - e0];
         int within = row->error_after <= REACH_TOL, marked = row->status == AMCIK_IK_UNREACHABLE;
         int beyond = beyond_reach(sk, &pose, pe->bone, pe->point, moving, row->target);
+        if (marked && !within && !beyond && alone < 0)
+            alone = reachable_alone(sk, plan, src, out, rep, r0, r1, e0, e1);
+        int limited = marked && !within && !beyond && !alone;
+        beyond |= limited;
+        q->limited += limited;
         q->rows++;
         q->within += within;
         q->marked += marked;
@@ -147,6 +214,7 @@ static double tally_rows(const amcik_skeleton *sk, const amcik_plan *plan, const
         all->within += t[i].within;
         all->marked += t[i].marked;
         all->beyond += t[i].beyond;
+        all->limited += t[i].limited;
         all->reachable += t[i].reachable;
         all->reachable_within += t[i].reachable_within;
         all->unmarked_misses += t[i].unmarked_misses;
@@ -173,8 +241,8 @@ static void test_retarget_matrix(void **state)
         print_message("real-data tier skipped: ../shared/mocap is absent\n");
         skip();
     }
-    print_message("%-12s %-13s %6s %8s %8s %7s %7s %7s\n", "clip", "onto", "frames", "within%",
-                  "unreach", "beyond", "misses", "jump");
+    print_message("%-12s %-13s %6s %8s %8s %7s %7s %7s %7s\n", "clip", "onto", "frames", "within%",
+                  "unreach", "out", "limits", "misses", "jump");
     int bad = 0, runs = 0;
     double worst_jump = 0, worst_within = 1;
     for (int s = 0; s < N_SUBJECTS; s++) {
@@ -203,11 +271,13 @@ static void test_retarget_matrix(void **state)
                     fail();
                 }
                 tally all = {0};
-                double within = tally_rows(&b, &rt.plan, &out, &rep, rt.eff_follow, rt.eff_floor, &all);
+                double within = tally_rows(&b, &rt.plan, &rt.naive, &out, &rep, rt.eff_follow,
+                                           rt.eff_floor, &all);
                 int ok = verdict(within, &all, rep.max_extra_jump_deg);
-                print_message("%-12s %-13s %6ld %7.2f%% %8ld %7ld %7ld %6.2f°%s\n", subjects[s].clips[c],
-                              subjects[t].asf, m.n_frames, 100 * within, all.marked, all.beyond,
-                              all.unmarked_misses, rep.max_extra_jump_deg, ok ? "" : "  <-- FAILS");
+                print_message("%-12s %-13s %6ld %7.2f%% %8ld %7ld %7ld %7ld %6.2f°%s\n",
+                              subjects[s].clips[c], subjects[t].asf, m.n_frames, 100 * within,
+                              all.marked, all.beyond, all.limited, all.unmarked_misses,
+                              rep.max_extra_jump_deg, ok ? "" : "  <-- FAILS");
                 bad += !ok;
                 runs++;
                 worst_jump = fmax(worst_jump, rep.max_extra_jump_deg);
@@ -266,8 +336,8 @@ static void test_hand_lift(void **state)
     static const char text[] =
         "version: 1\nconstraints:\n"
         "  - {name: lift, effector: rhand, chain: rclavicle, offset: [0, " LIFT ", 0]}\n";
-    print_message("%-12s %6s %8s %8s %7s %7s %7s %12s\n", "clip", "frames", "within%", "unreach",
-                  "beyond", "misses", "jump", "wrist+hand");
+    print_message("%-12s %6s %8s %8s %7s %7s %7s %7s %12s\n", "clip", "frames", "within%", "unreach",
+                  "out", "limits", "misses", "jump", "wrist+hand");
     int bad = 0;
     double worst_share = 0, worst_jump = 0, sum_part = 0, sum_all = 0;
     for (int s = 0; s < N_SUBJECTS; s++) {
@@ -293,13 +363,14 @@ static void test_hand_lift(void **state)
             amcik_solve_options so = {.threads = 2};
             assert_int_equal(amcik_solve_run(&sk, &plan, &m, &out, &so, &rep, &err), AMCIK_OK);
             tally all = {0};
-            double within = tally_rows(&sk, &plan, &out, &rep, 0, 1, &all), total;
+            double within = tally_rows(&sk, &plan, &m, &out, &rep, 0, 1, &all), total;
             double share = correction_share(&sk, &m, &out, chain, wh, &total);
             /* A one-frame clip is no test of joint use. */
             int ok = verdict(within, &all, rep.max_extra_jump_deg) && (m.n_frames < 10 || share < 0.25);
-            print_message("%-12s %6ld %7.2f%% %8ld %7ld %7ld %6.2f° %11.1f%%%s\n", subjects[s].clips[c],
-                          m.n_frames, 100 * within, all.marked, all.beyond, all.unmarked_misses,
-                          rep.max_extra_jump_deg, 100 * share, ok ? "" : "  <-- FAILS");
+            print_message("%-12s %6ld %7.2f%% %8ld %7ld %7ld %7ld %6.2f° %11.1f%%%s\n",
+                          subjects[s].clips[c], m.n_frames, 100 * within, all.marked, all.beyond,
+                          all.limited, all.unmarked_misses, rep.max_extra_jump_deg, 100 * share,
+                          ok ? "" : "  <-- FAILS");
             bad += !ok;
             if (m.n_frames >= 10)
                 worst_share = fmax(worst_share, share);

@@ -520,8 +520,10 @@ static void test_short_legs(void **state)
 }
 
 /* The script's constraints apply on the target, through the map: the head
- * moved forward by an offset (computed on the naive copy) on a target whose
- * foot bones are renamed. */
+ * moved forward and down by an offset (computed on the naive copy) on a
+ * target whose foot bones are renamed.  Down too: the biped's spine stands
+ * straight, so a head moved forward alone would leave the spine's reach
+ * (and end unreachable, at the closest reach). */
 static void test_script_on_top(void **state)
 {
     (void)state;
@@ -533,7 +535,7 @@ static void test_script_on_top(void **state)
     const char *text =
         "version: 1\n"
         "constraints:\n"
-        "  - {name: head-fwd, effector: head, chain: lowerback, offset: [0, 0, 0.5]}\n"
+        "  - {name: head-fwd, effector: head, chain: lowerback, offset: [0, -0.2, 0.5]}\n"
         "retarget:\n"
         "  map: {lfoot: lankle, ltoes: ltoe, rtoes: rtoe}\n"
         "  follow: [lfoot, rfoot]\n";
@@ -550,8 +552,13 @@ static void test_script_on_top(void **state)
     double *pn = malloc(3 * FRAMES * sizeof *pn), *po = malloc(3 * FRAMES * sizeof *po);
     ends(&ren, &r.rt.naive, bone(&ren, "head"), pn);
     ends(&ren, &r.out, bone(&ren, "head"), po);
-    for (long f = 0; f < FRAMES; f++)
+    for (long f = 0; f < FRAMES; f++) {
+        assert_near(po[3 * f + 1] - pn[3 * f + 1], -0.2, 1e-3);
         assert_near(po[3 * f + 2] - pn[3 * f + 2], 0.5, 1e-3);
+    }
+    for (long i = 0; i < r.rep.n_rows; i++)
+        if (r.rep.rows[i].eff == e)
+            assert_int_equal(r.rep.rows[i].status, AMCIK_IK_CONVERGED);
     free(pn);
     free(po);
     run_release(&r);

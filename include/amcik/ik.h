@@ -58,6 +58,8 @@ typedef struct amcik_ik_options {
     double damping;            /* 0.05: lambda of DLS */
     int joint_limits;          /* 1 */
     double stay_close;         /* 0.01: gain of the pull toward the source in the null space */
+    double max_step;           /* 0: with amcik_ik_solve_near(), the largest distance (radians)
+                                  a rotation channel may end from near[]; 0 for none */
 } amcik_ik_options;
 
 void amcik_ik_options_default(amcik_ik_options *o);
@@ -147,6 +149,16 @@ const amcik_ik_result *amcik_ik_solve(amcik_ik_problem *p, const double *src, do
  * may be NULL (= src). */
 const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *src,
                                            const double *start, double *out,
+                                           const amcik_ik_options *o);
+
+/* The same with every rotation variable kept within o->max_step of its
+ * value in near[] (a channel vector; NULL: no such box): the rate limit of
+ * solve.c, near[] the source plus the previous frame's correction.  The
+ * box is part of the allowed interval (intersected with it; a point on its
+ * bound when they do not meet), so the soft limits fade a channel nearing
+ * its rate limit as they fade one nearing its joint limit. */
+const amcik_ik_result *amcik_ik_solve_near(amcik_ik_problem *p, const double *src,
+                                           const double *start, const double *near, double *out,
                                            const amcik_ik_options *o);
 
 /* The stacked Jacobian at pose chan, for tests: rows per active effector

@@ -63,10 +63,14 @@ typedef struct amcik_retargeting {
     amcik_contact_params contact_params;   /* as resolved: body = hip_src */
     amcik_contacts contacts;   /* found on the source */
     double *floor;             /* n_feet: target floor heights (the source's, scaled) */
+    double *feet_path;         /* n_frames * n_feet * 3: the source's contact points, scaled */
     double *pins;              /* contacts.n * 3: where each contact is held on the target */
     int blend;
     double *pin_w;             /* n_frames * n_feet: weight of the pin, 0 when none */
     int *pin_of;               /* n_frames * n_feet: its contact, -1 when none */
+    double *pin_w2;            /* n_frames * n_feet: in a gap handed between two contacts, the
+                                  weight of the next one (pin_w: the first's), else 0 */
+    int *pin_of2;              /* n_frames * n_feet: that next contact, -1 when none */
     double *root_shift;        /* n_frames * 3: the root adjustment of pass 2 */
     double root_shift_max;     /* its largest length */
     double *lift;              /* n_frames * n_feet: how far pass 2 lifts the foot's limb */

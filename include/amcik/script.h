@@ -25,6 +25,7 @@ typedef struct amcik_solver_opts {
     int joint_limits;        /* 1 */
     double stay_close;       /* 0.01, pull toward the source pose */
     double velocity_prior;   /* 0.8, in [0, 1): share of the previous frame's correction */
+    double max_jump;         /* 4, degrees >= 0: rate limit of the correction; 0 none */
     int coherence;           /* 0: frames each side of the coherence passes; 0 turns them off */
     int coherence_passes;    /* 3 */
     /* stiffness: anatomy (the default: each bone's anatomical default,

@@ -50,6 +50,8 @@
 
 /* The velocity prior's default (solver: velocity_prior). */
 #define AMCIK_VELOCITY_PRIOR_DEFAULT 0.8
+/* The rate limit's default (solver: max_jump), degrees. */
+#define AMCIK_MAX_JUMP_DEFAULT 4.0
 /* Blocks: at least this many frames, and at least 4 lead-ins. */
 #define AMCIK_SOLVE_BLOCK_MIN 256
 /* What is left of the lead-in's start at a block's first frame. */
