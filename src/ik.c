@@ -798,7 +798,7 @@ static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const 
         w->hi[j] = o->joint_limits ? hi * to_x : HUGE_VAL;
         w->lo_f[j] = o->joint_limits ? lo : -HUGE_VAL;
         w->hi_f[j] = o->joint_limits ? hi : HUGE_VAL;
-        if (near && rot && o->max_step > 0 && p->var_on[j]) {
+        if (near && rot && o->max_step > 0 && p->var_on[j] && !isnan(near[p->var_chan[j]])) {
             /* The rate box, inside the allowed interval (a point on its
              * bound when the box lies outside it). */
             double step = o->max_step / p->angle_scale, c = near[p->var_chan[j]];

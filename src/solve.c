@@ -84,6 +84,7 @@ typedef struct worker {
     double *near;              /* n_channels: the centre of its rate limit */
     double *prev;              /* n_channels: the previous frame's IK solution ... */
     long prev_frame;           /* ... of this frame index, -1 when none */
+    unsigned char *prev_on;    /* n_var: the variables it moved */
     long frames;               /* progress: frames of the chunk with something to solve */
     pthread_t thread;
 } worker;
@@ -119,7 +120,9 @@ static void set_targets(worker *w, long f, const unsigned char *use_above, const
 /* The frame's start: the source, a coherence pass's start, or the prior
  * point src + velocity_prior * (prev - src_prev) on the variables; and
  * where there is a previous frame, *near = src + (prev - src_prev), the
- * centre of the rate limit (NULL otherwise). */
+ * centre of the rate limit (NULL otherwise), NaN for the variables the
+ * previous frame left at their source: a chain that a constraint switches
+ * on starts where the script says (blend eases it), not at a rate. */
 static const double *frame_start(worker *w, long f, const double **near)
 {
     const solve_job *job = w->job;
@@ -133,7 +136,7 @@ static const double *frame_start(worker *w, long f, const double **near)
     double g = job->plan->velocity_prior;
     for (int j = 0; j < w->ik.n_var; j++) {
         int c = w->ik.var_chan[j];
-        w->near[c] = src[c] + (w->prev[c] - src0[c]);
+        w->near[c] = w->prev_on[j] ? src[c] + (w->prev[c] - src0[c]) : NAN;
         w->prior[c] = src[c] + g * (w->prev[c] - src0[c]);
     }
     *near = w->near;
@@ -380,6 +383,7 @@ static void *work(void *arg)
             if (!solve_frame(w, f, &r, w->use_above, w->above_pos) || !r)
                 continue;
             memcpy(w->prev, w->chan, nc * sizeof *w->prev);
+            memcpy(w->prev_on, w->ik.var_on, (size_t)w->ik.n_var);
             w->prev_frame = f;
             if (keep)
                 record_frame(w, f, r, w->use_above);
@@ -405,6 +409,7 @@ static void worker_release(worker *w)
     free(w->prior);
     free(w->near);
     free(w->prev);
+    free(w->prev_on);
     memset(w, 0, sizeof *w);
 }
 
@@ -451,6 +456,8 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     int rc = amcik_ik_problem_init(&w->ik, sk, plan->n_eff, eff, movable, job->src->angle_rad, err);
     free(movable);
     free(eff);
+    if (rc == AMCIK_OK && !(w->prev_on = malloc((size_t)(w->ik.n_var > 0 ? w->ik.n_var : 1))))
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     if (rc)
         worker_release(w);
     else if (plan->weight)

@@ -40,6 +40,9 @@ int amcik_stats_summarize(const amcik_plan *plan, const amcik_solve_report *rep,
                 continue;
             errs[n++] = row->error_after;
             mean += (row->error_after - mean) / (double)n;
+            s->rot_error_mean_deg += (row->rot_error_after_deg - s->rot_error_mean_deg) / (double)n;
+            if (row->rot_error_after_deg > s->rot_error_max_deg)
+                s->rot_error_max_deg = row->rot_error_after_deg;
             iters += row->iterations;
             if (row->iterations > s->iterations_max)
                 s->iterations_max = row->iterations;
@@ -115,7 +118,8 @@ int amcik_stats_write_csv(FILE *fp, const amcik_plan *plan, const amcik_solve_re
                           amcik_error *err)
 {
     fputs("frame,constraint,target_x,target_y,target_z,achieved_x,achieved_y,achieved_z,"
-          "error_before,error_after,iterations,status,at_limits,max_delta_deg\n", fp);
+          "error_before,error_after,iterations,status,at_limits,max_delta_deg,"
+          "orientation_error_before_deg,orientation_error_after_deg\n", fp);
     for (long r = 0; r < rep->n_rows; r++) {
         const amcik_solve_row *row = &rep->rows[r];
         const double *v[8] = {&row->target[0],   &row->target[1],   &row->target[2],
@@ -129,6 +133,13 @@ int amcik_stats_write_csv(FILE *fp, const amcik_plan *plan, const amcik_solve_re
         }
         fprintf(fp, ",%d,%s,%d,", row->iterations, amcik_ik_status_name(row->status), row->at_limits);
         amcik_csv_number(fp, row->max_delta_deg);
+        /* Empty for a constraint without orientation: there is none to err. */
+        fputc(',', fp);
+        if (plan->eff[row->eff].orientation)
+            amcik_csv_number(fp, row->rot_error_before_deg);
+        fputc(',', fp);
+        if (plan->eff[row->eff].orientation)
+            amcik_csv_number(fp, row->rot_error_after_deg);
         fputc('\n', fp);
     }
     return check(fp, err);
@@ -197,6 +208,10 @@ int amcik_stats_write_json(FILE *fp, const amcik_skeleton *sk, const amcik_plan 
             fprintf(fp, ", \"%s\": ", names[k]);
             amcik_json_number(fp, v[k], 6);
         }
+        fputs(", \"orientation_error_mean_deg\": ", fp);
+        amcik_json_number(fp, plan->eff[i].orientation && s->frames ? s->rot_error_mean_deg : NAN, 6);
+        fputs(", \"orientation_error_max_deg\": ", fp);
+        amcik_json_number(fp, plan->eff[i].orientation && s->frames ? s->rot_error_max_deg : NAN, 6);
         fputs(", \"iterations_mean\": ", fp);
         amcik_json_number(fp, s->iterations_mean, 4);
         fprintf(fp, ", \"iterations_max\": %d, \"worst_frame\": %ld}", s->iterations_max,

@@ -168,7 +168,7 @@ EOF
 expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/names.yaml" -o "$T/names.amc" --stats "$T/names.csv" \
     --summary "$T/names.json"
 head -n 1 "$T/names.csv" >"$T/header"
-same_text "$T/header" "frame,constraint,target_x,target_y,target_z,achieved_x,achieved_y,achieved_z,error_before,error_after,iterations,status,at_limits,max_delta_deg"
+same_text "$T/header" "frame,constraint,target_x,target_y,target_z,achieved_x,achieved_y,achieved_z,error_before,error_after,iterations,status,at_limits,max_delta_deg,orientation_error_before_deg,orientation_error_after_deg"
 has "$T/names.csv" '^1,"left, hand",'
 has "$T/names.csv" '^3,"say ""hi""",'
 has "$T/err" '^two?lines '
@@ -176,7 +176,7 @@ if [ -n "$PY" ]; then
     expect 0 $PY -c '
 import csv, json, sys
 rows = list(csv.reader(open(sys.argv[1], newline="")))
-assert all(len(r) == 14 for r in rows), [len(r) for r in rows]
+assert all(len(r) == 16 for r in rows), [len(r) for r in rows]
 names = [r[1] for r in rows[1:]]
 assert names.count("left, hand") == 5 and names.count("say \"hi\"") == 4 and names.count("two\nlines") == 3, names
 assert all(float(r[9]) < 1e-4 and r[11] == "converged" for r in rows[1:])
@@ -227,21 +227,26 @@ printf 'version: 1\nsolver: {coherence: 2147483647}\nconstraints:\n  - {name: li
 expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/coh.yaml" -o "$T/coh.amc" --quiet
 
 # ---- Every status on stderr; exit 0 unless --strict -----------------------
+# "far" lies beyond its chain's reach: unreachable at once (it used to
+# crawl, a few frames into max_iterations); one iteration is too few for
+# "lift" to converge.
 cat >"$T/far.yaml" <<'EOF'
 version: 1
+solver: {max_iterations: 1}
 constraints:
   - {name: far, effector: rhand, chain: rclavicle, frames: "1-20", offset: [0, 30, 0]}
   - {name: lift, effector: lhand, chain: lclavicle, offset: [0, 0.5, 0]}
 EOF
 expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/far.yaml" -o "$T/far.amc"
 has "$T/err" '^constraint  *frames  *conv  *unreach  *maxiter  *singul  *err_mean  *err_p95  *err_max  *iters  *worst$'
-has "$T/err" '^far  *20  *0  *18  *2  *0 '
+has "$T/err" '^far  *20  *0  *20  *0  *0 '
+has "$T/err" '^lift  *360  *0  *0  *360  *0 '
 tail -n 1 "$T/err" >"$T/notice"
-same_text "$T/notice" "amcik: 20 of 360 solved frames did not converge: 18 unreachable, 2 max_iterations"
+same_text "$T/notice" "amcik: 360 of 360 solved frames did not converge: 20 unreachable, 340 max_iterations"
 expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/far.yaml" -o "$T/far.amc" --quiet
 empty "$T/err"
 expect 5 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/far.yaml" -o "$T/far.amc" --quiet --strict
-same_text "$T/err" "amcik: 20 of 360 solved frames did not converge (--strict): 18 unreachable, 2 max_iterations"
+same_text "$T/err" "amcik: 360 of 360 solved frames did not converge (--strict): 20 unreachable, 340 max_iterations"
 
 # ---- The progress line ------------------------------------------------------
 # Not on a file: no line at all.

@@ -169,7 +169,7 @@ if [ -f $SAMPLE ] && [ -f $WALK ]; then
         --summary "$T/s1.json" --threads 1
     has "$T/err" 'frames,* *[0-9]* solved'
     head -n 1 "$T/s1.csv" >"$T/header"
-    same_text "$T/header" "frame,constraint,target_x,target_y,target_z,achieved_x,achieved_y,achieved_z,error_before,error_after,iterations,status,at_limits,max_delta_deg"
+    same_text "$T/header" "frame,constraint,target_x,target_y,target_z,achieved_x,achieved_y,achieved_z,error_before,error_after,iterations,status,at_limits,max_delta_deg,orientation_error_before_deg,orientation_error_after_deg"
     for key in frames frames_solved wall_seconds frames_per_second max_extra_jump_deg constraints \
         error_mean error_rms error_p95 error_max iterations_mean iterations_max worst_frame converged unreachable; do
         has "$T/s1.json" "\"$key\""

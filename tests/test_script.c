@@ -155,8 +155,17 @@ static void test_solver_opts_default(void **state)
     assert_near(o.damping, 0.05, 0);
     assert_int_equal(o.joint_limits, 1);
     assert_near(o.stay_close, 0.01, 0);
-    assert_int_equal(o.coherence, 8);
+    /* Off since the velocity prior (issue 9): the passes no longer earn
+     * their cost. */
+    assert_int_equal(o.coherence, 0);
     assert_int_equal(o.coherence_passes, 3);
+    assert_near(o.orientation_tolerance, 0.01, 1e-15);
+    assert_near(o.velocity_prior, 0.8, 0);
+    assert_near(o.max_jump, 4.0, 0);
+    assert_int_equal(o.stiffness_anatomy, 1);
+    assert_int_equal(o.n_stiffness, 0);
+    assert_null(o.stiffness_bone);
+    assert_null(o.stiffness_value);
 }
 
 static void test_init_release(void **state)
@@ -1163,10 +1172,88 @@ static void test_configs(void **state)
     assert_true(n >= 7);
 }
 
+/* The solver keys of the hard-frames issue: orientation_tolerance,
+ * velocity_prior, max_jump and stiffness, their values and their errors. */
+static void test_temporal_and_stiffness_keys(void **state)
+{
+    const amcik_skeleton *sk = *state;
+    amcik_script s;
+    parse_ok("version: 1\nsolver: {orientation_tolerance: 0.5, velocity_prior: 0, max_jump: 0,\n"
+             "  stiffness: {rwrist: 0.25, lhand: 0}}\n", sk, &s);
+    assert_near(s.solver.orientation_tolerance, 0.5, 0);
+    assert_near(s.solver.velocity_prior, 0, 0);
+    assert_near(s.solver.max_jump, 0, 0);
+    assert_int_equal(s.solver.stiffness_anatomy, 1);
+    assert_int_equal(s.solver.n_stiffness, 2);
+    assert_int_equal(s.solver.stiffness_bone[0], amcik_skeleton_find_bone(sk, "rwrist"));
+    assert_near(s.solver.stiffness_value[0], 0.25, 0);
+    assert_int_equal(s.solver.stiffness_bone[1], amcik_skeleton_find_bone(sk, "lhand"));
+    assert_near(s.solver.stiffness_value[1], 0, 0);
+    amcik_script_release(&s);
+    assert_null(s.solver.stiffness_bone);
+    static const struct { const char *text; int anatomy; double all; } forms[] = {
+        {"anatomy", 1, 0}, {"none", 0, 0}, {"0.5", 0, 0.5}, {"0", 0, 0}, {"{}", 1, 0},
+    };
+    for (size_t i = 0; i < sizeof forms / sizeof forms[0]; i++) {
+        char yaml[128];
+        snprintf(yaml, sizeof yaml, "version: 1\nsolver: {stiffness: %s, velocity_prior: 0.999}\n",
+                 forms[i].text);
+        parse_ok(yaml, sk, &s);
+        assert_int_equal(s.solver.stiffness_anatomy, forms[i].anatomy);
+        assert_near(s.solver.stiffness_all, forms[i].all, 0);
+        assert_int_equal(s.solver.n_stiffness, 0);
+        assert_near(s.solver.velocity_prior, 0.999, 0);
+        amcik_script_release(&s);
+    }
+    static const struct bad rows[] = {
+        {"version: 1\nsolver: {velocity_prior: 1}\n",
+         "t.yaml:2:26: 'velocity_prior' must be below 1, found '1'"},
+        {"version: 1\nsolver: {velocity_prior: -0.5}\n",
+         "t.yaml:2:26: 'velocity_prior' must be at least 0, found '-0.5'"},
+        {"version: 1\nsolver: {velocity_prior: x}\n",
+         "t.yaml:2:26: 'velocity_prior' must be a number, found 'x'"},
+        {"version: 1\nsolver: {orientation_tolerance: 0}\n",
+         "t.yaml:2:33: 'orientation_tolerance' must be greater than 0, found '0'"},
+        {"version: 1\nsolver: {max_jump: -1}\n",
+         "t.yaml:2:20: 'max_jump' must be at least 0, found '-1'"},
+        {"version: 1\nsolver: {stiffness: 1}\n",
+         "t.yaml:2:21: 'stiffness' must be below 1, found '1'"},
+        {"version: 1\nsolver: {stiffness: yes}\n",
+         "t.yaml:2:21: 'stiffness' must be anatomy, none, a number or a mapping of bones to numbers, "
+         "found 'yes'"},
+        {"version: 1\nsolver: {stiffness: [rwrist]}\n",
+         "t.yaml:2:21: 'stiffness' must be anatomy, none, a number or a mapping of bones to numbers, "
+         "found a list of 1 item"},
+        {"version: 1\nsolver: {stiffness: {rwrist: 1}}\n",
+         "t.yaml:2:30: the stiffness of 'rwrist' must be below 1, found '1'"},
+        {"version: 1\nsolver: {stiffness: {rwrist: -0.1}}\n",
+         "t.yaml:2:30: 'rwrist' must be at least 0, found '-0.1'"},
+        {"version: 1\nsolver: {stiffness: {rwrsit: 0.5}}\n",
+         "t.yaml:2:22: bone 'rwrsit' is not in the skeleton (did you mean 'rwrist'?)"},
+        {"version: 1\nsolver: {stiffnes: 0.5}\n",
+         "t.yaml:2:10: unknown key 'stiffnes' in 'solver' (did you mean 'stiffness'?)"},
+    };
+    int failed = 0;
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
+        amcik_error err;
+        char buf[512];
+        int rc = parse(rows[i].yaml, sk, &s, &err);
+        amcik_error_format(&err, buf, sizeof buf);
+        if (rc != AMCIK_E_DATA || strcmp(buf, rows[i].want) != 0) {
+            print_error("row %zu: rc %d\n  got  %s\n  want %s\n", i, rc, buf, rows[i].want);
+            failed = 1;
+        }
+        assert_null(s.solver.stiffness_bone);
+        amcik_script_release(&s);
+    }
+    assert_false(failed);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_solver_opts_default),
+        cmocka_unit_test(test_temporal_and_stiffness_keys),
         cmocka_unit_test(test_init_release),
         cmocka_unit_test(test_minimal_defaults),
         cmocka_unit_test(test_empty_sections_are_defaults),

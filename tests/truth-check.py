@@ -176,10 +176,11 @@ def check_stats(asf, amc, stats, tol, pairs):
     with open(stats, newline="") as fp:
         reader = csv.reader(fp)
         header = next(reader)
-        if len(header) != 14:
+        # The 14 normative columns, then the two orientation columns appended.
+        if len(header) != 16 or header[13] != "max_delta_deg":
             fail("header has %d columns" % len(header))
         for r in reader:
-            if len(r) != 14:
+            if len(r) != 16:
                 fail("row %r has %d columns" % (r, len(r)))
             num, name = int(r[0]), r[1]
             if num not in posed:

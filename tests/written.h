@@ -5,7 +5,9 @@
  * forward kinematics, and every figure of the report is compared with what
  * that pose gives: the statistics CSV's achieved columns to their printed 10
  * digits, every converged row within the tolerance, error_after, the
- * per-frame max_delta_deg, the extra jump, the summary.  Nothing here reads
+ * per-frame max_delta_deg, the orientation errors (and converged rows
+ * within the orientation tolerance), the extra jump, the summary.  Nothing
+ * here reads
  * the solver's own motion after the writing: only the bytes.
  *
  * Header-only (static inline: a test program that uses part of it gets no
@@ -20,6 +22,7 @@
 #include "amcik/solve.h"
 #include "amcik/stats.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -76,11 +79,13 @@ static inline double written_dist(const double *a, const double *b)
 }
 
 /* The printed figure v ("%.10g") stands for x: within half a unit of its
- * tenth digit. */
+ * tenth digit, give or take the ulps that reading v back and the
+ * subtraction cost (an x half-way between two printed values is otherwise
+ * a coin toss). */
 static inline void written_printed(double v, double x, const char *what, long frame)
 {
     double unit = x == 0 ? 0 : pow(10, floor(log10(fabs(x))) - 9);
-    if (fabs(v - x) > 0.5 * unit * (1 + 1e-9) + 1e-300) {
+    if (fabs(v - x) > 0.5 * unit * (1 + 1e-9) + 4 * DBL_EPSILON * fabs(x) + 1e-300) {
         print_error("frame %ld: %s printed %.17g, the written file gives %.17g\n", frame, what, v, x);
         fail();
     }
@@ -90,7 +95,8 @@ static inline void written_printed(double v, double x, const char *what, long fr
  * error_after and status of every row, in order. */
 typedef struct csv_row {
     long frame;
-    double target[3], achieved[3], error_after;
+    double target[3], achieved[3], error_after, rot_after;
+    int has_rot;               /* the orientation columns are not empty */
     char status[32];
 } csv_row;
 
@@ -141,12 +147,12 @@ static inline csv_row *written_csv(const amcik_plan *plan, const amcik_solve_rep
     assert_int_equal(amcik_stats_write_csv(fp, plan, rep, &err), AMCIK_OK);
     fclose(fp);
     csv_row *rows = calloc((size_t)(rep->n_rows > 0 ? rep->n_rows : 1), sizeof *rows);
-    char (*f)[128] = malloc(16 * sizeof *f);
+    char (*f)[128] = malloc(20 * sizeof *f);
     const char *p = csv;
-    assert_int_equal(written_csv_record(&p, f, 16), 14);   /* the header */
+    assert_int_equal(written_csv_record(&p, f, 20), 16);   /* the header */
     long n = 0;
     while (*p) {
-        assert_int_equal(written_csv_record(&p, f, 16), 14);
+        assert_int_equal(written_csv_record(&p, f, 20), 16);
         assert_true(n < rep->n_rows);
         csv_row *r = &rows[n++];
         r->frame = strtol(f[0], NULL, 10);
@@ -157,6 +163,10 @@ static inline csv_row *written_csv(const amcik_plan *plan, const amcik_solve_rep
         }
         r->error_after = strtod(f[9], NULL);
         snprintf(r->status, sizeof r->status, "%s", f[11]);
+        r->has_rot = f[15][0] != '\0';
+        r->rot_after = strtod(f[15], NULL);
+        assert_int_equal(r->has_rot, plan->eff[rep->rows[n - 1].eff].orientation);
+        assert_int_equal(f[14][0] != '\0', r->has_rot);
     }
     assert_int_equal(n, rep->n_rows);
     *n_rows = n;
@@ -208,6 +218,22 @@ static inline written_check written_recheck(const amcik_skeleton *sk, const amci
         double e = written_dist(row->target, p);
         assert_near(row->error_after, e, 1e-12 * (1 + e));
         written_printed(csv[r].error_after, e, "error_after", row->frame);
+        double rot = 0;
+        if (plan->eff[row->eff].orientation) {
+            /* The angle of R_target G^T, from the trace, the plain way. */
+            const double *R = plan->t[(size_t)f * plan->n_eff + row->eff].R;
+            const double *G = pose.G + 9 * plan->eff[row->eff].bone;
+            double tr = 0;
+            for (int i = 0; i < 3; i++)
+                for (int k = 0; k < 3; k++)
+                    tr += R[3 * i + k] * G[3 * i + k];
+            double c = (tr - 1) / 2;
+            rot = acos(c > 1 ? 1 : (c < -1 ? -1 : c)) * (180 / 3.14159265358979323846);
+            /* acos loses digits near 0: a few 1e-6 degrees. */
+            assert_near(row->rot_error_after_deg, rot, 1e-5);
+            assert_near(csv[r].rot_after, row->rot_error_after_deg,
+                        5e-10 * fabs(row->rot_error_after_deg) + 1e-300);
+        }
         if (row->status == AMCIK_IK_CONVERGED) {
             assert_string_equal(csv[r].status, "converged");
             wc.converged_rows++;
@@ -215,6 +241,12 @@ static inline written_check written_recheck(const amcik_skeleton *sk, const amci
             if (e > tol) {
                 print_error("frame %ld, %s: converged, but %.6g from its target in the written file\n",
                             row->frame, plan->eff[row->eff].name, e);
+                fail();
+            }
+            double rot_tol = plan->opts.orientation_tolerance * (180 / 3.14159265358979323846);
+            if (rot > rot_tol + 1e-5) {
+                print_error("frame %ld, %s: converged, but %.6g degrees from its orientation in the "
+                            "written file\n", row->frame, plan->eff[row->eff].name, rot);
                 fail();
             }
         }

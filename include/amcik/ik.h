@@ -152,8 +152,9 @@ const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *sr
                                            const amcik_ik_options *o);
 
 /* The same with every rotation variable kept within o->max_step of its
- * value in near[] (a channel vector; NULL: no such box): the rate limit of
- * solve.c, near[] the source plus the previous frame's correction.  The
+ * value in near[] (a channel vector; NULL: no such box, NaN: none for that
+ * channel): the rate limit of solve.c, near[] the source plus the previous
+ * frame's correction.  The
  * box is part of the allowed interval (intersected with it; a point on its
  * bound when they do not meet), so the soft limits fade a channel nearing
  * its rate limit as they fade one nearing its joint limit. */

@@ -6,7 +6,11 @@
  *   frame,constraint,target_x,target_y,target_z,achieved_x,achieved_y,achieved_z,
  *   error_before,error_after,iterations,status,at_limits,max_delta_deg
  * (one line), numbers with 10 significant digits, RFC 4180 quoting of the
- * constraint names.  Everything but wall_seconds and frames_per_second in
+ * constraint names; columns are only ever appended after these:
+ *   orientation_error_before_deg,orientation_error_after_deg
+ * (the angle between the effector bone's orientation and its target, in
+ * the source and in the written pose; empty for a constraint without
+ * orientation).  Everything but wall_seconds and frames_per_second in
  * the JSON is deterministic.  Every figure describes the written motion
  * (solve.h); a figure that is not finite is written null in the JSON and
  * as an empty field in the CSV, which cannot happen for finite input.
@@ -23,6 +27,7 @@ typedef struct amcik_constraint_summary {
     long converged, unreachable, max_iterations, singular;   /* by the status of the part of
                                                                 the solve this constraint was in */
     double error_mean, error_rms, error_p95, error_max;      /* error_after */
+    double rot_error_mean_deg, rot_error_max_deg;   /* orientation error after, degrees (0 without) */
     double iterations_mean;
     int iterations_max;
     long worst_frame;          /* AMC frame number of error_max, 0 when no rows */
