@@ -12,6 +12,8 @@
  *             retarget uses);
  *   one pass  amcik_solve_run of the retarget's own pass-1 plan alone: the
  *             same targets solved once, what the retarget's machinery adds.
+ * `amcik-bench matrix` runs the retarget against the script on every real
+ * clip onto every other real skeleton (the table of the hard-frames issue).
  */
 #include "bench.h"
 #include "amcik/amc.h"

@@ -2,7 +2,9 @@
  * bench_solve.c - `amcik solve` throughput on subject-a's acrobatics.amc (or
  * the bundled walk) with four effectors (both feet and both hands, offset
  * targets on every frame), on one thread and on two, and the peak memory of
- * the amcik solve process against the AMC's size.
+ * the amcik solve process against the AMC's size; with the defaults
+ * (coherence passes off: the velocity prior keeps frames coherent) and with
+ * the three coherence passes of radius 8 that were the default before it.
  */
 #include "bench.h"
 #include "amcik/amc.h"
@@ -68,7 +70,7 @@ void amcik_bench_solve(void)
         printf("  cannot load: %s\n", err.msg);
         return;
     }
-    int radii[2] = {8, 0};
+    int radii[2] = {0, 8};
     for (int k = 0; k < 2; k++) {
         char text[sizeof SCRIPT + 16];
         snprintf(text, sizeof text, SCRIPT, radii[k]);
@@ -85,7 +87,8 @@ void amcik_bench_solve(void)
         double two = solve_fps(&sk, &plan, &m, 2, &conv2, &jump);
         printf("  coherence %d%s: 1 thread %7.0f frames/s, 2 threads %7.0f frames/s (%.2fx); "
                "%ld of %ld converged, max extra jump %.2f deg\n",
-               radii[k], k == 0 ? " (default)" : "", one, two, two / one, conv1, m.n_frames, jump);
+               radii[k], k == 0 ? " (default)" : " (passes)", one, two, two / one, conv1, m.n_frames,
+               jump);
         amcik_plan_release(&plan);
         amcik_script_release(&sc);
     }
@@ -104,7 +107,7 @@ void amcik_bench_solve_memory(void)
     if (fd < 0 || stat(amc, &st) != 0)
         return;
     char text[sizeof SCRIPT + 16];
-    int len = snprintf(text, sizeof text, SCRIPT, 8);
+    int len = snprintf(text, sizeof text, SCRIPT, 0);
     if (write(fd, text, (size_t)len) == (ssize_t)len) {
         char *argv[] = {"./amcik", "solve", "-s", (char *)asf, "-m", (char *)amc, "-c", path,
                         "-o", "/dev/null", "--quiet", NULL};

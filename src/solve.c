@@ -64,6 +64,12 @@ typedef struct solve_job {
     int report;                /* this pass reports progress */
     long progress_before, progress_total;
     long block, lead_in;       /* the temporal scheme: amcik_solve_block(), _lead_in() */
+    long overlap, n_blocks;    /* frames solved past a block's end, and solved again at a join */
+    int n_var;                 /* the workers' variables */
+    double *head, *tail;       /* per block: its first overlap frames, and the frame before its
+                                  end with the overlap frames after it (raw IK solutions) */
+    unsigned char *head_ok, *tail_ok;  /* ... solved */
+    unsigned char *tail_on;    /* ... the variables each moved */
     atomic_long next;
     atomic_long done;
 } solve_job;
@@ -82,6 +88,8 @@ typedef struct worker {
     double *above_pos;         /* n_eff * 3: their targets */
     double *prior;             /* n_channels: the prior point and start of the frame */
     double *near;              /* n_channels: the centre of its rate limit */
+    const double *blend;       /* a join's start for the frame, or NULL */
+    double *start;             /* n_channels: a join's start */
     double *prev;              /* n_channels: the previous frame's IK solution ... */
     long prev_frame;           /* ... of this frame index, -1 when none */
     unsigned char *prev_on;    /* n_var: the variables it moved */
@@ -131,7 +139,7 @@ static const double *frame_start(worker *w, long f, const double **near)
     if (job->start)
         return job->start + (size_t)f * nc;
     if (w->prev_frame < 0 || w->prev_frame != f - 1)
-        return NULL;
+        return w->blend;
     const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
     double g = job->plan->velocity_prior;
     for (int j = 0; j < w->ik.n_var; j++) {
@@ -140,7 +148,7 @@ static const double *frame_start(worker *w, long f, const double **near)
         w->prior[c] = src[c] + g * (w->prev[c] - src0[c]);
     }
     *near = w->near;
-    return g > 0 ? w->prior : NULL;
+    return w->blend ? w->blend : g > 0 ? w->prior : NULL;
 }
 
 /* Solves frame f into w->chan; returns 0 when nothing was active. */
@@ -357,40 +365,116 @@ static int frame_selected(const solve_job *job, long f)
            (!job->todo || job->todo[f]);
 }
 
+static double smoothstep(double x)
+{
+    x = x < 0 ? 0 : (x > 1 ? 1 : x);
+    return x * x * (3 - 2 * x);
+}
+
+/* The previous frame's solution is w->chan (raw) for frame f. */
+static void remember(worker *w, long f)
+{
+    memcpy(w->prev, w->chan, (size_t)w->job->sk->n_channels * sizeof *w->prev);
+    memcpy(w->prev_on, w->ik.var_on, (size_t)w->ik.n_var);
+    w->prev_frame = f;
+}
+
+/* Keeps the raw solution of frame f of block b where a join needs it. */
+static void keep_for_join(worker *w, long b, long f0, long f1, long f)
+{
+    solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap;
+    if (f >= f0 && f < f0 + job->overlap) {
+        size_t k = (size_t)b * K + (size_t)(f - f0);
+        memcpy(job->head + k * nc, w->chan, nc * sizeof(double));
+        job->head_ok[k] = 1;
+    }
+    if (f >= f1 - 1 && f < f1 + job->overlap) {
+        size_t k = (size_t)b * (K + 1) + (size_t)(f - f1 + 1);
+        memcpy(job->tail + k * nc, w->chan, nc * sizeof(double));
+        memcpy(job->tail_on + k * (size_t)job->n_var, w->ik.var_on, (size_t)job->n_var);
+        job->tail_ok[k] = 1;
+    }
+}
+
 /* Blocks, in order from one atomic counter; each solved in order from its
- * lead-in on (solve.h).  A coherence pass (job->start) solves its frames
- * from their starts alone, so a block needs no lead-in there. */
+ * lead-in on, and on past its end by the overlap (solve.h).  A coherence
+ * pass (job->start) solves its frames from their starts alone, so a block
+ * needs neither there. */
 static void *work(void *arg)
 {
     worker *w = arg;
     solve_job *job = w->job;
     long n = job->src->n_frames;
-    size_t nc = (size_t)job->sk->n_channels;
     for (;;) {
         long b = atomic_fetch_add(&job->next, 1), f0 = b * job->block;
         if (f0 >= n || b < 0)
             break;
         long f1 = f0 + job->block < n ? f0 + job->block : n, counted = 0;
-        long lead = job->start || job->plan->velocity_prior <= 0 ? f0
-                    : f0 > job->lead_in ? f0 - job->lead_in : 0;
+        long lead = job->start || !job->overlap ? f0 : f0 > job->lead_in ? f0 - job->lead_in : 0;
+        long end = job->start || !job->overlap ? f1 : f1 + job->overlap < n ? f1 + job->overlap : n;
         w->prev_frame = -1;
-        for (long f = lead; f < f1; f++) {
+        for (long f = lead; f < end; f++) {
             if (!frame_selected(job, f))
                 continue;
-            int keep = f >= f0;
+            int keep = f >= f0 && f < f1;
             counted += keep && job->work[f];
             const amcik_ik_result *r = NULL;
             if (!solve_frame(w, f, &r, w->use_above, w->above_pos) || !r)
                 continue;
-            memcpy(w->prev, w->chan, nc * sizeof *w->prev);
-            memcpy(w->prev_on, w->ik.var_on, (size_t)w->ik.n_var);
-            w->prev_frame = f;
+            remember(w, f);
+            if (job->overlap && !job->start)
+                keep_for_join(w, b, f0, f1, f);
             if (keep)
                 record_frame(w, f, r, w->use_above);
         }
         long done = atomic_fetch_add(&job->done, counted) + counted;
         if (w->index == 0 && job->report && job->o->progress)
             job->o->progress(job->o->progress_ctx, job->progress_before + done, job->progress_total);
+    }
+    return NULL;
+}
+
+/* The joins (solve.h): where block b meets block b - 1, its first overlap
+ * frames solved again, in order, each from the crossfade of the two
+ * blocks' solutions (smoothstep weights, the earlier block's first) and
+ * within the rate limit of the frame before; up to the first frame either
+ * block left unsolved, after which both start from the source alike.
+ * Only the first sweep's solutions are read: the joins do not depend on
+ * each other or on the threads. */
+static void *join_work(void *arg)
+{
+    worker *w = arg;
+    solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap;
+    for (;;) {
+        long b = atomic_fetch_add(&job->next, 1) + 1, f0 = b * job->block;
+        if (b >= job->n_blocks || b < 1)
+            break;
+        size_t t0 = (size_t)(b - 1) * (K + 1), h0 = (size_t)b * K;
+        w->prev_frame = -1;
+        if (job->tail_ok[t0]) {
+            memcpy(w->prev, job->tail + t0 * nc, nc * sizeof(double));
+            memcpy(w->prev_on, job->tail_on + t0 * (size_t)job->n_var, (size_t)job->n_var);
+            w->prev_frame = f0 - 1;
+        }
+        for (size_t k = 0; k < K && f0 + (long)k < job->src->n_frames; k++) {
+            long f = f0 + (long)k;
+            if (!job->head_ok[h0 + k] || !job->tail_ok[t0 + k + 1])
+                break;
+            const double *a = job->tail + (t0 + k + 1) * nc, *c = job->head + (h0 + k) * nc;
+            double wt = smoothstep((double)(k + 1) / (double)(K + 1));
+            for (size_t i = 0; i < nc; i++)
+                w->start[i] = (1 - wt) * a[i] + wt * c[i];
+            const amcik_ik_result *r = NULL;
+            w->blend = w->start;
+            int solved = solve_frame(w, f, &r, w->use_above, w->above_pos) && r;
+            w->blend = NULL;
+            if (!solved)
+                break;
+            remember(w, f);
+            record_frame(w, f, r, w->use_above);
+        }
     }
     return NULL;
 }
@@ -408,6 +492,7 @@ static void worker_release(worker *w)
     free(w->rot_after);
     free(w->prior);
     free(w->near);
+    free(w->start);
     free(w->prev);
     free(w->prev_on);
     memset(w, 0, sizeof *w);
@@ -433,10 +518,11 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     w->rot_after = calloc(ne, sizeof *w->rot_after);
     w->prior = malloc(nc * sizeof *w->prior);
     w->near = malloc(nc * sizeof *w->near);
+    w->start = malloc(nc * sizeof *w->start);
     w->prev = malloc(nc * sizeof *w->prev);
     w->prev_frame = -1;
     if (!movable || !eff || !w->chan || !w->sol || !w->wsrc || !w->pos_after || !w->changed ||
-        !w->use_above || !w->above_pos || !w->rot_after || !w->prior || !w->near || !w->prev) {
+        !w->use_above || !w->above_pos || !w->rot_after || !w->prior || !w->near || !w->start || !w->prev) {
         free(movable);
         free(eff);
         worker_release(w);
@@ -558,8 +644,8 @@ static int compact_rows(solve_job *job, amcik_solve_report *rep, amcik_error *er
     return AMCIK_OK;
 }
 
-/* One pass of every frame over the pool: worker 0 is this thread. */
-static void run_pass(solve_job *job, worker *ws, int threads)
+/* One pass of fn (work, join_work) over the pool: worker 0 is this thread. */
+static void run_pass(solve_job *job, worker *ws, int threads, void *(*fn)(void *))
 {
     atomic_store(&job->next, 0);
     atomic_store(&job->done, 0);
@@ -568,11 +654,11 @@ static void run_pass(solve_job *job, worker *ws, int threads)
                                  (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1));
     int spawned = 1;
     for (int t = 1; t < threads; t++) {
-        if (pthread_create(&ws[t].thread, NULL, work, &ws[t]) != 0)
+        if (pthread_create(&ws[t].thread, NULL, fn, &ws[t]) != 0)
             break;
         spawned++;
     }
-    work(&ws[0]);
+    fn(&ws[0]);
     for (int t = 1; t < spawned; t++)
         pthread_join(ws[t].thread, NULL);
 }
@@ -729,7 +815,7 @@ static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion 
         job->start = start;
         job->todo = todo;
         job->report = 0;
-        run_pass(job, ws, threads);
+        run_pass(job, ws, threads, work);
         keep_better(job, &prev);
         job->start = NULL;
         job->todo = NULL;
@@ -796,6 +882,37 @@ static long more_digits(const solve_job *job)
     return count;
 }
 
+/* The first sweep's solutions the joins read, sized once per run. */
+static int join_buffers(solve_job *job, int n_var, amcik_error *err)
+{
+    size_t nb = (size_t)job->n_blocks, K = (size_t)job->overlap, nc = (size_t)job->sk->n_channels;
+    size_t nv = (size_t)(n_var > 0 ? n_var : 1);
+    job->n_var = n_var;
+    job->head = malloc(nb * K * nc * sizeof *job->head);
+    job->tail = malloc(nb * (K + 1) * nc * sizeof *job->tail);
+    job->head_ok = calloc(nb * K, 1);
+    job->tail_ok = calloc(nb * (K + 1), 1);
+    job->tail_on = malloc(nb * (K + 1) * nv);
+    if (!job->head || !job->tail || !job->head_ok || !job->tail_ok || !job->tail_on)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    return AMCIK_OK;
+}
+
+/* The second sweep (join_work) over the pool, without run_pass's resets:
+ * the first sweep's rows and statuses stay where no join replaces them. */
+static void run_joins(worker *ws, int threads)
+{
+    int spawned = 1;
+    for (int t = 1; t < threads; t++) {
+        if (pthread_create(&ws[t].thread, NULL, join_work, &ws[t]) != 0)
+            break;
+        spawned++;
+    }
+    join_work(&ws[0]);
+    for (int t = 1; t < spawned; t++)
+        pthread_join(ws[t].thread, NULL);
+}
+
 int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
                     amcik_motion *out, const amcik_solve_options *o, amcik_solve_report *rep,
                     amcik_error *err)
@@ -832,8 +949,16 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job.frame_status = malloc(n1);
     job.src_pos = malloc(slots * 3 * sizeof *job.src_pos);
     job.src_rot = malloc(slots * sizeof *job.src_rot);
-    job.block = amcik_solve_block(plan->velocity_prior);
+    job.block = o->block > 0 ? o->block : amcik_solve_block(plan->velocity_prior);
     job.lead_in = amcik_solve_lead_in(plan->velocity_prior);
+    /* Frames carry over only with a prior or a rate limit: else blocks are
+     * independent frames and need no join. */
+    job.overlap = plan->velocity_prior > 0 || plan->opts.max_step > 0 ? AMCIK_SOLVE_OVERLAP : 0;
+    if (job.overlap > job.block)
+        job.overlap = job.block;
+    job.n_blocks = (src->n_frames + job.block - 1) / job.block;
+    if (job.n_blocks < 2)
+        job.overlap = 0;
     job.src_pos_known = calloc(n1, 1);
     unsigned char *work_frames = malloc(n1);
     worker *ws = calloc((size_t)threads, sizeof *ws);
@@ -855,8 +980,15 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         if (rc == AMCIK_OK)
             started++;
     }
+    if (rc == AMCIK_OK && job.overlap > 0)
+        rc = join_buffers(&job, ws[0].ik.n_var, err);
     if (rc == AMCIK_OK) {
-        run_pass(&job, ws, threads);
+        run_pass(&job, ws, threads, work);
+        if (job.overlap > 0) {
+            /* Same frames, rows at the same places: only the join frames are solved again. */
+            atomic_store(&job.next, 0);
+            run_joins(ws, threads);
+        }
         if (o->progress)
             o->progress(o->progress_ctx, job.progress_before + count, job.progress_total);
     }
@@ -886,6 +1018,11 @@ done:
     free(job.frame_status);
     free(job.src_pos);
     free(job.src_rot);
+    free(job.head);
+    free(job.tail);
+    free(job.head_ok);
+    free(job.tail_ok);
+    free(job.tail_on);
     free(job.src_pos_known);
     free(work_frames);
     free(ws);

@@ -336,6 +336,9 @@ static void test_passthrough(void **state)
     run_release(&r);
 }
 
+/* Frames follow their predecessor, in blocks (the walk's 360 frames are
+ * two, the second after a lead-in): the same bytes for 1, 2, 3 and 5
+ * threads. */
 static void test_threads_identical(void **state)
 {
     fixture *fx = *state;
@@ -344,20 +347,22 @@ static void test_threads_identical(void **state)
         "  - {name: lplant, effector: ltoes, chain: lfemur, frames: \"20-60\", pin: first, blend: 4}\n"
         "  - {name: rlift, effector: rhand, chain: rclavicle, offset: [0, 1, 0]}\n"
         "  - {name: floor, effector: rtoes, chain: rfemur, above: 0.2}\n";
-    run r[3];
+    static const int threads[4] = {1, 2, 3, 5};
+    run r[4];
     memset(r, 0, sizeof r);
-    char *bytes[3];
-    size_t len[3];
-    for (int t = 0; t < 3; t++) {
+    char *bytes[4];
+    size_t len[4];
+    assert_true(fx->src.n_frames > amcik_solve_block(AMCIK_VELOCITY_PRIOR_DEFAULT));
+    for (int t = 0; t < 4; t++) {
         /* Precision 4: more frames settle at more digits, which must not
          * depend on the threads either. */
-        solve_text_at(&fx->sk, &fx->src, text, t + 1, 4, &r[t]);
+        solve_text_at(&fx->sk, &fx->src, text, threads[t], 4, &r[t]);
         bytes[t] = written_bytes(&r[t].out, &fx->sk, 4, &len[t]);
     }
     assert_true(r[0].rep.frames_more_digits > 0);
     size_t n = (size_t)fx->src.n_frames * (size_t)fx->sk.n_channels * sizeof(double);
     size_t lines = (size_t)fx->src.n_frames * (size_t)fx->sk.n_bones;
-    for (int t = 1; t < 3; t++) {
+    for (int t = 1; t < 4; t++) {
         assert_memory_equal(r[0].out.values, r[t].out.values, n);
         assert_memory_equal(r[0].out.digits, r[t].out.digits, lines);
         assert_memory_equal(r[0].out.dirty, r[t].out.dirty, lines);
@@ -367,9 +372,193 @@ static void test_threads_identical(void **state)
         assert_int_equal(len[0], len[t]);
         assert_memory_equal(bytes[0], bytes[t], len[0]);
     }
-    for (int t = 0; t < 3; t++) {
+    for (int t = 0; t < 4; t++) {
         free(bytes[t]);
         run_release(&r[t]);
+    }
+}
+
+/* Blocks join without a step: each block after its lead-in, the frames
+ * after a join solved again from a crossfade of the two blocks' runs
+ * within the rate limit.  Blocks of 40 frames against one block for the
+ * whole walk, both hands lifted with the spine (a large correction, the
+ * spine near its limits: the two runs do not meet by the join): the same
+ * statuses, and no step beyond max_jump anywhere, at the joins neither. */
+static void test_blocks_join(void **state)
+{
+    fixture *fx = *state;
+    const char *text =
+        "version: 1\nconstraints:\n"
+        "  - {name: l, effector: lhand, chain: lowerback, offset: [0, 2, 0]}\n"
+        "  - {name: r, effector: rhand, chain: lowerback, offset: [0, 2, 0]}\n";
+    assert_int_equal(amcik_solve_lead_in(AMCIK_VELOCITY_PRIOR_DEFAULT), 31);   /* 0.8^31 = 9.9e-4 */
+    assert_int_equal(amcik_solve_block(AMCIK_VELOCITY_PRIOR_DEFAULT), 256);
+    assert_int_equal(amcik_solve_lead_in(0), 0);
+    assert_int_equal(amcik_solve_block(0.99), 4 * amcik_solve_lead_in(0.99));
+    run seq = {0}, blk = {0};
+    amcik_error err;
+    assert_int_equal(amcik_script_parse(&seq.sc, text, strlen(text), "t.yaml", &fx->sk, &err), AMCIK_OK);
+    assert_int_equal(amcik_plan_from_script(&seq.plan, &fx->sk, &seq.sc, &fx->src, &err), AMCIK_OK);
+    amcik_solve_options one = {.threads = 2, .block = fx->src.n_frames};
+    amcik_solve_options many = {.threads = 3, .block = 40};
+    assert_int_equal(amcik_solve_run(&fx->sk, &seq.plan, &fx->src, &seq.out, &one, &seq.rep, &err), AMCIK_OK);
+    assert_int_equal(amcik_solve_run(&fx->sk, &seq.plan, &fx->src, &blk.out, &many, &blk.rep, &err), AMCIK_OK);
+    print_message("blocks of 40: extra jump %.4g deg, one block %.4g deg; %ld and %ld frames converged\n",
+                  blk.rep.max_extra_jump_deg, seq.rep.max_extra_jump_deg,
+                  blk.rep.status_count[AMCIK_IK_CONVERGED], seq.rep.status_count[AMCIK_IK_CONVERGED]);
+    assert_true(blk.rep.max_extra_jump_deg <= AMCIK_MAX_JUMP_DEFAULT + 0.1);
+    assert_int_equal(blk.rep.n_rows, seq.rep.n_rows);
+    for (long i = 0; i < seq.rep.n_rows; i++)
+        assert_int_equal(blk.rep.rows[i].status, seq.rep.rows[i].status);
+    written_recheck(&fx->sk, &seq.plan, &fx->src, &blk.out, &blk.rep, AMCIK_AMC_PRECISION);
+    amcik_solve_report_release(&blk.rep);
+    amcik_motion_release(&blk.out);
+    run_release(&seq);
+}
+
+/* The extra jump compares steps modulo 360 degrees: 179 -> -179 is a step
+ * of 2, in degrees and in radians. */
+static void test_extra_jump_wraps(void **state)
+{
+    (void)state;
+    amcik_test_bone bones[] = {{"arm", 0, {1, 0, 0}, 1, {0, 0, 0}, NULL, "rx"}};
+    for (int rad = 0; rad < 2; rad++) {
+        amcik_skeleton sk;
+        amcik_test_build(&sk, bones, 1, "tx ty tz rx ry rz", NULL, NULL, NULL, rad);
+        amcik_motion a, b;
+        amcik_error err;
+        assert_int_equal(amcik_motion_create(&a, &sk, 3, 1, rad, NULL, &err), AMCIK_OK);
+        assert_int_equal(amcik_motion_create(&b, &sk, 3, 1, rad, NULL, &err), AMCIK_OK);
+        double u = rad ? DEG : 1;
+        int c = sk.bones[1].chan_offset;
+        const double va[3] = {170, 175, 180}, vb[3] = {179, -179, -171};
+        for (long f = 0; f < 3; f++) {
+            amcik_motion_frame(&a, f)[c] = va[f] * u;
+            amcik_motion_frame(&b, f)[c] = vb[f] * u;
+        }
+        long frame;
+        int bone, dof;
+        /* Steps: a 5 and 5, b 2 and 8: the extra is 3, at the second step. */
+        assert_near(amcik_extra_jump(&sk, &a, &b, &frame, &bone, &dof), 3, 1e-9);
+        assert_int_equal(frame, 3);
+        assert_int_equal(bone, 1);
+        assert_int_equal(dof, 0);
+        amcik_motion_release(&a);
+        amcik_motion_release(&b);
+        amcik_skeleton_release(&sk);
+    }
+}
+
+/* The rate limit: a target that jumps while its chain is being solved (a
+ * second constraint taking over the hand the frame after the first) cannot
+ * make the output jump more than max_jump degrees a frame beyond the
+ * source: the frames it takes are reported unreachable; max_jump: 0 lifts
+ * the limit.  A constraint that switches on with nothing solved the frame
+ * before still starts where it says (blend is what eases that); b runs to
+ * the clip's last frame, so nothing switches off. */
+static void test_rate_limit(void **state)
+{
+    fixture *fx = *state;
+    static const char *const texts[3] = {
+        "version: 1\nconstraints:\n"
+        "  - {name: a, effector: lhand, chain: lclavicle, frames: \"50-99\", offset: [0, 0.3, 0], blend: 10}\n"
+        "  - {name: b, effector: lhand, chain: lclavicle, frames: \"100-360\", offset: [0.6, 0.8, 0]}\n",
+        "version: 1\nsolver: {max_jump: 0}\nconstraints:\n"
+        "  - {name: a, effector: lhand, chain: lclavicle, frames: \"50-99\", offset: [0, 0.3, 0], blend: 10}\n"
+        "  - {name: b, effector: lhand, chain: lclavicle, frames: \"100-360\", offset: [0.6, 0.8, 0]}\n",
+        "version: 1\nconstraints:\n"
+        "  - {name: b, effector: lhand, chain: lclavicle, frames: \"100-360\", offset: [0.6, 0.8, 0]}\n"};
+    double jump[3];
+    long unreachable[3];
+    for (int k = 0; k < 3; k++) {
+        run r = {0};
+        solve_text(&fx->sk, &fx->src, texts[k], 2, &r);
+        jump[k] = r.rep.max_extra_jump_deg;
+        unreachable[k] = r.rep.status_count[AMCIK_IK_UNREACHABLE];
+        for (long i = 0; i < r.rep.n_rows; i++)
+            if (r.rep.rows[i].frame == 100 && k == 2)
+                assert_true(r.rep.rows[i].error_after <= 1e-4);
+        run_release(&r);
+    }
+    print_message("a hand target hopping 0.6 across and 0.5 up: extra jump %.2f deg within max_jump 4 "
+                  "(%ld frames unreachable), %.2f deg without; switched on from nothing: %.2f deg\n",
+                  jump[0], unreachable[0], jump[1], jump[2]);
+    assert_true(jump[1] > 8);
+    assert_true(jump[0] <= AMCIK_MAX_JUMP_DEFAULT + 1e-3);
+    assert_true(unreachable[0] > 0);
+    assert_int_equal(unreachable[1], 0);
+    assert_true(jump[2] > 8);
+    assert_int_equal(unreachable[2], 0);
+}
+
+/* Natural joint use: lifting a hand through the clavicle, the anatomical
+ * stiffness (wrist and hand 0.7) leaves the correction to the shoulder and
+ * the elbow; with every bone free (stiffness: none) the wrist and the hand
+ * take more of it.  The share: the sum over frames of |change| in degrees
+ * of the wrist and hand channels over that of the whole chain's. */
+static void test_stiffness_share(void **state)
+{
+    fixture *fx = *state;
+    static const char *const texts[2] = {
+        "version: 1\nconstraints:\n"
+        "  - {name: lift, effector: rhand, chain: rclavicle, offset: [0, 1.7717, 0]}\n",
+        "version: 1\nsolver: {stiffness: none}\nconstraints:\n"
+        "  - {name: lift, effector: rhand, chain: rclavicle, offset: [0, 1.7717, 0]}\n"};
+    const char *chain[5] = {"rclavicle", "rhumerus", "rradius", "rwrist", "rhand"};
+    double share[2];
+    for (int k = 0; k < 2; k++) {
+        run r = {0};
+        solve_text(&fx->sk, &fx->src, texts[k], 2, &r);
+        double part = 0, all = 0;
+        for (long f = 0; f < fx->src.n_frames; f++)
+            for (int i = 0; i < 5; i++) {
+                const amcik_bone *bn = &fx->sk.bones[amcik_skeleton_find_bone(&fx->sk, chain[i])];
+                for (int d = 0; d < bn->n_dof; d++) {
+                    int c = bn->chan_offset + d;
+                    double x = fabs(amcik_motion_frame(&r.out, f)[c] - amcik_motion_frame(&fx->src, f)[c]);
+                    all += x;
+                    part += i >= 3 ? x : 0;
+                }
+            }
+        share[k] = part / all;
+        run_release(&r);
+    }
+    print_message("wrist and hand: %.1f%% of the correction with the anatomical stiffness, %.1f%% "
+                  "with none\n", 100 * share[0], 100 * share[1]);
+    assert_true(share[0] < 0.25);
+    assert_true(share[0] < 0.6 * share[1]);
+}
+
+/* A frame solved with velocity_prior 0 and max_jump 0 is the frame solved
+ * alone: the same values whether the clip is solved whole or one frame at
+ * a time.  With the prior it is not: the frames know each other. */
+static void test_prior_zero_is_frame_alone(void **state)
+{
+    fixture *fx = *state;
+    static const char *const texts[2] = {
+        "version: 1\nsolver: {velocity_prior: 0, max_jump: 0}\nconstraints:\n"
+        "  - {name: l, effector: lhand, chain: lowerback, offset: [0, 2, 0]}\n",
+        "version: 1\nconstraints:\n"
+        "  - {name: l, effector: lhand, chain: lowerback, offset: [0, 2, 0]}\n"};
+    for (int k = 0; k < 2; k++) {
+        run whole = {0};
+        solve_text(&fx->sk, &fx->src, texts[k], 1, &whole);
+        amcik_frameset fs;
+        amcik_error err;
+        amcik_frameset_init(&fs);
+        assert_int_equal(amcik_frameset_parse(&fs, "123", "--frames", 0, 0, &err), AMCIK_OK);
+        amcik_solve_options so = {.threads = 1, .frames = &fs};
+        amcik_motion one;
+        amcik_solve_report rep;
+        assert_int_equal(amcik_solve_run(&fx->sk, &whole.plan, &fx->src, &one, &so, &rep, &err), AMCIK_OK);
+        long f = frame_index(&fx->src, 123);
+        int same = memcmp(amcik_motion_frame(&one, f), amcik_motion_frame(&whole.out, f),
+                          (size_t)fx->sk.n_channels * sizeof(double)) == 0;
+        assert_int_equal(same, k == 0);
+        amcik_solve_report_release(&rep);
+        amcik_motion_release(&one);
+        amcik_frameset_release(&fs);
+        run_release(&whole);
     }
 }
 
@@ -768,6 +957,11 @@ int main(void)
         cmocka_unit_test(test_blend),
         cmocka_unit_test(test_passthrough),
         cmocka_unit_test(test_threads_identical),
+        cmocka_unit_test(test_blocks_join),
+        cmocka_unit_test(test_extra_jump_wraps),
+        cmocka_unit_test(test_rate_limit),
+        cmocka_unit_test(test_stiffness_share),
+        cmocka_unit_test(test_prior_zero_is_frame_alone),
         cmocka_unit_test(test_stats_recomputed),
         cmocka_unit_test(test_written_truth),
         cmocka_unit_test(test_below_precision_keeps_bytes),

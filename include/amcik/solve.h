@@ -54,8 +54,10 @@
 #define AMCIK_MAX_JUMP_DEFAULT 4.0
 /* Blocks: at least this many frames, and at least 4 lead-ins. */
 #define AMCIK_SOLVE_BLOCK_MIN 256
-/* What is left of the lead-in's start at a block's first frame. */
+/* What the prior leaves of the lead-in's start at a block's first frame. */
 #define AMCIK_LEAD_IN_RESIDUE 1e-3
+/* Frames a block is solved past its end, and solved again at a join. */
+#define AMCIK_SOLVE_OVERLAP 16
 
 /* One effector of the plan: what a constraint becomes. */
 typedef struct amcik_plan_effector {
@@ -169,6 +171,10 @@ typedef struct amcik_solve_options {
                                          (amcik_amc_write's precision, 1..17; 0 means
                                          AMCIK_AMC_PRECISION) */
     long progress_before, progress_after;
+    long block;                       /* frames per block of the temporal scheme; 0 for
+                                         amcik_solve_block(plan->velocity_prior).  The
+                                         output depends on it within the lead-in's residue
+                                         (tests, benchmarks), never on threads */
 } amcik_solve_options;
 
 typedef struct amcik_solve_report {
