@@ -64,7 +64,8 @@ typedef struct solve_job {
     int report;                /* this pass reports progress */
     long progress_before, progress_total;
     long block, lead_in;       /* the temporal scheme: amcik_solve_block(), _lead_in() */
-    long overlap, n_blocks;    /* frames solved past a block's end, and solved again at a join */
+    long overlap, n_blocks;    /* frames solved past a block's end, and crossfaded at a join */
+    long head_len;             /* frames at a block's start a join may solve again */
     int n_var;                 /* the workers' variables */
     double *head, *tail;       /* per block: its first overlap frames, and the frame before its
                                   end with the overlap frames after it (raw IK solutions) */
@@ -383,9 +384,9 @@ static void remember(worker *w, long f)
 static void keep_for_join(worker *w, long b, long f0, long f1, long f)
 {
     solve_job *job = w->job;
-    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap;
-    if (f >= f0 && f < f0 + job->overlap) {
-        size_t k = (size_t)b * K + (size_t)(f - f0);
+    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap, H = (size_t)job->head_len;
+    if (f >= f0 && f < f0 + job->head_len) {
+        size_t k = (size_t)b * H + (size_t)(f - f0);
         memcpy(job->head + k * nc, w->chan, nc * sizeof(double));
         job->head_ok[k] = 1;
     }
@@ -435,48 +436,93 @@ static void *work(void *arg)
     return NULL;
 }
 
-/* The joins (solve.h): where block b meets block b - 1, its first overlap
- * frames solved again, in order, each from the crossfade of the two
- * blocks' solutions (smoothstep weights, the earlier block's first) and
- * within the rate limit of the frame before; up to the first frame either
- * block left unsolved, after which both start from the source alike.
- * Only the first sweep's solutions are read: the joins do not depend on
- * each other or on the threads. */
-static void *join_work(void *arg)
+/* Whether solution x of frame f lies within the rate limit of the frame
+ * before, w->prev (frame f - 1), on every variable the limit holds. */
+static int within_rate(const worker *w, long f, const double *x)
 {
-    worker *w = arg;
+    const solve_job *job = w->job;
+    const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
+    double step = job->plan->opts.max_step / w->ik.angle_scale;
+    if (!(job->plan->opts.max_step > 0))
+        return 1;
+    for (int j = 0; j < w->ik.n_var; j++) {
+        int c = w->ik.var_chan[j], kind = w->ik.var_kind[j];
+        if (!w->prev_on[j] || kind < AMCIK_CH_RX || kind > AMCIK_CH_RZ)
+            continue;
+        if (fabs(x[c] - (src[c] + w->prev[c] - src0[c])) > step)
+            return 0;
+    }
+    return 1;
+}
+
+/* Keeps the raw solution of frame f as block b's tail (f in [f1 - 1, f1 +
+ * overlap), f1 the block's end). */
+static void keep_tail(worker *w, long b, long f1, long f)
+{
     solve_job *job = w->job;
-    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap;
-    for (;;) {
-        long b = atomic_fetch_add(&job->next, 1) + 1, f0 = b * job->block;
-        if (b >= job->n_blocks || b < 1)
-            break;
-        size_t t0 = (size_t)(b - 1) * (K + 1), h0 = (size_t)b * K;
+    size_t nc = (size_t)job->sk->n_channels, k = (size_t)b * (size_t)(job->overlap + 1) +
+                                                 (size_t)(f - f1 + 1);
+    memcpy(job->tail + k * nc, w->chan, nc * sizeof(double));
+    memcpy(job->tail_on + k * (size_t)job->n_var, w->ik.var_on, (size_t)job->n_var);
+    job->tail_ok[k] = 1;
+}
+
+/* The joins (solve.h), in block order, on one thread: where block b meets
+ * block b - 1 (as block b - 1 finally came out, its tail included), block b
+ * is solved again from the join on, in order, each frame within the rate
+ * limit of the one before: the overlap frames from the crossfade of the
+ * two runs (smoothstep weights, the earlier block's first), then from
+ * block b's own solution, until that lies within the limit of the frame
+ * before (the rest of the block then follows from it as it did: the join
+ * ends there) or for head_len frames, and then on as the sequential solve
+ * goes, through the block's end and its tail, which the next join starts
+ * from.  Up to the first frame either run left unsolved, after which both
+ * start from the source alike.  Only solutions computed before are read:
+ * the result does not depend on the threads. */
+static void join_blocks(worker *w)
+{
+    solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap, H = (size_t)job->head_len;
+    long n = job->src->n_frames;
+    for (long b = 1; b < job->n_blocks; b++) {
+        long f0 = b * job->block, f1 = f0 + job->block < n ? f0 + job->block : n;
+        long end = f1 + job->overlap < n ? f1 + job->overlap : n;
+        size_t t0 = (size_t)(b - 1) * (K + 1), h0 = (size_t)b * H;
         w->prev_frame = -1;
         if (job->tail_ok[t0]) {
             memcpy(w->prev, job->tail + t0 * nc, nc * sizeof(double));
             memcpy(w->prev_on, job->tail_on + t0 * (size_t)job->n_var, (size_t)job->n_var);
             w->prev_frame = f0 - 1;
         }
-        for (size_t k = 0; k < K && f0 + (long)k < job->src->n_frames; k++) {
-            long f = f0 + (long)k;
-            if (!job->head_ok[h0 + k] || !job->tail_ok[t0 + k + 1])
+        for (long f = f0; f < end; f++) {
+            size_t k = (size_t)(f - f0);
+            if ((k < H && !job->head_ok[h0 + k]) || (k < K && !job->tail_ok[t0 + k + 1]) ||
+                !frame_selected(job, f))
                 break;
-            const double *a = job->tail + (t0 + k + 1) * nc, *c = job->head + (h0 + k) * nc;
-            double wt = smoothstep((double)(k + 1) / (double)(K + 1));
-            for (size_t i = 0; i < nc; i++)
-                w->start[i] = (1 - wt) * a[i] + wt * c[i];
+            const double *c = k < H ? job->head + (h0 + k) * nc : NULL;
+            if (c && k >= K && w->prev_frame == f - 1 && within_rate(w, f, c))
+                break;
+            if (k < K) {
+                const double *a = job->tail + (t0 + k + 1) * nc;
+                double wt = smoothstep((double)(k + 1) / (double)(K + 1));
+                for (size_t i = 0; i < nc; i++)
+                    w->start[i] = (1 - wt) * a[i] + wt * c[i];
+            } else if (c) {
+                memcpy(w->start, c, nc * sizeof(double));
+            }
             const amcik_ik_result *r = NULL;
-            w->blend = w->start;
+            w->blend = c ? w->start : NULL;
             int solved = solve_frame(w, f, &r, w->use_above, w->above_pos) && r;
             w->blend = NULL;
             if (!solved)
                 break;
             remember(w, f);
-            record_frame(w, f, r, w->use_above);
+            if (f >= f1 - 1)
+                keep_tail(w, b, f1, f);
+            if (f < f1)
+                record_frame(w, f, r, w->use_above);
         }
     }
-    return NULL;
 }
 
 static void worker_release(worker *w)
@@ -888,29 +934,14 @@ static int join_buffers(solve_job *job, int n_var, amcik_error *err)
     size_t nb = (size_t)job->n_blocks, K = (size_t)job->overlap, nc = (size_t)job->sk->n_channels;
     size_t nv = (size_t)(n_var > 0 ? n_var : 1);
     job->n_var = n_var;
-    job->head = malloc(nb * K * nc * sizeof *job->head);
+    job->head = malloc(nb * (size_t)job->head_len * nc * sizeof *job->head);
     job->tail = malloc(nb * (K + 1) * nc * sizeof *job->tail);
-    job->head_ok = calloc(nb * K, 1);
+    job->head_ok = calloc(nb * (size_t)job->head_len, 1);
     job->tail_ok = calloc(nb * (K + 1), 1);
     job->tail_on = malloc(nb * (K + 1) * nv);
     if (!job->head || !job->tail || !job->head_ok || !job->tail_ok || !job->tail_on)
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     return AMCIK_OK;
-}
-
-/* The second sweep (join_work) over the pool, without run_pass's resets:
- * the first sweep's rows and statuses stay where no join replaces them. */
-static void run_joins(worker *ws, int threads)
-{
-    int spawned = 1;
-    for (int t = 1; t < threads; t++) {
-        if (pthread_create(&ws[t].thread, NULL, join_work, &ws[t]) != 0)
-            break;
-        spawned++;
-    }
-    join_work(&ws[0]);
-    for (int t = 1; t < spawned; t++)
-        pthread_join(ws[t].thread, NULL);
 }
 
 int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
@@ -959,6 +990,8 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job.n_blocks = (src->n_frames + job.block - 1) / job.block;
     if (job.n_blocks < 2)
         job.overlap = 0;
+    job.head_len = job.overlap + AMCIK_SOLVE_CATCH_UP < job.block ? job.overlap + AMCIK_SOLVE_CATCH_UP
+                                                                  : job.block;
     job.src_pos_known = calloc(n1, 1);
     unsigned char *work_frames = malloc(n1);
     worker *ws = calloc((size_t)threads, sizeof *ws);
@@ -985,9 +1018,8 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     if (rc == AMCIK_OK) {
         run_pass(&job, ws, threads, work);
         if (job.overlap > 0) {
-            /* Same frames, rows at the same places: only the join frames are solved again. */
-            atomic_store(&job.next, 0);
-            run_joins(ws, threads);
+            /* Rows at the same places: only the frames after the joins are solved again. */
+            join_blocks(&ws[0]);
         }
         if (o->progress)
             o->progress(o->progress_ctx, job.progress_before + count, job.progress_total);

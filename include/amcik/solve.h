@@ -56,8 +56,11 @@
 #define AMCIK_SOLVE_BLOCK_MIN 256
 /* What the prior leaves of the lead-in's start at a block's first frame. */
 #define AMCIK_LEAD_IN_RESIDUE 1e-3
-/* Frames a block is solved past its end, and solved again at a join. */
+/* Frames a block is solved past its end, and crossfaded at a join. */
 #define AMCIK_SOLVE_OVERLAP 16
+/* Frames after those a join may take to come back to the later block's
+ * own solution within the rate limit. */
+#define AMCIK_SOLVE_CATCH_UP 32
 
 /* One effector of the plan: what a constraint becomes. */
 typedef struct amcik_plan_effector {
