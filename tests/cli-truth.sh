@@ -229,7 +229,7 @@ expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/coh.yaml" -o "$T/coh.amc" --q
 # ---- Every status on stderr; exit 0 unless --strict -----------------------
 # "far" lies beyond its chain's reach: unreachable at once (it used to
 # crawl, a few frames into max_iterations); one iteration is too few for
-# "lift" to converge.
+# "lift" to converge but where a join starts it from a solved pose.
 cat >"$T/far.yaml" <<'EOF'
 version: 1
 solver: {max_iterations: 1}
@@ -240,13 +240,13 @@ EOF
 expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/far.yaml" -o "$T/far.amc"
 has "$T/err" '^constraint  *frames  *conv  *unreach  *maxiter  *singul  *err_mean  *err_p95  *err_max  *iters  *worst$'
 has "$T/err" '^far  *20  *0  *20  *0  *0 '
-has "$T/err" '^lift  *360  *0  *0  *360  *0 '
+has "$T/err" '^lift  *360  *16  *0  *344  *0 '
 tail -n 1 "$T/err" >"$T/notice"
-same_text "$T/notice" "amcik: 360 of 360 solved frames did not converge: 20 unreachable, 340 max_iterations"
+same_text "$T/notice" "amcik: 344 of 360 solved frames did not converge: 20 unreachable, 324 max_iterations"
 expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/far.yaml" -o "$T/far.amc" --quiet
 empty "$T/err"
 expect 5 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/far.yaml" -o "$T/far.amc" --quiet --strict
-same_text "$T/err" "amcik: 360 of 360 solved frames did not converge (--strict): 20 unreachable, 340 max_iterations"
+same_text "$T/err" "amcik: 344 of 360 solved frames did not converge (--strict): 20 unreachable, 324 max_iterations"
 
 # ---- The progress line ------------------------------------------------------
 # Not on a file: no line at all.
