@@ -14,7 +14,8 @@ version: 1
 solver:
   method: sdls
   tolerance: 1.0e-4
-  coherence: 8               # consecutive frames choose alike (see amcik-script(5))
+  velocity_prior: 0.8        # consecutive frames choose alike (see amcik-script(5))
+  max_jump: 4                # no channel steps more than 4 degrees beyond the source
 
 constraints:
   - name: left-foot-planted

@@ -22,13 +22,16 @@ version: 1                   # required; the only version there is
 solver:                      # every key optional; these are the defaults
   method: sdls               # pinv | dls | sdls (selectively damped)
   tolerance: 1.0e-4          # stop when every effector is this close (length units)
+  orientation_tolerance: 0.01  # ... and within this of its orientation (degrees)
   max_iterations: 100        # per frame
   damping: 0.05              # the lambda of dls (unused by pinv and sdls)
   joint_limits: true         # keep channels inside the ASF limits
   stay_close: 0.01           # pull toward the source pose, so that unconstrained
                              # joints do not drift
-  coherence: 8               # re-solve frames around steps where the output jumps
-  coherence_passes: 3        # (from neighbour-smoothed starts; 0 turns it off)
+  velocity_prior: 0.8        # start from most of the previous frame's correction
+  max_jump: 4                # no channel steps more than 4 degrees beyond the source
+  stiffness: anatomy         # wrists, hands, toes, neck stiffer than shoulders, hips
+  coherence: 0               # the old repair passes, no longer needed
 
 frames: all                  # default frames of every constraint below
 

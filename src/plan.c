@@ -25,6 +25,9 @@
  * constraint on or off does not make the output jump; a range that starts at
  * the first frame of the motion (or ends at its last) is not eased there,
  * since nothing switches.
+ * The plan also carries the weight (1 - stiffness) of every channel: the
+ * script's stiffness of its bone, else the anatomical default of the bone's
+ * name (anatomy.h).
  */
 #include "amcik/solve.h"
 #include "amcik/anatomy.h"

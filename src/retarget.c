@@ -2,10 +2,12 @@
  * retarget.c - retargeting a clip onto another skeleton (retarget.h): the
  * classic recipe of Choi & Ko ("Online motion retargetting", J. Visual. and
  * Comput. Animation 11(5), 2000) - copy the joint angles, scale the root's
- * path, enforce end-effector targets with IK frame by frame - with the
- * contacts, pins, root adjustment and offset blending of footskate cleanup
- * (Kovar, Schreiner & Gleicher, "Footskate cleanup for motion capture
- * editing", SCA 2002).  This file builds the data - the naive copy, the
+ * path, enforce end-effector targets with IK frame by frame - with targets
+ * normalised by limb length so that they can be reached, keeping what the
+ * motion means as Gleicher's retargetting does ("Retargetting motion to new
+ * characters", SIGGRAPH 98), and the contacts, pins, root adjustment and
+ * offset blending of footskate cleanup (Kovar, Schreiner & Gleicher,
+ * "Footskate cleanup for motion capture editing", SCA 2002).  This file builds the data - the naive copy, the
  * plans of targets, the measurements - and runs the two passes through
  * amcik_solve_run(); solve.c and ik.c do the solving.
  *
@@ -26,20 +28,39 @@
  *    root's tx ty tz times s.  Values are copied as they are: the CMU
  *    subjects share their axis frames, and where two skeletons' `axis`
  *    differ the copy is what the issue calls naive.
- *  - Follow effectors (default lfoot rfoot lhand rhand): the end of the
- *    target bone is sent to s * p + offset, p the source bone's end, every
- *    frame - the source's position relative to its root, scaled, placed at
- *    the target's root.
+ *  - Follow effectors (default lfoot rfoot lhand rhand): relative to the
+ *    limb they end.  The limb hangs from the nearest bone with more than
+ *    one child (thorax for an arm, the root for a leg: limb_root()) and
+ *    starts at its first bone with channels there (lclavicle, lfemur); the
+ *    source's vector from that bone's start to the follow point, times the
+ *    ratio of the limbs' lengths (target over source: follow_scale), is
+ *    laid from that bone's start in the naive copy (follow_targets()).  A
+ *    shorter arm then reaches toward the same direction at the same share
+ *    of its length as the source's, which s * p + offset (hip-height
+ *    scaling) did not: onto subject-md, whose forearms are a third shorter,
+ *    60% of the acrobatics frames were out of reach that way, none this
+ *    way.  Measured on the CMU pairs, relative to the limb beats relative
+ *    to the chain's root (the pelvis): a spine of other proportions then
+ *    moves the hands' targets, and two hands on one spine pulled it 44
+ *    degrees over (shoot onto subject-131).  A follow bone without a moving
+ *    limb above it is scaled as the root is.
  *  - Contacts: found on the source's feet points (contacts.h), thresholds
  *    from the script or auto with body = the source's hip height.  Each
- *    becomes a pin: the mean of the contact's scaled points (never below
- *    the floor), held for the whole contact and eased in before and out
- *    after over `blend` frames with a smoothstep weight w.  The ease blends
- *    the offset, not the position (pin_target): the target is the foot's
- *    own path plus w times the offset the pin makes at the contact's nearer
- *    end, so a foot swinging in is not drawn to its landing spot early.
- *    Between two close contacts of one foot the gap is split; nothing is
- *    eased at the clip's ends.
+ *    becomes a pin, held for the whole contact and eased in before and out
+ *    after over `blend` frames with a smoothstep weight w: across (x, z) at
+ *    the mean of the contact's scaled points, up (y) on the scaled source's
+ *    point (pin_point(); never below the floor).  Skate is horizontal, and
+ *    a planted toe rises as its heel comes off: held at one height, the
+ *    ankle had to pay for the whole roll in the last frames of the contact
+ *    (5 to 8 degrees a frame beyond the source on the walk and run pairs).
+ *    The ease blends the offset, not the position (pin_target): the target
+ *    is the foot's own path plus w times the offset the pin makes at the
+ *    contact's nearer end, so a foot swinging in is not drawn to its
+ *    landing spot early.  Between two contacts of one foot closer than two
+ *    blends the offset is handed from the one to the other across the gap
+ *    (their weights sum to 1): released and taken up again over a gap of a
+ *    few frames, it made the leg jump (6 degrees on subject-131's clips).
+ *    Nothing is eased at the clip's ends.
  *  - A follow effector on the same limb as a foot point (one bone the
  *    ancestor of the other, lfoot over ltoes) gives way while that foot is
  *    pinned or easing: two targets on one rigid foot of other proportions

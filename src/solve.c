@@ -1,16 +1,18 @@
 /*
  * solve.c - a plan solved over every frame (solve.h).
  *
- * Frames follow their predecessor (solve.h: the velocity prior), so the
- * clip is cut into fixed blocks that are handed out whole to a pool of
- * pthreads through one atomic counter, each thread with its own IK problem
- * (whose workspace is sized once).  A block is solved in order after its
- * lead-in (solved, not recorded); each frame starts from, and is drawn
- * toward in the null space, its source plus velocity_prior times the
- * previous frame's correction (the IK's own solution, before the settle
- * rounds it: rounding is no information to carry on).  Every frame's
- * statistics rows have a fixed place.  The output and the rows are
- * therefore the same bytes for any thread count.
+ * Frames follow their predecessor (solve.h: the velocity prior and the
+ * rate limit), so the clip is cut into fixed blocks that are handed out
+ * whole to a pool of pthreads through one atomic counter, each thread with
+ * its own IK problem (whose workspace is sized once).  A block is solved
+ * in order after its lead-in and on past its end (solved, not recorded);
+ * each frame starts from its source plus velocity_prior times the
+ * previous frame's correction, the IK's own solution before the settle
+ * rounds it (rounding is no information to carry on), within the rate
+ * limit of it.  Then the joins are mended in block order on this thread
+ * (join_blocks(): solve.h).  Every frame's statistics rows have a fixed
+ * place.  The output and the rows are therefore the same bytes for any
+ * thread count.
  *
  * A frame: the plan's active targets become effector targets, the union of
  * their chains (plus the root channels the script frees) may move, one

@@ -5,24 +5,34 @@
  * statistics row per frame per active constraint.
  *
  * Temporal coherence: each frame's solve knows the previous frame's (its
- * correction d = solution - source): it starts from, and is drawn toward in
- * the null space of its effectors, the prior point src + velocity_prior *
- * d, so that the output's change between frames stays close to the
- * source's (a velocity prior) while velocity_prior < 1 pulls the free part
- * of the correction back to the source, by that factor a frame.  A frame
- * with nothing to solve (or not selected) starts the chain again from the
+ * correction d = solution - source): it starts from the prior point src +
+ * velocity_prior * d, and the IK's least-norm steps keep what the targets
+ * do not ask to change, so the output's change between frames stays close
+ * to the source's (a velocity prior) while velocity_prior < 1 returns the
+ * free part of the correction to the source by that factor a frame.  And
+ * no rotation channel the previous frame moved may end more than max_jump
+ * (plan->opts.max_step) from src + d (the rate limit, amcik_ik_solve_near):
+ * the output never steps more than that beyond the source.  A frame with
+ * nothing to solve (or not selected) starts the chain again from the
  * source.
  *
  * Determinism: frames depend on their predecessor, so the clip is cut into
  * fixed blocks of amcik_solve_block() frames (a function of velocity_prior
- * only, never of the thread count).  A thread takes a whole block and
- * solves it in order, after a lead-in of amcik_solve_lead_in() frames
- * before it, solved from the source up and discarded: every block starts
- * from the same state whichever thread runs it and whatever ran before, and
- * the prior's decay makes the lead-in's start vanish (velocity_prior^lead_in
- * <= AMCIK_LEAD_IN_RESIDUE) by the block's first frame, so the blocks join
- * where the sequential solve would be.  The rows have fixed places: the
- * output and the statistics are the same bytes for any thread count.
+ * only, never of the thread count; amcik_solve_options.block overrides it).
+ * A thread takes a whole block and solves it in order, after a lead-in of
+ * amcik_solve_lead_in() frames before it, solved from the source up and
+ * discarded (velocity_prior^lead_in <= AMCIK_LEAD_IN_RESIDUE: the block
+ * starts near where the frames before lead), and on AMCIK_SOLVE_OVERLAP
+ * frames past its end.  Two runs need not meet (a redundant chain at a
+ * joint limit keeps its choice), so the joins are then mended, in block
+ * order, on one thread: block b is solved again from its join, each frame
+ * within the rate limit of the frame before, the overlap frames from a
+ * smoothstep crossfade of block b - 1's run into block b's, then from block
+ * b's own solution until that lies within the rate limit (block b then goes
+ * on as it did), at most AMCIK_SOLVE_CATCH_UP frames more, and on through
+ * the block and its tail when it never does.  Every step reads only
+ * solutions computed before it, and the rows have fixed places: the output
+ * and the statistics are the same bytes for any thread count.
  *
  * The written file is the product: the solve finishes in the output's
  * precision (amcik_solve_options.precision).  Each solved frame is
