@@ -5,7 +5,9 @@
  * solver's behaviour: reachable targets converge, unreachable ones stretch
  * toward the target and say so, singular starts, joint limits (including the
  * source-outside-limits rule), orientation targets, shared spines, root
- * channels, determinism.
+ * channels, determinism; and the weighted least-norm step: stiffness
+ * weights, a joint turning over at its limit without a jump, targets
+ * beyond the chain's reach recognised at once, the rate box.
  */
 #include "helpers.h"
 #include "amcik/asf.h"
@@ -335,6 +337,150 @@ static void test_limit_held(void **state)
     amcik_skeleton_release(&sk);
 }
 
+/* Solves the arm (limits when asked) for target from chan with weights w
+ * (per channel, NULL all 1), start and near as amcik_ik_solve_near takes
+ * them; chan gets the result. */
+static amcik_ik_status solve_arm_near(amcik_skeleton *sk, const double target[3], double *chan,
+                                      const double *weight, const double *start, const double *near,
+                                      const amcik_ik_options *o, int *iterations)
+{
+    unsigned char mv[16];
+    movable_all(sk, mv, 0);
+    amcik_ik_effector e = eff_of(2, 0, 1.0);
+    memcpy(e.target, target, sizeof e.target);
+    amcik_ik_problem p;
+    amcik_error err;
+    assert_int_equal(amcik_ik_problem_init(&p, sk, 1, &e, mv, 0, &err), AMCIK_OK);
+    if (weight)
+        amcik_ik_set_weights(&p, weight);
+    double src[9];
+    memcpy(src, chan, sizeof src);
+    const amcik_ik_result *r = amcik_ik_solve_near(&p, src, start, near, chan, o);
+    amcik_ik_status st = r->status;
+    if (iterations)
+        *iterations = r->iterations;
+    amcik_ik_problem_release(&p);
+    return st;
+}
+
+/* Stiffness: a redundant planar arm (shoulder rz ry, elbow rz, wrist rz),
+ * the same small target with the wrist free or stiff (weight 0.1): both
+ * reach it, the stiff wrist moves less and the shoulder and elbow more. */
+static void test_weights(void **state)
+{
+    (void)state;
+    amcik_test_bone b[] = {{"upper", 0, {1, 0, 0}, 3, {0, 0, 0}, "XYZ", "rz ry"},
+                           {"fore", 1, {1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rz"},
+                           {"hand", 2, {1, 0, 0}, 1, {0, 0, 0}, "XYZ", "rz"}};
+    amcik_ik_options o;
+    amcik_ik_options_default(&o);
+    double moved[2][4];
+    for (int k = 0; k < 2; k++) {
+        amcik_skeleton sk;
+        amcik_test_build(&sk, b, 3, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+        unsigned char mv[16];
+        movable_all(&sk, mv, 0);
+        amcik_ik_effector e = eff_of(3, 0, 1.0);
+        double src[10] = {0, 0, 0, 0, 0, 0, 20, 0, 40, 20}, out[10];
+        e.target[0] = 3 * cos(20 * PI / 180) + 2 * cos(60 * PI / 180) + cos(80 * PI / 180) - 0.3;
+        e.target[1] = 3 * sin(20 * PI / 180) + 2 * sin(60 * PI / 180) + sin(80 * PI / 180) + 0.2;
+        amcik_ik_problem p;
+        amcik_error err;
+        assert_int_equal(amcik_ik_problem_init(&p, &sk, 1, &e, mv, 0, &err), AMCIK_OK);
+        double w[10] = {1, 1, 1, 1, 1, 1, 1, 1, 1, k ? 0.1 : 1};
+        amcik_ik_set_weights(&p, w);
+        assert_near(p.var_weight[3], k ? 0.1 : 1, 0);
+        assert_int_equal(amcik_ik_solve(&p, src, out, &o)->status, AMCIK_IK_CONVERGED);
+        for (int c = 0; c < 4; c++)
+            moved[k][c] = fabs(out[6 + c] - src[6 + c]);
+        amcik_ik_problem_release(&p);
+        amcik_skeleton_release(&sk);
+    }
+    assert_true(moved[1][3] < 0.5 * moved[0][3]);   /* the wrist */
+    assert_true(moved[1][0] + moved[1][2] > moved[0][0] + moved[0][2]);   /* the shoulder and elbow */
+}
+
+/* A joint reaching its limit: the elbow, limited to (0, 150), swept toward
+ * its bound by a target that asks it to straighten and then bend the other
+ * way, each solve from the one before (as solve.c does): every step
+ * converges, the elbow never crosses its bound, and the arm turns over
+ * through the straight pose to the other elbow solution without a jump:
+ * no channel steps more than 2 degrees while the target's angle steps 1. */
+static void test_limit_turns_smoothly(void **state)
+{
+    (void)state;
+    amcik_ik_options o;
+    amcik_ik_options_default(&o);
+    amcik_skeleton sk;
+    arm(&sk, 1);
+    double chan[9] = {0, 0, 0, 0, 0, 0, 5, 0, 30}, prev[9];
+    for (int t = 0; t <= 60; t++) {
+        double want = (30.0 - t) * PI / 180, sh = 5 * PI / 180;
+        double target[3] = {3 * cos(sh) + 2 * cos(sh + want), 3 * sin(sh) + 2 * sin(sh + want), 0};
+        memcpy(prev, chan, sizeof prev);
+        assert_int_equal(solve_arm_near(&sk, target, chan, NULL, prev, NULL, &o, NULL), AMCIK_IK_CONVERGED);
+        assert_true(chan[8] >= 0);
+        for (int c = 6; c < 9; c++)
+            assert_true(t == 0 || fabs(chan[c] - prev[c]) < 2);
+    }
+    assert_near(chan[8], 30, 1e-3);   /* the other elbow: bent +30 where -30 was asked */
+    amcik_skeleton_release(&sk);
+}
+
+/* Reach: just inside the span (5) the target converges; just beyond it is
+ * known to be out of reach at once: unreachable within
+ * AMCIK_IK_REACH_ITERATIONS, the hand on the line to the target. */
+static void test_reach_recognised(void **state)
+{
+    (void)state;
+    amcik_ik_options o;
+    amcik_ik_options_default(&o);
+    amcik_skeleton sk;
+    arm(&sk, 0);
+    double chan[9] = {0, 0, 0, 0, 0, 0, 10, 0, 20};
+    double in[3] = {0, 4.99, 0};
+    int it;
+    assert_int_equal(solve_arm_near(&sk, in, chan, NULL, NULL, NULL, &o, &it), AMCIK_IK_CONVERGED);
+    double chan2[9] = {0, 0, 0, 0, 0, 0, 10, 0, 20};
+    double out[3] = {0, 5.01, 0};
+    assert_int_equal(solve_arm_near(&sk, out, chan2, NULL, NULL, NULL, &o, &it), AMCIK_IK_UNREACHABLE);
+    assert_true(it <= AMCIK_IK_REACH_ITERATIONS);
+    amcik_skeleton_release(&sk);
+}
+
+/* The rate box: with max_step 5 degrees around near[], a target that needs
+ * 30 degrees of the shoulder stops 5 degrees on, unreachable; a NaN in
+ * near[] frees that channel; max_step 0 frees them all. */
+static void test_rate_box(void **state)
+{
+    (void)state;
+    amcik_ik_options o;
+    amcik_ik_options_default(&o);
+    o.max_step = 5 * PI / 180;
+    double target[3] = {5 * cos(30 * PI / 180), 5 * sin(30 * PI / 180), 0};
+    for (int k = 0; k < 3; k++) {
+        amcik_skeleton sk;
+        arm(&sk, 0);
+        double chan[9] = {0, 0, 0, 0, 0, 0, 0, 0, 1};
+        double near[9] = {0, 0, 0, 0, 0, 0, 0, 0, 1};
+        if (k == 1)
+            near[6] = near[7] = near[8] = NAN;
+        if (k == 2)
+            o.max_step = 0;
+        amcik_ik_status st = solve_arm_near(&sk, target, chan, NULL, NULL, near, &o, NULL);
+        if (k == 0) {
+            assert_int_equal(st, AMCIK_IK_UNREACHABLE);
+            for (int c = 6; c < 9; c++)
+                assert_true(fabs(chan[c] - near[c]) <= 5 + 1e-9);
+            assert_near(chan[6], 5, 1e-6);
+        } else {
+            assert_int_equal(st, AMCIK_IK_CONVERGED);
+            assert_true(chan[6] > 25);
+        }
+        amcik_skeleton_release(&sk);
+    }
+}
+
 static void test_orientation_target(void **state)
 {
     (void)state;
@@ -452,6 +598,10 @@ int main(void)
         cmocka_unit_test(test_singular_start),
         cmocka_unit_test(test_limits_never_violated),
         cmocka_unit_test(test_limit_held),
+        cmocka_unit_test(test_weights),
+        cmocka_unit_test(test_limit_turns_smoothly),
+        cmocka_unit_test(test_reach_recognised),
+        cmocka_unit_test(test_rate_box),
         cmocka_unit_test(test_orientation_target),
         cmocka_unit_test(test_shared_spine),
         cmocka_unit_test(test_root_channels),
