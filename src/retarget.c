@@ -1487,6 +1487,8 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         fputs(e ? ",\n      {\"name\": " : "\n      {\"name\": ", fp);
         amcik_json_string(fp, rt->plan.eff[rt->eff_follow + e].name);
         fprintf(fp, ", \"frames\": %ld, \"within_tolerance\": %ld", a->frames, a->within);
+        if (e < rt->n_follow)
+            json_put(fp, ", \"limb_scale\": ", rt->follow_scale[e], 10);
         json_put(fp, ", \"fraction\": ", a->frames ? (double)a->within / (double)a->frames : 1.0, 6);
         json_put(fp, ", \"error_max\": ", a->error_max, 6);
         fputc('}', fp);

@@ -484,6 +484,11 @@ static void test_short_legs(void **state)
     retarget(&r, &sk, &src, &shortl, &sc, 2);
     double h = 14 + 0.6 / sqrt(1.09), j = 1 / sqrt(2.0), s = (j + 0.8 * h) / (j + h);
     assert_near(r.rt.root_scale, s, 1e-12);
+    /* Follow targets scale by the limbs' lengths: the legs' 0.8, the arms' 1. */
+    for (int i = 0; i < r.rt.n_follow; i++) {
+        int is_leg = strstr(shortl.bones[r.rt.follow[i]].name, "foot") != NULL;
+        assert_near(r.rt.follow_scale[i], is_leg ? 0.8 : 1.0, 1e-12);
+    }
     int toes[2] = {bone(&sk, "ltoes"), bone(&sk, "rtoes")};
     double *ps = malloc(3 * FRAMES * sizeof *ps), *po = malloc(3 * FRAMES * sizeof *po);
     for (int k = 0; k < r.rt.contacts.n; k++) {
@@ -604,7 +609,8 @@ static void test_threads_and_reports(void **state)
     const char *keys[] = {"\"root_scale\": 1.15", "\"skate\": {\"naive\": ", "\"penetration\": ",
                           "\"within_tolerance_min\": ", "\"max_extra_jump_deg\": ",
                           "\"feet\": [", "\"foot\": \"ltoes\"", "\"skate_cut\": ",
-                          "\"effectors\": [", "\"name\": \"follow-lhand\"", "\"contacts\": [",
+                          "\"effectors\": [", "\"name\": \"follow-lhand\"", "\"limb_scale\": 1.15",
+                          "\"contacts\": [",
                           "\"pin\": ["};
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
         if (!strstr(json, keys[k])) {
