@@ -24,6 +24,7 @@ void amcik_bench_svd(void);     /* SVD per shape */
 void amcik_bench_ik(void);      /* IK tasks (a) and (b) */
 void amcik_bench_solve(void);   /* amcik solve throughput and memory */
 void amcik_bench_retarget(void);   /* a retarget against a solve of as many effectors */
+void amcik_bench_matrix(void);     /* every real clip onto every other real skeleton */
 void amcik_bench_bvh(void);        /* BVH parse and write beside AMC's */
 void amcik_bench_report(void);     /* the HTML report of the largest clip: time and bytes */
 void amcik_bench_edit(void);       /* resample, mirror and concat, output frames per second */

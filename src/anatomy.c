@@ -43,7 +43,8 @@ static const struct {
     {"toebase", AMCIK_PART_TOES},       {"ball", AMCIK_PART_TOES},
     {"lowerback", AMCIK_PART_SPINE},    {"upperback", AMCIK_PART_SPINE},
     {"back", AMCIK_PART_SPINE},         {"spine", AMCIK_PART_SPINE},
-    {"abdomen", AMCIK_PART_SPINE},      {"thorax", AMCIK_PART_CHEST},
+    {"abdomen", AMCIK_PART_SPINE},      {"torso", AMCIK_PART_SPINE},
+    {"thorax", AMCIK_PART_CHEST},
     {"chest", AMCIK_PART_CHEST},        {"upperchest", AMCIK_PART_CHEST},
     {"lowerneck", AMCIK_PART_NECK},     {"upperneck", AMCIK_PART_NECK},
     {"neck", AMCIK_PART_NECK},          {"head", AMCIK_PART_HEAD},
@@ -66,6 +67,23 @@ static const struct {
 const char *amcik_part_name(amcik_part p)
 {
     return p >= 0 && p < AMCIK_PART_COUNT ? part_names[p] : "none";
+}
+
+static const double part_stiffness[AMCIK_PART_COUNT] = {
+    [AMCIK_PART_FINGERS] = 0.9, [AMCIK_PART_THUMB] = 0.9, [AMCIK_PART_TOES] = 0.8,
+    [AMCIK_PART_WRIST] = 0.7,   [AMCIK_PART_HAND] = 0.7,  [AMCIK_PART_NECK] = 0.6,
+    [AMCIK_PART_HEAD] = 0.6,    [AMCIK_PART_CLAVICLE] = 0.3, [AMCIK_PART_SPINE] = 0.3,
+    [AMCIK_PART_CHEST] = 0.3,   [AMCIK_PART_FOOT] = 0.3,
+};
+
+double amcik_part_stiffness(amcik_part p)
+{
+    return p > 0 && p < AMCIK_PART_COUNT ? part_stiffness[p] : 0;
+}
+
+double amcik_anatomy_stiffness(const char *name)
+{
+    return amcik_part_stiffness(amcik_anatomy_classify(name).part);
 }
 
 static amcik_part lookup(const char *key)

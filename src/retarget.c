@@ -2,10 +2,12 @@
  * retarget.c - retargeting a clip onto another skeleton (retarget.h): the
  * classic recipe of Choi & Ko ("Online motion retargetting", J. Visual. and
  * Comput. Animation 11(5), 2000) - copy the joint angles, scale the root's
- * path, enforce end-effector targets with IK frame by frame - with the
- * contacts, pins, root adjustment and offset blending of footskate cleanup
- * (Kovar, Schreiner & Gleicher, "Footskate cleanup for motion capture
- * editing", SCA 2002).  This file builds the data - the naive copy, the
+ * path, enforce end-effector targets with IK frame by frame - with targets
+ * normalised by limb length so that they can be reached, keeping what the
+ * motion means as Gleicher's retargetting does ("Retargetting motion to new
+ * characters", SIGGRAPH 98), and the contacts, pins, root adjustment and
+ * offset blending of footskate cleanup (Kovar, Schreiner & Gleicher,
+ * "Footskate cleanup for motion capture editing", SCA 2002).  This file builds the data - the naive copy, the
  * plans of targets, the measurements - and runs the two passes through
  * amcik_solve_run(); solve.c and ik.c do the solving.
  *
@@ -26,20 +28,39 @@
  *    root's tx ty tz times s.  Values are copied as they are: the CMU
  *    subjects share their axis frames, and where two skeletons' `axis`
  *    differ the copy is what the issue calls naive.
- *  - Follow effectors (default lfoot rfoot lhand rhand): the end of the
- *    target bone is sent to s * p + offset, p the source bone's end, every
- *    frame - the source's position relative to its root, scaled, placed at
- *    the target's root.
+ *  - Follow effectors (default lfoot rfoot lhand rhand): relative to the
+ *    limb they end.  The limb hangs from the nearest bone with more than
+ *    one child (thorax for an arm, the root for a leg: limb_root()) and
+ *    starts at its first bone with channels there (lclavicle, lfemur); the
+ *    source's vector from that bone's start to the follow point, times the
+ *    ratio of the limbs' lengths (target over source: follow_scale), is
+ *    laid from that bone's start in the naive copy (follow_targets()).  A
+ *    shorter arm then reaches toward the same direction at the same share
+ *    of its length as the source's, which s * p + offset (hip-height
+ *    scaling) did not: onto subject-md, whose forearms are a third shorter,
+ *    60% of the acrobatics frames were out of reach that way, none this
+ *    way.  Measured on the CMU pairs, relative to the limb beats relative
+ *    to the chain's root (the pelvis): a spine of other proportions then
+ *    moves the hands' targets, and two hands on one spine pulled it 44
+ *    degrees over (shoot onto subject-131).  A follow bone without a moving
+ *    limb above it is scaled as the root is.
  *  - Contacts: found on the source's feet points (contacts.h), thresholds
  *    from the script or auto with body = the source's hip height.  Each
- *    becomes a pin: the mean of the contact's scaled points (never below
- *    the floor), held for the whole contact and eased in before and out
- *    after over `blend` frames with a smoothstep weight w.  The ease blends
- *    the offset, not the position (pin_target): the target is the foot's
- *    own path plus w times the offset the pin makes at the contact's nearer
- *    end, so a foot swinging in is not drawn to its landing spot early.
- *    Between two close contacts of one foot the gap is split; nothing is
- *    eased at the clip's ends.
+ *    becomes a pin, held for the whole contact and eased in before and out
+ *    after over `blend` frames with a smoothstep weight w: across (x, z) at
+ *    the mean of the contact's scaled points, up (y) on the scaled source's
+ *    point (pin_point(); never below the floor).  Skate is horizontal, and
+ *    a planted toe rises as its heel comes off: held at one height, the
+ *    ankle had to pay for the whole roll in the last frames of the contact
+ *    (5 to 8 degrees a frame beyond the source on the walk and run pairs).
+ *    The ease blends the offset, not the position (pin_target): the target
+ *    is the foot's own path plus w times the offset the pin makes at the
+ *    contact's nearer end, so a foot swinging in is not drawn to its
+ *    landing spot early.  Between two contacts of one foot closer than two
+ *    blends the offset is handed from the one to the other across the gap
+ *    (their weights sum to 1): released and taken up again over a gap of a
+ *    few frames, it made the leg jump (6 degrees on subject-131's clips).
+ *    Nothing is eased at the clip's ends.
  *  - A follow effector on the same limb as a foot point (one bone the
  *    ancestor of the other, lfoot over ltoes) gives way while that foot is
  *    pinned or easing: two targets on one rigid foot of other proportions
@@ -110,12 +131,16 @@ void amcik_retarget_release(amcik_retargeting *rt)
         return;
     free(rt->bone_map);
     free(rt->follow);
+    free(rt->follow_scale);
     free(rt->feet_src);
     free(rt->feet_dst);
     free(rt->floor);
     free(rt->pins);
     free(rt->pin_w);
     free(rt->pin_of);
+    free(rt->pin_w2);
+    free(rt->pin_of2);
+    free(rt->feet_path);
     free(rt->root_shift);
     free(rt->lift);
     free(rt->pass2);
@@ -432,19 +457,25 @@ static double smoothstep(double x)
 }
 
 /* Pin weights of every foot: 1 over its contacts, easing over the blend
- * frames before and after (the gap to a neighbouring contact of the same
- * foot split in two, nothing eased at the clip's ends), 0 elsewhere; and
- * the contact each weighted frame belongs to. */
+ * frames before and after (nothing eased at the clip's ends), 0 elsewhere;
+ * and the contact each weighted frame belongs to.  Between two contacts of
+ * one foot closer than two blends the correction is handed from the one to
+ * the other across the gap (the first's weight falling as the second's
+ * rises, summing to 1) instead of easing out and back in: a short lift
+ * between two stances would otherwise release and take up the whole
+ * correction within a frame or two. */
 static void pin_weights(amcik_retargeting *rt)
 {
     const amcik_contacts *cs = &rt->contacts;
     int nt = rt->n_feet;
     long n = cs->n_frames;
-    for (size_t i = 0; i < (size_t)n * (size_t)nt; i++)
-        rt->pin_of[i] = -1;
+    for (size_t i = 0; i < (size_t)n * (size_t)nt; i++) {
+        rt->pin_of[i] = rt->pin_of2[i] = -1;
+        rt->pin_w[i] = rt->pin_w2[i] = 0;
+    }
     for (int k = 0; k < cs->n; k++) {
         const amcik_contact *c = &cs->c[k];
-        int j = c->foot;
+        int j = c->foot, next = -1;
         long prev_last = -1, next_first = n;
         for (int q = 0; q < cs->n; q++) {
             const amcik_contact *o = &cs->c[q];
@@ -452,20 +483,16 @@ static void pin_weights(amcik_retargeting *rt)
                 continue;
             if (o->last < c->first && o->last > prev_last)
                 prev_last = o->last;
-            if (o->first > c->last && o->first < next_first)
+            if (o->first > c->last && o->first < next_first) {
                 next_first = o->first;
+                next = q;
+            }
         }
         long gap_in = c->first - prev_last - 1, gap_out = next_first - c->last - 1;
-        long b_in = prev_last < 0 ? rt->blend : gap_in - gap_in / 2;
-        long b_out = next_first >= n ? rt->blend : gap_out / 2;
-        if (b_in > rt->blend)
-            b_in = rt->blend;
-        if (b_out > rt->blend)
-            b_out = rt->blend;
-        if (b_in > c->first)
-            b_in = c->first;
-        if (b_out > n - 1 - c->last)
-            b_out = n - 1 - c->last;
+        int handed_in = prev_last >= 0 && gap_in <= 2 * rt->blend;
+        int hand_out = next >= 0 && gap_out <= 2 * rt->blend;
+        long b_in = handed_in ? 0 : gap_in < rt->blend ? gap_in : rt->blend;
+        long b_out = hand_out ? 0 : gap_out < rt->blend ? gap_out : rt->blend;
         for (long f = c->first - b_in; f <= c->last + b_out; f++) {
             double w = 1.0;
             if (f < c->first)
@@ -475,33 +502,61 @@ static void pin_weights(amcik_retargeting *rt)
             rt->pin_w[(size_t)f * nt + j] = w;
             rt->pin_of[(size_t)f * nt + j] = k;
         }
+        for (long f = c->last + 1; hand_out && f < next_first; f++) {
+            double s2 = smoothstep((double)(f - c->last) / (double)(gap_out + 1));
+            size_t i = (size_t)f * nt + j;
+            rt->pin_of[i] = k;
+            rt->pin_w[i] = 1 - s2;
+            rt->pin_of2[i] = next;
+            rt->pin_w2[i] = s2;
+        }
     }
+}
+
+/* Where contact k of foot j holds its point in frame g: its pin across
+ * (x and z), the scaled source's point up (y).  Held horizontally: skate
+ * is horizontal drift, and the point's rise and fall while planted (a
+ * heel or a toe rolling) is the source's. */
+static void pin_point(const amcik_retargeting *rt, int k, long g, int j, double *p)
+{
+    const double *pin = rt->pins + 3 * k;
+    p[0] = pin[0];
+    p[1] = rt->feet_path[3 * ((size_t)g * rt->n_feet + j) + 1];
+    p[2] = pin[2];
 }
 
 /* The pin target of foot j in frame f.  path is the foot point's own path
  * (n_frames * n_feet * 3), plus offs (the same layout) when not NULL.  Over
- * the contact the target is the pin; in an ease it is the path plus w times
- * the offset from the path to the pin at the contact's nearer end: the
- * offset is blended in, not the position, so a foot swinging in to land is
- * not drawn toward its landing spot early (which the joints would pay for
- * in speed), and the target still meets the pin when the contact starts. */
+ * the contact the target is the pin point; in an ease it is the path plus w
+ * times the offset from the path to the pin point at the contact's nearer
+ * end (and, in a gap handed between two contacts, plus w2 times the next
+ * one's): the offset is blended in, not the position, so a foot swinging in
+ * to land is not drawn toward its landing spot early (which the joints
+ * would pay for in speed), and the target still meets the pin when the
+ * contact starts.  Never below the floor. */
 static void pin_target(const amcik_retargeting *rt, long f, int j, const double *path,
                        const double *offs, double *t)
 {
     int nt = rt->n_feet;
     size_t i = (size_t)f * nt + j;
-    const amcik_contact *c = &rt->contacts.c[rt->pin_of[i]];
-    const double *pin = rt->pins + 3 * rt->pin_of[i];
+    int k = rt->pin_of[i];
+    const amcik_contact *c = &rt->contacts.c[k];
     if (f >= c->first && f <= c->last) {
-        memcpy(t, pin, 3 * sizeof *t);
+        pin_point(rt, k, f, j, t);
     } else {
-        long g = f < c->first ? c->first : c->last;
-        double w = rt->pin_w[i];
-        for (int d = 0; d < 3; d++) {
+        for (int d = 0; d < 3; d++)
+            t[d] = path[3 * i + d] + (offs ? offs[3 * i + d] : 0);
+        for (int h = 0; h < 2; h++) {
+            int kk = h ? rt->pin_of2[i] : k;
+            if (kk < 0)
+                continue;
+            const amcik_contact *ck = &rt->contacts.c[kk];
+            long g = f < ck->first ? ck->first : ck->last;
             size_t ig = (size_t)g * nt + j;
-            double bf = path[3 * i + d] + (offs ? offs[3 * i + d] : 0);
-            double bg = path[3 * ig + d] + (offs ? offs[3 * ig + d] : 0);
-            t[d] = bf + w * (pin[d] - bg);
+            double w = h ? rt->pin_w2[i] : rt->pin_w[i], pg[3];
+            pin_point(rt, kk, g, j, pg);
+            for (int d = 0; d < 3; d++)
+                t[d] += w * (pg[d] - path[3 * ig + d] - (offs ? offs[3 * ig + d] : 0));
         }
     }
     if (t[1] < rt->floor[j])
@@ -644,7 +699,7 @@ static int pass2_plan(amcik_retargeting *rt, amcik_motion *m1, amcik_error *err)
                         continue;
                     /* The target moves with the shift at the contact's end
                      * (pin_target), by w of it relative to the hip. */
-                    double w = rt->pin_w[i], t0[3], d[3];
+                    double w = rt->pin_w[i] + rt->pin_w2[i], t0[3], d[3];
                     pin_target(rt, f, j, base, offs, t0);
                     for (int k = 0; k < 3; k++)
                         d[k] = t0[k] - hips[3 * i + k] - w * (shift[3 * f + k] + dl[k]);
@@ -785,6 +840,8 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
     amcik_plan *p1 = &rt->plan1, *p2 = &rt->plan;
     amcik_plan_set_solver(p1, &sc->solver);
     amcik_plan_set_solver(p2, &sc->solver);
+    amcik_plan_set_stiffness(p1, &sc->solver, ds, rt->bone_map);
+    amcik_plan_set_stiffness(p2, &sc->solver, ds, rt->bone_map);
     rt->eff_follow = 0;
     rt->eff_pin = nf;
     rt->eff_floor = nf + nt;
@@ -804,7 +861,7 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
         rt->frames_pass2 += pinned;
         for (int i = 0; i < nf; i++) {
             size_t s = (size_t)f * ne + rt->eff_follow + i;
-            scaled(rt, fol_pos + 3 * ((size_t)f * nf + i), p1->t[s].pos);
+            memcpy(p1->t[s].pos, fol_pos + 3 * ((size_t)f * nf + i), 3 * sizeof(double));
             p1->t[s].active = 1;
             p2->t[s] = p1->t[s];
             /* A follow effector gives way on its limb while the foot is pinned. */
@@ -847,6 +904,71 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
 }
 
 /* ---- Preparing ------------------------------------------------------------- */
+
+/* The base of the limb that ends in bone b: going up from b while the
+ * parent is not the root and has no other child (the limb hangs from the
+ * nearest branching bone: thorax for an arm, the root for a leg), then the
+ * first bone with channels from there down to b (CMU's lclavicle and lfemur,
+ * Mixamo's LeftShoulder and LeftUpLeg); -1 when none has channels. */
+static int limb_root(const amcik_skeleton *sk, int b)
+{
+    int top = b;
+    while (top > 0) {
+        int p = sk->bones[top].parent;
+        if (p <= 0 || sk->bones[sk->bones[p].first_child].next_sibling >= 0)
+            break;
+        top = p;
+    }
+    int base = -1;
+    for (int a = b; a > 0; a = sk->bones[a].parent) {
+        if (sk->bones[a].n_dof)
+            base = a;
+        if (a == top)
+            break;
+    }
+    return base;
+}
+
+/* The summed lengths of the bones from base down to b. */
+static double limb_length(const amcik_skeleton *sk, int base, int b)
+{
+    double len = 0;
+    for (; b > 0; b = sk->bones[b].parent) {
+        len += sk->bones[b].length;
+        if (b == base)
+            break;
+    }
+    return len;
+}
+
+/* The follow targets in rel (n_frames * n_follow * 3), in place: each
+ * effector's vector from its limb's base in the source, scaled by the
+ * ratio of the limb lengths and set at the limb's base in the naive copy
+ * (the file header), or, for a follow bone without a moving limb above
+ * it, the source point scaled as the root is. */
+static int follow_targets(amcik_retargeting *rt, const int *base_dst, double *rel, amcik_error *err)
+{
+    amcik_pose pose;
+    int nf = rt->n_follow;
+    if (amcik_pose_init(&pose, rt->dst_sk, err) != AMCIK_OK)
+        return AMCIK_E_NOMEM;
+    double ang = amcik_motion_angle_scale(&rt->naive);
+    for (long f = 0; f < rt->naive.n_frames; f++) {
+        amcik_fk(rt->dst_sk, amcik_motion_frame(&rt->naive, f), ang, &pose);
+        for (int i = 0; i < nf; i++) {
+            double *q = rel + 3 * ((size_t)f * nf + i), t[3];
+            double k = rt->follow_scale[i];
+            if (k > 0)
+                for (int d = 0; d < 3; d++)
+                    t[d] = pose.start[3 * base_dst[i] + d] + k * q[d];
+            else
+                scaled(rt, q, t);
+            memcpy(q, t, sizeof t);
+        }
+    }
+    amcik_pose_release(&pose);
+    return AMCIK_OK;
+}
 
 static int pick_bones(const amcik_skeleton *sk, int present, const int *given, int n_given,
                       const char *const *names, int n_names, int **out, int *n_out)
@@ -896,7 +1018,7 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     double *fol_pos = NULL, *feet_pos = NULL;
     char *header = NULL;
     amcik_pose pose = {0};
-    int rc = AMCIK_OK, *follow_src = NULL;
+    int rc = AMCIK_OK, *follow_src = NULL, *base_src = NULL, *base_dst = NULL;
     rt->bone_map = malloc((size_t)src_sk->n_bones * sizeof *rt->bone_map);
     if (!rt->bone_map) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
@@ -914,13 +1036,17 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     }
     int nf = rt->n_follow, nt = rt->n_feet;
     rt->follow = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *rt->follow);
+    rt->follow_scale = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *rt->follow_scale);
+    base_src = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *base_src);
+    base_dst = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *base_dst);
     rt->feet_dst = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *rt->feet_dst);
     rt->floor = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *rt->floor);
     size_t n1 = (size_t)(n > 0 ? n : 1);
     fol_pos = malloc(n1 * (size_t)(nf > 0 ? nf : 1) * 3 * sizeof *fol_pos);
     feet_pos = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * 3 * sizeof *feet_pos);
     header = malloc(4096);
-    if (!rt->follow || !rt->feet_dst || !rt->floor || !fol_pos || !feet_pos || !header) {
+    if (!rt->follow || !rt->follow_scale || !base_src || !base_dst || !rt->feet_dst || !rt->floor ||
+        !fol_pos || !feet_pos || !header) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -952,10 +1078,22 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     if ((rc = amcik_pose_init(&pose, src_sk, err)))
         goto done;
     double ang = amcik_motion_angle_scale(src);
+    for (int i = 0; i < nf; i++) {
+        int bs = limb_root(src_sk, follow_src[i]), bd = limb_root(dst_sk, rt->follow[i]);
+        double ls = bs > 0 ? limb_length(src_sk, bs, follow_src[i]) : 0;
+        double ld = bd > 0 ? limb_length(dst_sk, bd, rt->follow[i]) : 0;
+        base_src[i] = bs;
+        base_dst[i] = bd;
+        rt->follow_scale[i] = ls > 0 && ld > 0 && bs > 0 && bd > 0 ? ld / ls : 0;
+    }
     for (long f = 0; f < n; f++) {
         amcik_fk(src_sk, amcik_motion_frame(src, f), ang, &pose);
-        for (int i = 0; i < nf; i++)
-            memcpy(fol_pos + 3 * ((size_t)f * nf + i), pose.end + 3 * follow_src[i], 3 * sizeof(double));
+        for (int i = 0; i < nf; i++) {
+            double *q = fol_pos + 3 * ((size_t)f * nf + i);
+            for (int k = 0; k < 3; k++)
+                q[k] = pose.end[3 * follow_src[i] + k] -
+                       (rt->follow_scale[i] > 0 ? pose.start[3 * base_src[i] + k] : 0);
+        }
         for (int j = 0; j < nt; j++)
             memcpy(feet_pos + 3 * ((size_t)f * nt + j), pose.end + 3 * rt->feet_src[j],
                    3 * sizeof(double));
@@ -982,11 +1120,13 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
 
     rt->pin_w = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->pin_w);
     rt->pin_of = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * sizeof *rt->pin_of);
+    rt->pin_w2 = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->pin_w2);
+    rt->pin_of2 = malloc(n1 * (size_t)(nt > 0 ? nt : 1) * sizeof *rt->pin_of2);
     rt->root_shift = calloc(n1 * 3, sizeof *rt->root_shift);
     rt->lift = calloc(n1 * (size_t)(nt > 0 ? nt : 1), sizeof *rt->lift);
     rt->pass2 = calloc(n1, 1);
     rt->carry = calloc(n1 * (size_t)(nf + 2 * nt + sc->n_constraints), 1);
-    if (!rt->pin_w || !rt->pin_of || !rt->root_shift || !rt->lift || !rt->pass2 || !rt->carry) {
+    if (!rt->pin_w || !rt->pin_of || !rt->pin_w2 || !rt->pin_of2 || !rt->root_shift || !rt->lift || !rt->pass2 || !rt->carry) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -1000,10 +1140,16 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     make_header(rt, o, header, 4096);
     if ((rc = naive_copy(rt, src, header, err)))
         goto done;
-    rc = build_plans(rt, sc, fol_pos, feet_pos, err);
+    if ((rc = follow_targets(rt, base_dst, fol_pos, err)))
+        goto done;
+    rt->feet_path = feet_pos;
+    feet_pos = NULL;
+    rc = build_plans(rt, sc, fol_pos, rt->feet_path, err);
 done:
     amcik_pose_release(&pose);
     free(follow_src);
+    free(base_src);
+    free(base_dst);
     free(fol_pos);
     free(feet_pos);
     free(header);
@@ -1370,6 +1516,8 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         fputs(e ? ",\n      {\"name\": " : "\n      {\"name\": ", fp);
         amcik_json_string(fp, rt->plan.eff[rt->eff_follow + e].name);
         fprintf(fp, ", \"frames\": %ld, \"within_tolerance\": %ld", a->frames, a->within);
+        if (e < rt->n_follow)
+            json_put(fp, ", \"limb_scale\": ", rt->follow_scale[e], 10);
         json_put(fp, ", \"fraction\": ", a->frames ? (double)a->within / (double)a->frames : 1.0, 6);
         json_put(fp, ", \"error_max\": ", a->error_max, 6);
         fputc('}', fp);

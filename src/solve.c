@@ -1,18 +1,25 @@
 /*
  * solve.c - a plan solved over every frame (solve.h).
  *
- * Frames are independent: each starts from its own source pose, so they are
- * handed out in chunks to a pool of pthreads through one atomic counter, each
- * thread with its own IK problem (whose workspace is sized once), and every
- * frame's statistics rows have a fixed place.  The output and the rows are
- * therefore the same bytes for any thread count.
+ * Frames follow their predecessor (solve.h: the velocity prior and the
+ * rate limit), so the clip is cut into fixed blocks that are handed out
+ * whole to a pool of pthreads through one atomic counter, each thread with
+ * its own IK problem (whose workspace is sized once).  A block is solved
+ * in order after its lead-in and on past its end (solved, not recorded);
+ * each frame starts from its source plus velocity_prior times the
+ * previous frame's correction, the IK's own solution before the settle
+ * rounds it (rounding is no information to carry on), within the rate
+ * limit of it.  Then the joins are mended in block order on this thread
+ * (join_blocks(): solve.h).  Every frame's statistics rows have a fixed
+ * place.  The output and the rows are therefore the same bytes for any
+ * thread count.
  *
  * A frame: the plan's active targets become effector targets, the union of
  * their chains (plus the root channels the script frees) may move, one
  * simultaneous solve.  Floors ("above") are checked on the solved pose and,
  * where an effector dips below, added as a target at the floor and the frame
- * is solved again from its source, so a floor acts only where it would be
- * violated.
+ * is solved again from the same start, so a floor acts only where it would
+ * be violated.
  *
  * Settling (solve.h): right after a frame's IK, in the same worker, its
  * solution is rounded line by line to the output's digits (a line whose
@@ -37,7 +44,6 @@
 #include <string.h>
 #include <time.h>
 
-#define CHUNK 16
 #define FLOOR_SLACK 1e-9   /* below the floor by more than this counts as a violation */
 #define COHERENCE_JUMP 1.0 /* degrees of extra change a frame that make a step rough */
 
@@ -53,11 +59,20 @@ typedef struct solve_job {
     const double *start;       /* n_frames * n_channels starting poses, or NULL: the source */
     const unsigned char *todo; /* n_frames: frames this pass solves, or NULL: every frame */
     double *src_pos;           /* n_frames * n_eff * 3: source effector positions, once known */
+    double *src_rot;           /* n_frames * n_eff: source orientation errors (radians), likewise */
     unsigned char *src_pos_known;  /* n_frames */
     const unsigned char *work; /* n_frames: selected, with an active target (progress) */
     int precision;             /* the output's digits, 1..17 */
     int report;                /* this pass reports progress */
     long progress_before, progress_total;
+    long block, lead_in;       /* the temporal scheme: amcik_solve_block(), _lead_in() */
+    long overlap, n_blocks;    /* frames solved past a block's end, and crossfaded at a join */
+    long head_len;             /* frames at a block's start a join may solve again */
+    int n_var;                 /* the workers' variables */
+    double *head, *tail;       /* per block: its first overlap frames, and the frame before its
+                                  end with the overlap frames after it (raw IK solutions) */
+    unsigned char *head_ok, *tail_ok;  /* ... solved */
+    unsigned char *tail_on;    /* ... the variables each moved */
     atomic_long next;
     atomic_long done;
 } solve_job;
@@ -70,9 +85,17 @@ typedef struct worker {
     double *sol;               /* n_channels: the IK's result while it is settled */
     double *wsrc;              /* n_channels: the source frame as written */
     double *pos_after;         /* n_eff * 3: effector positions of the settled pose */
+    double *rot_after;         /* n_eff: orientation errors of the settled pose (radians) */
     unsigned char *changed;    /* n_bones: the settled line differs from the source's */
     unsigned char *use_above;  /* n_eff: floors acting in this frame */
     double *above_pos;         /* n_eff * 3: their targets */
+    double *prior;             /* n_channels: the prior point and start of the frame */
+    double *near;              /* n_channels: the centre of its rate limit */
+    const double *blend;       /* a join's start for the frame, or NULL */
+    double *start;             /* n_channels: a join's start */
+    double *prev;              /* n_channels: the previous frame's IK solution ... */
+    long prev_frame;           /* ... of this frame index, -1 when none */
+    unsigned char *prev_on;    /* n_var: the variables it moved */
     long frames;               /* progress: frames of the chunk with something to solve */
     pthread_t thread;
 } worker;
@@ -105,6 +128,32 @@ static void set_targets(worker *w, long f, const unsigned char *use_above, const
     }
 }
 
+/* The frame's start: the source, a coherence pass's start, or the prior
+ * point src + velocity_prior * (prev - src_prev) on the variables; and
+ * where there is a previous frame, *near = src + (prev - src_prev), the
+ * centre of the rate limit (NULL otherwise), NaN for the variables the
+ * previous frame left at their source: a chain that a constraint switches
+ * on starts where the script says (blend eases it), not at a rate. */
+static const double *frame_start(worker *w, long f, const double **near)
+{
+    const solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels;
+    *near = NULL;
+    if (job->start)
+        return job->start + (size_t)f * nc;
+    if (w->prev_frame < 0 || w->prev_frame != f - 1)
+        return w->blend;
+    const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
+    double g = job->plan->velocity_prior;
+    for (int j = 0; j < w->ik.n_var; j++) {
+        int c = w->ik.var_chan[j];
+        w->near[c] = w->prev_on[j] ? src[c] + (w->prev[c] - src0[c]) : NAN;
+        w->prior[c] = src[c] + g * (w->prev[c] - src0[c]);
+    }
+    *near = w->near;
+    return w->blend ? w->blend : g > 0 ? w->prior : NULL;
+}
+
 /* Solves frame f into w->chan; returns 0 when nothing was active. */
 static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned char *use_above,
                        double *above_pos)
@@ -123,12 +172,12 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     }
     if (!any && !any_above)
         return 0;
-    const double *start = w->job->start ? w->job->start + (size_t)f * w->job->sk->n_channels : NULL;
+    const double *near, *start = frame_start(w, f, &near);
     memcpy(w->chan, src, (size_t)w->job->sk->n_channels * sizeof(double));
     *res = NULL;
     if (any) {
         set_targets(w, f, use_above, above_pos);
-        *res = amcik_ik_solve_from(&w->ik, src, start, w->chan, &plan->opts);
+        *res = amcik_ik_solve_near(&w->ik, src, start, near, w->chan, &plan->opts);
     }
     if (!any_above)
         return 1;
@@ -148,7 +197,7 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     if (!again)
         return any;
     set_targets(w, f, use_above, above_pos);
-    *res = amcik_ik_solve_from(&w->ik, src, start, w->chan, &plan->opts);
+    *res = amcik_ik_solve_near(&w->ik, src, start, near, w->chan, &plan->opts);
     return 1;
 }
 
@@ -197,14 +246,14 @@ static double rot_error(const amcik_ik_problem *ik, int i)
 static int pose_holds(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
 {
     const amcik_plan *plan = w->job->plan;
-    double tol = plan->opts.tolerance;
+    double tol = plan->opts.tolerance, rot_tol = plan->opts.orientation_tolerance;
     amcik_ik_effector_positions(&w->ik, w->chan, w->pos_after);
     for (int i = 0; i < plan->n_eff; i++) {
         const amcik_ik_effector *e = &w->ik.eff[i];
         const double *p = w->pos_after + 3 * i;
         if (e->active) {
             if (r->eff_status[i] == AMCIK_IK_CONVERGED &&
-                (amcik_distance3(e->target, p) > tol || (e->orientation && rot_error(&w->ik, i) > tol)))
+                (amcik_distance3(e->target, p) > tol || (e->orientation && rot_error(&w->ik, i) > rot_tol)))
                 return 0;
         } else if (plan->eff[i].above && !use_above[i] && effector_in_range(plan, f, i) &&
                    p[1] < plan->eff[i].floor - tol) {
@@ -276,9 +325,15 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
     solve_job *job = w->job;
     const amcik_plan *plan = job->plan;
     settle_frame(w, f, r, use_above);
+    /* The settled pose is the one posed last. */
+    for (int i = 0; i < plan->n_eff; i++)
+        w->rot_after[i] = w->ik.eff[i].active && w->ik.eff[i].orientation ? rot_error(&w->ik, i) : 0;
     double *pos_before = job->src_pos + (size_t)f * plan->n_eff * 3;
+    double *rot_before = job->src_rot + (size_t)f * plan->n_eff;
     if (!job->src_pos_known[f]) {
         amcik_ik_effector_positions(&w->ik, w->wsrc, pos_before);
+        for (int i = 0; i < plan->n_eff; i++)
+            rot_before[i] = w->ik.eff[i].orientation ? rot_error(&w->ik, i) : 0;
         job->src_pos_known[f] = 1;
     }
     double max_delta;
@@ -296,6 +351,8 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
         row->eff = i;
         row->error_before = amcik_distance3(e->target, pos_before + 3 * i);
         row->error_after = amcik_distance3(e->target, row->achieved);
+        row->rot_error_before_deg = rot_before[i] * (180.0 / AMCIK_PI);
+        row->rot_error_after_deg = w->rot_after[i] * (180.0 / AMCIK_PI);
         row->iterations = r->eff_iterations[i];
         row->status = r->eff_status[i];
         row->at_limits = at_limits;
@@ -305,24 +362,73 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
     job->frame_status[f] = (signed char)r->status;
 }
 
+static int frame_selected(const solve_job *job, long f)
+{
+    return (!job->o->frames || amcik_frameset_contains(job->o->frames, job->src->frame_number[f])) &&
+           (!job->todo || job->todo[f]);
+}
+
+static double smoothstep(double x)
+{
+    x = x < 0 ? 0 : (x > 1 ? 1 : x);
+    return x * x * (3 - 2 * x);
+}
+
+/* The previous frame's solution is w->chan (raw) for frame f. */
+static void remember(worker *w, long f)
+{
+    memcpy(w->prev, w->chan, (size_t)w->job->sk->n_channels * sizeof *w->prev);
+    memcpy(w->prev_on, w->ik.var_on, (size_t)w->ik.n_var);
+    w->prev_frame = f;
+}
+
+/* Keeps the raw solution of frame f of block b where a join needs it. */
+static void keep_for_join(worker *w, long b, long f0, long f1, long f)
+{
+    solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap, H = (size_t)job->head_len;
+    if (f >= f0 && f < f0 + job->head_len) {
+        size_t k = (size_t)b * H + (size_t)(f - f0);
+        memcpy(job->head + k * nc, w->chan, nc * sizeof(double));
+        job->head_ok[k] = 1;
+    }
+    if (f >= f1 - 1 && f < f1 + job->overlap) {
+        size_t k = (size_t)b * (K + 1) + (size_t)(f - f1 + 1);
+        memcpy(job->tail + k * nc, w->chan, nc * sizeof(double));
+        memcpy(job->tail_on + k * (size_t)job->n_var, w->ik.var_on, (size_t)job->n_var);
+        job->tail_ok[k] = 1;
+    }
+}
+
+/* Blocks, in order from one atomic counter; each solved in order from its
+ * lead-in on, and on past its end by the overlap (solve.h).  A coherence
+ * pass (job->start) solves its frames from their starts alone, so a block
+ * needs neither there. */
 static void *work(void *arg)
 {
     worker *w = arg;
     solve_job *job = w->job;
     long n = job->src->n_frames;
     for (;;) {
-        long f0 = atomic_fetch_add(&job->next, CHUNK);
-        if (f0 >= n)
+        long b = atomic_fetch_add(&job->next, 1), f0 = b * job->block;
+        if (f0 >= n || b < 0)
             break;
-        long f1 = f0 + CHUNK < n ? f0 + CHUNK : n, counted = 0;
-        for (long f = f0; f < f1; f++) {
-            if (job->o->frames && !amcik_frameset_contains(job->o->frames, job->src->frame_number[f]))
+        long f1 = f0 + job->block < n ? f0 + job->block : n, counted = 0;
+        long lead = job->start || !job->overlap ? f0 : f0 > job->lead_in ? f0 - job->lead_in : 0;
+        long end = job->start || !job->overlap ? f1 : f1 + job->overlap < n ? f1 + job->overlap : n;
+        w->prev_frame = -1;
+        for (long f = lead; f < end; f++) {
+            if (!frame_selected(job, f))
                 continue;
-            if (job->todo && !job->todo[f])
-                continue;
-            counted += job->work[f];
+            int keep = f >= f0 && f < f1;
+            counted += keep && job->work[f];
             const amcik_ik_result *r = NULL;
-            if (solve_frame(w, f, &r, w->use_above, w->above_pos) && r)
+            if (!solve_frame(w, f, &r, w->use_above, w->above_pos) || !r)
+                continue;
+            remember(w, f);
+            if (job->overlap && !job->start)
+                keep_for_join(w, b, f0, f1, f);
+            if (keep)
                 record_frame(w, f, r, w->use_above);
         }
         long done = atomic_fetch_add(&job->done, counted) + counted;
@@ -330,6 +436,95 @@ static void *work(void *arg)
             job->o->progress(job->o->progress_ctx, job->progress_before + done, job->progress_total);
     }
     return NULL;
+}
+
+/* Whether solution x of frame f lies within the rate limit of the frame
+ * before, w->prev (frame f - 1), on every variable the limit holds. */
+static int within_rate(const worker *w, long f, const double *x)
+{
+    const solve_job *job = w->job;
+    const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
+    double step = job->plan->opts.max_step / w->ik.angle_scale;
+    if (!(job->plan->opts.max_step > 0))
+        return 1;
+    for (int j = 0; j < w->ik.n_var; j++) {
+        int c = w->ik.var_chan[j], kind = w->ik.var_kind[j];
+        if (!w->prev_on[j] || kind < AMCIK_CH_RX || kind > AMCIK_CH_RZ)
+            continue;
+        if (fabs(x[c] - (src[c] + w->prev[c] - src0[c])) > step)
+            return 0;
+    }
+    return 1;
+}
+
+/* Keeps the raw solution of frame f as block b's tail (f in [f1 - 1, f1 +
+ * overlap), f1 the block's end). */
+static void keep_tail(worker *w, long b, long f1, long f)
+{
+    solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels, k = (size_t)b * (size_t)(job->overlap + 1) +
+                                                 (size_t)(f - f1 + 1);
+    memcpy(job->tail + k * nc, w->chan, nc * sizeof(double));
+    memcpy(job->tail_on + k * (size_t)job->n_var, w->ik.var_on, (size_t)job->n_var);
+    job->tail_ok[k] = 1;
+}
+
+/* The joins (solve.h), in block order, on one thread: where block b meets
+ * block b - 1 (as block b - 1 finally came out, its tail included), block b
+ * is solved again from the join on, in order, each frame within the rate
+ * limit of the one before: the overlap frames from the crossfade of the
+ * two runs (smoothstep weights, the earlier block's first), then from
+ * block b's own solution, until that lies within the limit of the frame
+ * before (the rest of the block then follows from it as it did: the join
+ * ends there) or for head_len frames, and then on as the sequential solve
+ * goes, through the block's end and its tail, which the next join starts
+ * from.  Up to the first frame either run left unsolved, after which both
+ * start from the source alike.  Only solutions computed before are read:
+ * the result does not depend on the threads. */
+static void join_blocks(worker *w)
+{
+    solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap, H = (size_t)job->head_len;
+    long n = job->src->n_frames;
+    for (long b = 1; b < job->n_blocks; b++) {
+        long f0 = b * job->block, f1 = f0 + job->block < n ? f0 + job->block : n;
+        long end = f1 + job->overlap < n ? f1 + job->overlap : n;
+        size_t t0 = (size_t)(b - 1) * (K + 1), h0 = (size_t)b * H;
+        w->prev_frame = -1;
+        if (job->tail_ok[t0]) {
+            memcpy(w->prev, job->tail + t0 * nc, nc * sizeof(double));
+            memcpy(w->prev_on, job->tail_on + t0 * (size_t)job->n_var, (size_t)job->n_var);
+            w->prev_frame = f0 - 1;
+        }
+        for (long f = f0; f < end; f++) {
+            size_t k = (size_t)(f - f0);
+            if ((k < H && !job->head_ok[h0 + k]) || (k < K && !job->tail_ok[t0 + k + 1]) ||
+                !frame_selected(job, f))
+                break;
+            const double *c = k < H ? job->head + (h0 + k) * nc : NULL;
+            if (c && k >= K && w->prev_frame == f - 1 && within_rate(w, f, c))
+                break;
+            if (k < K) {
+                const double *a = job->tail + (t0 + k + 1) * nc;
+                double wt = smoothstep((double)(k + 1) / (double)(K + 1));
+                for (size_t i = 0; i < nc; i++)
+                    w->start[i] = (1 - wt) * a[i] + wt * c[i];
+            } else if (c) {
+                memcpy(w->start, c, nc * sizeof(double));
+            }
+            const amcik_ik_result *r = NULL;
+            w->blend = c ? w->start : NULL;
+            int solved = solve_frame(w, f, &r, w->use_above, w->above_pos) && r;
+            w->blend = NULL;
+            if (!solved)
+                break;
+            remember(w, f);
+            if (f >= f1 - 1)
+                keep_tail(w, b, f1, f);
+            if (f < f1)
+                record_frame(w, f, r, w->use_above);
+        }
+    }
 }
 
 static void worker_release(worker *w)
@@ -342,6 +537,12 @@ static void worker_release(worker *w)
     free(w->changed);
     free(w->use_above);
     free(w->above_pos);
+    free(w->rot_after);
+    free(w->prior);
+    free(w->near);
+    free(w->start);
+    free(w->prev);
+    free(w->prev_on);
     memset(w, 0, sizeof *w);
 }
 
@@ -362,8 +563,14 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     w->changed = malloc((size_t)sk->n_bones);
     w->use_above = calloc(ne, 1);
     w->above_pos = calloc(ne * 3, sizeof *w->above_pos);
+    w->rot_after = calloc(ne, sizeof *w->rot_after);
+    w->prior = malloc(nc * sizeof *w->prior);
+    w->near = malloc(nc * sizeof *w->near);
+    w->start = malloc(nc * sizeof *w->start);
+    w->prev = malloc(nc * sizeof *w->prev);
+    w->prev_frame = -1;
     if (!movable || !eff || !w->chan || !w->sol || !w->wsrc || !w->pos_after || !w->changed ||
-        !w->use_above || !w->above_pos) {
+        !w->use_above || !w->above_pos || !w->rot_after || !w->prior || !w->near || !w->start || !w->prev) {
         free(movable);
         free(eff);
         worker_release(w);
@@ -383,8 +590,12 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     int rc = amcik_ik_problem_init(&w->ik, sk, plan->n_eff, eff, movable, job->src->angle_rad, err);
     free(movable);
     free(eff);
+    if (rc == AMCIK_OK && !(w->prev_on = malloc((size_t)(w->ik.n_var > 0 ? w->ik.n_var : 1))))
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     if (rc)
         worker_release(w);
+    else if (plan->weight)
+        amcik_ik_set_weights(&w->ik, plan->weight);
     return rc;
 }
 
@@ -394,6 +605,41 @@ void amcik_solve_report_release(amcik_solve_report *r)
         return;
     free(r->rows);
     memset(r, 0, sizeof *r);
+}
+
+long amcik_solve_lead_in(double velocity_prior)
+{
+    if (!(velocity_prior > 0))
+        return 0;
+    if (!(velocity_prior < 1))
+        return AMCIK_SOLVE_BLOCK_MIN;
+    return (long)ceil(log(AMCIK_LEAD_IN_RESIDUE) / log(velocity_prior));
+}
+
+long amcik_solve_block(double velocity_prior)
+{
+    long l = amcik_solve_lead_in(velocity_prior);
+    return 4 * l > AMCIK_SOLVE_BLOCK_MIN ? 4 * l : AMCIK_SOLVE_BLOCK_MIN;
+}
+
+/* |step| of an angle from a to b in degrees, the step wrapped into
+ * (-180, 180]: the change modulo 360. */
+static double angle_step(double a, double b)
+{
+    double d = fmod(b - a, 360.0);
+    if (d > 180)
+        d -= 360;
+    else if (d <= -180)
+        d += 360;
+    return fabs(d);
+}
+
+/* How far a rotation channel's step from frame 0 to 1 of b exceeds the
+ * same step of a, in degrees (to_deg: the motions' unit to degrees). */
+static double extra_step(const double *a0, const double *a1, const double *b0, const double *b1,
+                         int c, double to_deg)
+{
+    return angle_step(b0[c] * to_deg, b1[c] * to_deg) - angle_step(a0[c] * to_deg, a1[c] * to_deg);
 }
 
 double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
@@ -410,8 +656,7 @@ double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const a
             for (int k = 0; k < bn->n_dof; k++) {
                 if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
                     continue;
-                int c = bn->chan_offset + k;
-                double extra = (fabs(b1[c] - b0[c]) - fabs(a1[c] - a0[c])) * to_deg;
+                double extra = extra_step(a0, a1, b0, b1, bn->chan_offset + k, to_deg);
                 if (extra > worst) {
                     worst = extra;
                     *frame = b->frame_number[f];
@@ -447,8 +692,8 @@ static int compact_rows(solve_job *job, amcik_solve_report *rep, amcik_error *er
     return AMCIK_OK;
 }
 
-/* One pass of every frame over the pool: worker 0 is this thread. */
-static void run_pass(solve_job *job, worker *ws, int threads)
+/* One pass of fn (work, join_work) over the pool: worker 0 is this thread. */
+static void run_pass(solve_job *job, worker *ws, int threads, void *(*fn)(void *))
 {
     atomic_store(&job->next, 0);
     atomic_store(&job->done, 0);
@@ -457,11 +702,11 @@ static void run_pass(solve_job *job, worker *ws, int threads)
                                  (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1));
     int spawned = 1;
     for (int t = 1; t < threads; t++) {
-        if (pthread_create(&ws[t].thread, NULL, work, &ws[t]) != 0)
+        if (pthread_create(&ws[t].thread, NULL, fn, &ws[t]) != 0)
             break;
         spawned++;
     }
-    work(&ws[0]);
+    fn(&ws[0]);
     for (int t = 1; t < spawned; t++)
         pthread_join(ws[t].thread, NULL);
 }
@@ -554,7 +799,7 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
             for (int k = 0; k < sk->bones[b].n_dof && !rough; k++) {
                 int c = sk->bones[b].chan_offset + k, ch = sk->bones[b].dof[k];
                 if (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ)
-                    rough = (fabs(b1[c] - b0[c]) - fabs(a1[c] - a0[c])) * to_deg > COHERENCE_JUMP;
+                    rough = extra_step(a0, a1, b0, b1, c, to_deg) > COHERENCE_JUMP;
             }
         if (!rough)
             continue;
@@ -618,7 +863,7 @@ static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion 
         job->start = start;
         job->todo = todo;
         job->report = 0;
-        run_pass(job, ws, threads);
+        run_pass(job, ws, threads, work);
         keep_better(job, &prev);
         job->start = NULL;
         job->todo = NULL;
@@ -685,6 +930,22 @@ static long more_digits(const solve_job *job)
     return count;
 }
 
+/* The first sweep's solutions the joins read, sized once per run. */
+static int join_buffers(solve_job *job, int n_var, amcik_error *err)
+{
+    size_t nb = (size_t)job->n_blocks, K = (size_t)job->overlap, nc = (size_t)job->sk->n_channels;
+    size_t nv = (size_t)(n_var > 0 ? n_var : 1);
+    job->n_var = n_var;
+    job->head = malloc(nb * (size_t)job->head_len * nc * sizeof *job->head);
+    job->tail = malloc(nb * (K + 1) * nc * sizeof *job->tail);
+    job->head_ok = calloc(nb * (size_t)job->head_len, 1);
+    job->tail_ok = calloc(nb * (K + 1), 1);
+    job->tail_on = malloc(nb * (K + 1) * nv);
+    if (!job->head || !job->tail || !job->head_ok || !job->tail_ok || !job->tail_on)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    return AMCIK_OK;
+}
+
 int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
                     amcik_motion *out, const amcik_solve_options *o, amcik_solve_report *rep,
                     amcik_error *err)
@@ -720,10 +981,24 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job.row_used = calloc(slots, 1);
     job.frame_status = malloc(n1);
     job.src_pos = malloc(slots * 3 * sizeof *job.src_pos);
+    job.src_rot = malloc(slots * sizeof *job.src_rot);
+    job.block = o->block > 0 ? o->block : amcik_solve_block(plan->velocity_prior);
+    job.lead_in = amcik_solve_lead_in(plan->velocity_prior);
+    /* Frames carry over only with a prior or a rate limit: else blocks are
+     * independent frames and need no join. */
+    job.overlap = plan->velocity_prior > 0 || plan->opts.max_step > 0 ? AMCIK_SOLVE_OVERLAP : 0;
+    if (job.overlap > job.block)
+        job.overlap = job.block;
+    job.n_blocks = (src->n_frames + job.block - 1) / job.block;
+    if (job.n_blocks < 2)
+        job.overlap = 0;
+    job.head_len = job.overlap + AMCIK_SOLVE_CATCH_UP < job.block ? job.overlap + AMCIK_SOLVE_CATCH_UP
+                                                                  : job.block;
     job.src_pos_known = calloc(n1, 1);
     unsigned char *work_frames = malloc(n1);
     worker *ws = calloc((size_t)threads, sizeof *ws);
-    if (!job.rows || !job.row_used || !job.frame_status || !job.src_pos || !job.src_pos_known ||
+    if (!job.rows || !job.row_used || !job.frame_status || !job.src_pos || !job.src_rot ||
+        !job.src_pos_known ||
         !work_frames || !ws) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
@@ -740,8 +1015,14 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         if (rc == AMCIK_OK)
             started++;
     }
+    if (rc == AMCIK_OK && job.overlap > 0)
+        rc = join_buffers(&job, ws[0].ik.n_var, err);
     if (rc == AMCIK_OK) {
-        run_pass(&job, ws, threads);
+        run_pass(&job, ws, threads, work);
+        if (job.overlap > 0) {
+            /* Rows at the same places: only the frames after the joins are solved again. */
+            join_blocks(&ws[0]);
+        }
         if (o->progress)
             o->progress(o->progress_ctx, job.progress_before + count, job.progress_total);
     }
@@ -770,6 +1051,12 @@ done:
     free(job.row_used);
     free(job.frame_status);
     free(job.src_pos);
+    free(job.src_rot);
+    free(job.head);
+    free(job.tail);
+    free(job.head_ok);
+    free(job.tail_ok);
+    free(job.tail_on);
     free(job.src_pos_known);
     free(work_frames);
     free(ws);

@@ -12,12 +12,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define N_FIELDS 14
+/* The normative columns, then the appended ones this reader knows; a file
+ * of an older amcik stops after the normative ones. */
+#define N_NORMATIVE 14
+#define N_FIELDS 16
 
 static const char *const header_names[N_FIELDS] = {
     "frame", "constraint", "target_x", "target_y", "target_z", "achieved_x", "achieved_y",
     "achieved_z", "error_before", "error_after", "iterations", "status", "at_limits",
-    "max_delta_deg",
+    "max_delta_deg", "orientation_error_before_deg", "orientation_error_after_deg",
 };
 
 void amcik_stats_table_init(amcik_stats_table *t)
@@ -163,22 +166,22 @@ static int add_name(amcik_stats_table *t, const char *name, amcik_error *err)
     return t->n_names++;
 }
 
-static int parse_row(reader *r, amcik_stats_table *t, amcik_solve_row *row, long *row_line,
-                     long *name_col)
+static int parse_row(reader *r, amcik_stats_table *t, int n_fields, amcik_solve_row *row,
+                     long *row_line, long *name_col)
 {
     char f[N_FIELDS][AMCIK_NAME_MAX];
     long line[N_FIELDS], col[N_FIELDS];
     int last = 0, rc;
-    for (int i = 0; i < N_FIELDS; i++) {
+    for (int i = 0; i < n_fields; i++) {
         if (last)
             return amcik_fail(r->err, AMCIK_E_DATA, r->path, line[i - 1], col[i - 1] + (long)strlen(f[i - 1]),
-                              "row has %d fields, expected %d (%s missing)", i, N_FIELDS, header_names[i]);
+                              "row has %d fields, expected %d (%s missing)", i, n_fields, header_names[i]);
         if ((rc = field(r, f[i], sizeof f[i], &line[i], &col[i], &last)) != AMCIK_OK)
             return rc;
     }
     if (!last)
         return amcik_fail(r->err, AMCIK_E_DATA, r->path, r->line, (long)(r->p - r->line_start) + 1,
-                          "row has more than %d fields", N_FIELDS);
+                          "row has more than %d fields", n_fields);
     *row_line = line[0];
     *name_col = col[1];
     memset(row, 0, sizeof *row);
@@ -217,7 +220,16 @@ static int parse_row(reader *r, amcik_stats_table *t, amcik_solve_row *row, long
     if ((rc = read_count(r, f[12], line[12], col[12], "at_limits", INT_MAX, &v)) != AMCIK_OK)
         return rc;
     row->at_limits = (int)v;
-    return read_number(r, f[13], line[13], col[13], "max_delta_deg", 1, &row->max_delta_deg);
+    if ((rc = read_number(r, f[13], line[13], col[13], "max_delta_deg", 1, &row->max_delta_deg)))
+        return rc;
+    /* Orientation errors: empty for a constraint without orientation. */
+    double *rot[2] = {&row->rot_error_before_deg, &row->rot_error_after_deg};
+    for (int k = 0; k < 2 && N_NORMATIVE + k < n_fields; k++)
+        if (f[N_NORMATIVE + k][0] &&
+            (rc = read_number(r, f[N_NORMATIVE + k], line[N_NORMATIVE + k], col[N_NORMATIVE + k],
+                              header_names[N_NORMATIVE + k], 1, rot[k])) != AMCIK_OK)
+            return rc;
+    return AMCIK_OK;
 }
 
 /* The constraints in the order of the solve's plan, which the CSV gives
@@ -287,7 +299,12 @@ int amcik_stats_csv_parse(amcik_stats_table *t, const char *text, size_t len, co
     long line, col;
     if (len == 0)
         return amcik_fail(err, AMCIK_E_DATA, t->path, 1, 1, "empty file: expected the header 'frame,constraint,...'");
+    int n_fields = N_FIELDS;
     for (int i = 0; i < N_FIELDS && rc == AMCIK_OK; i++) {
+        if (last && i == N_NORMATIVE) {
+            n_fields = N_NORMATIVE;
+            break;
+        }
         if (last) {
             rc = amcik_fail(err, AMCIK_E_DATA, t->path, 1, col + (long)strlen(buf),
                             "header ends after '%s'; expected ',%s'", header_names[i - 1], header_names[i]);
@@ -323,7 +340,7 @@ int amcik_stats_csv_parse(amcik_stats_table *t, const char *text, size_t len, co
         }
         amcik_solve_row *row = &t->rows[t->n_rows];
         long row_line = 0, name_col = 0;
-        if ((rc = parse_row(&r, t, row, &row_line, &name_col)) != AMCIK_OK)
+        if ((rc = parse_row(&r, t, n_fields, row, &row_line, &name_col)) != AMCIK_OK)
             break;
         /* Frame order, and each constraint once per frame: the rows of one
          * frame are contiguous, so the check looks back within it. */

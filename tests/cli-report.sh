@@ -160,7 +160,7 @@ grep ",$first," "$T/walk.csv" | awk -F, 'NR % 37 == 1 { print $1 "," $11 }' >"$T
 $PIX svgmap "$T/plots/iterations.svg" "$first: iterations" <"$T/iters" >"$T/iters.px"
 chan=$(grep -o 'lradius rx' "$T/plots/channels.svg" | head -n 1)
 if [ "$chan" = "lradius rx" ] && grep -q '>lradius rx (degrees)' "$T/plots/channels.svg"; then ok; else bad "channels.svg: the first panel is not 'lradius rx'"; fi
-awk '$1 ~ /^[0-9]+$/ { f = $1 } $1 == "lradius" && f % 45 == 1 { print f "," $2 }' "$T/walk.amc" >"$T/radius"
+awk '$1 ~ /^[0-9]+$/ { f = $1 } $1 == "lradius" && f % 45 == 10 { print f "," $2 }' "$T/walk.amc" >"$T/radius"
 $PIX svgmap "$T/plots/channels.svg" 0 <"$T/radius" >"$T/radius.px"
 if have rsvg-convert; then
     rsvg-convert "$T/src/feet-height.svg" -o "$T/feet.png" && ok || bad "rsvg-convert feet-height.svg"

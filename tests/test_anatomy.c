@@ -141,6 +141,31 @@ static void test_counterpart_spellings(void **state)
     }
 }
 
+/* The default stiffness, by name, across conventions (the values of
+ * anatomy.h): distal and small joints stiff, the large proximal ones free. */
+static void test_stiffness(void **state)
+{
+    (void)state;
+    static const struct { const char *name; double st; } rows[] = {
+        {"root", 0},            {"lhipjoint", 0},        {"lfemur", 0},          {"ltibia", 0},
+        {"lfoot", 0.3},         {"ltoes", 0.8},          {"lowerback", 0.3},     {"upperback", 0.3},
+        {"thorax", 0.3},        {"lowerneck", 0.6},      {"upperneck", 0.6},     {"head", 0.6},
+        {"lclavicle", 0.3},     {"lhumerus", 0},         {"lradius", 0},         {"rwrist", 0.7},
+        {"rhand", 0.7},         {"rfingers", 0.9},       {"rthumb", 0.9},        {"Hips", 0},
+        {"Spine1", 0.3},        {"Neck", 0.6},           {"mixamorig:Head", 0.6},
+        {"LeftShoulder", 0.3},  {"LeftArm", 0},          {"LeftForeArm", 0},     {"LeftHand", 0.7},
+        {"LeftHandIndex1", 0.9}, {"RightHandThumb2", 0.9}, {"LeftUpLeg", 0},      {"LeftLeg", 0},
+        {"LeftFoot", 0.3},      {"LeftToeBase", 0.8},    {"RightToe_End", 0.8},  {"LEFTANKLE", 0.3},
+        {"Torso", 0.3},         {"rope", 0},
+    };
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++)
+        if (amcik_anatomy_stiffness(rows[i].name) != rows[i].st)
+            fail_msg("'%s': stiffness %g, want %g", rows[i].name, amcik_anatomy_stiffness(rows[i].name),
+                     rows[i].st);
+    assert_true(amcik_part_stiffness(AMCIK_PART_NONE) == 0);
+    assert_true(amcik_part_stiffness((amcik_part)99) == 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -148,6 +173,7 @@ int main(void)
         cmocka_unit_test(test_bvh_names),
         cmocka_unit_test(test_skeleton),
         cmocka_unit_test(test_counterpart_spellings),
+        cmocka_unit_test(test_stiffness),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

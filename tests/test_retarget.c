@@ -487,6 +487,11 @@ static void test_short_legs(void **state)
     retarget(&r, &sk, &src, &shortl, &sc, 2);
     double h = 14 + 0.6 / sqrt(1.09), j = 1 / sqrt(2.0), s = (j + 0.8 * h) / (j + h);
     assert_near(r.rt.root_scale, s, 1e-12);
+    /* Follow targets scale by the limbs' lengths: the legs' 0.8, the arms' 1. */
+    for (int i = 0; i < r.rt.n_follow; i++) {
+        int is_leg = strstr(shortl.bones[r.rt.follow[i]].name, "foot") != NULL;
+        assert_near(r.rt.follow_scale[i], is_leg ? 0.8 : 1.0, 1e-12);
+    }
     int toes[2] = {bone(&sk, "ltoes"), bone(&sk, "rtoes")};
     double *ps = malloc(3 * FRAMES * sizeof *ps), *po = malloc(3 * FRAMES * sizeof *po);
     for (int k = 0; k < r.rt.contacts.n; k++) {
@@ -523,8 +528,10 @@ static void test_short_legs(void **state)
 }
 
 /* The script's constraints apply on the target, through the map: the head
- * moved forward by an offset (computed on the naive copy) on a target whose
- * foot bones are renamed. */
+ * moved forward and down by an offset (computed on the naive copy) on a
+ * target whose foot bones are renamed.  Down too: the biped's spine stands
+ * straight, so a head moved forward alone would leave the spine's reach
+ * (and end unreachable, at the closest reach). */
 static void test_script_on_top(void **state)
 {
     (void)state;
@@ -536,7 +543,7 @@ static void test_script_on_top(void **state)
     const char *text =
         "version: 1\n"
         "constraints:\n"
-        "  - {name: head-fwd, effector: head, chain: lowerback, offset: [0, 0, 0.5]}\n"
+        "  - {name: head-fwd, effector: head, chain: lowerback, offset: [0, -0.2, 0.5]}\n"
         "retarget:\n"
         "  map: {lfoot: lankle, ltoes: ltoe, rtoes: rtoe}\n"
         "  follow: [lfoot, rfoot]\n";
@@ -553,8 +560,13 @@ static void test_script_on_top(void **state)
     double *pn = malloc(3 * FRAMES * sizeof *pn), *po = malloc(3 * FRAMES * sizeof *po);
     ends(&ren, &r.rt.naive, bone(&ren, "head"), pn);
     ends(&ren, &r.out, bone(&ren, "head"), po);
-    for (long f = 0; f < FRAMES; f++)
+    for (long f = 0; f < FRAMES; f++) {
+        assert_near(po[3 * f + 1] - pn[3 * f + 1], -0.2, 1e-3);
         assert_near(po[3 * f + 2] - pn[3 * f + 2], 0.5, 1e-3);
+    }
+    for (long i = 0; i < r.rep.n_rows; i++)
+        if (r.rep.rows[i].eff == e)
+            assert_int_equal(r.rep.rows[i].status, AMCIK_IK_CONVERGED);
     free(pn);
     free(po);
     run_release(&r);
@@ -600,7 +612,8 @@ static void test_threads_and_reports(void **state)
     const char *keys[] = {"\"root_scale\": 1.15", "\"skate\": {\"naive\": ", "\"penetration\": ",
                           "\"within_tolerance_min\": ", "\"max_extra_jump_deg\": ",
                           "\"feet\": [", "\"foot\": \"ltoes\"", "\"skate_cut\": ",
-                          "\"effectors\": [", "\"name\": \"follow-lhand\"", "\"contacts\": [",
+                          "\"effectors\": [", "\"name\": \"follow-lhand\"", "\"limb_scale\": 1.15",
+                          "\"contacts\": [",
                           "\"pin\": ["};
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
         if (!strstr(json, keys[k])) {

@@ -6,7 +6,21 @@
  * effectors a retarget follows, the chains `leg`, `arm` and `spine`, the
  * joints that are stiff, the left/right pairs of a mirror, the names of one
  * convention matched to another's) all come from here, so every command
- * reads a skeleton the same way whatever its convention:
+ * reads a skeleton the same way whatever its convention.
+ *
+ * Natural joint use (solver: stiffness in amcik-script(5)): a hand that
+ * lifts is moved from the shoulder and the elbow first, the wrist and the
+ * fingers last; a foot that plants bends the hip and the knee before the
+ * toes.  ik.c's weighted least-norm step gives each channel a share of a
+ * correction in proportion to its weight, 1 - stiffness (Blender's IK
+ * stiffness; the per-DOF weights of HumanIK-style solvers), and the default
+ * stiffness of a part makes the distal and small joints stiffer than the
+ * large proximal ones:
+ *   fingers, thumb 0.9; toes 0.8; wrist, hand 0.7; neck, head 0.6;
+ *   clavicle, spine, chest, foot 0.3; every other part (pelvis, hip, thigh,
+ *   shin, upper arm, forearm) and unknown names 0.
+ *
+ * The parts and their spellings:
  *
  *   part      CMU / HDM05 (ASF)   BVH: CMU conversions, Mixamo, LAFAN1,
  *                                 MotionBuilder, 3ds Max Biped, Blender
@@ -81,6 +95,12 @@ int amcik_anatomy_find(const amcik_skeleton *sk, const amcik_bone_part *parts, a
  * RightArm, thigh.L <-> thigh.R, "Bip01 L Calf" <-> "Bip01 R Calf").  b
  * itself for a bone on the centre line; -1 when a sided bone has none. */
 int amcik_anatomy_counterpart(const amcik_skeleton *sk, const amcik_bone_part *parts, int b);
+
+/* The default stiffness of a part, in [0, 1) (the table above). */
+double amcik_part_stiffness(amcik_part p);
+
+/* The default stiffness of a bone of this name: its part's. */
+double amcik_anatomy_stiffness(const char *name);
 
 /* The contact points of the feet by default: the toes of each side (left
  * first), else the feet.  Writes up to max bone indices into feet and

@@ -4,9 +4,35 @@
  * solved frame by frame, in parallel, into an output motion plus one
  * statistics row per frame per active constraint.
  *
- * Determinism: every frame starts from its own source pose and the rows have
- * fixed places, so the output and the statistics are the same bytes for any
- * thread count.
+ * Temporal coherence: each frame's solve knows the previous frame's (its
+ * correction d = solution - source): it starts from the prior point src +
+ * velocity_prior * d, and the IK's least-norm steps keep what the targets
+ * do not ask to change, so the output's change between frames stays close
+ * to the source's (a velocity prior) while velocity_prior < 1 returns the
+ * free part of the correction to the source by that factor a frame.  And
+ * no rotation channel the previous frame moved may end more than max_jump
+ * (plan->opts.max_step) from src + d (the rate limit, amcik_ik_solve_near):
+ * the output never steps more than that beyond the source.  A frame with
+ * nothing to solve (or not selected) starts the chain again from the
+ * source.
+ *
+ * Determinism: frames depend on their predecessor, so the clip is cut into
+ * fixed blocks of amcik_solve_block() frames (a function of velocity_prior
+ * only, never of the thread count; amcik_solve_options.block overrides it).
+ * A thread takes a whole block and solves it in order, after a lead-in of
+ * amcik_solve_lead_in() frames before it, solved from the source up and
+ * discarded (velocity_prior^lead_in <= AMCIK_LEAD_IN_RESIDUE: the block
+ * starts near where the frames before lead), and on AMCIK_SOLVE_OVERLAP
+ * frames past its end.  Two runs need not meet (a redundant chain at a
+ * joint limit keeps its choice), so the joins are then mended, in block
+ * order, on one thread: block b is solved again from its join, each frame
+ * within the rate limit of the frame before, the overlap frames from a
+ * smoothstep crossfade of block b - 1's run into block b's, then from block
+ * b's own solution until that lies within the rate limit (block b then goes
+ * on as it did), at most AMCIK_SOLVE_CATCH_UP frames more, and on through
+ * the block and its tail when it never does.  Every step reads only
+ * solutions computed before it, and the rows have fixed places: the output
+ * and the statistics are the same bytes for any thread count.
  *
  * The written file is the product: the solve finishes in the output's
  * precision (amcik_solve_options.precision).  Each solved frame is
@@ -26,9 +52,25 @@
 #include "amcik/ik.h"
 #include "amcik/script.h"
 
-/* The coherence passes' defaults (solver: coherence, coherence_passes). */
-#define AMCIK_COHERENCE_DEFAULT 8
+/* The coherence passes' defaults (solver: coherence, coherence_passes):
+ * off, the velocity prior keeps the output smooth; they stay for scripts
+ * that set them. */
+#define AMCIK_COHERENCE_DEFAULT 0
 #define AMCIK_COHERENCE_PASSES_DEFAULT 3
+
+/* The velocity prior's default (solver: velocity_prior). */
+#define AMCIK_VELOCITY_PRIOR_DEFAULT 0.8
+/* The rate limit's default (solver: max_jump), degrees. */
+#define AMCIK_MAX_JUMP_DEFAULT 4.0
+/* Blocks: at least this many frames, and at least 4 lead-ins. */
+#define AMCIK_SOLVE_BLOCK_MIN 256
+/* What the prior leaves of the lead-in's start at a block's first frame. */
+#define AMCIK_LEAD_IN_RESIDUE 1e-3
+/* Frames a block is solved past its end, and crossfaded at a join. */
+#define AMCIK_SOLVE_OVERLAP 16
+/* Frames after those a join may take to come back to the later block's
+ * own solution within the rate limit. */
+#define AMCIK_SOLVE_CATCH_UP 32
 
 /* One effector of the plan: what a constraint becomes. */
 typedef struct amcik_plan_effector {
@@ -56,6 +98,9 @@ typedef struct amcik_plan {
     amcik_plan_target *t;      /* n_frames * n_eff */
     unsigned char *root_mask;  /* n_channels: root channels that may move in every solved frame */
     amcik_ik_options opts;
+    double velocity_prior;     /* in [0, 1): the share of the previous frame's correction the
+                                  next starts from; 0 solves every frame from its source alone */
+    double *weight;            /* n_channels: 1 - stiffness of each channel (all 1 after alloc) */
     int coherence;             /* > 0: passes from neighbour-smoothed starts over this many
                                   frames each side (solve.c); 0: none */
     int coherence_passes;      /* how many such passes */
@@ -76,6 +121,21 @@ int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_
 
 /* The solver options of a script (solver: section) into p->opts. */
 void amcik_plan_set_solver(amcik_plan *p, const amcik_solver_opts *so);
+
+/* The weight (1 - stiffness) of every channel of sk into p->weight: the
+ * script's stiffness of its bone (solver: stiffness), else the anatomical
+ * default of the bone's name (anatomy.h).  sc names bones of the skeleton
+ * it was read against; bone_map, when not NULL, turns them into bones of sk
+ * (as for amcik_plan_add_script()). */
+void amcik_plan_set_stiffness(amcik_plan *p, const amcik_solver_opts *so, const amcik_skeleton *sk,
+                              const int *bone_map);
+
+/* Lead-in frames and block length of the temporal scheme for a velocity
+ * prior (see the top of this file): the smallest L with prior^L <=
+ * AMCIK_LEAD_IN_RESIDUE (0 for a prior of 0), and max(AMCIK_SOLVE_BLOCK_MIN,
+ * 4 L). */
+long amcik_solve_lead_in(double velocity_prior);
+long amcik_solve_block(double velocity_prior);
 
 /* Fills plan effectors first .. first + sc->n_constraints - 1 of an allocated
  * plan (amcik_plan_alloc over src's frames) with the script's constraints,
@@ -99,6 +159,7 @@ typedef struct amcik_solve_row {
     int eff;                  /* plan effector index */
     double target[3], achieved[3];
     double error_before, error_after;
+    double rot_error_before_deg, rot_error_after_deg;   /* orientation error, degrees (0 without) */
     int iterations;
     amcik_ik_status status;
     int at_limits;
@@ -123,6 +184,10 @@ typedef struct amcik_solve_options {
                                          (amcik_amc_write's precision, 1..17; 0 means
                                          AMCIK_AMC_PRECISION) */
     long progress_before, progress_after;
+    long block;                       /* frames per block of the temporal scheme; 0 for
+                                         amcik_solve_block(plan->velocity_prior).  The
+                                         output depends on it within the lead-in's residue
+                                         (tests, benchmarks), never on threads */
 } amcik_solve_options;
 
 typedef struct amcik_solve_report {
@@ -154,7 +219,9 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
                     amcik_error *err);
 
 /* The largest amount by which a rotation channel's change between
- * consecutive frames of b exceeds its change in a (degrees), with where. */
+ * consecutive frames of b exceeds its change in a (degrees), with where.
+ * Changes are steps modulo 360 degrees (wrapped into (-180, 180]): a
+ * channel going from 179 to -179 steps by 2. */
 double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
                         long *frame, int *bone, int *dof);
 

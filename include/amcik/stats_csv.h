@@ -7,14 +7,17 @@
  *   file   ::= header EOL (row EOL)* row?
  *   header ::= frame,constraint,target_x,target_y,target_z,achieved_x,
  *              achieved_y,achieved_z,error_before,error_after,iterations,
- *              status,at_limits,max_delta_deg          (exactly, one line)
- *   row    ::= 14 fields separated by ','
+ *              status,at_limits,max_delta_deg           (the normative 14)
+ *              [,orientation_error_before_deg,orientation_error_after_deg]
+ *                                                       (appended since; one line)
+ *   row    ::= as many fields as the header, separated by ','
  *   field  ::= '"' ([^"] | '""')* '"' | [^",\r\n]*
  *   EOL    ::= '\n' | '\r\n'
  * frame: an AMC frame number 0..AMCIK_FRAME_MAX; rows in frame order, a
  * constraint at most once per frame.  constraint: a non-empty name shorter
  * than AMCIK_NAME_MAX bytes.  target_*, achieved_*: NUM (num.h).
- * error_before, error_after, max_delta_deg: NUM >= 0.  iterations,
+ * error_before, error_after, max_delta_deg: NUM >= 0; the orientation
+ * errors (degrees): NUM >= 0, or empty for a constraint without one.  iterations,
  * at_limits: decimal integers >= 0.  status: converged, unreachable,
  * max_iterations or singular.  Every violation is AMCIK_E_DATA at the
  * field's FILE:LINE:COL (column of the field's first byte).
