@@ -823,6 +823,19 @@ static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const 
     reach_setup(p, w, o);
 }
 
+/* Whether a variable that could move is held at a bound (a joint limit or
+ * the rate box): a part that cannot go on for that reason has reached the
+ * closest pose its limits allow (unreachable), not a singular one. */
+static int held_at_bound(const ik_comp *cp, const ik_ws *w)
+{
+    for (int k = 0; k < cp->n_var; k++) {
+        int j = cp->var[k];
+        if (w->held[j] && w->lo[j] < w->hi[j])
+            return 1;
+    }
+    return 0;
+}
+
 /* How far from a least-squares optimum the free variables are: the
  * weighted gradient S J_free^T e relative to |J_free S| |e|, 0 at a
  * stationary point.  Near a target out of reach the error is orthogonal
@@ -905,7 +918,7 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
         iterations++;
         if (!accepted) {
             evaluate(p, cp, w, w->x, r->eff_error_after, r->eff_rot_error_after);
-            status = rank == 0 ? AMCIK_IK_SINGULAR : AMCIK_IK_UNREACHABLE;
+            status = rank == 0 && !held_at_bound(cp, w) ? AMCIK_IK_SINGULAR : AMCIK_IK_UNREACHABLE;
             break;
         }
         alpha0 = alpha * 2 < 1 ? alpha * 2 : 1;

@@ -1265,6 +1265,8 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
     free(pick);
     rep->frames = nv->n_frames;
     rep->precision = precision;
+    rep->max_extra_accel_deg = amcik_extra_accel(rt->dst_sk, nv, out, &rep->accel_frame,
+                                                 &rep->accel_bone, &rep->accel_dof);
     rep->max_extra_jump_deg = amcik_extra_jump(rt->dst_sk, nv, out, &rep->jump_frame,
                                                &rep->jump_bone, &rep->jump_dof);
     return AMCIK_OK;

@@ -145,10 +145,21 @@ static const double *frame_start(worker *w, long f, const double **near)
         return w->blend;
     const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
     double g = job->plan->velocity_prior;
+    double half_box = job->plan->opts.max_step > 0 ? 0.5 * job->plan->opts.max_step / w->ik.angle_scale
+                                                   : HUGE_VAL;
     for (int j = 0; j < w->ik.n_var; j++) {
-        int c = w->ik.var_chan[j];
-        w->near[c] = w->prev_on[j] ? src[c] + (w->prev[c] - src0[c]) : NAN;
-        w->prior[c] = src[c] + g * (w->prev[c] - src0[c]);
+        int c = w->ik.var_chan[j], kind = w->ik.var_kind[j];
+        double d = w->prev[c] - src0[c], decay = (1 - g) * d;
+        /* The prior's return to the source is at most half the rate box a
+         * frame, so the start stays inside the box with room on both
+         * sides: a start on the box's edge (a large correction decaying by
+         * more than max_jump) made consecutive frames take turns between
+         * the channels of a redundant chain, a zigzag of a few degrees
+         * that the jump figure cannot see. */
+        if (w->prev_on[j] && kind >= AMCIK_CH_RX && kind <= AMCIK_CH_RZ && fabs(decay) > half_box)
+            decay = copysign(half_box, decay);
+        w->near[c] = w->prev_on[j] ? src[c] + d : NAN;
+        w->prior[c] = src[c] + d - decay;
     }
     *near = w->near;
     return w->blend ? w->blend : g > 0 ? w->prior : NULL;
@@ -624,14 +635,20 @@ long amcik_solve_block(double velocity_prior)
 
 /* |step| of an angle from a to b in degrees, the step wrapped into
  * (-180, 180]: the change modulo 360. */
-static double angle_step(double a, double b)
+/* The step from angle a to b in degrees, modulo 360: in (-180, 180]. */
+static double signed_step(double a, double b)
 {
     double d = fmod(b - a, 360.0);
     if (d > 180)
         d -= 360;
     else if (d <= -180)
         d += 360;
-    return fabs(d);
+    return d;
+}
+
+static double angle_step(double a, double b)
+{
+    return fabs(signed_step(a, b));
 }
 
 /* How far a rotation channel's step from frame 0 to 1 of b exceeds the
@@ -657,6 +674,40 @@ double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const a
                 if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
                     continue;
                 double extra = extra_step(a0, a1, b0, b1, bn->chan_offset + k, to_deg);
+                if (extra > worst) {
+                    worst = extra;
+                    *frame = b->frame_number[f];
+                    *bone = bi;
+                    *dof = k;
+                }
+            }
+        }
+    }
+    return worst;
+}
+
+double amcik_extra_accel(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
+                         long *frame, int *bone, int *dof)
+{
+    double worst = 0, to_deg = a->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    *frame = 0;
+    *bone = *dof = -1;
+    for (long f = 1; f + 1 < a->n_frames && f + 1 < b->n_frames; f++) {
+        const double *a0 = amcik_motion_frame(a, f - 1), *a1 = amcik_motion_frame(a, f),
+                     *a2 = amcik_motion_frame(a, f + 1);
+        const double *b0 = amcik_motion_frame(b, f - 1), *b1 = amcik_motion_frame(b, f),
+                     *b2 = amcik_motion_frame(b, f + 1);
+        for (int bi = 0; bi < sk->n_bones; bi++) {
+            const amcik_bone *bn = &sk->bones[bi];
+            for (int k = 0; k < bn->n_dof; k++) {
+                if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
+                    continue;
+                int c = bn->chan_offset + k;
+                double db = signed_step(b1[c] * to_deg, b2[c] * to_deg) -
+                            signed_step(b0[c] * to_deg, b1[c] * to_deg);
+                double da = signed_step(a1[c] * to_deg, a2[c] * to_deg) -
+                            signed_step(a0[c] * to_deg, a1[c] * to_deg);
+                double extra = fabs(db - da);
                 if (extra > worst) {
                     worst = extra;
                     *frame = b->frame_number[f];
@@ -1040,6 +1091,8 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
                 rep->frames_solved++;
                 rep->status_count[job.frame_status[f]]++;
             }
+        rep->max_extra_accel_deg = amcik_extra_accel(sk, src, out, &rep->accel_frame,
+                                                     &rep->accel_bone, &rep->accel_dof);
         rep->max_extra_jump_deg = amcik_extra_jump(sk, src, out, &rep->jump_frame, &rep->jump_bone,
                                                    &rep->jump_dof);
         rep->precision = precision;

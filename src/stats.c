@@ -193,6 +193,18 @@ int amcik_stats_write_json(FILE *fp, const amcik_skeleton *sk, const amcik_plan 
     } else {
         fputs("null,\n", fp);
     }
+    fputs("  \"max_extra_accel_deg\": ", fp);
+    amcik_json_number(fp, rep->max_extra_accel_deg, 6);
+    fputs(",\n  \"max_extra_accel_at\": ", fp);
+    if (rep->accel_bone >= 0) {
+        fprintf(fp, "{\"frame\": %ld, \"bone\": ", rep->accel_frame);
+        amcik_json_string(fp, sk->bones[rep->accel_bone].name);
+        fputs(", \"channel\": ", fp);
+        amcik_json_string(fp, amcik_channel_name(sk->bones[rep->accel_bone].dof[rep->accel_dof]));
+        fputs("},\n", fp);
+    } else {
+        fputs("null,\n", fp);
+    }
     fputs("  \"constraints\": [", fp);
     for (int i = 0; i < plan->n_eff; i++) {
         const amcik_constraint_summary *s = &sum[i];
@@ -239,9 +251,13 @@ void amcik_stats_write_table(FILE *fp, const amcik_plan *plan, const amcik_solve
     fprintf(fp, "%ld frames, %ld solved in %.3f s; max extra jump ", rep->frames, rep->frames_solved,
             rep->wall_seconds);
     if (isfinite(rep->max_extra_jump_deg))
-        fprintf(fp, "%.3g deg\n", rep->max_extra_jump_deg);
+        fprintf(fp, "%.3g deg", rep->max_extra_jump_deg);
     else
-        fputs("- deg\n", fp);
+        fputs("- deg", fp);
+    if (isfinite(rep->max_extra_accel_deg))
+        fprintf(fp, ", max extra acceleration %.3g deg\n", rep->max_extra_accel_deg);
+    else
+        fputs(", max extra acceleration - deg\n", fp);
     if (plan->n_eff == 0)
         return;
     fprintf(fp, "%-20s %7s %7s %7s %7s %7s %10s %10s %10s %6s %7s\n", "constraint", "frames", "conv",

@@ -45,8 +45,9 @@ expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/lift.yaml" -o "$T/s.amc" --su
 has "$T/s.json" '"name": "sole".*"orientation_error_max_deg": [0-9]'
 has "$T/s.json" '"name": "lift".*"orientation_error_max_deg": null'
 # Converged rows hold the orientation tolerance, in degrees: a loose one
-# lets more frames stop earlier, and the errors it leaves are below it.
-printf 'version: 1\nsolver: {orientation_tolerance: 0.5}\nconstraints:\n  - {name: sole, effector: rfoot, chain: rfemur, offset: [0, 0.2, 0], orientation: source}\n' >"$T/loose.yaml"
+# lets more frames stop earlier, and the errors it leaves are below it
+# (each frame from its own source, so the start does not meet it already).
+printf 'version: 1\nsolver: {orientation_tolerance: 0.5, velocity_prior: 0}\nconstraints:\n  - {name: sole, effector: rfoot, chain: rfemur, offset: [0, 0.2, 0], orientation: source}\n' >"$T/loose.yaml"
 expect 0 "$AMCIK" solve -s $SAMPLE -m $WALK -c "$T/loose.yaml" -o "$T/l.amc" --stats "$T/l.csv" --quiet
 awk -F, 'NR > 1 && $12 == "converged" && $16 > 0.5 { bad = 1 } END { exit bad }' "$T/l.csv" && ok ||
     bad "a converged row beyond 0.5 degrees of orientation"

@@ -229,10 +229,19 @@ static double tally_rows(const amcik_skeleton *sk, const amcik_plan *plan, const
 }
 
 /* A run's verdict: the floors of the issue, the share within 1e-3 from
- * floor (0.99, or a known exception's). */
-static int verdict(double within, const tally *t, double jump, double floor)
+ * floor (0.99, or a known exception's), and no zigzag: the extra
+ * acceleration (amcik_extra_accel) of a smooth correction stays near the
+ * extra jump (frames taking turns between the channels of a chain showed
+ * 5.6 degrees at a jump of 4).  Where the rate limit holds a correction
+ * back it catches up at max_jump a frame and stops, so a lift that goes
+ * out of reach may change its step by up to twice max_jump (4 degrees). */
+#define ACCEL_MAX 5.0
+#define ACCEL_MAX_RATE_LIMITED (2 * 4.0 + 1.0)
+static int verdict(double within, const tally *t, const amcik_solve_report *rep, double floor,
+                   double accel_max)
 {
-    return within >= floor && t->unmarked_misses == 0 && t->beyond_unmarked == 0 && jump <= 5.0;
+    return within >= floor && t->unmarked_misses == 0 && t->beyond_unmarked == 0 &&
+           rep->max_extra_jump_deg <= 5.0 && rep->max_extra_accel_deg <= accel_max;
 }
 
 /* Runs known to fall below the 99% floor, with the share they keep and
@@ -240,14 +249,17 @@ static int verdict(double within, const tally *t, double jump, double floor)
 typedef struct exception {
     const char *clip;
     double floor;
+    double accel_max;   /* its own bound on the extra acceleration */
     const char *why;
 } exception;
 
 static const exception lift_exceptions[] = {
-    {"md_03", 0.965,
-     "frames 55-66: the source's rhumerus passes gimbal lock (ry near -90) and leaves its rz limit "
-     "(-92 against -90), so the 26 degrees of rz the lift used must move to the elbow and wrist; "
-     "the rate limit spreads that over 10 frames, which end unreachable"},
+    {"md_03", 0.965, 20.0,
+     "frames 53-61: the source's rhumerus swings 22 degrees a frame through gimbal lock (ry near "
+     "-90) and leaves its rz limit (-92 against -90), so the 26 degrees of rz the lift used must "
+     "move to the elbow and wrist; the rate limit spreads that over 10 frames, which end "
+     "unreachable, and the arm held at ry -90 lags the swing for two frames (extra acceleration "
+     "19.7 degrees)"},
 };
 
 static void test_retarget_matrix(void **state)
@@ -257,8 +269,8 @@ static void test_retarget_matrix(void **state)
         print_message("real-data tier skipped: ../shared/mocap is absent\n");
         skip();
     }
-    print_message("%-12s %-13s %6s %8s %8s %7s %7s %7s %7s\n", "clip", "onto", "frames", "within%",
-                  "unreach", "out", "limits", "misses", "jump");
+    print_message("%-12s %-13s %6s %8s %8s %7s %7s %7s %7s %7s\n", "clip", "onto", "frames",
+                  "within%", "unreach", "out", "limits", "misses", "jump", "accel");
     int bad = 0, runs = 0;
     double worst_jump = 0, worst_within = 1;
     for (int s = 0; s < N_SUBJECTS; s++) {
@@ -289,11 +301,12 @@ static void test_retarget_matrix(void **state)
                 tally all = {0};
                 double within = tally_rows(&b, &rt.plan, &rt.naive, &out, &rep, rt.eff_follow,
                                            rt.eff_floor, &all);
-                int ok = verdict(within, &all, rep.max_extra_jump_deg, 0.99);
-                print_message("%-12s %-13s %6ld %7.2f%% %8ld %7ld %7ld %7ld %6.2f°%s\n",
+                int ok = verdict(within, &all, &rep, 0.99, ACCEL_MAX);
+                print_message("%-12s %-13s %6ld %7.2f%% %8ld %7ld %7ld %7ld %6.2f° %6.2f°%s\n",
                               subjects[s].clips[c], subjects[t].asf, m.n_frames, 100 * within,
                               all.marked, all.beyond, all.limited, all.unmarked_misses,
-                              rep.max_extra_jump_deg, ok ? "" : "  <-- FAILS");
+                              rep.max_extra_jump_deg, rep.max_extra_accel_deg,
+                              ok ? "" : "  <-- FAILS");
                 bad += !ok;
                 runs++;
                 worst_jump = fmax(worst_jump, rep.max_extra_jump_deg);
@@ -352,8 +365,8 @@ static void test_hand_lift(void **state)
     static const char text[] =
         "version: 1\nconstraints:\n"
         "  - {name: lift, effector: rhand, chain: rclavicle, offset: [0, " LIFT ", 0]}\n";
-    print_message("%-12s %6s %8s %8s %7s %7s %7s %7s %12s\n", "clip", "frames", "within%", "unreach",
-                  "out", "limits", "misses", "jump", "wrist+hand");
+    print_message("%-12s %6s %8s %8s %7s %7s %7s %7s %7s %12s\n", "clip", "frames", "within%",
+                  "unreach", "out", "limits", "misses", "jump", "accel", "wrist+hand");
     int bad = 0;
     double worst_share = 0, worst_jump = 0, sum_part = 0, sum_all = 0;
     for (int s = 0; s < N_SUBJECTS; s++) {
@@ -381,21 +394,23 @@ static void test_hand_lift(void **state)
             tally all = {0};
             double within = tally_rows(&sk, &plan, &m, &out, &rep, 0, 1, &all), total;
             double share = correction_share(&sk, &m, &out, chain, wh, &total);
-            double floor = 0.99;
+            double floor = 0.99, accel_max = ACCEL_MAX_RATE_LIMITED;
             const char *why = NULL;
             for (size_t e = 0; e < sizeof lift_exceptions / sizeof lift_exceptions[0]; e++)
                 if (strcmp(lift_exceptions[e].clip, subjects[s].clips[c]) == 0) {
                     floor = lift_exceptions[e].floor;
+                    accel_max = lift_exceptions[e].accel_max;
                     why = lift_exceptions[e].why;
                 }
             /* A one-frame clip is no test of joint use. */
-            int ok = verdict(within, &all, rep.max_extra_jump_deg, floor) &&
+            int ok = verdict(within, &all, &rep, floor, accel_max) &&
                      (m.n_frames < 10 || share < 0.25);
             if (why && within < 0.99)
                 print_message("  %s below the 99%% floor (known): %s\n", subjects[s].clips[c], why);
-            print_message("%-12s %6ld %7.2f%% %8ld %7ld %7ld %7ld %6.2f° %11.1f%%%s\n",
+            print_message("%-12s %6ld %7.2f%% %8ld %7ld %7ld %7ld %6.2f° %6.2f° %11.1f%%%s\n",
                           subjects[s].clips[c], m.n_frames, 100 * within, all.marked, all.beyond,
-                          all.limited, all.unmarked_misses, rep.max_extra_jump_deg, 100 * share,
+                          all.limited, all.unmarked_misses, rep.max_extra_jump_deg,
+                          rep.max_extra_accel_deg, 100 * share,
                           ok ? "" : "  <-- FAILS");
             bad += !ok;
             if (m.n_frames >= 10)

@@ -449,6 +449,60 @@ static void test_extra_jump_wraps(void **state)
     }
 }
 
+/* The extra acceleration: a zigzag (a correction that takes turns, +2 and
+ * -2 degrees, frame after frame) has no extra jump beyond 2 but an extra
+ * change of step of 4; a smooth ramp of the same size has none. */
+static void test_extra_accel(void **state)
+{
+    (void)state;
+    amcik_test_bone bones[] = {{"arm", 0, {1, 0, 0}, 1, {0, 0, 0}, NULL, "rx"}};
+    amcik_skeleton sk;
+    amcik_test_build(&sk, bones, 1, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    amcik_motion a, zig, ramp;
+    amcik_error err;
+    assert_int_equal(amcik_motion_create(&a, &sk, 6, 1, 0, NULL, &err), AMCIK_OK);
+    assert_int_equal(amcik_motion_create(&zig, &sk, 6, 1, 0, NULL, &err), AMCIK_OK);
+    assert_int_equal(amcik_motion_create(&ramp, &sk, 6, 1, 0, NULL, &err), AMCIK_OK);
+    int c = sk.bones[1].chan_offset;
+    for (long f = 0; f < 6; f++) {
+        amcik_motion_frame(&a, f)[c] = 178 + 1.0 * (double)f;   /* crosses 180 */
+        amcik_motion_frame(&zig, f)[c] = amcik_motion_frame(&a, f)[c] + (f % 2 ? 1 : -1);
+        amcik_motion_frame(&ramp, f)[c] = amcik_motion_frame(&a, f)[c] + 0.5 * (double)f;
+        if (amcik_motion_frame(&a, f)[c] > 180)
+            amcik_motion_frame(&a, f)[c] -= 360;
+    }
+    long frame;
+    int bone, dof;
+    assert_near(amcik_extra_accel(&sk, &a, &zig, &frame, &bone, &dof), 4, 1e-9);
+    assert_int_equal(frame, 2);
+    assert_int_equal(bone, 1);
+    assert_near(amcik_extra_accel(&sk, &a, &ramp, &frame, &bone, &dof), 0, 1e-9);
+    amcik_motion_release(&a);
+    amcik_motion_release(&zig);
+    amcik_motion_release(&ramp);
+    amcik_skeleton_release(&sk);
+}
+
+/* The demo job (configs/demo-walk.yaml on the bundled walk: both feet
+ * planted, both hands lifted through the spine) comes out smooth: its
+ * extra change of step stays near the source's own.  A start on the edge
+ * of the rate box once made it zigzag there (lradius rx: 146 frames taking
+ * turns, 5.6 degrees). */
+static void test_demo_smooth(void **state)
+{
+    const fixture *fx = *state;
+    size_t len;
+    char *text = amcik_test_slurp(amcik_test_data("../../configs/demo-walk.yaml"), &len);
+    run r;
+    solve_text(&fx->sk, &fx->src, text, 2, &r);
+    print_message("demo walk: max extra jump %.3f deg, max extra acceleration %.3f deg\n",
+                  r.rep.max_extra_jump_deg, r.rep.max_extra_accel_deg);
+    assert_true(r.rep.max_extra_jump_deg <= 4.0 + 1e-9);
+    assert_true(r.rep.max_extra_accel_deg <= 1.5);
+    run_release(&r);
+    free(text);
+}
+
 /* The rate limit: a target that jumps while its chain is being solved (a
  * second constraint taking over the hand the frame after the first) cannot
  * make the output jump more than max_jump degrees a frame beyond the
@@ -959,6 +1013,8 @@ int main(void)
         cmocka_unit_test(test_threads_identical),
         cmocka_unit_test(test_blocks_join),
         cmocka_unit_test(test_extra_jump_wraps),
+        cmocka_unit_test(test_extra_accel),
+        cmocka_unit_test(test_demo_smooth),
         cmocka_unit_test(test_rate_limit),
         cmocka_unit_test(test_stiffness_share),
         cmocka_unit_test(test_prior_zero_is_frame_alone),

@@ -199,6 +199,9 @@ typedef struct amcik_solve_report {
     double max_extra_jump_deg;
     long jump_frame;          /* AMC frame number where it happens, 0 when none */
     int jump_bone, jump_dof;
+    double max_extra_accel_deg;   /* amcik_extra_accel(): a zigzag the jump cannot see */
+    long accel_frame;
+    int accel_bone, accel_dof;
     double wall_seconds;
     int precision;            /* the output's significant digits (resolved: 1..17) */
     long frames_more_digits;  /* solved frames whose changed lines needed more digits than
@@ -224,6 +227,15 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
  * channel going from 179 to -179 steps by 2. */
 double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
                         long *frame, int *bone, int *dof);
+
+/* The largest amount by which a rotation channel's change of step (its
+ * second difference, at frame f: step(f, f+1) - step(f-1, f), steps
+ * compared modulo 360) differs between b and a, in degrees, with where
+ * (the middle frame).  A zigzag of consecutive frames taking turns between
+ * the channels of a redundant chain stays within any jump limit and shows
+ * here: a smooth correction of any size keeps it near the source's. */
+double amcik_extra_accel(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
+                         long *frame, int *bone, int *dof);
 
 /* |a - b| without overflow or underflow on the way (scaled, as hypot): finite
  * whenever the distance is, for points as far as 1e308 apart. */
