@@ -168,7 +168,8 @@ real-tests: $(BIN)
 blender-tests: $(BIN)
 	AMCIK=$(CURDIR)/$(BIN) sh tests/blender.sh
 
-check: unit-tests cli-tests real-tests install-check
+# The benchmark program is built (not run) by check, so it cannot rot.
+check: unit-tests cli-tests real-tests install-check $(BENCH_BIN)
 	@echo "amcik: all tests passed ($(BUILD))"
 
 # libFuzzer harnesses (tests/fuzz/fuzz_NAME.c, one file each): the library

@@ -69,7 +69,7 @@ void amcik_bench_report(void)
     }
     amcik_retarget_options ro;
     amcik_retarget_options_default(&ro);
-    amcik_solve_options so = {2, NULL, NULL, NULL};
+    amcik_solve_options so = {.threads = 2};
     memset(&rep, 0, sizeof rep);
     if (amcik_retarget_prepare(&rt, &sk, &m, &dst, &sc, &ro, &err) != AMCIK_OK ||
         amcik_retarget_solve(&rt, &so, &out, &rep, &err) != AMCIK_OK) {
