@@ -183,7 +183,8 @@ static int number(parser *P, tok t, const char *what, double *out)
     return fail_at(P, t.s, "expected a number for '%s', found '%s'", what, amcik_show(t.s, t.n).s);
 }
 
-/* A non-negative integer token no larger than max. */
+/* A non-negative integer token no larger than max (< LONG_MAX); the
+ * digits past max are still checked, but not accumulated. */
 static int count(parser *P, tok t, const char *what, long max, long *out)
 {
     long v = 0;
@@ -192,7 +193,7 @@ static int count(parser *P, tok t, const char *what, long max, long *out)
         int d = t.s[i] - '0';
         ok = d >= 0 && d <= 9;
         if (ok && v <= max)
-            v = v * 10 + d;
+            v = v > (max - d) / 10 ? max + 1 : v * 10 + d;
     }
     if (!ok)
         return bad_tok(P, t, what);
