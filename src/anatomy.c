@@ -5,15 +5,26 @@
  * word and the decorations (namespace, Biped prefix, chain index, end
  * marker) are taken out, and the words left, joined in lower case, are
  * looked up in one table of part spellings.  The table is the whole of the
- * knowledge: a convention amcik does not know yet is one more row.  Nothing
- * here allocates more than the caller's arrays, and every skeleton-wide
- * pass is linear in the bones (the parents-first order gives depths), so a
- * skeleton of 65,535 bones costs no more than a scan.
+ * knowledge: a convention amcik does not know yet is one more row.  Every
+ * skeleton-wide pass is linear in the bones (the parents-first order gives
+ * depths), so a skeleton of 65,535 bones costs no more than a scan; only
+ * the matching of two skeletons allocates (its parts and chains, a few
+ * ints a bone).
+ *
+ * Matching two skeletons (amcik_anatomy_match) goes by chains: the bones
+ * of one body part (spine and chest count as one, the torso, since
+ * conventions cut it differently: CMU's thorax is Mixamo's Spine2) and
+ * one side, along the path from the root, are laid against the other
+ * skeleton's.  Of two chains the shorter one's bones land on the longer
+ * one's evenly, its first on the first and its last on the last; a chain
+ * of one takes the first, so the rest of the longer chain, unmatched,
+ * moves with it as one piece.
  */
 #include "amcik/anatomy.h"
 
 #include <ctype.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define WORDS_MAX 16
@@ -297,4 +308,106 @@ int amcik_anatomy_feet(const amcik_skeleton *sk, int *feet, int max)
                 }
             }
     return n;
+}
+
+int amcik_anatomy_follow(const amcik_skeleton *sk, int *bones, int max)
+{
+    static const amcik_part want[2] = {AMCIK_PART_FOOT, AMCIK_PART_HAND};
+    int n = 0;
+    for (int p = 0; p < 2; p++)
+        for (int s = AMCIK_SIDE_LEFT; s <= AMCIK_SIDE_RIGHT && n < max; s++)
+            for (int i = 0; i < sk->n_bones; i++) {
+                int b = sk->topo ? sk->topo[i] : i;
+                amcik_bone_part bp = amcik_anatomy_classify(sk->bones[b].name);
+                if (b != 0 && bp.part == want[p] && bp.side == (amcik_side)s && !bp.end) {
+                    bones[n++] = b;
+                    break;
+                }
+            }
+    return n;
+}
+
+/* The chain groups: parts that are matched as one chain.  The torso is the
+ * spine and the chest together (where one convention's chest is another's
+ * last spine bone); every other part is its own group. */
+static int group_of(amcik_part p)
+{
+    return p == AMCIK_PART_CHEST ? AMCIK_PART_SPINE : (int)p;
+}
+
+/* The bones of group g on side s that are still free (free_[b]), as the
+ * chain a path from the root meets them: in parents-first order, a bone
+ * joining when the nearest ancestor of the group is the chain's last bone,
+ * so a branching group (fingers) gives its first branch.  near is scratch
+ * (n_bones ints).  Returns the chain's length. */
+static int chain_of(const amcik_skeleton *sk, const amcik_bone_part *parts,
+                    const unsigned char *free_, int g, amcik_side s, int *near, int *chain)
+{
+    int n = 0;
+    for (int i = 0; i < sk->n_bones; i++) {
+        int b = sk->topo[i], p = sk->bones[b].parent;
+        int in = b != 0 && free_[b] && !parts[b].end && parts[b].part != AMCIK_PART_NONE &&
+                 group_of(parts[b].part) == g && parts[b].side == s;
+        /* near[b]: the nearest strict ancestor of the group, -1 if none. */
+        int up = p < 0 ? -1 : (p != 0 && free_[p] && !parts[p].end && parts[p].part != AMCIK_PART_NONE &&
+                               group_of(parts[p].part) == g && parts[p].side == s) ? p : near[p];
+        near[b] = up;
+        if (in && (n == 0 || up == chain[n - 1]))
+            chain[n++] = b;
+    }
+    return n;
+}
+
+int amcik_anatomy_match(const amcik_skeleton *src, const amcik_skeleton *dst, int *map,
+                        amcik_error *err)
+{
+    int ns = src->n_bones, nd = dst->n_bones;
+    amcik_bone_part *ps = malloc((size_t)ns * sizeof *ps), *pd = malloc((size_t)nd * sizeof *pd);
+    unsigned char *fs = malloc((size_t)ns), *fd = malloc((size_t)nd);
+    int *near = malloc((size_t)(ns > nd ? ns : nd) * sizeof *near);
+    int *cs = malloc((size_t)ns * sizeof *cs), *cd = malloc((size_t)nd * sizeof *cd);
+    if (!ps || !pd || !fs || !fd || !near || !cs || !cd) {
+        free(ps), free(pd), free(fs), free(fd), free(near), free(cs), free(cd);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    amcik_anatomy_parts(src, ps);
+    amcik_anatomy_parts(dst, pd);
+    memset(fd, 1, (size_t)nd);
+    for (int b = 0; b < ns; b++)
+        if (map[b] >= 0 && map[b] < nd)
+            fd[map[b]] = 0;
+    if (map[0] < 0 && fd[0]) {
+        map[0] = 0;
+        fd[0] = 0;
+    }
+    for (int b = 0; b < ns; b++)
+        fs[b] = map[b] < 0;
+    for (int g = AMCIK_PART_PELVIS; g < AMCIK_PART_COUNT; g++) {
+        if (group_of((amcik_part)g) != g)
+            continue;
+        for (int s = AMCIK_SIDE_CENTER; s <= AMCIK_SIDE_RIGHT; s++) {
+            int n = chain_of(src, ps, fs, g, (amcik_side)s, near, cs);
+            int m = chain_of(dst, pd, fd, g, (amcik_side)s, near, cd);
+            int k = n < m ? n : m, l = n < m ? m : n;
+            for (int i = 0; i < k; i++) {
+                int j = k == 1 ? 0 : (2 * i * (l - 1) + (k - 1)) / (2 * (k - 1));
+                int a = n <= m ? cs[i] : cs[j], d = n <= m ? cd[j] : cd[i];
+                map[a] = d;
+                fs[a] = 0;
+                fd[d] = 0;
+            }
+        }
+    }
+    /* Bones of no known part: the target bone of the same name, if free. */
+    for (int b = 1; b < ns; b++) {
+        if (map[b] >= 0 || ps[b].part != AMCIK_PART_NONE)
+            continue;
+        int d = amcik_skeleton_find_bone(dst, src->bones[b].name);
+        if (d > 0 && fd[d]) {
+            map[b] = d;
+            fd[d] = 0;
+        }
+    }
+    free(ps), free(pd), free(fs), free(fd), free(near), free(cs), free(cd);
+    return AMCIK_OK;
 }

@@ -28,6 +28,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #if defined(__GNUC__)
 #define PRINTF(a, b) __attribute__((format(printf, a, b)))
@@ -665,13 +666,20 @@ static int parse_motion_header(parser *P, long *frames, double *frame_time)
     return AMCIK_OK;
 }
 
-static int parse_frames(parser *P, long declared)
+/* The frame lines, up to 'Frames:' of them.  *cut receives the index of
+ * the frame the file ends inside when it is cut short (-1 otherwise): a
+ * last line without its newline before the declared frames are all there,
+ * an error in the last line without its newline that a cut makes (too few
+ * values, a number cut short), or a clean end before the declared count;
+ * the error is then filled as for any other, and truncated() decides. */
+static int parse_frames(parser *P, long declared, long *cut)
 {
     amcik_motion *m = P->m;
     const int nc = m->n_channels;
     const int *fc = m->file_chan;
     const char *p = P->p, *end = P->end, *text = P->text;
     long f = 0;
+    *cut = -1;
     while (p < end) {
         const char *nlp = memchr(p, '\n', (size_t)(end - p));
         const char *next = nlp ? nlp + 1 : end;
@@ -691,6 +699,9 @@ static int parse_frames(parser *P, long declared)
             /* The line number counts from the header's. */
             return fail_at(P, s, "more frames than 'Frames: %ld' says", declared);
         }
+        /* A cut makes a last line without its newline. */
+        if (!nlp)
+            *cut = f;
         m->frame_off[f] = (size_t)(p - text);
         double *v = m->values + (size_t)f * (size_t)nc;
         for (int i = 0; i < nc; i++) {
@@ -707,6 +718,8 @@ static int parse_frames(parser *P, long declared)
                     t++;
                 size_t n = (size_t)(t - s);
                 const char *z = memchr(s, '\0', n);
+                if (t != ce || z)
+                    *cut = -1;   /* a bad value before the line's end is no cut */
                 if (z)
                     return fail_at(P, z, "unexpected NUL byte");
                 if (st == AMCIK_NUM_RANGE && (stop == ce || is_blank(*stop)))
@@ -732,12 +745,21 @@ static int parse_frames(parser *P, long declared)
                 while (t < ce && !is_blank(*t))
                     t++;
             }
+            *cut = -1;
             return fail_at(P, s, "frame %ld has %d values but the hierarchy has %d channels", f + 1,
                            nc + extra, nc);
         }
         f++;
         P->lineno++;
         p = next;
+        if (!nlp && f < declared) {
+            /* Complete values, but the line has no end and frames are missing. */
+            P->lineno--;
+            P->p = P->end;
+            return fail_at(P, P->end, "the line of frame %ld has no end and 'Frames:' says %ld",
+                           f, declared);
+        }
+        *cut = -1;
     }
     if (f < declared) {
         P->line = P->p = end;
@@ -748,10 +770,38 @@ static int parse_frames(parser *P, long declared)
             P->line = ls;
             P->lineno--;
         }
+        m->frame_off[f] = (size_t)(end - text);
+        *cut = f;
         return fail_at(P, end, "file ends after %ld frame%s but 'Frames:' says %ld", f,
                        f == 1 ? "" : "s", declared);
     }
     m->n_frames = f;
+    return AMCIK_OK;
+}
+
+/* A file that ends inside frame cut (0-based), as amc.c says it of AMC: an
+ * error naming the truncation, or with allow_truncated the frames before
+ * it, with a warning. */
+static int truncated(parser *P, const amcik_amc_read_options *opt, long cut)
+{
+    amcik_error *err = P->err;
+    if (!opt->allow_truncated) {
+        char why[sizeof err->msg];
+        memcpy(why, err->msg, sizeof why);
+        int n = snprintf(err->msg, sizeof err->msg, "file ends inside frame %ld: truncated? (", cut + 1);
+        snprintf(err->msg + n, sizeof err->msg - (size_t)n, "%.*s)",
+                 (int)(sizeof err->msg - (size_t)n - 2), why);
+        return AMCIK_E_DATA;
+    }
+    if (opt->warn) {
+        amcik_error w = *err;
+        w.code = AMCIK_OK;
+        snprintf(w.msg, sizeof w.msg, "file ends inside frame %ld: truncated; reading the %ld "
+                 "complete frame%s before it", cut + 1, cut, cut == 1 ? "" : "s");
+        opt->warn(opt->warn_ctx, &w);
+    }
+    amcik_error_clear(err);
+    P->m->n_frames = cut;
     return AMCIK_OK;
 }
 
@@ -762,9 +812,12 @@ static double rate_of(double frame_time)
     return n >= 1 && fabs(r - n) <= 1e-4 * n ? n : r;
 }
 
-int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len, const char *path,
-                    amcik_warn_fn warn, void *warn_ctx, amcik_error *err)
+int amcik_bvh_parse_with(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
+                         const char *path, const amcik_amc_read_options *opt, amcik_error *err)
 {
+    static const amcik_amc_read_options none = {0};
+    if (!opt)
+        opt = &none;
     amcik_skeleton_init(sk);
     amcik_motion_init(m);
     m->text = text;
@@ -777,8 +830,8 @@ int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
     P.path = path ? path : "";
     P.lineno = 1;
     P.err = err;
-    P.warn = warn;
-    P.warn_ctx = warn_ctx;
+    P.warn = opt->warn;
+    P.warn_ctx = opt->warn_ctx;
     P.sk = sk;
     P.m = m;
     long declared = 0;
@@ -815,11 +868,15 @@ int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
         if (!rc) {
             memcpy(m->header, text, m->header_len);
             m->header[m->header_len] = '\0';
-            rc = parse_frames(&P, declared);
+            long cut;
+            rc = parse_frames(&P, declared, &cut);
+            if (rc == AMCIK_E_DATA && cut >= 0)
+                rc = truncated(&P, opt, cut);
+            else if (!rc)
+                m->frame_off[m->n_frames] = len;
         }
         if (!rc) {
             size_t n = (size_t)m->n_frames;
-            m->frame_off[n] = len;
             for (size_t f = 0; f < n; f++)
                 m->frame_number[f] = (long)f + 1;
             m->dirty = calloc((n ? n : 1) * (size_t)sk->n_bones, 1);
@@ -836,8 +893,15 @@ int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
     return rc;
 }
 
-int amcik_bvh_load(amcik_skeleton *sk, amcik_motion *m, const char *path, amcik_warn_fn warn,
-                   void *warn_ctx, amcik_error *err)
+int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len, const char *path,
+                    amcik_warn_fn warn, void *warn_ctx, amcik_error *err)
+{
+    amcik_amc_read_options o = {warn, warn_ctx, 0};
+    return amcik_bvh_parse_with(sk, m, text, len, path, &o, err);
+}
+
+int amcik_bvh_load_with(amcik_skeleton *sk, amcik_motion *m, const char *path,
+                        const amcik_amc_read_options *opt, amcik_error *err)
 {
     char *text;
     size_t len;
@@ -846,7 +910,14 @@ int amcik_bvh_load(amcik_skeleton *sk, amcik_motion *m, const char *path, amcik_
     int rc = amcik_read_file(path, &text, &len, err);
     if (rc)
         return rc;
-    return amcik_bvh_parse(sk, m, text, len, path, warn, warn_ctx, err);
+    return amcik_bvh_parse_with(sk, m, text, len, path, opt, err);
+}
+
+int amcik_bvh_load(amcik_skeleton *sk, amcik_motion *m, const char *path, amcik_warn_fn warn,
+                   void *warn_ctx, amcik_error *err)
+{
+    amcik_amc_read_options o = {warn, warn_ctx, 0};
+    return amcik_bvh_load_with(sk, m, path, &o, err);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -866,24 +937,112 @@ static size_t exact_num(char *buf, double v)
     return n;
 }
 
-/* Exact mode: the hierarchy and untouched frames as read. */
+/* The header (the reader's: hierarchy, MOTION, 'Frames:', 'Frame Time:')
+ * with 'Frames:' n_frames and 'Frame Time:' 1 / rate, each re-spelled only
+ * when it says something else: a clip cut short, trimmed or resampled
+ * stays a file amcik reads back, and an unchanged one keeps its bytes. */
+static int write_header(FILE *out, const char *h, size_t len, long n_frames, double rate)
+{
+    size_t at = len;
+    for (size_t s = 0; s < len && at == len;) {
+        size_t t = s;
+        while (t < len && is_blank(h[t]))
+            t++;
+        if (len - t >= 6 && strncasecmp(h + t, "motion", 6) == 0 &&
+            (t + 6 == len || is_blank(h[t + 6]) || h[t + 6] == '\n'))
+            at = t + 6;
+        const char *nl = memchr(h + s, '\n', len - s);
+        s = nl ? (size_t)(nl - h) + 1 : len;
+    }
+    /* The spans of the tokens after MOTION: Frames: N Frame Time: T. */
+    size_t tok_s[5], tok_e[5];
+    int n_tok = 0;
+    for (size_t p = at; p < len && n_tok < 5;) {
+        while (p < len && (is_blank(h[p]) || h[p] == '\n'))
+            p++;
+        size_t e = p;
+        while (e < len && !is_blank(h[e]) && h[e] != '\n')
+            e++;
+        if (e > p) {
+            tok_s[n_tok] = p;
+            tok_e[n_tok++] = e;
+        }
+        p = e;
+    }
+    if (n_tok < 5)
+        return fwrite(h, 1, len, out) == len;
+    char count[32], time[AMCIK_NUM_BUF];
+    size_t cn = (size_t)snprintf(count, sizeof count, "%ld", n_frames), tn = 0;
+    int same_count = cn == tok_e[1] - tok_s[1] && memcmp(count, h + tok_s[1], cn) == 0;
+    const char *stop;
+    double ft = 0;
+    int same_time = !(rate > 0) ||
+                    (amcik_scan_double(h + tok_s[4], h + tok_e[4], &stop, &ft) == AMCIK_NUM_OK &&
+                     stop == h + tok_e[4] && ft > 0 && rate_of(ft) == rate);
+    if (!same_time)
+        tn = exact_num(time, 1.0 / rate);
+    int ok = 1;
+    size_t run = 0;
+    if (!same_count) {
+        ok = fwrite(h, 1, tok_s[1], out) == tok_s[1] && fwrite(count, 1, cn, out) == cn;
+        run = tok_e[1];
+    }
+    if (!same_time) {
+        ok = ok && fwrite(h + run, 1, tok_s[4] - run, out) == tok_s[4] - run &&
+             fwrite(time, 1, tn, out) == tn;
+        run = tok_e[4];
+    }
+    return ok && fwrite(h + run, 1, len - run, out) == len - run;
+}
+
+/* The bone of every channel, for the writers that go value by value. */
+static int *channel_bones(const amcik_skeleton *sk)
+{
+    int *cb = malloc((size_t)(sk->n_channels > 0 ? sk->n_channels : 1) * sizeof *cb);
+    if (cb)
+        for (int b = 0; b < sk->n_bones; b++)
+            for (int k = 0; k < sk->bones[b].n_dof; k++)
+                cb[sk->bones[b].chan_offset + k] = b;
+    return cb;
+}
+
+/* The first value the writer re-formats that is not finite: no file amcik
+ * writes holds one, and no reader would take it back. */
+static int check_finite(const amcik_motion *m, const amcik_skeleton *sk, int all, amcik_error *err)
+{
+    for (long f = 0; f < m->n_frames; f++)
+        for (int b = 0; b < sk->n_bones; b++) {
+            const amcik_bone *bone = &sk->bones[b];
+            if (!all && !amcik_motion_line_formatted(m, f, b))
+                continue;
+            const double *v = amcik_motion_frame(m, f) + bone->chan_offset;
+            for (int k = 0; k < bone->n_dof; k++)
+                if (!isfinite(v[k]))
+                    return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
+                                      "frame %ld: bone '%s' channel %s is %s, which no BVH holds",
+                                      m->frame_number[f], bone->name,
+                                      amcik_channel_name(bone->dof[k]),
+                                      isnan(v[k]) ? "NaN" : "infinite");
+        }
+    return AMCIK_OK;
+}
+
+/* Exact mode: the hierarchy and untouched frames as read; a dirty bone's
+ * values re-formatted at its line's digits (amcik_motion_line_digits), the
+ * rest of its frame's line as it was. */
 static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int prec,
                        amcik_error *err)
 {
     const size_t nb = (size_t)m->n_bones;
-    int *chan_bone = malloc((size_t)(sk->n_channels > 0 ? sk->n_channels : 1) * sizeof *chan_bone);
-    if (!chan_bone)
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    for (int b = 0; b < sk->n_bones; b++)
-        for (int k = 0; k < sk->bones[b].n_dof; k++)
-            chan_bone[sk->bones[b].chan_offset + k] = b;
+    int *chan_bone = channel_bones(sk);
     const size_t cap = 16384;
     char *line = malloc(cap);
-    if (!line) {
+    if (!chan_bone || !line) {
         free(chan_bone);
+        free(line);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
-    int ok = fwrite(m->text, 1, m->header_len, out) == m->header_len;
+    int ok = write_header(out, m->text, m->header_len, m->n_frames, amcik_motion_frame_rate(m));
     size_t run = m->header_len;   /* start of unchanged bytes not yet written */
     for (long f = 0; f < m->n_frames && ok; f++) {
         const unsigned char *d = m->dirty + (size_t)f * nb;
@@ -901,21 +1060,21 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
             const char *t = s;
             while (t < e && !is_blank(*t) && *t != '\n')
                 t++;
-            int c = m->file_chan[i];
+            int c = m->file_chan[i], b = chan_bone[c];
             size_t lead = (size_t)(s - b0), tl = (size_t)(t - s);
             if (n + lead + tl + AMCIK_NUM_BUF > cap) {
-                ok = fwrite(line, 1, n, out) == n;
+                ok = ok && fwrite(line, 1, n, out) == n;
                 n = 0;
             }
-            if (lead + tl + AMCIK_NUM_BUF > cap) {   /* a token longer than the buffer */
-                ok = ok && fwrite(b0, 1, lead + tl, out) == lead + tl;
-                s = t;
-                continue;
+            if (lead + tl + AMCIK_NUM_BUF > cap) {   /* blanks longer than the buffer */
+                ok = ok && fwrite(b0, 1, lead, out) == lead;
+                lead = 0;
+            } else {
+                memcpy(line + n, b0, lead);
+                n += lead;
             }
-            memcpy(line + n, b0, lead);
-            n += lead;
-            if (d[chan_bone[c]]) {
-                n += amcik_format_g(line + n, v[c], prec);
+            if (d[b]) {
+                n += amcik_format_g(line + n, v[c], amcik_motion_line_digits(m, f, b, prec));
             } else {
                 memcpy(line + n, s, tl);
                 n += tl;
@@ -925,11 +1084,78 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
         ok = ok && fwrite(line, 1, n, out) == n && fwrite(s, 1, (size_t)(e - s), out) == (size_t)(e - s);
         run = stop;
     }
-    if (ok && m->text_len > run)
-        ok = fwrite(m->text + run, 1, m->text_len - run, out) == m->text_len - run;
+    /* Up to the end of the last frame kept: a cut frame is left out. */
+    size_t tail = m->frame_off[m->n_frames];
+    if (ok && tail > run)
+        ok = fwrite(m->text + run, 1, tail - run, out) == tail - run;
     free(line);
     free(chan_bone);
     return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+}
+
+/* Layout mode: a motion built in memory with a BVH file's layout
+ * (amcik_bvh_adopt_layout): that file's hierarchy, then every frame's
+ * values in its channel order, each at its line's digits, lines ending as
+ * the hierarchy's first line does. */
+static int write_layout(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int prec,
+                        amcik_error *err)
+{
+    int *chan_bone = channel_bones(sk);
+    size_t cap = (size_t)(m->n_channels > 0 ? m->n_channels : 1) * (AMCIK_NUM_BUF + 1) + 3;
+    char *line = malloc(cap);
+    if (!chan_bone || !line) {
+        free(chan_bone);
+        free(line);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    const char *nl = memchr(m->header, '\n', m->header_len);
+    int crlf = nl && nl > m->header && nl[-1] == '\r';
+    int ok = write_header(out, m->header, m->header_len, m->n_frames, amcik_motion_frame_rate(m));
+    if (ok && m->header_len > 0 && m->header[m->header_len - 1] != '\n' && m->n_frames > 0)
+        ok = fputs(crlf ? "\r\n" : "\n", out) >= 0;
+    for (long f = 0; f < m->n_frames && ok; f++) {
+        const double *v = amcik_motion_frame(m, f);
+        size_t n = 0;
+        for (int i = 0; i < m->n_channels; i++) {
+            int c = m->file_chan[i];
+            if (i)
+                line[n++] = ' ';
+            n += amcik_format_g(line + n, v[c], amcik_motion_line_digits(m, f, chan_bone[c], prec));
+        }
+        if (crlf)
+            line[n++] = '\r';
+        line[n++] = '\n';
+        ok = fwrite(line, 1, n, out) == n;
+    }
+    free(line);
+    free(chan_bone);
+    return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+}
+
+int amcik_bvh_adopt_layout(amcik_motion *m, const amcik_motion *layout, amcik_error *err)
+{
+    if (m->text || layout->format != AMCIK_MOTION_BVH || !layout->file_chan || !layout->header ||
+        m->n_bones != layout->n_bones || m->n_channels != layout->n_channels)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
+                          "a BVH layout goes to a motion built in memory on its own skeleton");
+    size_t nc = (size_t)(m->n_channels > 0 ? m->n_channels : 1);
+    int *fc = malloc(nc * sizeof *fc);
+    char *h = malloc(layout->header_len + 1);
+    if (!fc || !h) {
+        free(fc);
+        free(h);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    memcpy(fc, layout->file_chan, (size_t)m->n_channels * sizeof *fc);
+    memcpy(h, layout->header, layout->header_len);
+    h[layout->header_len] = '\0';
+    free(m->file_chan);
+    free(m->header);
+    m->file_chan = fc;
+    m->header = h;
+    m->header_len = layout->header_len;
+    m->format = AMCIK_MOTION_BVH;
+    return AMCIK_OK;
 }
 
 static void put_indent(FILE *out, int depth)
@@ -1089,6 +1315,15 @@ static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *
                 double p[3];
                 joint_position(sk, b, chan, p);
                 for (int c = 0; c < 3; c++) {
+                    if (!isfinite(p[c] * scale)) {
+                        free(depth);
+                        free(prev);
+                        free(line);
+                        return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
+                                          "frame %ld: joint '%s' lies past the largest double "
+                                          "(1.8e308), which no BVH holds", m->frame_number[f],
+                                          bone->name);
+                    }
                     if (n)
                         line[n++] = ' ';
                     n += amcik_format_g(line + n, p[c] * scale, prec);
@@ -1142,10 +1377,16 @@ int amcik_bvh_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out,
         return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0,
                           "motion was read against another skeleton (%d bones, %d channels)",
                           m->n_bones, m->n_channels);
-    int rc;
-    if (m->format == AMCIK_MOTION_BVH && m->text && m->file_chan && m->dirty && !o.order &&
-        o.scale == 0 && !o.derive)
+    int as_read = m->format == AMCIK_MOTION_BVH && m->file_chan && !o.order && o.scale == 0 &&
+                  !o.derive;
+    int exact = as_read && m->text && m->dirty;
+    int rc = check_finite(m, sk, !exact, err);
+    if (rc)
+        return rc;
+    if (exact)
         rc = write_exact(m, sk, out, prec, err);
+    else if (as_read && !m->text && m->header)
+        rc = write_layout(m, sk, out, prec, err);
     else
         rc = write_derived(m, sk, out, order, prec, scale, err);
     if (!rc && (fflush(out) != 0 || ferror(out)))

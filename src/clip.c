@@ -34,17 +34,15 @@ int amcik_text_is_bvh(const char *text, size_t len)
            (len - i == 9 || strchr(" \t\r\n", text[i + 9]));
 }
 
-int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
-                    const char *motion_path, int *format, amcik_warn_fn warn, void *warn_ctx,
-                    amcik_error *err)
+int amcik_clip_parse_with(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                          char *text, size_t len, const char *motion_path, int *format,
+                          const amcik_amc_read_options *opt, amcik_error *err)
 {
+    static const amcik_amc_read_options none = {0};
+    if (!opt)
+        opt = &none;
     amcik_skeleton_init(sk);
     amcik_motion_init(m);
-    char *text;
-    size_t len;
-    int rc = amcik_read_file(motion_path, &text, &len, err);
-    if (rc)
-        return rc;
     int bvh = amcik_text_is_bvh(text, len) || amcik_format_of_path(motion_path) == AMCIK_FORMAT_BVH;
     if (format)
         *format = bvh ? AMCIK_FORMAT_BVH : AMCIK_FORMAT_AMC;
@@ -59,14 +57,36 @@ int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_pa
                           "an AMC motion needs its ASF skeleton");
     }
     if (bvh)
-        return amcik_bvh_parse(sk, m, text, len, motion_path, warn, warn_ctx, err);
-    rc = amcik_asf_load(sk, skeleton_path, warn, warn_ctx, err);
+        return amcik_bvh_parse_with(sk, m, text, len, motion_path, opt, err);
+    int rc = amcik_asf_load(sk, skeleton_path, opt->warn, opt->warn_ctx, err);
     if (rc) {
         free(text);
         return rc;
     }
-    rc = amcik_amc_parse(m, sk, text, len, motion_path, err);
+    rc = amcik_amc_parse_with(m, sk, text, len, motion_path, opt, err);
     if (rc)
         amcik_skeleton_release(sk);
     return rc;
+}
+
+int amcik_clip_load_with(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                         const char *motion_path, int *format, const amcik_amc_read_options *opt,
+                         amcik_error *err)
+{
+    amcik_skeleton_init(sk);
+    amcik_motion_init(m);
+    char *text;
+    size_t len;
+    int rc = amcik_read_file(motion_path, &text, &len, err);
+    if (rc)
+        return rc;
+    return amcik_clip_parse_with(sk, m, skeleton_path, text, len, motion_path, format, opt, err);
+}
+
+int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                    const char *motion_path, int *format, amcik_warn_fn warn, void *warn_ctx,
+                    amcik_error *err)
+{
+    amcik_amc_read_options o = {warn, warn_ctx, 0};
+    return amcik_clip_load_with(sk, m, skeleton_path, motion_path, format, &o, err);
 }

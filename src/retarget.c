@@ -79,9 +79,11 @@
  * are solve.c's, sized once.
  */
 #include "amcik/retarget.h"
+#include "amcik/anatomy.h"
 #include "amcik/fk.h"
 #include "amcik/rot.h"
 #include "amcik/stats.h"
+#include "amcik/transfer.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -237,29 +239,120 @@ int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
 /* An error about the map entry e of r: at its place in the script. */
 #define AT_ENTRY(r, e) (r)->path, (r)->map_at[e].line, (r)->map_at[e].column
 
+/* The target bone of a source bone's map entry, checked as the names rule
+ * checks every bone: -1 (err filled) when the target lacks it. */
+static int entry_target(const amcik_skeleton *src, const amcik_skeleton *dst,
+                        const amcik_retarget *r, const char *path, int b, int e, amcik_error *err)
+{
+    const char *name = e >= 0 ? r->map_to[e] : src->bones[b].name;
+    int d = amcik_skeleton_find_bone(dst, name);
+    if (d > 0)
+        return d;
+    if (e >= 0) {
+        amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
+                   "retarget map sends bone '%s' to '%s', which is not in the target skeleton "
+                   "'%s'", src->bones[b].name, name, path);
+        return -1;
+    }
+    const char *near = amcik_nearest_name(name, dst->bones[0].name, (size_t)dst->n_bones,
+                                          sizeof dst->bones[0]);
+    if (near)
+        amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                   "source bone '%s' is not in the target skeleton (did you mean '%s'? map it "
+                   "under retarget: map)", name, near);
+    else
+        amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                   "source bone '%s' is not in the target skeleton (map it under retarget: map, "
+                   "or match the bones by body part with map: auto)", name);
+    return -1;
+}
+
+/* Pre-order numbers of dst's bones and the end of each subtree, by an
+ * explicit walk (the tree may be as deep as it has bones): d is below a
+ * when in[a] <= in[d] < out[a]. */
+static void subtree_spans(const amcik_skeleton *sk, int *in, int *out)
+{
+    int b = 0, k = 0;
+    while (b >= 0) {
+        in[b] = k++;
+        if (sk->bones[b].first_child >= 0) {
+            b = sk->bones[b].first_child;
+            continue;
+        }
+        while (b >= 0 && sk->bones[b].next_sibling < 0) {
+            out[b] = k;
+            b = sk->bones[b].parent;
+        }
+        if (b >= 0) {
+            out[b] = k;
+            b = sk->bones[b].next_sibling;
+        }
+    }
+}
+
+/* map: auto: the entries, then anatomy; the order along the body checked. */
+static int match_auto(const amcik_skeleton *src, const amcik_skeleton *dst, const amcik_retarget *r,
+                      const char *path, int *map, const int *entry, amcik_error *err)
+{
+    int rc = amcik_anatomy_match(src, dst, map, err);
+    if (rc)
+        return rc;
+    int n = 0;
+    for (int b = 1; b < src->n_bones; b++)
+        n += map[b] >= 0;
+    if (n == 0)
+        return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                          "retarget map auto: no bone of the source matches one of the target by "
+                          "body part");
+    int *in = malloc((size_t)dst->n_bones * sizeof *in), *out = malloc((size_t)dst->n_bones * sizeof *out);
+    int *up = malloc((size_t)src->n_bones * sizeof *up);
+    if (!in || !out || !up) {
+        free(in), free(out), free(up);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    subtree_spans(dst, in, out);
+    /* up[b]: b's nearest matched strict ancestor in the source. */
+    for (int i = 0; i < src->n_bones && !rc; i++) {
+        int b = src->topo[i], p = src->bones[b].parent;
+        up[b] = p < 0 ? -1 : map[p] >= 0 ? p : up[p];
+        if (b == 0 || map[b] < 0 || up[b] < 0)
+            continue;
+        int a = up[b], da = map[a], db = map[b];
+        if (in[da] < in[db] && in[db] < out[da])
+            continue;
+        int e = entry[b] >= 0 ? entry[b] : entry[a];
+        if (e >= 0)
+            rc = amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
+                            "retarget map sends '%s' to '%s' and '%s' to '%s', which does not "
+                            "hang below it in the target skeleton '%s'", src->bones[a].name,
+                            dst->bones[da].name, src->bones[b].name, dst->bones[db].name, path);
+        else
+            rc = amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                            "retarget map auto: '%s' goes to '%s' and '%s' to '%s', which does "
+                            "not hang below it in the target: the skeletons' bodies differ (map "
+                            "the bones under retarget: map)", src->bones[a].name,
+                            dst->bones[da].name, src->bones[b].name, dst->bones[db].name);
+    }
+    free(in), free(out), free(up);
+    return rc;
+}
+
 static int match(const amcik_skeleton *src, const amcik_skeleton *dst, const amcik_retarget *r,
                  const char *path, int *map, int *entry, amcik_error *err)
 {
+    int by_part = r && r->map_mode == AMCIK_MAP_AUTO;
     map[0] = 0;
     entry[0] = -1;
     for (int b = 1; b < src->n_bones; b++) {
-        const char *name = mapped_name(r, src->bones[b].name, &entry[b]);
-        int d = amcik_skeleton_find_bone(dst, name);
-        if (d <= 0) {
-            if (entry[b] >= 0)
-                return amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, entry[b]),
-                                  "retarget map sends bone '%s' to '%s', which is not in the "
-                                  "target skeleton '%s'", src->bones[b].name, name, path);
-            const char *near = amcik_nearest_name(name, dst->bones[0].name, (size_t)dst->n_bones,
-                                                  sizeof dst->bones[0]);
-            if (near)
-                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
-                                  "source bone '%s' is not in the target skeleton (did you mean "
-                                  "'%s'? map it under retarget: map)", name, near);
-            return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
-                              "source bone '%s' is not in the target skeleton (map it under "
-                              "retarget: map)", name);
-        }
+        mapped_name(r, src->bones[b].name, &entry[b]);
+        map[b] = -1;
+    }
+    for (int b = 1; b < src->n_bones; b++) {
+        if (by_part && entry[b] < 0)
+            continue;
+        int d = entry_target(src, dst, r, path, b, entry[b], err);
+        if (d < 0)
+            return AMCIK_E_DATA;
         for (int a = 1; a < b; a++)
             if (map[a] == d) {
                 /* Two names meet only through the map: at the entry that does it. */
@@ -267,13 +360,15 @@ static int match(const amcik_skeleton *src, const amcik_skeleton *dst, const amc
                 if (e < 0)   /* a skeleton built with two bones of one name */
                     return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
                                       "source bones '%s' and '%s' both go to target bone '%s'",
-                                      src->bones[a].name, src->bones[b].name, name);
+                                      src->bones[a].name, src->bones[b].name, dst->bones[d].name);
                 return amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
                                   "source bones '%s' and '%s' both go to target bone '%s'",
-                                  src->bones[a].name, src->bones[b].name, name);
+                                  src->bones[a].name, src->bones[b].name, dst->bones[d].name);
             }
         map[b] = d;
     }
+    if (by_part)
+        return match_auto(src, dst, r, path, map, entry, err);
     for (int b = 1; b < src->n_bones; b++) {
         int p = src->bones[b].parent, dp = dst->bones[map[b]].parent;
         if (dp != map[p])
@@ -351,7 +446,7 @@ static void make_header(const amcik_retargeting *rt, const amcik_retarget_option
 }
 
 static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char *header,
-                      amcik_error *err)
+                      int rotations, amcik_error *err)
 {
     const amcik_skeleton *ss = rt->src_sk, *ds = rt->dst_sk;
     long n = src->n_frames;
@@ -367,39 +462,15 @@ static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char
     rt->naive.dirty = calloc((size_t)(n > 0 ? n : 1) * (size_t)ds->n_bones, 1);
     if (!rt->naive.dirty)
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    int nc = ds->n_channels;
-    int *from = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *from);
-    double *mult = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mult);
-    if (!from || !mult) {
-        free(from);
-        free(mult);
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    }
-    double angle = src->angle_rad == ds->angle_rad ? 1.0
-                   : src->angle_rad                ? 180.0 / AMCIK_PI
-                                                   : AMCIK_PI / 180.0;
-    for (int c = 0; c < nc; c++)
-        from[c] = -1;
-    for (int b = 0; b < ss->n_bones; b++) {
-        const amcik_bone *sb = &ss->bones[b], *db = &ds->bones[rt->bone_map[b]];
-        for (int k = 0; k < db->n_dof; k++) {
-            int c = db->chan_offset + k, kind = db->dof[k];
-            for (int j = 0; j < sb->n_dof; j++)
-                if (sb->dof[j] == kind)
-                    from[c] = sb->chan_offset + j;
-            mult[c] = kind >= AMCIK_CH_RX && kind <= AMCIK_CH_RZ ? angle
-                      : b == 0 && kind <= AMCIK_CH_TZ        ? rt->root_scale
-                                                              : 1.0;
-        }
-    }
-    for (long f = 0; f < n; f++) {
-        const double *in = amcik_motion_frame(src, f);
-        double *out = amcik_motion_frame(&rt->naive, f);
-        for (int c = 0; c < nc; c++)
-            out[c] = from[c] >= 0 ? in[from[c]] * mult[c] : 0.0;
-    }
-    free(from);
-    free(mult);
+    amcik_transfer tr;
+    if ((rc = amcik_transfer_init(&tr, ss, src->angle_rad, ds, ds->angle_rad, rt->bone_map,
+                                  rt->root_scale, rotations, err)))
+        return rc;
+    for (long f = 0; f < n; f++)
+        amcik_transfer_frame(&tr, amcik_motion_frame(src, f),
+                             f > 0 ? amcik_motion_frame(&rt->naive, f - 1) : NULL,
+                             amcik_motion_frame(&rt->naive, f));
+    amcik_transfer_release(&tr);
     return AMCIK_OK;
 }
 
@@ -848,16 +919,18 @@ static int build_plans(amcik_retargeting *rt, const amcik_script *sc, const doub
 
 /* ---- Preparing ------------------------------------------------------------- */
 
-static int pick_bones(const amcik_skeleton *sk, int present, const int *given, int n_given,
-                      const char *const *names, int n_names, int **out, int *n_out)
+/* The script's bones when it has a retarget: section, else the defaults
+ * (anatomy.h), each once. */
+static int pick_bones(int present, const int *given, int n_given, const int *dflt, int n_dflt,
+                      int **out, int *n_out)
 {
-    int n = present ? n_given : n_names;
+    int n = present ? n_given : n_dflt;
     *out = malloc((size_t)(n > 0 ? n : 1) * sizeof **out);
     if (!*out)
         return -1;
     *n_out = 0;
     for (int i = 0; i < n; i++) {
-        int b = present ? given[i] : amcik_skeleton_find_bone(sk, names[i]);
+        int b = present ? given[i] : dflt[i];
         int dup = 0;
         for (int k = 0; k < *n_out; k++)
             dup |= (*out)[k] == b;
@@ -865,6 +938,122 @@ static int pick_bones(const amcik_skeleton *sk, int present, const int *given, i
             (*out)[(*n_out)++] = b;
     }
     return 0;
+}
+
+/* What a bone is, for messages: "lhand (left hand)". */
+static void describe_bone(const amcik_skeleton *sk, int b, char *buf, size_t cap)
+{
+    amcik_bone_part bp = amcik_anatomy_classify(sk->bones[b].name);
+    if (bp.part == AMCIK_PART_NONE)
+        snprintf(buf, cap, "'%s'", sk->bones[b].name);
+    else
+        snprintf(buf, cap, "'%s' (%s%s)", sk->bones[b].name,
+                 bp.side == AMCIK_SIDE_LEFT ? "left " : bp.side == AMCIK_SIDE_RIGHT ? "right " : "",
+                 amcik_part_name(bp.part));
+}
+
+/* Every bone the retarget acts through must have a counterpart: the follow
+ * effectors, the feet, the script's constraints' effectors and chains. */
+static int check_counterparts(const amcik_retargeting *rt, const amcik_script *sc,
+                              const int *follow_src, amcik_error *err)
+{
+    const amcik_retarget *r = &sc->retarget;
+    const char *path = rt->target_skeleton[0] ? rt->target_skeleton : "";
+    char what[AMCIK_NAME_MAX + 32];
+    for (int i = 0; i < rt->n_follow; i++)
+        if (rt->bone_map[follow_src[i]] < 0) {
+            describe_bone(rt->src_sk, follow_src[i], what, sizeof what);
+            amcik_pos at = r->follow_at.line ? r->follow_at : r->at;
+            return amcik_fail(err, AMCIK_E_DATA, at.line ? r->path : path, at.line, at.column,
+                              "follow effector %s has no counterpart in the target skeleton '%s' "
+                              "(map it under retarget: map, or leave it out of follow)", what, path);
+        }
+    for (int j = 0; j < rt->n_feet; j++)
+        if (rt->bone_map[rt->feet_src[j]] < 0) {
+            describe_bone(rt->src_sk, rt->feet_src[j], what, sizeof what);
+            amcik_pos at = r->feet_at.line ? r->feet_at : r->at;
+            return amcik_fail(err, AMCIK_E_DATA, at.line ? r->path : path, at.line, at.column,
+                              "foot %s has no counterpart in the target skeleton '%s' (map it "
+                              "under retarget: map, or name others under contacts: feet)", what,
+                              path);
+        }
+    for (int i = 0; i < sc->n_constraints; i++) {
+        const amcik_constraint *c = &sc->constraints[i];
+        int bad = rt->bone_map[c->effector] < 0 ? c->effector : -1;
+        for (int k = 0; k < c->n_chain && bad < 0; k++)
+            if (rt->bone_map[c->chain[k]] < 0)
+                bad = c->chain[k];
+        if (bad >= 0) {
+            describe_bone(rt->src_sk, bad, what, sizeof what);
+            return amcik_fail(err, AMCIK_E_DATA, sc->path, c->line, c->column,
+                              "constraint '%s': bone %s has no counterpart in the target skeleton "
+                              "'%s' (map it under retarget: map)", c->name, what, path);
+        }
+    }
+    return AMCIK_OK;
+}
+
+/* Up to eight names of the bones with channels that mark selects, for a
+ * warning: "a, b, c and 4 more". */
+static int list_bones(const amcik_skeleton *sk, const unsigned char *mark, char *buf, size_t cap)
+{
+    int n = 0;
+    size_t len = 0;
+    buf[0] = '\0';
+    for (int b = 1; b < sk->n_bones; b++) {
+        if (!mark[b] || sk->bones[b].n_dof == 0)
+            continue;
+        if (n < 8 && len + 1 < cap) {
+            int w = snprintf(buf + len, cap - len, "%s'%s'", n ? ", " : "", sk->bones[b].name);
+            len += w > 0 && (size_t)w < cap - len ? (size_t)w : 0;
+        }
+        n++;
+    }
+    if (n > 8 && len + 1 < cap)
+        snprintf(buf + len, cap - len, " and %d more", n - 8);
+    return n;
+}
+
+/* Says which bones with channels have no counterpart: the motion of a
+ * source bone reaches the target only through its descendants' world
+ * rotations, and a target bone keeps its rest pose under its parent. */
+static int warn_unmatched(const amcik_retargeting *rt, const amcik_retarget_options *o,
+                          amcik_error *err)
+{
+    const amcik_skeleton *ss = rt->src_sk, *ds = rt->dst_sk;
+    unsigned char *ms = calloc((size_t)ss->n_bones, 1), *md = malloc((size_t)ds->n_bones);
+    if (!ms || !md) {
+        free(ms), free(md);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    memset(md, 1, (size_t)ds->n_bones);
+    for (int b = 0; b < ss->n_bones; b++) {
+        ms[b] = rt->bone_map[b] < 0;
+        if (rt->bone_map[b] >= 0)
+            md[rt->bone_map[b]] = 0;
+    }
+    char names[640];
+    amcik_error w;
+    amcik_error_clear(&w);
+    int n = list_bones(ss, ms, names, sizeof names);
+    if (n > 0) {
+        amcik_fail(&w, AMCIK_OK, rt->target_skeleton, 0, 0,
+                   "%d source bone%s with channels %s no counterpart in the target, its motion "
+                   "carried only through %s children's: %s", n, n == 1 ? "" : "s",
+                   n == 1 ? "has" : "have", n == 1 ? "its" : "their", names);
+        o->warn(o->warn_ctx, &w);
+    }
+    n = list_bones(ds, md, names, sizeof names);
+    if (n > 0) {
+        amcik_fail(&w, AMCIK_OK, rt->target_skeleton, 0, 0,
+                   "%d target bone%s with channels %s no counterpart in the source and keep%s "
+                   "%s rest pose under %s parent%s: %s", n, n == 1 ? "" : "s",
+                   n == 1 ? "has" : "have", n == 1 ? "s" : "", n == 1 ? "its" : "their",
+                   n == 1 ? "its" : "their", n == 1 ? "" : "s", names);
+        o->warn(o->warn_ctx, &w);
+    }
+    free(ms), free(md);
+    return AMCIK_OK;
 }
 
 static void copy_name(char *dst, size_t cap, const char *s)
@@ -877,8 +1066,6 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
                            const amcik_script *sc, const amcik_retarget_options *o,
                            amcik_error *err)
 {
-    static const char *const follow_names[] = {"lfoot", "rfoot", "lhand", "rhand"};
-    static const char *const feet_names[] = {"ltoes", "rtoes"};
     amcik_retarget_options dflt;
     if (!o) {
         amcik_retarget_options_default(&dflt);
@@ -902,16 +1089,22 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
-    if ((rc = amcik_retarget_match(src_sk, dst_sk, r->present ? r : NULL, o->target_skeleton,
-                                   rt->bone_map, err)))
+    if ((rc = amcik_retarget_match(src_sk, dst_sk, r->present || r->map_mode ? r : NULL,
+                                   o->target_skeleton, rt->bone_map, err)))
         goto done;
-    if (pick_bones(src_sk, r->present, r->follow, r->n_follow, follow_names, 4, &follow_src,
+    int dflt_follow[4], dflt_feet[2];
+    int n_dflt_follow = amcik_anatomy_follow(src_sk, dflt_follow, 4);
+    int n_dflt_feet = amcik_anatomy_feet(src_sk, dflt_feet, 2);
+    if (pick_bones(r->present, r->follow, r->n_follow, dflt_follow, n_dflt_follow, &follow_src,
                    &rt->n_follow) ||
-        pick_bones(src_sk, r->present, r->feet, r->n_feet, feet_names, 2, &rt->feet_src,
+        pick_bones(r->present, r->feet, r->n_feet, dflt_feet, n_dflt_feet, &rt->feet_src,
                    &rt->n_feet)) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
+    if ((rc = check_counterparts(rt, sc, follow_src, err)) ||
+        (o->warn && (rc = warn_unmatched(rt, o, err))))
+        goto done;
     int nf = rt->n_follow, nt = rt->n_feet;
     rt->follow = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *rt->follow);
     rt->feet_dst = malloc((size_t)(nt > 0 ? nt : 1) * sizeof *rt->feet_dst);
@@ -998,7 +1191,7 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     }
     pin_weights(rt);
     make_header(rt, o, header, 4096);
-    if ((rc = naive_copy(rt, src, header, err)))
+    if ((rc = naive_copy(rt, src, header, o->rotations || r->map_mode == AMCIK_MAP_AUTO, err)))
         goto done;
     rc = build_plans(rt, sc, fol_pos, feet_pos, err);
 done:

@@ -29,12 +29,14 @@
  *                    orientation: source         [absent]
  *                    blend: INT >= 0 [0]         weight: NUM > 0 [1] }
  *   retarget   ::= { to: PATH                    relative to the script's folder
- *                    map: {BONE: NAME, ...}      [{}]; target names distinct
+ *                    map: MAP | [MAP, ...]       [names]; at most one of auto|names
  *                    root_scale: auto | NUM > 0  [auto]
- *                    follow: [BONE, ...]         [those of lfoot rfoot lhand rhand in sk]
- *                    contacts: { feet: [BONE, ...] [those of ltoes rtoes in sk]
+ *                    follow: [BONE, ...]         [the feet and hands in sk, by anatomy.h:
+ *                                                 lfoot rfoot lhand rhand on CMU's]
+ *                    contacts: { feet: [BONE, ...] [amcik_anatomy_feet: ltoes rtoes on CMU's]
  *                                floor: auto | NUM [auto]   height: auto | NUM > 0 [auto]
  *                                speed: auto | NUM > 0 [auto]  min_frames: INT >= 1 [4] } }
+ *   MAP        ::= auto | names | {BONE: NAME, ...}  target names distinct, each bone once
  *   FRAMES     ::= all | INT | "A-B" | "1,5,10-20" | [INT | "A-B", ...]   (see frames.c)
  *   VEC3       ::= [NUM, NUM, NUM]
  *
@@ -63,6 +65,7 @@
  *   because constraints use the frames and root settings.
  */
 #include "amcik/script.h"
+#include "amcik/anatomy.h"
 #include "amcik/io.h"
 #include "amcik/solve.h"
 
@@ -1168,35 +1171,77 @@ static int ret_to(ctx *c, const node *k, const node *v, void *obj)
     return AMCIK_OK;
 }
 
+/* A built-in matching by name: auto (body parts, anatomy.h) or names. */
+static int map_name(ctx *c, const node *k, const node *v, amcik_retarget *r)
+{
+    if (r->map_mode_at.line)
+        return fail(c, v, "'%s' names two matchings (the first on line %ld)", k->text,
+                    r->map_mode_at.line);
+    if (strcmp(v->text, "auto") == 0)
+        r->map_mode = AMCIK_MAP_AUTO;
+    else if (strcmp(v->text, "names") == 0)
+        r->map_mode = AMCIK_MAP_NAMES;
+    else
+        return fail(c, v, "'%s' must be auto, names or a mapping of source bone to target bone, "
+                    "found %s", k->text, describe(c, v));
+    r->map_mode_at = (amcik_pos){v->line, v->column};
+    return AMCIK_OK;
+}
+
+/* The entries of one mapping, after the r->n_map already read. */
+static int map_entries(ctx *c, const node *k, const node *v, amcik_retarget *r)
+{
+    for (int i = 0; i < v->n / 2; i++) {
+        const node *from = &v->kids[2 * i], *to = &v->kids[2 * i + 1];
+        int b, rc, at = r->n_map;
+        if ((rc = get_bone(c, k, from, &b)) ||
+            (rc = get_string(c, from, to, "a bone name", r->map_to[at], sizeof r->map_to[at])))
+            return rc;
+        memcpy(r->map_from[at], from->text, strlen(from->text) + 1);
+        r->map_at[at] = (amcik_pos){to->line, to->column};
+        for (int j = 0; j < at; j++) {
+            if (strcmp(r->map_from[j], r->map_from[at]) == 0)
+                return fail(c, from, "'%s' maps bone '%s' twice (first on line %ld)", k->text,
+                            r->map_from[at], r->map_at[j].line);
+            if (strcmp(r->map_to[j], r->map_to[at]) == 0)
+                return fail(c, to, "'%s' sends both '%s' and '%s' to '%s'", k->text,
+                            r->map_from[j], r->map_from[at], r->map_to[at]);
+        }
+        r->n_map = at + 1;
+    }
+    return AMCIK_OK;
+}
+
+/* map: NAME | {BONE: NAME, ...} | [NAME | {BONE: NAME, ...}, ...]. */
 static int ret_map(ctx *c, const node *k, const node *v, void *obj)
 {
     amcik_retarget *r = ((rstate *)obj)->r;
     if (is_null(v))
         return AMCIK_OK;
-    if (v->kind != NODE_MAP)
-        return fail(c, v, "'%s' must be a mapping of source bone to target bone, found %s",
-                    k->text, describe(c, v));
-    int n = v->n / 2;
-    if (n == 0)
-        return AMCIK_OK;
-    r->map_from = malloc((size_t)n * sizeof *r->map_from);
-    r->map_to = malloc((size_t)n * sizeof *r->map_to);
-    r->map_at = malloc((size_t)n * sizeof *r->map_at);
-    if (!r->map_from || !r->map_to || !r->map_at)
-        return no_memory(c);
-    for (int i = 0; i < n; i++) {
-        const node *from = &v->kids[2 * i], *to = &v->kids[2 * i + 1];
-        int b, rc;
-        if ((rc = get_bone(c, k, from, &b)) ||
-            (rc = get_string(c, from, to, "a bone name", r->map_to[i], sizeof r->map_to[i])))
+    if (v->kind == NODE_SCALAR)
+        return map_name(c, k, v, r);
+    const node *items = v->kind == NODE_LIST ? v->kids : v;
+    int n_items = v->kind == NODE_LIST ? v->n : 1, n = 0;
+    for (int i = 0; i < n_items; i++) {
+        const node *e = &items[i];
+        if (e->kind == NODE_MAP)
+            n += e->n / 2;
+        else if (e->kind != NODE_SCALAR || is_null(e))
+            return fail(c, e, "'%s' must be auto, names or a mapping of source bone to target "
+                        "bone, found %s", k->text, describe(c, e));
+    }
+    if (n > 0) {
+        r->map_from = malloc((size_t)n * sizeof *r->map_from);
+        r->map_to = malloc((size_t)n * sizeof *r->map_to);
+        r->map_at = malloc((size_t)n * sizeof *r->map_at);
+        if (!r->map_from || !r->map_to || !r->map_at)
+            return no_memory(c);
+    }
+    for (int i = 0; i < n_items; i++) {
+        int rc = items[i].kind == NODE_MAP ? map_entries(c, k, &items[i], r)
+                                           : map_name(c, k, &items[i], r);
+        if (rc)
             return rc;
-        memcpy(r->map_from[i], from->text, strlen(from->text) + 1);
-        r->map_at[i] = (amcik_pos){to->line, to->column};
-        for (int j = 0; j < i; j++)
-            if (strcmp(r->map_to[j], r->map_to[i]) == 0)
-                return fail(c, to, "'%s' sends both '%s' and '%s' to '%s'", k->text,
-                            r->map_from[j], r->map_from[i], r->map_to[i]);
-        r->n_map = i + 1;
     }
     return AMCIK_OK;
 }
@@ -1262,35 +1307,25 @@ static const key_def retarget_keys[] = {
     {"follow", ret_follow}, {"contacts", ret_contacts},
 };
 
-/* The bones of names that sk has, in that order, into a new array. */
-static int default_bones(ctx *c, const char *const *names, int n, int **out, int *n_out)
-{
-    *out = malloc((size_t)n * sizeof **out);
-    if (!*out)
-        return no_memory(c);
-    *n_out = 0;
-    for (int i = 0; i < n; i++) {
-        int b = amcik_skeleton_find_bone(c->sk, names[i]);
-        if (b >= 0)
-            (*out)[(*n_out)++] = b;
-    }
-    return AMCIK_OK;
-}
-
 static int parse_retarget(ctx *c, const node *k, const node *v)
 {
-    static const char *const follow[] = {"lfoot", "rfoot", "lhand", "rhand"};
-    static const char *const feet[] = {"ltoes", "rtoes"};
     amcik_retarget *r = &c->s->retarget;
     rstate st = {r, 0, 0};
     r->present = 1;
     r->at = (amcik_pos){k->line, k->column};
     memcpy(r->path, c->s->path, sizeof r->path);
     int rc = walk_section(c, k, v, retarget_keys, N_KEYS(retarget_keys), &st);
-    if (!rc && !st.has_follow)
-        rc = default_bones(c, follow, 4, &r->follow, &r->n_follow);
-    if (!rc && !st.has_feet)
-        rc = default_bones(c, feet, 2, &r->feet, &r->n_feet);
+    /* The defaults, from the bones' names whatever their convention. */
+    if (!rc && !st.has_follow) {
+        if (!(r->follow = malloc(4 * sizeof *r->follow)))
+            return no_memory(c);
+        r->n_follow = amcik_anatomy_follow(c->sk, r->follow, 4);
+    }
+    if (!rc && !st.has_feet) {
+        if (!(r->feet = malloc(2 * sizeof *r->feet)))
+            return no_memory(c);
+        r->n_feet = amcik_anatomy_feet(c->sk, r->feet, 2);
+    }
     return rc;
 }
 

@@ -908,8 +908,8 @@ static const struct bad bad_rows[] = {
      "t.yaml:2:38: 'map' sends both 'lfoot' and 'rfoot' to 'foot'"},
     {"version: 1\nretarget: {map: {lfoot: a, lfoot: b}}\n",
      "t.yaml:2:28: duplicate key 'lfoot' (first at line 2)"},
-    {"version: 1\nretarget: {map: 5}\n", "t.yaml:2:17: 'map' must be a mapping of source bone to "
-                                         "target bone, found '5'"},
+    {"version: 1\nretarget: {map: 5}\n", "t.yaml:2:17: 'map' must be auto, names or a mapping of "
+                                         "source bone to target bone, found '5'"},
     {"version: 1\nretarget: {root_scale: 0}\n",
      "t.yaml:2:24: 'root_scale' must be greater than 0, found '0'"},
     {"version: 1\nretarget: {root_scale: big}\n",

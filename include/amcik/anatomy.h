@@ -87,4 +87,24 @@ int amcik_anatomy_counterpart(const amcik_skeleton *sk, const amcik_bone_part *p
  * returns how many. */
 int amcik_anatomy_feet(const amcik_skeleton *sk, int *feet, int max);
 
+/* The effectors a retarget follows by default: the feet, then the hands,
+ * left before right (lfoot rfoot lhand rhand on CMU's), each the bone of
+ * its part and side nearest the root; those the skeleton has.  Writes up
+ * to max bone indices into bones and returns how many. */
+int amcik_anatomy_follow(const amcik_skeleton *sk, int *bones, int max);
+
+/* Matches the bones of src to those of dst by body part and side, for a
+ * retarget between naming conventions (retarget: map: auto): map holds
+ * src->n_bones entries, on entry the target bone of every source bone
+ * already matched (an explicit map) and -1 for the others; on return the
+ * root goes to the root, and the bones of each part and side are matched
+ * chain against chain (anatomy.c: the shorter chain spread over the
+ * longer, first to first and last to last; spine and chest one chain),
+ * a bone of no known part to the target bone of its name; a bone with no
+ * counterpart stays -1, and no target bone is taken twice.  End markers
+ * (HeadTop_End) are left out.  Both skeletons must be finished (topo).
+ * Fails only with AMCIK_E_NOMEM. */
+int amcik_anatomy_match(const amcik_skeleton *src, const amcik_skeleton *dst, int *map,
+                        amcik_error *err);
+
 #endif

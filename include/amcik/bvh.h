@@ -48,9 +48,26 @@
  * skeleton it was read with (and no option that changes the layout) its
  * hierarchy and every frame whose values were not changed are copied byte
  * for byte, and a changed frame's line keeps the spelling of its unchanged
- * values and re-formats the dirty bones' values ("%.*g" at the precision).
- * So a BVH read and written unchanged is the input byte for byte.
+ * values and re-formats the dirty bones' values ("%.*g" at the line's
+ * digits, amcik_motion_line_digits(): the settle step's digits where a
+ * solver recorded them, else the precision), exactly as amc.c writes a
+ * dirty AMC line, so the figures of a solve describe the BVH it wrote.
+ * So a BVH read and written unchanged is the input byte for byte.  The
+ * 'Frames:' count and 'Frame Time:' are re-spelled only when the motion
+ * says otherwise (a truncated clip read with allow_truncated, a trimmed or
+ * resampled one).  A motion built in memory on a skeleton read from BVH
+ * can take that file's layout (amcik_bvh_adopt_layout: a retarget onto a
+ * BVH rig); it is written with the file's hierarchy and channel order, all
+ * of its values re-formatted at their lines' digits.
  *
+ * A truncated file: a last line without its newline while frames are
+ * missing, an error a cut makes in such a line (too few values, a number
+ * cut short), or an end of file before 'Frames:' lines, is "file ends
+ * inside frame N: truncated? (WHY)", N the first frame not complete;
+ * with allow_truncated (amcik_amc_read_options, as for AMC) the motion is
+ * the N - 1 frames before it, with the warning "file ends inside frame N:
+ * truncated; reading the K complete frames before it".
+
  * The grammar the reader accepts, tokens separated by spaces, tabs and CR
  * (lines end in LF or CRLF), keywords in any case, a UTF-8 byte order mark
  * skipped:
@@ -94,19 +111,34 @@ typedef struct amcik_bvh_options {
 
 /* Parses len bytes of text (followed by a NUL) into a skeleton and a motion.
  * The motion takes ownership of text whether or not the call succeeds; sk
- * and m are initialised by the call and left released on failure.  Warnings
- * (a joint name with blanks) go to warn, which may be NULL. */
+ * and m are initialised by the call and left released on failure.  opt (may
+ * be NULL: no warnings, a truncated file is an error) is the AMC reader's:
+ * warnings (a joint name with blanks, a truncated file read) go to its
+ * sink, allow_truncated reads a cut file's complete frames. */
+int amcik_bvh_parse_with(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
+                         const char *path, const amcik_amc_read_options *opt, amcik_error *err);
 int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len, const char *path,
                     amcik_warn_fn warn, void *warn_ctx, amcik_error *err);
 
 /* Reads path ("-" for stdin) and parses it. */
+int amcik_bvh_load_with(amcik_skeleton *sk, amcik_motion *m, const char *path,
+                        const amcik_amc_read_options *opt, amcik_error *err);
 int amcik_bvh_load(amcik_skeleton *sk, amcik_motion *m, const char *path, amcik_warn_fn warn,
                    void *warn_ctx, amcik_error *err);
 
+/* Gives m, a motion built in memory (no text) on the skeleton that layout
+ * was read with, layout's BVH layout: its header (hierarchy) and channel
+ * order, so that amcik_bvh_write() writes m as that file would hold it.
+ * AMCIK_E_ARG when m has text or layout is not a BVH motion of the same
+ * channels. */
+int amcik_bvh_adopt_layout(amcik_motion *m, const amcik_motion *layout, amcik_error *err);
+
 /* Writes the motion with its skeleton as BVH (see above).  opt may be NULL
- * for the defaults.  A motion holding BVH text is copied exactly unless
- * opt asks for another order, scale or derive; otherwise every joint and
- * value is derived.  Fails with AMCIK_E_ARG on a bad option, AMCIK_E_DATA on
+ * for the defaults.  A motion holding BVH text is copied exactly, and one
+ * with a BVH layout (amcik_bvh_adopt_layout) is written in it, unless opt
+ * asks for another order, scale or derive; otherwise every joint and value
+ * is derived.  AMCIK_E_DATA, before anything is written, for a value to
+ * re-format that is not finite.  Fails with AMCIK_E_ARG on a bad option, AMCIK_E_DATA on
  * a skeleton BVH cannot express, AMCIK_E_IO on a write error. */
 int amcik_bvh_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out,
                     const amcik_bvh_options *opt, amcik_error *err);

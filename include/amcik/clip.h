@@ -32,4 +32,17 @@ int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_pa
                     const char *motion_path, int *format, amcik_warn_fn warn, void *warn_ctx,
                     amcik_error *err);
 
+/* The same with the readers' options (amc.h: the warning sink and
+ * allow_truncated, for AMC and BVH alike); opt may be NULL. */
+int amcik_clip_load_with(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                         const char *motion_path, int *format, const amcik_amc_read_options *opt,
+                         amcik_error *err);
+
+/* The same from text already read (len bytes followed by a NUL, as
+ * amcik_read_file() gives; the call takes it whatever it returns), the
+ * format told by the text or motion_path. */
+int amcik_clip_parse_with(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                          char *text, size_t len, const char *motion_path, int *format,
+                          const amcik_amc_read_options *opt, amcik_error *err);
+
 #endif

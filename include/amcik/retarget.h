@@ -1,8 +1,9 @@
 /*
- * retarget.h - a clip recorded on one skeleton made to play on another of
- * the same topology (bone names through an optional map, different lengths
- * and directions), feet planted where the source planted them and hands
- * reaching where the source reached, scaled.  The classic recipe: copy the
+ * retarget.h - a clip recorded on one skeleton made to play on another (of
+ * the same topology with bone names through an optional map, or of another
+ * naming convention and topology matched by body part), feet planted where
+ * the source planted them and hands reaching where the source reached,
+ * scaled.  The classic recipe: copy the
  * joint angles, scale the root's path, then enforce end-effector
  * constraints frame by frame with IK (Choi & Ko, "Online motion
  * retargetting", J. Visualization and Computer Animation 11(5), 2000;
@@ -42,6 +43,12 @@ typedef struct amcik_retarget_options {
     const char *target_skeleton;   /* also the path in skeleton-matching errors */
     const char *producer;          /* e.g. "amcik 0.1.0"; NULL for "amcik" */
     int blend;                     /* frames of easing; < 0 for AMCIK_RETARGET_BLEND */
+    int rotations;                 /* the naive copy transfers world rotations on every bone
+                                      (transfer.h), not channels by kind where the axis frames
+                                      agree: for skeletons of other conventions (a BVH rig);
+                                      map: auto implies it */
+    amcik_warn_fn warn;            /* warnings (bones without counterparts); may be NULL */
+    void *warn_ctx;
 } amcik_retarget_options;
 
 void amcik_retarget_options_default(amcik_retarget_options *o);
@@ -102,10 +109,16 @@ void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark);
 int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *err);
 
 /* Fills map[b] (src->n_bones entries) with the target bone of every source
- * bone: its name through r's map (r may be NULL), the root to the root.
- * Fails with AMCIK_E_DATA, naming the bones and dst_path, when a name is
- * missing from the target, two bones land on one, a bone hangs from a
- * different parent, or the target has bones the source lacks. */
+ * bone: its name through r's map entries (r may be NULL), the root to the
+ * root, the others by r->map_mode.  By names (the default): the bone's own
+ * name; fails with AMCIK_E_DATA, naming the bones and dst_path, when a
+ * name is missing from the target, two bones land on one, a bone hangs
+ * from a different parent, or the target has bones the source lacks.  By
+ * body part (AMCIK_MAP_AUTO): amcik_anatomy_match() after the entries, so
+ * the trees may differ and map[b] is -1 for a bone with no counterpart;
+ * fails when nothing but the root matches, or when a bone's counterpart
+ * does not hang below the counterpart of its nearest matched ancestor (the
+ * order along the body must hold). */
 int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
                          const amcik_retarget *r, const char *dst_path, int *map,
                          amcik_error *err);

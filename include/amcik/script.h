@@ -71,8 +71,15 @@ typedef struct amcik_constraint {
     double weight;           /* default 1 */
 } amcik_constraint;
 
+/* How a retarget matches the source's bones to the target's (retarget:
+ * map: NAME, amcik-script(5)): by their names, or by body part and side
+ * (anatomy.h), for skeletons of other naming conventions and topologies. */
+typedef enum amcik_map_mode { AMCIK_MAP_NAMES = 0, AMCIK_MAP_AUTO } amcik_map_mode;
+
 typedef struct amcik_retarget {
     int present;             /* the script has a retarget: section */
+    amcik_map_mode map_mode; /* default AMCIK_MAP_NAMES; explicit map entries come first */
+    amcik_pos map_mode_at;   /* where the map's name is; 0 when absent */
     char path[4096];         /* the script's, for errors at the places below */
     amcik_pos at;            /* the retarget: key */
     amcik_pos root_scale_at, follow_at, feet_at;   /* their values; 0 when absent */
@@ -83,9 +90,10 @@ typedef struct amcik_retarget {
     int root_scale_auto;     /* default 1 */
     double root_scale;
     int n_follow;
-    int *follow;             /* source bone indices; default lfoot rfoot lhand rhand when present */
+    int *follow;             /* source bone indices; default the feet and hands (anatomy.h:
+                                lfoot rfoot lhand rhand on CMU skeletons), those present */
     int n_feet;
-    int *feet;               /* source bone indices; default ltoes rtoes */
+    int *feet;               /* source bone indices; default amcik_anatomy_feet() (ltoes rtoes) */
     int floor_auto, height_auto, speed_auto;   /* default 1 each */
     double floor, height, speed;
     int min_frames;          /* default 4 */

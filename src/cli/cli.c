@@ -5,6 +5,8 @@
  */
 #include "cli.h"
 #include "amcik/asf.h"
+#include "amcik/bvh.h"
+#include "amcik/clip.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -235,6 +237,52 @@ int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size
     if (amcik_amc_parse_with(m, sk, text, len, path, &o, &err) != AMCIK_OK)
         return motion_failed(&err);
     return 0;
+}
+
+int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *text, size_t len,
+                   const char *motion, int allow_truncated, int *format)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_clip_parse_with(sk, m, skel, text, len, motion, format, &o, &err) != AMCIK_OK)
+        return motion_failed(&err);
+    return 0;
+}
+
+int cli_load_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
+                  int allow_truncated, int *format)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_clip_load_with(sk, m, skel, motion, format, &o, &err) != AMCIK_OK)
+        return motion_failed(&err);
+    return 0;
+}
+
+int cli_load_rig(amcik_skeleton *sk, amcik_motion *layout, const char *path, int *format)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_skeleton_init(sk);
+    amcik_motion_init(layout);
+    char *text;
+    size_t len;
+    if (amcik_read_file(path, &text, &len, &err) != AMCIK_OK)
+        return cli_report(&err);
+    int bvh = amcik_text_is_bvh(text, len) || amcik_format_of_path(path) == AMCIK_FORMAT_BVH;
+    if (format)
+        *format = bvh ? AMCIK_FORMAT_BVH : AMCIK_FORMAT_ASF;
+    int rc;
+    if (bvh) {
+        amcik_amc_read_options o = {cli_warn, NULL, 0};
+        rc = amcik_bvh_parse_with(sk, layout, text, len, path, &o, &err);
+    } else {
+        rc = amcik_asf_parse(sk, text, len, path, cli_warn, NULL, &err);
+        free(text);
+    }
+    return rc != AMCIK_OK ? cli_report(&err) : 0;
 }
 
 int cli_frames(const cli_cmd *cmd, amcik_frameset *fs, const char *text)

@@ -7,6 +7,7 @@
 #define AMCIK_CLI_H
 
 #include "amcik/amc.h"
+#include "amcik/clip.h"
 #include "amcik/error.h"
 #include "amcik/frames.h"
 #include "amcik/io.h"
@@ -106,6 +107,28 @@ int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
                     int allow_truncated);
 int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                      const char *path, int allow_truncated);
+
+/* Loads a clip (clip.h): an AMC motion with its ASF skeleton (skel), or a
+ * BVH clip alone (skel NULL), told apart by the motion's text or name;
+ * warnings through cli_warn, allow_truncated as the option, for both
+ * formats; *format (may be NULL) receives AMCIK_FORMAT_AMC or
+ * AMCIK_FORMAT_BVH.  On failure reports ("amcik: FILE:LINE:COL: ...", the
+ * --allow-truncated hint for a cut file) and returns the exit status: 2
+ * for a BVH given an ASF or an AMC without one, 3 for bad data, 4 for I/O.
+ * cli_parse_clip() takes text already read (and owns it from then on),
+ * for a command that looked at it first (diff). */
+int cli_load_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
+                  int allow_truncated, int *format);
+int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *text, size_t len,
+                   const char *motion, int allow_truncated, int *format);
+
+/* Loads the skeleton of a rig for a retarget or a result: an ASF file, or
+ * a BVH file (its skeleton; its motion into layout, whose hierarchy and
+ * channel order a result on that skeleton is written in, see
+ * amcik_bvh_adopt_layout).  *format (may be NULL): AMCIK_FORMAT_ASF or
+ * AMCIK_FORMAT_BVH.  sk and layout are initialised by the call; release
+ * both.  On failure reports and returns the exit status. */
+int cli_load_rig(amcik_skeleton *sk, amcik_motion *layout, const char *path, int *format);
 
 /* Parses a comma-separated list of bone names given to option opt into
  * bones[0 .. *n), in the order written; an unknown name (with a "did you

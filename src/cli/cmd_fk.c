@@ -100,8 +100,9 @@ static int run(int argc, char **argv)
                        &n_pos);
     if (rc)
         return rc;
-    if (!skel || !motion)
-        return cli_usage_error(&cli_cmd_fk, "needs -s SKEL.asf and -m MOTION.amc");
+    if (!motion)
+        return cli_usage_error(&cli_cmd_fk, "needs -m MOTION (an AMC motion with -s SKEL.asf, or a "
+                                            "BVH clip)");
     int json = strcmp(format, "json") == 0;
     if (!json && strcmp(format, "csv") != 0)
         return cli_usage_error(&cli_cmd_fk, "--format must be csv or json, not '%s'", format);
@@ -134,8 +135,9 @@ static int run(int argc, char **argv)
         rc = cli_input(&cli_cmd_fk, &set, "-m", motion);
     if (!rc)
         rc = cli_output(&cli_cmd_fk, &set, "-o", out_path, &out);
+    int clip_format = 0;
     if (!rc)
-        rc = cli_load_skeleton(&sk, skel);
+        rc = cli_load_clip(&sk, &m, skel, motion, allow_truncated, &clip_format);
     if (!rc) {
         sel = calloc((size_t)sk.n_bones, 1);
         if (!sel)
@@ -147,8 +149,9 @@ static int run(int argc, char **argv)
         rc = select_bones(&sk, bones, sel);
     else if (!rc)
         memset(sel, 1, (size_t)sk.n_bones);
-    if (!rc)
-        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
+    if (!rc && clip_format == AMCIK_FORMAT_BVH && strcmp(units, "file") != 0)
+        rc = cli_usage_error(&cli_cmd_fk, "--units %s needs the ASF's length unit; a BVH file does "
+                                          "not say its own", units);
     if (!rc)
         rc = cli_frames_inside(&cli_cmd_fk, &fs, &m);
     if (!rc) {
@@ -173,18 +176,20 @@ const cli_cmd cli_cmd_fk = {
     "fk", run, "global bone positions of every frame (forward kinematics)",
     "Usage: amcik fk -s SKEL.asf -m MOTION.amc [--bones a,b] [--frames 10-200]\n"
     "                [--format csv|json] [--units file|m|cm] [--precision N] [-o OUT] [-q]\n"
+    "       amcik fk -m CLIP.bvh [options]\n"
     "\n"
     "Prints the global position of the end of every selected bone, every selected\n"
     "frame.  CSV header: frame,bone,x,y,z; one row per bone per frame, bones in\n"
     "ASF order with the root first (its end is the root position), frame the AMC\n"
-    "frame number.\n"
+    "frame number.  For a BVH clip the bones are its joints in file order, a\n"
+    "joint's end its End Site or first child's joint, frames numbered from 1.\n"
     "\n"
-    "  -s, --skeleton FILE   the ASF skeleton\n"
-    "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
+    "  -s, --skeleton FILE   the ASF skeleton (AMC motions only)\n"
+    "  -m, --motion FILE     the AMC motion or BVH clip ('-' for stdin)\n"
     "      --bones LIST      comma-separated bone names (default: all)\n"
     "      --frames SEL      frame numbers and ranges, e.g. 1,5,10-20 (default: all)\n"
     "      --format FMT      csv (default) or json\n"
-    "      --units U         file (default), m or cm\n"
+    "      --units U         file (default), m or cm (from the ASF's :units length)\n"
     "      --precision N     significant digits (default 10; 17 round-trips doubles)\n"
     "  -o, --output FILE     where to write (default '-', stdout)\n"
     "  -q, --quiet           no warnings\n"

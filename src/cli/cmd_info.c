@@ -1,9 +1,11 @@
 /*
- * cmd_info.c - `amcik info SKEL.asf [MOTION.amc]` (or -s, -m): what a skeleton holds
- * (bones, dofs, the hierarchy as a tree, limits) and, with a motion, its
- * frames and the channels whose values leave the ASF limits.
+ * cmd_info.c - `amcik info SKEL.asf [MOTION.amc]` (or -s, -m), `amcik info
+ * CLIP.bvh`: what a skeleton holds (bones, dofs, the hierarchy as a tree,
+ * limits) and, with a motion, its frames and the channels whose values
+ * leave the ASF limits.  A BVH clip is both: its hierarchy and its frames.
  */
 #include "cli.h"
+#include "amcik/asf.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -56,15 +58,18 @@ static void print_tree(FILE *fp, const amcik_skeleton *sk)
     }
 }
 
-static void print_skeleton(FILE *fp, const amcik_skeleton *sk, const char *path)
+static void print_skeleton(FILE *fp, const amcik_skeleton *sk, const char *path, int bvh)
 {
-    fprintf(fp, "skeleton: %s\n", path);
+    fprintf(fp, "skeleton: %s%s\n", path, bvh ? " (BVH hierarchy)" : "");
     if (sk->name)
         fprintf(fp, "name: %s\n", sk->name);
     if (sk->version)
         fprintf(fp, "version: %s\n", sk->version);
-    fprintf(fp, "units: mass %g, length %g, angle %s\n", sk->mass, sk->length_unit,
-           sk->angle_rad ? "rad" : "deg");
+    if (bvh)
+        fprintf(fp, "units: length as the file's (BVH does not say), angle deg\n");
+    else
+        fprintf(fp, "units: mass %g, length %g, angle %s\n", sk->mass, sk->length_unit,
+                sk->angle_rad ? "rad" : "deg");
     fprintf(fp, "bones: %d (with the root), channels: %d\n", sk->n_bones, sk->n_channels);
     fprintf(fp, "hierarchy:\n");
     print_tree(fp, sk);
@@ -88,6 +93,11 @@ static void print_motion(FILE *fp, const amcik_skeleton *sk, const amcik_motion 
     if (m->n_frames > 0)
         fprintf(fp, " (%ld to %ld)", m->frame_number[0], m->frame_number[m->n_frames - 1]);
     fprintf(fp, ", angles in %s\n", m->angle_rad ? "radians" : "degrees");
+    if (m->format == AMCIK_MOTION_BVH) {
+        fprintf(fp, "frame rate: %g per second (Frame Time)\n", amcik_motion_frame_rate(m));
+        fprintf(fp, "limits: none (BVH has none)\n");
+        return;
+    }
     if (m->frame_rate > 0)
         fprintf(fp, "frame rate: %g per second (:SAMPLES-PER-SECOND)\n", m->frame_rate);
     else
@@ -149,12 +159,14 @@ static int run(int argc, char **argv)
             return cli_usage_error(&cli_cmd_info, "unexpected argument '%s' (the skeleton and "
                                                   "the motion are given already)", pos[i]);
     }
-    if (!skel)
-        return cli_usage_error(&cli_cmd_info, "missing the skeleton file");
+    if (!skel && !motion)
+        return cli_usage_error(&cli_cmd_info, "missing the skeleton file (or the BVH clip)");
     amcik_skeleton sk;
     amcik_motion m;
     amcik_outset set;
     FILE *out = NULL;
+    amcik_error err;
+    amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
     amcik_motion_init(&m);
     cli_outputs_begin(&set);
@@ -163,12 +175,27 @@ static int run(int argc, char **argv)
         rc = cli_input(&cli_cmd_info, &set, "-m", motion);
     if (!rc)
         rc = cli_output(&cli_cmd_info, &set, "stdout", "-", &out);
-    if (!rc)
-        rc = cli_load_skeleton(&sk, skel);
-    if (!rc && motion)
-        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
+    int format = AMCIK_FORMAT_AMC;
+    if (!rc && motion) {
+        rc = cli_load_clip(&sk, &m, skel, motion, allow_truncated, &format);
+    } else if (!rc) {
+        /* One file: an ASF skeleton, or a BVH clip (hierarchy and frames). */
+        char *text;
+        size_t len;
+        if (amcik_read_file(skel, &text, &len, &err) != AMCIK_OK) {
+            rc = cli_report(&err);
+        } else if (amcik_text_is_bvh(text, len) || amcik_format_of_path(skel) == AMCIK_FORMAT_BVH) {
+            motion = skel;
+            rc = cli_parse_clip(&sk, &m, NULL, text, len, motion, allow_truncated, &format);
+        } else {
+            if (amcik_asf_parse(&sk, text, len, skel, cli_warn, NULL, &err) != AMCIK_OK)
+                rc = cli_report(&err);
+            free(text);
+        }
+    }
     if (!rc) {
-        print_skeleton(out, &sk, skel);
+        int bvh = format == AMCIK_FORMAT_BVH;
+        print_skeleton(out, &sk, bvh ? motion : skel, bvh);
         if (motion)
             print_motion(out, &sk, &m, motion);
     }
@@ -182,14 +209,17 @@ const cli_cmd cli_cmd_info = {
     "info", run, "describe a skeleton and, optionally, a motion",
     "Usage: amcik info SKEL.asf [MOTION.amc] [--allow-truncated]\n"
     "       amcik info -s SKEL.asf [-m MOTION.amc] [--allow-truncated]\n"
+    "       amcik info CLIP.bvh (or -m CLIP.bvh) [--allow-truncated]\n"
     "\n"
     "Prints the skeleton's bones, dofs, hierarchy (as an indented tree) and\n"
     "limits.  With a motion: its frame count, first and last frame numbers,\n"
     "frame rate and every channel whose values leave the ASF limits (how many\n"
-    "frames, the worst value and its frame).\n"
+    "frames, the worst value and its frame).  A BVH clip is both: its hierarchy\n"
+    "as the skeleton, its frames as the motion.\n"
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton (or the first argument)\n"
-    "  -m, --motion FILE     the AMC motion (or the second argument; '-' for stdin)\n"
+    "  -m, --motion FILE     the AMC motion or BVH clip (or the second argument; '-'\n"
+    "                        for stdin)\n"
     "  -q, --quiet           no warnings\n"
     CLI_HELP_ALLOW_TRUNCATED,
 };
