@@ -90,3 +90,12 @@ int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_pa
     amcik_amc_read_options o = {warn, warn_ctx, 0};
     return amcik_clip_load_with(sk, m, skeleton_path, motion_path, format, &o, err);
 }
+
+int amcik_clip_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int precision,
+                     amcik_error *err)
+{
+    if (m->format != AMCIK_MOTION_BVH)
+        return amcik_amc_write(m, sk, out, precision, err);
+    amcik_bvh_options o = {.precision = precision};
+    return amcik_bvh_write(m, sk, out, &o, err);
+}

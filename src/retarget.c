@@ -422,8 +422,8 @@ static void put_text(char *buf, size_t cap, size_t *len, const char *fmt, double
         *len += (size_t)n < cap - *len ? (size_t)n : cap - *len - 1;
 }
 
-static void make_header(const amcik_retargeting *rt, const amcik_retarget_options *o, char *buf,
-                        size_t cap)
+static void make_header(const amcik_retargeting *rt, const amcik_retarget_options *o, double rate,
+                        char *buf, size_t cap)
 {
     static const char *const label[] = {"\n# source motion: ", "\n# source skeleton: ",
                                         "\n# target skeleton: "};
@@ -443,6 +443,9 @@ static void make_header(const amcik_retargeting *rt, const amcik_retarget_option
     }
     put_raw(buf, cap, &len, rt->dst_sk->angle_rad ? "\n:FULLY-SPECIFIED\n:RADIANS\n"
                                                   : "\n:FULLY-SPECIFIED\n:DEGREES\n");
+    /* The source's own rate (a BVH clip's, an AMC's keyword), so the result plays as fast. */
+    if (rate > 0)
+        put_text(buf, cap, &len, ":SAMPLES-PER-SECOND %.17g\n", rate);
 }
 
 static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char *header,
@@ -1190,7 +1193,7 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
         memcpy(feet_pos + 3 * i, q, sizeof q);
     }
     pin_weights(rt);
-    make_header(rt, o, header, 4096);
+    make_header(rt, o, src->frame_rate, header, 4096);
     if ((rc = naive_copy(rt, src, header, o->rotations || r->map_mode == AMCIK_MAP_AUTO, err)))
         goto done;
     rc = build_plans(rt, sc, fol_pos, feet_pos, err);

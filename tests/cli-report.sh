@@ -21,7 +21,7 @@ expect 0 "$AMCIK" --help
 has "$T/out" '^  report '
 has "$T/out" '^  plot '
 expect 2 "$AMCIK" report -s $SAMPLE
-same_text "$T/err" "amcik report: needs -s SKEL.asf and -m MOTION.amc
+same_text "$T/err" "amcik report: needs -m MOTION (an AMC motion with -s SKEL.asf, or a BVH clip)
 Try 'amcik help report' for more information."
 expect 2 "$AMCIK" report -s $SAMPLE -m $WALK --to $SAMPLE
 has "$T/err" "^amcik report: --to needs --compare RESULT.amc"
@@ -97,7 +97,7 @@ absent "$T/x.html"
 expect 2 "$AMCIK" report -s $SAMPLE -m $WALK -o $WALK
 has "$T/err" "^amcik report: -o: refusing to write over the input -m 'motions/walk.amc'$"
 expect 0 "$AMCIK" report -s $TINY -m $TINYM -o "$T/tiny.html"
-has "$T/err" "^amcik: note: the skeleton has no ltoes or rtoes: no feet pictures"
+has "$T/err" "^amcik: note: the skeleton has no toes or feet by any name amcik knows (ltoes, LeftToeBase, ...): no feet pictures"
 
 # --- the report's page: self-contained, deterministic ------------------------
 expect 0 "$AMCIK" report -s $SAMPLE -m $WALK --compare "$T/walk.amc" --stats "$T/walk.csv" \

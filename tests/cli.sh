@@ -23,7 +23,7 @@ expect 2 "$AMCIK" help nosuch
 
 # --- usage errors -------------------------------------------------------
 expect 2 "$AMCIK" fk -s $TINY
-same_text "$T/err" "amcik fk: needs -s SKEL.asf and -m MOTION.amc
+same_text "$T/err" "amcik fk: needs -m MOTION (an AMC motion with -s SKEL.asf, or a BVH clip)
 Try 'amcik help fk' for more information."
 expect 2 "$AMCIK" fk -s $TINY -m $TINYM --bogus
 has "$T/err" "^amcik fk: unknown option '--bogus'"
@@ -39,7 +39,7 @@ has "$T/err" "^amcik fk: --frames: "
 expect 2 "$AMCIK" cat -s $TINY -m $TINYM extra
 has "$T/err" "unexpected argument 'extra'"
 expect 2 "$AMCIK" solve -s $TINY -m $TINYM
-has "$T/err" "needs -s SKEL.asf, -m MOTION.amc and -c SCRIPT.yaml"
+has "$T/err" "needs -m MOTION (an AMC motion with -s SKEL.asf, or a BVH clip) and -c SCRIPT.yaml"
 expect 2 "$AMCIK" diff $TINYM
 has "$T/err" "needs two motions"
 

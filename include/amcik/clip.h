@@ -10,6 +10,7 @@
 #ifndef AMCIK_CLIP_H
 #define AMCIK_CLIP_H
 
+#include <stdio.h>
 #include "amcik/amc.h"
 #include "amcik/error.h"
 #include "amcik/skeleton.h"
@@ -44,5 +45,12 @@ int amcik_clip_load_with(amcik_skeleton *sk, amcik_motion *m, const char *skelet
 int amcik_clip_parse_with(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
                           char *text, size_t len, const char *motion_path, int *format,
                           const amcik_amc_read_options *opt, amcik_error *err);
+
+/* Writes the motion in the format it holds: a BVH motion (read from BVH,
+ * or given a BVH layout) with amcik_bvh_write(), exactly or in its layout,
+ * anything else with amcik_amc_write(); precision as theirs (0: the
+ * default), the lines' own digits first. */
+int amcik_clip_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int precision,
+                     amcik_error *err);
 
 #endif

@@ -5,7 +5,6 @@
  * unchanged, the output is the input byte for byte.
  */
 #include "cli.h"
-#include "amcik/bvh.h"
 
 #include <string.h>
 
@@ -58,9 +57,7 @@ static int run(int argc, char **argv)
         /* With --precision every line is re-formatted: a normaliser. */
         if (precision > 0)
             amcik_motion_touch_all(&m, &sk);
-        amcik_bvh_options bo = {.precision = (int)precision};
-        if ((format == AMCIK_FORMAT_BVH ? amcik_bvh_write(&m, &sk, out, &bo, &err)
-                                        : amcik_amc_write(&m, &sk, out, (int)precision, &err)) != AMCIK_OK)
+        if (amcik_clip_write(&m, &sk, out, (int)precision, &err) != AMCIK_OK)
             rc = cli_write_failed(&set, &err);
     }
     rc = cli_outputs_end(&set, rc);

@@ -1,7 +1,8 @@
 /*
- * cmd_check.c - `amcik check -s SKEL.asf -c SCRIPT.yaml [-m MOTION.amc]`:
- * validates a constraint script (and, with a motion, its frame ranges)
- * without solving, so that a batch can be checked before it is run.
+ * cmd_check.c - `amcik check -s SKEL.asf -c SCRIPT.yaml [-m MOTION.amc]`,
+ * `amcik check -m CLIP.bvh -c SCRIPT.yaml`: validates a constraint script
+ * (and, with a motion, its frame ranges) without solving, so that a batch
+ * can be checked before it is run.
  */
 #include "cli.h"
 #include "amcik/script.h"
@@ -24,8 +25,9 @@ static int run(int argc, char **argv)
                        &n_pos);
     if (rc)
         return rc;
-    if (!skel || !script)
-        return cli_usage_error(&cli_cmd_check, "needs -s SKEL.asf and -c SCRIPT.yaml");
+    if ((!skel && !motion) || !script)
+        return cli_usage_error(&cli_cmd_check, "needs -s SKEL.asf (or -m CLIP.bvh) and -c "
+                                               "SCRIPT.yaml");
     amcik_skeleton sk;
     amcik_motion m;
     amcik_script sc;
@@ -44,12 +46,12 @@ static int run(int argc, char **argv)
         rc = cli_input(&cli_cmd_check, &set, "-m", motion);
     if (!rc && !cli_quiet)
         rc = cli_output(&cli_cmd_check, &set, "stdout", "-", &out);
-    if (!rc)
+    if (!rc && !motion)
         rc = cli_load_skeleton(&sk, skel);
+    if (!rc && motion)
+        rc = cli_load_clip(&sk, &m, skel, motion, allow_truncated, NULL);
     if (!rc && amcik_script_load(&sc, script, &sk, &err) != AMCIK_OK)
         rc = cli_report(&err);
-    if (!rc && motion)
-        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
     if (!rc && motion && amcik_script_check_motion(&sc, &m, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && out)
@@ -65,6 +67,7 @@ static int run(int argc, char **argv)
 const cli_cmd cli_cmd_check = {
     "check", run, "validate a constraint script without solving",
     "Usage: amcik check -s SKEL.asf -c SCRIPT.yaml [-m MOTION.amc] [--quiet]\n"
+    "       amcik check -m CLIP.bvh -c SCRIPT.yaml [--quiet]\n"
     "\n"
     "Validates the script against the skeleton (keys, types, bones, chains,\n"
     "targets) and, with a motion, that its frame ranges and keys lie inside the\n"
@@ -73,7 +76,8 @@ const cli_cmd cli_cmd_check = {
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -c, --script FILE     the YAML constraint script\n"
-    "  -m, --motion FILE     also check frame ranges against this motion\n"
+    "  -m, --motion FILE     also check frame ranges against this motion (a BVH clip\n"
+    "                        brings its skeleton: no -s)\n"
     "  -q, --quiet           print nothing on success, no warnings\n"
     CLI_HELP_ALLOW_TRUNCATED,
 };

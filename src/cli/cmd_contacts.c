@@ -6,6 +6,7 @@
  * script's retarget: contacts: section with -c, and then from the flags.
  */
 #include "cli.h"
+#include "amcik/anatomy.h"
 #include "amcik/contacts.h"
 #include "amcik/retarget.h"
 #include "amcik/script.h"
@@ -60,8 +61,9 @@ static int run(int argc, char **argv)
                        pos, 0, &n_pos);
     if (rc)
         return rc;
-    if (!skel || !motion)
-        return cli_usage_error(&cli_cmd_contacts, "needs -s SKEL.asf and -m MOTION.amc");
+    if (!motion)
+        return cli_usage_error(&cli_cmd_contacts, "needs -m MOTION (an AMC motion with -s "
+                                                  "SKEL.asf, or a BVH clip)");
     int json = strcmp(format, "json") == 0;
     if (!json && strcmp(format, "csv") != 0)
         return cli_usage_error(&cli_cmd_contacts, "--format must be csv or json, not '%s'", format);
@@ -89,7 +91,7 @@ static int run(int argc, char **argv)
     if (!rc)
         rc = cli_output(&cli_cmd_contacts, &set, "-o", out_path, &out);
     if (!rc)
-        rc = cli_load_skeleton(&sk, skel);
+        rc = cli_load_clip(&sk, &m, skel, motion, allow_truncated, NULL);
     if (!rc && script && amcik_script_load(&sc, script, &sk, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc) {
@@ -106,15 +108,13 @@ static int run(int argc, char **argv)
             memcpy(feet, sc.retarget.feet, (size_t)sc.retarget.n_feet * sizeof *feet);
             n_feet = sc.retarget.n_feet;
         } else {
-            static const char *const names[] = {"ltoes", "rtoes"};
-            for (int i = 0; i < 2; i++)
-                if ((feet[n_feet] = amcik_skeleton_find_bone(&sk, names[i])) > 0)
-                    n_feet++;
+            n_feet = amcik_anatomy_feet(&sk, feet, sk.n_bones < 2 ? sk.n_bones : 2);
         }
     }
     if (!rc && n_feet == 0)
-        rc = cli_usage_error(&cli_cmd_contacts, "no feet: the skeleton has no ltoes or rtoes; "
-                                                "name the bones with --feet");
+        rc = cli_usage_error(&cli_cmd_contacts, "no feet: the skeleton has no toes or feet by any "
+                                                "name amcik knows (ltoes, LeftToeBase, ...); name "
+                                                "the bones with --feet");
     long min_frames = cp.min_frames;
     if (!rc && floor_t)
         rc = threshold("--floor", floor_t, 1, &cp.floor_auto, &cp.floor);
@@ -124,8 +124,6 @@ static int run(int argc, char **argv)
         rc = threshold("--speed", speed_t, 0, &cp.speed_auto, &cp.speed);
     if (!rc && min_t && !(rc = cli_int(&cli_cmd_contacts, "--min-frames", min_t, 1, 1000000, &min_frames)))
         cp.min_frames = (int)min_frames;
-    if (!rc)
-        rc = cli_load_motion(&m, &sk, motion, allow_truncated);
     if (!rc) {
         cp.body = amcik_hip_height(&sk, feet, n_feet);
         if (amcik_contacts_detect(&cs, &sk, &m, feet, n_feet, &cp, &err) != AMCIK_OK)
@@ -146,6 +144,7 @@ static int run(int argc, char **argv)
 const cli_cmd cli_cmd_contacts = {
     "contacts", run, "foot contacts of a motion, as a retarget pins them",
     "Usage: amcik contacts -s SKEL.asf -m MOTION.amc [--feet ltoes,rtoes]\n"
+    "       amcik contacts -m CLIP.bvh [--feet LeftToeBase,RightToeBase] ...\n"
     "                      [--floor auto|H] [--height auto|H] [--speed auto|V]\n"
     "                      [--min-frames N] [-c SCRIPT.yaml] [--format csv|json] [-o OUT]\n"
     "                      [-q]\n"
@@ -164,9 +163,10 @@ const cli_cmd cli_cmd_contacts = {
     "AMC frame numbers, x y z the mean planted point, skate its horizontal drift\n"
     "summed over the contact.  JSON adds the thresholds used per foot.\n"
     "\n"
-    "  -s, --skeleton FILE   the ASF skeleton\n"
-    "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
-    "      --feet LIST       foot point bones (default: ltoes,rtoes, those present)\n"
+    "  -s, --skeleton FILE   the ASF skeleton (AMC motions only)\n"
+    "  -m, --motion FILE     the AMC motion or BVH clip ('-' for stdin)\n"
+    "      --feet LIST       foot point bones (default: the toes, else the feet, by\n"
+    "                        name: ltoes,rtoes on CMU's, LeftToeBase,... on BVH rigs)\n"
     "      --floor auto|H    floor height (default auto)\n"
     "      --height auto|H   how close to the floor counts (default auto)\n"
     "      --speed auto|V    how slow counts, units per frame (default auto)\n"

@@ -54,11 +54,13 @@ static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL, *out_path = "-", *format = NULL, *order = NULL;
     const char *prec_text = NULL, *units = NULL, *skel_out = NULL;
+    int allow_truncated = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},   {"motion", 'm', &motion, NULL},
         {"output", 'o', &out_path, NULL}, {"format", 0, &format, NULL},
         {"order", 0, &order, NULL},       {"precision", 0, &prec_text, NULL},
         {"units", 0, &units, NULL},       {"skeleton-out", 0, &skel_out, NULL},
+        CLI_OPT_ALLOW_TRUNCATED(&allow_truncated),
     };
     const cli_cmd *cmd = &cli_cmd_convert;
     const char *pos[1];
@@ -119,8 +121,8 @@ static int run(int argc, char **argv)
     if (!rc && skel_out)
         rc = cli_output(cmd, &set, "--skeleton-out", skel_out, &sout);
     int in_format = 0;
-    if (!rc && amcik_clip_load(&sk, &m, skel, motion, &in_format, cli_warn, NULL, &err) != AMCIK_OK)
-        rc = cli_report(&err);
+    if (!rc)
+        rc = cli_load_clip(&sk, &m, skel, motion, allow_truncated, &in_format);
     int from_bvh = in_format == AMCIK_FORMAT_BVH;
     if (!rc && from_bvh && !to_bvh && !skel_out)
         rc = cli_usage_error(cmd, "a BVH clip written as AMC needs --skeleton-out OUT.asf for its skeleton");
@@ -182,5 +184,7 @@ const cli_cmd cli_cmd_convert = {
     "      --precision N       significant digits of written values (1-17, default 6)\n"
     "      --units U           BVH lengths in file units (default), m or cm (from the\n"
     "                          ASF's :units length: metres = value * 0.0254 / L)\n"
-    "      --skeleton-out FILE the ASF skeleton of an AMC output\n",
+    "      --skeleton-out FILE the ASF skeleton of an AMC output\n"
+    "  -q, --quiet             no warnings\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

@@ -232,8 +232,9 @@ static void mirror_summary(const amcik_mirror *mp, const amcik_skeleton *sk)
 
 /* A --concat clip, on the same skeleton as the first. */
 static int load_other(const op *x, const amcik_skeleton *sk, int format, const char *motion,
-                      amcik_skeleton *osk, amcik_motion *om)
+                      int allow_truncated, amcik_skeleton *osk, amcik_motion *om)
 {
+    amcik_amc_read_options ro = {cli_warn, NULL, allow_truncated};
     amcik_error err;
     amcik_error_clear(&err);
     amcik_skeleton_init(osk);
@@ -250,22 +251,26 @@ static int load_other(const op *x, const amcik_skeleton *sk, int format, const c
     }
     int rc;
     if (bvh) {
-        rc = amcik_bvh_parse(osk, om, text, len, x->arg, cli_warn, NULL, &err);
+        rc = amcik_bvh_parse_with(osk, om, text, len, x->arg, &ro, &err);
     } else if (x->skeleton) {
         rc = amcik_asf_load(osk, x->skeleton, cli_warn, NULL, &err);
         if (rc)
             free(text);
         else
-            rc = amcik_amc_parse(om, osk, text, len, x->arg, &err);
+            rc = amcik_amc_parse_with(om, osk, text, len, x->arg, &ro, &err);
     } else if (format == AMCIK_FORMAT_BVH) {
         free(text);
         return cli_usage_error(cmd, "--concat '%s': an AMC motion needs --concat-skeleton (the first "
                                "clip is BVH)", x->arg);
     } else {
-        rc = amcik_amc_parse(om, sk, text, len, x->arg, &err);
+        rc = amcik_amc_parse_with(om, sk, text, len, x->arg, &ro, &err);
     }
-    if (rc)
-        return cli_report(&err);
+    if (rc) {
+        rc = cli_report(&err);
+        if (strncmp(err.msg, "file ends inside frame ", 23) == 0)
+            fprintf(stderr, "amcik: hint: --allow-truncated reads the complete frames before it\n");
+        return rc;
+    }
     char why[256];
     if ((bvh || x->skeleton) && !amcik_skeleton_same(sk, osk, 1e-9, why, sizeof why)) {
         amcik_fail(&err, AMCIK_E_DATA, x->skeleton ? x->skeleton : x->arg, 0, 0,
@@ -288,7 +293,7 @@ static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL, *out_path = "-", *prec_text = NULL, *format = NULL;
     const char *from_fps = NULL, *map = NULL, *up_text = "y", *dummy = NULL;
-    int keep_numbers = 0, mirror_flag = 0, asymmetric = 0;
+    int keep_numbers = 0, mirror_flag = 0, asymmetric = 0, allow_truncated = 0;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},    {"motion", 'm', &motion, NULL},
         {"output", 'o', &out_path, NULL},  {"precision", 0, &prec_text, NULL},
@@ -298,6 +303,7 @@ static int run(int argc, char **argv)
         {"map", 0, &map, NULL},            {"asymmetric", 0, NULL, &asymmetric},
         {"concat", 0, &dummy, NULL},       {"blend", 0, &dummy, NULL},
         {"concat-skeleton", 0, &dummy, NULL}, {"up", 0, &up_text, NULL},
+        CLI_OPT_ALLOW_TRUNCATED(&allow_truncated),
     };
     plan p;
     memset(&p, 0, sizeof p);
@@ -383,8 +389,8 @@ static int run(int argc, char **argv)
     if (!rc)
         rc = cli_output(cmd, &set, "-o", out_path, &out);
     int in_format = 0;
-    if (!rc && amcik_clip_load(&sk, &cur, skel, motion, &in_format, cli_warn, NULL, &err) != AMCIK_OK)
-        rc = cli_report(&err);
+    if (!rc)
+        rc = cli_load_clip(&sk, &cur, skel, motion, allow_truncated, &in_format);
     if (!rc && !out_format)
         out_format = in_format;
     if (!rc && in_format == AMCIK_FORMAT_BVH && out_format == AMCIK_FORMAT_AMC)
@@ -455,7 +461,7 @@ static int run(int argc, char **argv)
         } else {
             amcik_skeleton osk;
             amcik_motion om;
-            rc = load_other(x, &sk, in_format, motion, &osk, &om);
+            rc = load_other(x, &sk, in_format, motion, allow_truncated, &osk, &om);
             double orate = rc ? 0 : om.frame_rate;
             if (!rc && orate > 0 && orate != rate)
                 rc = cli_usage_error(cmd, "--concat '%s' is at %g frames per second and the clip at "
@@ -555,5 +561,6 @@ const cli_cmd cli_cmd_edit = {
     "      --blend N           cross-fade N frames into the --concat before it\n"
     "      --concat-skeleton F the ASF of the --concat before it (checked to be the same)\n"
     "      --up AXIS           the vertical axis for --concat: x, y (default) or z\n"
-    "  -q, --quiet             no summary, no warnings\n",
+    "  -q, --quiet             no summary, no warnings\n"
+    CLI_HELP_ALLOW_TRUNCATED,
 };

@@ -159,8 +159,8 @@ static int run(int argc, char **argv)
             return cli_usage_error(&cli_cmd_info, "unexpected argument '%s' (the skeleton and "
                                                   "the motion are given already)", pos[i]);
     }
-    if (!skel && !motion)
-        return cli_usage_error(&cli_cmd_info, "missing the skeleton file (or the BVH clip)");
+    if (!skel && (!motion || amcik_format_of_path(motion) == AMCIK_FORMAT_AMC))
+        return cli_usage_error(&cli_cmd_info, "missing the skeleton file");
     amcik_skeleton sk;
     amcik_motion m;
     amcik_outset set;

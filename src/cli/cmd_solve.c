@@ -10,9 +10,16 @@
  * pin and floor targets, the script's constraints on top), the output is
  * the target skeleton's AMC and the summary gains a "retarget" object;
  * --contacts writes the contacts found.  The script is then optional.
+ *
+ * A BVH clip (-m CLIP.bvh, no -s) is solved the same way and written as
+ * BVH.  The result is written in the format of the skeleton it is on: the
+ * source's for a solve, the target's for a retarget (a BVH rig's result in
+ * that file's hierarchy and channel order); an -o naming the other format
+ * is refused, since every figure describes the file written.
  */
 #include "cli.h"
 #include "report_inputs.h"
+#include "amcik/bvh.h"
 #include "amcik/retarget.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
@@ -70,7 +77,7 @@ static void clear_progress(progress *p)
 
 typedef struct solve_args {
     const char *skel, *motion, *script, *out, *stats, *summary, *threads, *frames, *prec;
-    const char *to, *contacts, *report;
+    const char *to, *contacts, *report, *map;
     int quiet, strict, allow_truncated;
 } solve_args;
 
@@ -121,7 +128,7 @@ static int write_outputs(solve_outputs *o, const amcik_skeleton *sk, const amcik
     amcik_error err;
     amcik_error_clear(&err);
     int rc = 0;
-    if (amcik_amc_write(out_m, sk, o->amc, precision, &err) != AMCIK_OK ||
+    if (amcik_clip_write(out_m, sk, o->amc, precision, &err) != AMCIK_OK ||
         (o->stats && amcik_stats_write_csv(o->stats, plan, rep, &err) != AMCIK_OK) ||
         (o->summary &&
          amcik_stats_write_json(o->summary, sk, plan, rep, sum, ro->json, &err) != AMCIK_OK) ||
@@ -149,9 +156,11 @@ static void retarget_table(const amcik_retargeting *rt, const amcik_retarget_met
 static int check_args(solve_args *a, long *threads, long *precision)
 {
     const cli_cmd *cmd = &cli_cmd_solve;
-    if (!a->skel || !a->motion || (!a->script && !a->to))
-        return cli_usage_error(cmd, "needs -s SKEL.asf, -m MOTION.amc and -c SCRIPT.yaml "
-                                    "(or --to TARGET.asf)");
+    if (!a->motion || (!a->script && !a->to))
+        return cli_usage_error(cmd, "needs -m MOTION (an AMC motion with -s SKEL.asf, or a BVH "
+                                    "clip) and -c SCRIPT.yaml (or --to TARGET)");
+    if (a->map && strcmp(a->map, "auto") && strcmp(a->map, "names"))
+        return cli_usage_error(cmd, "--map must be auto or names, not '%s'", a->map);
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     *threads = cores > 0 ? cores : 1;
     int rc = 0;
@@ -174,6 +183,7 @@ static int run(int argc, char **argv)
         {"precision", 0, &a.prec, NULL},     {"strict", 0, NULL, &a.strict},
         {"to", 0, &a.to, NULL},              {"contacts", 0, &a.contacts, NULL},
         {"report", 0, &a.report, NULL},      CLI_OPT_ALLOW_TRUNCATED(&a.allow_truncated),
+        {"map", 0, &a.map, NULL},
     };
     const char *pos[1];
     int n_pos;
@@ -194,7 +204,7 @@ static int run(int argc, char **argv)
         return rc;
     }
     amcik_skeleton sk, dst;
-    amcik_motion src, out_m;
+    amcik_motion src, out_m, layout;
     amcik_script sc;
     amcik_plan plan;
     amcik_retargeting rt;
@@ -208,19 +218,21 @@ static int run(int argc, char **argv)
     amcik_skeleton_init(&dst);
     amcik_motion_init(&src);
     amcik_motion_init(&out_m);
+    amcik_motion_init(&layout);
     amcik_script_init(&sc);
     amcik_plan_init(&plan);
     amcik_retarget_init(&rt);
     memset(&rm, 0, sizeof rm);
     memset(&rep, 0, sizeof rep);
-    rc = cli_load_skeleton(&sk, a.skel);
-    if (!rc)
-        rc = cli_load_motion(&src, &sk, a.motion, a.allow_truncated);
+    int src_format = 0, dst_format = 0;
+    rc = cli_load_clip(&sk, &src, a.skel, a.motion, a.allow_truncated, &src_format);
     if (!rc && a.frames)
         rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
                             amcik_script_check_motion(&sc, &src, &err) != AMCIK_OK))
         rc = cli_report(&err);
+    if (!rc && a.map)
+        sc.retarget.map_mode = strcmp(a.map, "auto") == 0 ? AMCIK_MAP_AUTO : AMCIK_MAP_NAMES;
     /* Which skeleton, plan and starting motion the solve works on. */
     const amcik_skeleton *solve_sk = &sk;
     const amcik_plan *solve_plan = &plan;
@@ -232,17 +244,32 @@ static int run(int argc, char **argv)
     if (!rc && !retarget && a.contacts)
         rc = cli_usage_error(&cli_cmd_solve, "--contacts needs a retarget (--to or a retarget: "
                                              "section)");
+    if (!rc && !retarget && a.map)
+        rc = cli_usage_error(&cli_cmd_solve, "--map needs a retarget (--to or a retarget: "
+                                             "section)");
     if (!rc && retarget && !a.to)
         rc = cli_input(&cli_cmd_solve, &outs.set, "the script's retarget: to", to);
+    if (!rc && retarget)
+        rc = cli_load_rig(&dst, &layout, to, &dst_format);
+    int result_bvh = retarget ? dst_format == AMCIK_FORMAT_BVH : src_format == AMCIK_FORMAT_BVH;
+    int named = a.out ? amcik_format_of_path(a.out) : AMCIK_FORMAT_NONE;
+    if (!rc && (named == AMCIK_FORMAT_AMC || named == AMCIK_FORMAT_BVH) &&
+        (named == AMCIK_FORMAT_BVH) != result_bvh)
+        rc = cli_usage_error(&cli_cmd_solve, "-o '%s': the result is on %s skeleton, so it is "
+                             "written as %s (every figure describes that file); name it .%s, and "
+                             "use amcik convert for %s", a.out,
+                             retarget ? "the target's" : "the clip's", result_bvh ? "BVH" : "AMC",
+                             result_bvh ? "bvh" : "amc", result_bvh ? "AMC" : "BVH");
     if (!rc && retarget) {
-        rc = cli_load_skeleton(&dst, to);
         amcik_retarget_options ropt;
         amcik_retarget_options_default(&ropt);
         ropt.source_motion = a.motion;
-        ropt.source_skeleton = a.skel;
+        ropt.source_skeleton = a.skel ? a.skel : a.motion;
         ropt.target_skeleton = to;
         ropt.producer = "amcik " AMCIK_VERSION;
-        if (!rc && amcik_retarget_prepare(&rt, &sk, &src, &dst, &sc, &ropt, &err) != AMCIK_OK)
+        ropt.rotations = src_format == AMCIK_FORMAT_BVH || dst_format == AMCIK_FORMAT_BVH;
+        ropt.warn = cli_warn;
+        if (amcik_retarget_prepare(&rt, &sk, &src, &dst, &sc, &ropt, &err) != AMCIK_OK)
             rc = cli_report(&err);
         solve_sk = &dst;
         solve_plan = &rt.plan;
@@ -258,6 +285,9 @@ static int run(int argc, char **argv)
         int solved = retarget ? amcik_retarget_solve(&rt, &so, &out_m, &rep, &err)
                               : amcik_solve_run(&sk, &plan, &src, &out_m, &so, &rep, &err);
         clear_progress(&pr);
+        /* A retarget onto a BVH rig is written in the rig's own file layout. */
+        if (solved == AMCIK_OK && retarget && result_bvh)
+            solved = amcik_bvh_adopt_layout(&out_m, &layout, &err);
         if (solved != AMCIK_OK)
             rc = cli_report(&err);
     }
@@ -270,7 +300,8 @@ static int run(int argc, char **argv)
                             amcik_retarget_summary_json(&rt, &rm, &extra, &err) != AMCIK_OK))
         rc = cli_report(&err);
     retarget_out ro = {retarget ? &rt : NULL, retarget ? &rm : NULL, extra};
-    cli_solve_run report_run = {a.skel, a.motion, a.script, retarget ? to : NULL, a.out, a.stats,
+    cli_solve_run report_run = {a.skel ? a.skel : a.motion, a.motion, a.script,
+                                retarget ? to : NULL, a.out, a.stats,
                                 a.summary, &sk, &src, solve_sk, &out_m, (int)precision,
                                 solve_plan, &rep, sum, extra, retarget ? &rt : NULL};
     if (!rc)
@@ -300,6 +331,7 @@ static int run(int argc, char **argv)
     amcik_plan_release(&plan);
     amcik_script_release(&sc);
     amcik_motion_release(&out_m);
+    amcik_motion_release(&layout);
     amcik_motion_release(&src);
     amcik_skeleton_release(&dst);
     amcik_skeleton_release(&sk);
@@ -310,27 +342,32 @@ static int run(int argc, char **argv)
 const cli_cmd cli_cmd_solve = {
     "solve", run, "IK over every frame driven by a constraint script",
     "Usage: amcik solve -s SKEL.asf -m MOTION.amc -c SCRIPT.yaml [-o OUT.amc]\n"
-    "       amcik solve -s SKEL.asf -m MOTION.amc --to TARGET.asf [-c SCRIPT.yaml] ...\n"
+    "       amcik solve -m CLIP.bvh -c SCRIPT.yaml [-o OUT.bvh]\n"
+    "       amcik solve [-s SKEL.asf] -m MOTION --to TARGET.asf|RIG.bvh [-c SCRIPT]\n"
     "                   [--stats STATS.csv] [--summary SUMMARY.json] [--threads N]\n"
     "                   [--frames SEL] [--precision N] [--quiet] [--strict]\n"
-    "                   [--to TARGET.asf] [--contacts CONTACTS.csv] [--report FILE.html]\n"
+    "                   [--map auto|names] [--contacts CONTACTS.csv] [--report HTML]\n"
     "\n"
     "Every frame: the script's active constraints become effector targets and one\n"
     "simultaneous IK solve moves their chains; the frame is written.  A frame with\n"
     "no active constraint is written unchanged, byte for byte, and in a changed\n"
-    "frame only the changed bones' lines change.  See amcik-script(5).\n"
+    "frame only the changed bones' lines (a BVH frame: their values) change.  See\n"
+    "amcik-script(5).  The result is written in the format of the skeleton it is\n"
+    "on: a BVH clip's solve as BVH, a retarget onto a BVH rig in that rig's\n"
+    "hierarchy; an -o named for the other format is refused (amcik convert).\n"
     "\n"
     "Retargeting (a retarget: section, or --to): the motion is copied onto the\n"
-    "target skeleton (same topology, other lengths), the root's path scaled; the\n"
-    "follow effectors track the scaled source, every foot contact found on the\n"
-    "source is pinned, the feet stay above the floor, and the script's own\n"
-    "constraints apply on top.  The output is the target's AMC; the summary gains\n"
-    "a \"retarget\" object (skate and penetration, naive copy vs result; reach).\n"
+    "target skeleton (ASF, or a BVH file's), the root's path scaled; the follow\n"
+    "effectors track the scaled source, every foot contact found on the source is\n"
+    "pinned, the feet stay above the floor, and the script's own constraints apply\n"
+    "on top.  Bones match by name, or by body part with --map auto (other naming\n"
+    "conventions and topologies: CMU, Mixamo, ...).  The summary gains a\n"
+    "\"retarget\" object (skate and penetration, naive copy vs result; reach).\n"
     "\n"
-    "  -s, --skeleton FILE   the ASF skeleton\n"
-    "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
+    "  -s, --skeleton FILE   the ASF skeleton (AMC motions only)\n"
+    "  -m, --motion FILE     the AMC motion or BVH clip ('-' for stdin)\n"
     "  -c, --script FILE     the YAML constraint script (optional with --to)\n"
-    "  -o, --output FILE     the edited AMC (default '-', stdout)\n"
+    "  -o, --output FILE     the edited motion (default '-', stdout)\n"
     "      --stats FILE      per-frame statistics CSV, one row per frame per constraint\n"
     "      --summary FILE    summary JSON\n"
     "  -j, --threads N       worker threads (default: the number of cores); the output\n"
@@ -343,8 +380,10 @@ const cli_cmd cli_cmd_solve = {
     "  -q, --quiet           no progress line and no summary table on stderr\n"
     "      --strict          exit 5 when any solved frame did not converge (without it\n"
     "                        such frames are counted on stderr and the exit is 0)\n"
-    "      --to FILE         retarget onto this ASF (overrides the script's retarget: to;\n"
-    "                        without -c, a retarget with every default)\n"
+    "      --to FILE         retarget onto this ASF or BVH rig (overrides the script's\n"
+    "                        retarget: to; without -c, a retarget with every default)\n"
+    "      --map NAME        how bones match: names (default) or auto (by body part\n"
+    "                        and side; overrides the script's retarget: map name)\n"
     "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n"
     "      --report FILE     the HTML report of the run (see amcik report)\n"
     CLI_HELP_ALLOW_TRUNCATED,

@@ -9,11 +9,11 @@
  * shows the same numbers as `amcik report` on its output files.
  */
 #include "report_inputs.h"
+#include "amcik/anatomy.h"
+#include "amcik/bvh.h"
 
 #include <stdlib.h>
 #include <string.h>
-
-static const char *const default_feet[] = {"ltoes", "rtoes"};
 
 void cli_report_init(cli_report_data *d)
 {
@@ -59,8 +59,8 @@ static int threshold(const cli_cmd *cmd, const char *opt, const char *text, int 
     return 0;
 }
 
-/* The feet: --feet, else the script's retarget feet, else ltoes and rtoes
- * where the skeleton has them. */
+/* The feet: --feet, else the script's retarget feet, else the toes (or
+ * feet) the bones' names say (amcik_anatomy_feet: ltoes rtoes on CMU's). */
 static int pick_feet(const cli_cmd *cmd, const cli_report_args *a, cli_report_data *d)
 {
     const amcik_skeleton *sk = &d->sk;
@@ -80,9 +80,7 @@ static int pick_feet(const cli_cmd *cmd, const cli_report_args *a, cli_report_da
         d->n_feet = d->sc.retarget.n_feet;
         return 0;
     }
-    for (int i = 0; i < 2; i++)
-        if ((d->feet[d->n_feet] = amcik_skeleton_find_bone(sk, default_feet[i])) > 0)
-            d->n_feet++;
+    d->n_feet = amcik_anatomy_feet(sk, d->feet, sk->n_bones < 2 ? sk->n_bones : 2);
     return 0;
 }
 
@@ -116,8 +114,9 @@ int cli_report_load(const cli_cmd *cmd, const cli_report_args *a, cli_report_dat
     amcik_error err;
     amcik_error_clear(&err);
     cli_report_init(d);
-    if (!a->skel || !a->motion)
-        return cli_usage_error(cmd, "needs -s SKEL.asf and -m MOTION.amc");
+    if (!a->motion)
+        return cli_usage_error(cmd, "needs -m MOTION (an AMC motion with -s SKEL.asf, or a BVH "
+                                    "clip)");
     if (a->to && !a->compare)
         return cli_usage_error(cmd, "--to needs --compare RESULT.amc (the motion on that skeleton)");
     long channels = 0, sheet = 0;
@@ -130,7 +129,7 @@ int cli_report_load(const cli_cmd *cmd, const cli_report_args *a, cli_report_dat
         return rc;
     amcik_contact_params cp;
     amcik_contact_params_default(&cp);
-    rc = cli_load_skeleton(&d->sk, a->skel);
+    rc = cli_load_clip(&d->sk, &d->m, a->skel, a->motion, a->allow_truncated, NULL);
     if (!rc && a->script && amcik_script_load(&d->sc, a->script, &d->sk, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && d->sc.retarget.present)
@@ -139,15 +138,38 @@ int cli_report_load(const cli_cmd *cmd, const cli_report_args *a, cli_report_dat
         rc = contact_options(cmd, a, &cp);
     if (!rc)
         rc = pick_feet(cmd, a, d);
-    if (!rc)
-        rc = cli_load_motion(&d->m, &d->sk, a->motion, a->allow_truncated);
+    /* The result: a BVH clip on its own skeleton, or an AMC motion on --to's
+     * (an ASF, or a BVH rig's hierarchy), else on the source's. */
     const amcik_skeleton *res_sk = &d->sk;
-    if (!rc && a->to) {
-        rc = cli_load_skeleton(&d->res_sk, a->to);
-        res_sk = &d->res_sk;
+    char *text = NULL;
+    size_t len = 0;
+    if (!rc && a->compare && amcik_read_file(a->compare, &text, &len, &err) != AMCIK_OK)
+        rc = cli_report(&err);
+    int res_bvh = text && (amcik_text_is_bvh(text, len) ||
+                           amcik_format_of_path(a->compare) == AMCIK_FORMAT_BVH);
+    if (!rc && res_bvh && a->to) {
+        free(text);
+        return cli_usage_error(cmd, "--to: '%s' is a BVH clip, which carries its skeleton",
+                               a->compare);
     }
-    if (!rc && a->compare)
-        rc = cli_load_motion(&d->res, res_sk, a->compare, a->allow_truncated);
+    if (!rc && res_bvh) {
+        rc = cli_parse_clip(&d->res_sk, &d->res, NULL, text, len, a->compare, a->allow_truncated,
+                            NULL);
+        res_sk = &d->res_sk;
+    } else if (!rc && a->compare) {
+        amcik_motion rig;
+        if (a->to) {
+            rc = cli_load_rig(&d->res_sk, &rig, a->to, NULL);
+            amcik_motion_release(&rig);
+            res_sk = &d->res_sk;
+        }
+        if (!rc)
+            rc = cli_parse_motion(&d->res, res_sk, text, len, a->compare, a->allow_truncated);
+        else
+            free(text);
+    } else {
+        free(text);
+    }
     if (!rc && a->stats && amcik_stats_csv_load(&d->stats, a->stats, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && a->summary && amcik_json_load(&d->summary, a->summary, &err) != AMCIK_OK)
@@ -176,8 +198,8 @@ int cli_report_load(const cli_cmd *cmd, const cli_report_args *a, cli_report_dat
     in->max_channels = (int)channels;
     in->sheet_frames = (int)sheet;
     if (!cli_quiet && d->n_feet == 0)
-        fprintf(stderr, "amcik: note: the skeleton has no ltoes or rtoes: no feet pictures "
-                        "(name the feet with --feet)\n");
+        fprintf(stderr, "amcik: note: the skeleton has no toes or feet by any name amcik knows "
+                        "(ltoes, LeftToeBase, ...): no feet pictures (name the feet with --feet)\n");
     if (a->stats && !a->compare && !cli_quiet)
         fprintf(stderr, "amcik: note: --stats without --compare: the statistics are laid over "
                         "the motion itself\n");
@@ -213,7 +235,7 @@ typedef struct run_ctx {
 static int fill_amc(FILE *fp, const void *ctx, amcik_error *err)
 {
     const cli_solve_run *r = ((const run_ctx *)ctx)->run;
-    return amcik_amc_write(r->result, r->res_sk, fp, r->precision, err);
+    return amcik_clip_write(r->result, r->res_sk, fp, r->precision, err);
 }
 
 static int fill_csv(FILE *fp, const void *ctx, amcik_error *err)
@@ -241,9 +263,15 @@ int cli_solve_report(FILE *fp, amcik_outset *set, const cli_solve_run *run)
     char *text = NULL;
     size_t len = 0;
     int rc = to_memory(fill_amc, &ctx, &text, &len, &err);
-    /* amcik_amc_parse() owns text from here, whatever it returns. */
-    if (rc == AMCIK_OK)
+    /* The parser owns text from here, whatever it returns; a BVH result is
+     * read with the skeleton it carries, which is run->res_sk's again. */
+    const amcik_skeleton *res_sk = run->res_sk;
+    if (rc == AMCIK_OK && run->result->format == AMCIK_MOTION_BVH) {
+        rc = amcik_bvh_parse(&d.res_sk, &d.res, text, len, res_name, NULL, NULL, &err);
+        res_sk = &d.res_sk;
+    } else if (rc == AMCIK_OK) {
         rc = amcik_amc_parse(&d.res, run->res_sk, text, len, res_name, &err);
+    }
     if (rc == AMCIK_OK && (rc = to_memory(fill_csv, &ctx, &text, &len, &err)) == AMCIK_OK) {
         rc = amcik_stats_csv_parse(&d.stats, text, len, stats_name, &err);
         free(text);
@@ -263,9 +291,7 @@ int cli_solve_report(FILE *fp, amcik_outset *set, const cli_solve_run *run)
         n_feet = run->rt->n_feet;
         cp = run->rt->contact_params;
     } else if (rc == AMCIK_OK) {
-        for (int i = 0; i < 2; i++)
-            if ((d.feet[n_feet] = amcik_skeleton_find_bone(sk, default_feet[i])) > 0)
-                n_feet++;
+        n_feet = amcik_anatomy_feet(sk, d.feet, sk->n_bones < 2 ? sk->n_bones : 2);
     }
     amcik_report_input *in = &d.in;
     memset(in, 0, sizeof *in);
@@ -273,7 +299,7 @@ int cli_solve_report(FILE *fp, amcik_outset *set, const cli_solve_run *run)
     in->m = run->src;
     in->skeleton_path = run->skel;
     in->motion_path = run->motion;
-    in->res_sk = run->res_sk;
+    in->res_sk = res_sk;
     in->res = &d.res;
     in->result_skeleton_path = run->to ? run->to : run->skel;
     in->result_path = res_name;

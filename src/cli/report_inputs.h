@@ -31,14 +31,16 @@ typedef struct cli_report_args {
 
 /* The usage lines of those options. */
 #define CLI_REPORT_USAGE                                                                      \
-    "  -s, --skeleton FILE   the source ASF skeleton\n"                                       \
-    "  -m, --motion FILE     the source AMC motion ('-' for stdin)\n"                         \
-    "      --compare FILE    the result of a solve or retarget of the motion (AMC)\n" \
-    "      --to FILE         the result's ASF when it is on another skeleton\n"               \
+    "  -s, --skeleton FILE   the source ASF skeleton (AMC motions only)\n"                   \
+    "  -m, --motion FILE     the source AMC motion or BVH clip ('-' for stdin)\n"            \
+    "      --compare FILE    the result of a solve or retarget of it (AMC or BVH)\n"      \
+    "      --to FILE         an AMC result's skeleton when it is another (ASF, or the\n"  \
+    "                        BVH rig it was retargeted onto)\n"                          \
     "      --stats FILE      the statistics CSV of the solve (amcik solve --stats)\n"         \
     "      --summary FILE    the summary JSON of the solve (amcik solve --summary)\n"         \
     "  -c, --script FILE     the feet and contact thresholds of its retarget: section\n"    \
-    "      --feet LIST       foot point bones (default: ltoes,rtoes, those present)\n"        \
+    "      --feet LIST       foot point bones (default: the toes, else the feet, by\n"   \
+    "                        name: ltoes,rtoes on CMU's, LeftToeBase,... on BVH rigs)\n"  \
     "      --floor, --height, --speed, --min-frames\n"                                        \
     "                        contact thresholds, as amcik contacts (default auto)\n"          \
     "      --channels N|all  moved channels plotted, largest change first (default 8)\n"      \
