@@ -317,20 +317,23 @@ static int match_auto(const amcik_skeleton *src, const amcik_skeleton *dst, cons
         up[b] = p < 0 ? -1 : map[p] >= 0 ? p : up[p];
         if (b == 0 || map[b] < 0 || up[b] < 0)
             continue;
+        /* Conventions hang some parts elsewhere (CMU's thumb from the wrist,
+         * Mixamo's from the hand), which the transfer of world rotations
+         * takes in stride; an order turned round is a wrong match. */
         int a = up[b], da = map[a], db = map[b];
-        if (in[da] < in[db] && in[db] < out[da])
+        if (!(in[db] < in[da] && in[da] < out[db]))
             continue;
         int e = entry[b] >= 0 ? entry[b] : entry[a];
         if (e >= 0)
             rc = amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
-                            "retarget map sends '%s' to '%s' and '%s' to '%s', which does not "
-                            "hang below it in the target skeleton '%s'", src->bones[a].name,
+                            "retarget map sends '%s' to '%s' and '%s' to '%s', which is above "
+                            "it in the target skeleton '%s'", src->bones[a].name,
                             dst->bones[da].name, src->bones[b].name, dst->bones[db].name, path);
         else
             rc = amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
-                            "retarget map auto: '%s' goes to '%s' and '%s' to '%s', which does "
-                            "not hang below it in the target: the skeletons' bodies differ (map "
-                            "the bones under retarget: map)", src->bones[a].name,
+                            "retarget map auto: '%s' goes to '%s' and '%s' to '%s', which is "
+                            "above it in the target: the skeletons' bodies differ (map the bones "
+                            "under retarget: map)", src->bones[a].name,
                             dst->bones[da].name, src->bones[b].name, dst->bones[db].name);
     }
     free(in), free(out), free(up);
@@ -996,24 +999,24 @@ static int check_counterparts(const amcik_retargeting *rt, const amcik_script *s
     return AMCIK_OK;
 }
 
-/* Up to eight names of the bones with channels that mark selects, for a
- * warning: "a, b, c and 4 more". */
+/* Up to four names of the bones with channels that mark selects, end
+ * markers (HeadTop_End) left out, for a warning: "a, b, c, d and 4 more". */
 static int list_bones(const amcik_skeleton *sk, const unsigned char *mark, char *buf, size_t cap)
 {
     int n = 0;
     size_t len = 0;
     buf[0] = '\0';
     for (int b = 1; b < sk->n_bones; b++) {
-        if (!mark[b] || sk->bones[b].n_dof == 0)
+        if (!mark[b] || sk->bones[b].n_dof == 0 || amcik_anatomy_classify(sk->bones[b].name).end)
             continue;
-        if (n < 8 && len + 1 < cap) {
+        if (n < 4 && len + 1 < cap) {
             int w = snprintf(buf + len, cap - len, "%s'%s'", n ? ", " : "", sk->bones[b].name);
             len += w > 0 && (size_t)w < cap - len ? (size_t)w : 0;
         }
         n++;
     }
-    if (n > 8 && len + 1 < cap)
-        snprintf(buf + len, cap - len, " and %d more", n - 8);
+    if (n > 4 && len + 1 < cap)
+        snprintf(buf + len, cap - len, " and %d more", n - 4);
     return n;
 }
 
@@ -1035,24 +1038,23 @@ static int warn_unmatched(const amcik_retargeting *rt, const amcik_retarget_opti
         if (rt->bone_map[b] >= 0)
             md[rt->bone_map[b]] = 0;
     }
-    char names[640];
+    char names[200];
     amcik_error w;
     amcik_error_clear(&w);
     int n = list_bones(ss, ms, names, sizeof names);
     if (n > 0) {
         amcik_fail(&w, AMCIK_OK, rt->target_skeleton, 0, 0,
-                   "%d source bone%s with channels %s no counterpart in the target, its motion "
-                   "carried only through %s children's: %s", n, n == 1 ? "" : "s",
-                   n == 1 ? "has" : "have", n == 1 ? "its" : "their", names);
+                   "%d source bone%s with channels match%s nothing in the target (%s motion "
+                   "reaches it through %s children's): %s", n, n == 1 ? "" : "s",
+                   n == 1 ? "es" : "", n == 1 ? "its" : "their", n == 1 ? "its" : "their", names);
         o->warn(o->warn_ctx, &w);
     }
     n = list_bones(ds, md, names, sizeof names);
     if (n > 0) {
         amcik_fail(&w, AMCIK_OK, rt->target_skeleton, 0, 0,
-                   "%d target bone%s with channels %s no counterpart in the source and keep%s "
-                   "%s rest pose under %s parent%s: %s", n, n == 1 ? "" : "s",
-                   n == 1 ? "has" : "have", n == 1 ? "s" : "", n == 1 ? "its" : "their",
-                   n == 1 ? "its" : "their", n == 1 ? "" : "s", names);
+                   "%d target bone%s with channels match%s nothing in the source and keep%s "
+                   "%s rest pose: %s", n, n == 1 ? "" : "s", n == 1 ? "es" : "",
+                   n == 1 ? "s" : "", n == 1 ? "its" : "their", names);
         o->warn(o->warn_ctx, &w);
     }
     free(ms), free(md);

@@ -7,8 +7,9 @@
 # end of J's parent in the ASF hierarchy (the root's: its own end), and a
 # leaf's End Site at J's end.  FK.csv is in BVH coordinates ("bvh") or in
 # Blender's ("blender": a BVH that Blender exported), or both are in
-# Blender's Z-up coordinates ("zup": Blender reading its own export).  Blender's root bone is
-# the ASF's 'root' whatever its BVH name.  Frames match by position.  Prints
+# Blender's Z-up coordinates ("zup": Blender reading its own export, or an
+# armature built in Blender).  Blender's root bone is the ASF's 'root'
+# whatever its BVH name, unless the BVH has a root above it.  Frames match by position.  Prints
 # the worst distance in units of the skeleton's height (the largest vertical
 # extent of the joints over the clip) and fails above BOUND (default 1e-6).
 import csv
@@ -43,7 +44,10 @@ ymin, ymax = float('inf'), float('-inf')
 with open(blender_csv) as f:
     for r in csv.DictReader(f):
         fr = int(r['frame'])
-        bone = r['bone'] if r['parent'] else 'root'
+        # A bone without parent in Blender is the ASF's root, unless the BVH
+        # had a root of its own above it (Blender's exporter writes "__0"
+        # above several root bones).
+        bone = r['bone'] if r['parent'] or r['bone'] in parent else 'root'
         joint = fk[(fr, parent.get(bone, bone))] if bone != 'root' else fk[(fr, 'root')]
         checks = [((float(r['hx']), float(r['hy']), float(r['hz'])), joint, 'head')]
         if r['leaf'] == '1':

@@ -9,12 +9,18 @@
 # Blender's own BVH exporter to OUTDIR/NAME.export.bvh (in Blender's
 # coordinates: the importer applied the axis change to the data) and
 # imports that too, its positions in OUTDIR/NAME.export.blender.csv.
+# A job whose IN.bvh is "armature:" is an armature built in Blender itself
+# (armature.py): its positions come from Blender's pose, its BVH from
+# Blender's exporter, which is then imported like the others.
 # All clips go through one Blender process: its start-up is the slow part.
 import builtins
 import os
 import sys
 
 import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import armature  # noqa: E402
 
 # Blender 3.4.1's importer opens the file with mode 'rU', which Python 3.11
 # refuses; the 'U' (universal newlines) is the default anyway.
@@ -66,6 +72,12 @@ def import_and_write(path, csv_path, axis_up):
 
 for i in range(0, len(jobs), 2):
     path, name = jobs[i], jobs[i + 1]
+    if path == 'armature:':
+        exported = armature.build(outdir, name)
+        import_and_write(exported, os.path.join(outdir, name + '.export.blender.csv'), 'Z')
+        print('positions.py: %s: built in Blender, frames 1-%d, %d bones' % (
+            name, armature.FRAMES, len(armature.BONES)))
+        continue
     arm, first, last = import_and_write(path, os.path.join(outdir, name + '.blender.csv'), 'Y')
     bpy.ops.object.select_all(action='DESELECT')
     arm.select_set(True)
