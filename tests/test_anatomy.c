@@ -1,10 +1,14 @@
 /*
  * test_anatomy.c - body parts and sides from bone names across the naming
- * conventions (anatomy.h), the default feet, and left/right counterparts.
+ * conventions (anatomy.h), the default feet and follow effectors,
+ * left/right counterparts, and the matching of two skeletons by body part
+ * (CMU's against a Mixamo rig and a LAFAN1-style one, chains of other
+ * lengths, explicit entries kept).
  */
 #include "helpers.h"
 #include "amcik/anatomy.h"
 #include "amcik/asf.h"
+#include "amcik/bvh.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -141,6 +145,181 @@ static void test_counterpart_spellings(void **state)
     }
 }
 
+
+static void load_bvh(amcik_skeleton *sk, const char *name)
+{
+    amcik_motion m;
+    amcik_error err;
+    assert_int_equal(amcik_bvh_load(sk, &m, amcik_test_data(name), NULL, NULL, &err), AMCIK_OK);
+    amcik_motion_release(&m);
+}
+
+/* Every pair (source name, target name or NULL for none) holds in map, and
+ * no target bone is taken twice. */
+static void check_map(const amcik_skeleton *a, const amcik_skeleton *b, const int *map,
+                      const char *const (*pairs)[2], size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        int s = amcik_skeleton_find_bone(a, pairs[i][0]);
+        assert_true(s >= 0);
+        int want = pairs[i][1] ? amcik_skeleton_find_bone(b, pairs[i][1]) : -1;
+        if (map[s] != want)
+            fail_msg("'%s' goes to '%s', want '%s'", pairs[i][0],
+                     map[s] >= 0 ? b->bones[map[s]].name : "(none)",
+                     pairs[i][1] ? pairs[i][1] : "(none)");
+    }
+    for (int x = 0; x < a->n_bones; x++)
+        for (int y = x + 1; y < a->n_bones; y++)
+            if (map[x] >= 0 && map[x] == map[y])
+                fail_msg("'%s' and '%s' both go to '%s'", a->bones[x].name, a->bones[y].name,
+                         b->bones[map[x]].name);
+}
+
+static void test_follow_defaults(void **state)
+{
+    (void)state;
+    amcik_skeleton sk, mx;
+    amcik_error err;
+    assert_int_equal(amcik_asf_load(&sk, amcik_test_data("../../motions/sample.asf"), NULL, NULL, &err), AMCIK_OK);
+    load_bvh(&mx, "bvh/mixamo.bvh");
+    int f[4];
+    static const char *const cmu[] = {"lfoot", "rfoot", "lhand", "rhand"};
+    static const char *const mix[] = {"mixamorig:LeftFoot", "mixamorig:RightFoot",
+                                      "mixamorig:LeftHand", "mixamorig:RightHand"};
+    assert_int_equal(amcik_anatomy_follow(&sk, f, 4), 4);
+    for (int i = 0; i < 4; i++)
+        assert_string_equal(sk.bones[f[i]].name, cmu[i]);
+    assert_int_equal(amcik_anatomy_follow(&mx, f, 4), 4);
+    for (int i = 0; i < 4; i++)
+        assert_string_equal(mx.bones[f[i]].name, mix[i]);
+    /* The toes, not the Toe_End markers. */
+    assert_int_equal(amcik_anatomy_feet(&mx, f, 2), 2);
+    assert_string_equal(mx.bones[f[0]].name, "mixamorig:LeftToeBase");
+    assert_string_equal(mx.bones[f[1]].name, "mixamorig:RightToeBase");
+    amcik_skeleton_release(&mx);
+    amcik_skeleton_release(&sk);
+}
+
+static void test_match_cmu_mixamo(void **state)
+{
+    (void)state;
+    amcik_skeleton cmu, mx;
+    amcik_error err;
+    assert_int_equal(amcik_asf_load(&cmu, amcik_test_data("../../motions/sample.asf"), NULL, NULL, &err), AMCIK_OK);
+    load_bvh(&mx, "bvh/mixamo.bvh");
+    int *map = malloc((size_t)cmu.n_bones * sizeof *map);
+    for (int b = 0; b < cmu.n_bones; b++)
+        map[b] = -1;
+    assert_int_equal(amcik_anatomy_match(&cmu, &mx, map, &err), AMCIK_OK);
+    static const char *const pairs[][2] = {
+        {"root", "mixamorig:Hips"},
+        {"lhipjoint", NULL},                         {"rhipjoint", NULL},
+        {"lfemur", "mixamorig:LeftUpLeg"},           {"rtibia", "mixamorig:RightLeg"},
+        {"lfoot", "mixamorig:LeftFoot"},             {"rtoes", "mixamorig:RightToeBase"},
+        /* the torso: three against three, CMU's chest Mixamo's last spine bone */
+        {"lowerback", "mixamorig:Spine"},            {"upperback", "mixamorig:Spine1"},
+        {"thorax", "mixamorig:Spine2"},
+        /* the neck: two against one, the first takes it */
+        {"lowerneck", "mixamorig:Neck"},             {"upperneck", NULL},
+        {"head", "mixamorig:Head"},
+        {"lclavicle", "mixamorig:LeftShoulder"},     {"rhumerus", "mixamorig:RightArm"},
+        {"lradius", "mixamorig:LeftForeArm"},        {"lwrist", NULL},
+        {"rhand", "mixamorig:RightHand"},            {"lfingers", "mixamorig:LeftHandIndex1"},
+        {"rthumb", "mixamorig:RightHandThumb1"},
+    };
+    check_map(&cmu, &mx, map, pairs, sizeof pairs / sizeof pairs[0]);
+    free(map);
+    /* And back: the chains the other way, end markers left alone. */
+    map = malloc((size_t)mx.n_bones * sizeof *map);
+    for (int b = 0; b < mx.n_bones; b++)
+        map[b] = -1;
+    assert_int_equal(amcik_anatomy_match(&mx, &cmu, map, &err), AMCIK_OK);
+    static const char *const back[][2] = {
+        {"mixamorig:Hips", "root"},                  {"mixamorig:Spine2", "thorax"},
+        {"mixamorig:Neck", "lowerneck"},             {"mixamorig:HeadTop_End", NULL},
+        {"mixamorig:LeftToe_End", NULL},             {"mixamorig:LeftHandThumb1", "lthumb"},
+        {"mixamorig:LeftHandThumb2", NULL},          {"mixamorig:RightHandIndex1", "rfingers"},
+        {"mixamorig:RightHandIndex3", NULL},         {"mixamorig:LeftHand", "lhand"},
+    };
+    check_map(&mx, &cmu, map, back, sizeof back / sizeof back[0]);
+    free(map);
+    amcik_skeleton_release(&mx);
+    amcik_skeleton_release(&cmu);
+}
+
+static void test_match_lafan_mixamo(void **state)
+{
+    (void)state;
+    amcik_skeleton lf, mx;
+    amcik_error err;
+    load_bvh(&lf, "bvh/lafan.bvh");
+    load_bvh(&mx, "bvh/mixamo.bvh");
+    int map[64];
+    for (int b = 0; b < lf.n_bones; b++)
+        map[b] = -1;
+    assert_int_equal(amcik_anatomy_match(&lf, &mx, map, &err), AMCIK_OK);
+    static const char *const pairs[][2] = {
+        {"Hips", "mixamorig:Hips"},         {"LeftToe", "mixamorig:LeftToeBase"},
+        {"Spine", "mixamorig:Spine"},       {"Spine2", "mixamorig:Spine2"},
+        {"RightShoulder", "mixamorig:RightShoulder"}, {"LeftHand", "mixamorig:LeftHand"},
+    };
+    check_map(&lf, &mx, map, pairs, sizeof pairs / sizeof pairs[0]);
+    amcik_skeleton_release(&mx);
+    amcik_skeleton_release(&lf);
+}
+
+/* Chains of other lengths: the shorter spread over the longer, first to
+ * first and last to last; a chain of one takes the first; entries given
+ * beforehand are kept and their targets not taken again. */
+static void test_match_chains(void **state)
+{
+    (void)state;
+    /* spine chains of 2 and 4 bones, and a neck of 1 against one of 3 */
+    amcik_test_bone two[] = {{"lowerback", 0, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                             {"thorax", 1, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                             {"neck", 2, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                             {"head", 3, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"}};
+    amcik_test_bone four[] = {{"Spine", 0, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                              {"Spine1", 1, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                              {"Spine2", 2, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                              {"Chest", 3, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                              {"Neck", 4, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                              {"Neck1", 5, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                              {"Neck2", 6, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"},
+                              {"Head", 7, {0, 1, 0}, 1, {0, 0, 0}, NULL, "rx ry rz"}};
+    amcik_skeleton a, b;
+    amcik_error err;
+    amcik_test_build(&a, two, 4, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    amcik_test_build(&b, four, 8, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    int map[16] = {-1, -1, -1, -1, -1};
+    assert_int_equal(amcik_anatomy_match(&a, &b, map, &err), AMCIK_OK);
+    static const char *const pairs[][2] = {{"root", "root"},   {"lowerback", "Spine"},
+                                           {"thorax", "Chest"}, {"neck", "Neck"},
+                                           {"head", "Head"}};
+    check_map(&a, &b, map, pairs, 5);
+    /* Four against two: 0 -> 0, 3 -> 1, the middle ones none. */
+    int back[16];
+    for (int i = 0; i < 9; i++)
+        back[i] = -1;
+    assert_int_equal(amcik_anatomy_match(&b, &a, back, &err), AMCIK_OK);
+    static const char *const bp[][2] = {{"Spine", "lowerback"}, {"Spine1", NULL},
+                                        {"Spine2", NULL},       {"Chest", "thorax"},
+                                        {"Neck", "neck"},       {"Neck1", NULL}};
+    check_map(&b, &a, back, bp, 6);
+    /* An entry given beforehand stands, and its target is not taken twice. */
+    for (int i = 0; i < 5; i++)
+        map[i] = -1;
+    map[3] = amcik_skeleton_find_bone(&b, "Neck2");
+    assert_int_equal(amcik_anatomy_match(&a, &b, map, &err), AMCIK_OK);
+    static const char *const kept[][2] = {{"neck", "Neck2"}, {"head", "Head"},
+                                          {"lowerback", "Spine"}, {"thorax", "Chest"}};
+    check_map(&a, &b, map, kept, 4);
+    for (int i = 0; i < 5; i++)
+        assert_int_not_equal(map[i], amcik_skeleton_find_bone(&b, "Neck"));
+    amcik_skeleton_release(&b);
+    amcik_skeleton_release(&a);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -148,6 +327,10 @@ int main(void)
         cmocka_unit_test(test_bvh_names),
         cmocka_unit_test(test_skeleton),
         cmocka_unit_test(test_counterpart_spellings),
+        cmocka_unit_test(test_follow_defaults),
+        cmocka_unit_test(test_match_cmu_mixamo),
+        cmocka_unit_test(test_match_lafan_mixamo),
+        cmocka_unit_test(test_match_chains),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

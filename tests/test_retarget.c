@@ -3,7 +3,9 @@
  * biped (tests/data/retarget/biped.asf) walking a synthetic gait built by
  * analytic two-link IK, so that every planted foot position is known:
  *   - the hip height and root scale of the fixture, by hand;
- *   - skeleton matching: a map, and topologies that do not match;
+ *   - skeleton matching: a map, and topologies that do not match; by body
+ *     part (map: auto) onto a Mixamo rig, an order turned round by an
+ *     entry refused at the entry, a follow effector without counterpart;
  *   - the naive copy: channels by kind across dof orders and angle units;
  *   - retargeting onto the same skeleton changes nothing beyond the solver
  *     tolerance (planted feet, follow targets met from the start);
@@ -20,6 +22,7 @@
 #include "written.h"
 #include "amcik/amc.h"
 #include "amcik/asf.h"
+#include "amcik/bvh.h"
 #include "amcik/fk.h"
 #include "amcik/num.h"
 #include "amcik/retarget.h"
@@ -794,6 +797,81 @@ static void test_scale_refused(void **state)
     amcik_skeleton_release(&sk);
 }
 
+/* map: auto: the bones by body part onto a Mixamo rig of another
+ * topology; an explicit entry that turns the order round is refused at
+ * the entry; a default follow effector the target lacks is refused by
+ * name. */
+static void test_match_auto(void **state)
+{
+    (void)state;
+    amcik_skeleton a, mx;
+    amcik_motion mm;
+    amcik_error err;
+    load(&a, "../../motions/sample.asf");
+    assert_int_equal(amcik_bvh_load(&mx, &mm, amcik_test_data("bvh/mixamo.bvh"), NULL, NULL, &err),
+                     AMCIK_OK);
+    int map[64];
+    amcik_script sc;
+    const char *text = "version: 1\nretarget:\n  map: auto\n";
+    assert_int_equal(amcik_script_parse(&sc, text, strlen(text), "m.yaml", &a, &err), AMCIK_OK);
+    assert_int_equal(sc.retarget.map_mode, AMCIK_MAP_AUTO);
+    assert_int_equal(amcik_retarget_match(&a, &mx, &sc.retarget, "mixamo.bvh", map, &err), AMCIK_OK);
+    assert_int_equal(map[0], 0);
+    assert_int_equal(map[bone(&a, "lfemur")], bone(&mx, "mixamorig:LeftUpLeg"));
+    assert_int_equal(map[bone(&a, "thorax")], bone(&mx, "mixamorig:Spine2"));
+    assert_int_equal(map[bone(&a, "lhipjoint")], -1);
+    amcik_script_release(&sc);
+    /* By names the same pair is refused, with the way out. */
+    assert_int_equal(amcik_retarget_match(&a, &mx, NULL, "mixamo.bvh", map, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "source bone 'lhipjoint' is not in the target skeleton (map it "
+                                 "under retarget: map, or match the bones by body part with map: "
+                                 "auto)");
+    text = "version: 1\nretarget:\n  map: [auto, {lowerback: 'mixamorig:Spine2'}]\n";
+    assert_int_equal(amcik_script_parse(&sc, text, strlen(text), "m.yaml", &a, &err), AMCIK_OK);
+    assert_int_equal(amcik_retarget_match(&a, &mx, &sc.retarget, "mixamo.bvh", map, &err),
+                     AMCIK_E_DATA);
+    assert_string_equal(err.msg, "retarget map sends 'lowerback' to 'mixamorig:Spine2' and "
+                                 "'upperback' to 'mixamorig:Spine', which is above it in the "
+                                 "target skeleton 'mixamo.bvh'");
+    assert_string_equal(err.path, "m.yaml");
+    assert_int_equal(err.line, 3);
+    assert_int_equal(err.column, 27);
+    amcik_script_release(&sc);
+    /* Two names in one map, and a name amcik does not know. */
+    text = "version: 1\nretarget:\n  map: [auto, names]\n";
+    assert_int_equal(amcik_script_parse(&sc, text, strlen(text), "m.yaml", &a, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "'map' names two matchings (the first on line 3)");
+    text = "version: 1\nretarget:\n  map: mixamo\n";
+    assert_int_equal(amcik_script_parse(&sc, text, strlen(text), "m.yaml", &a, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "'map' must be auto, names or a mapping of source bone to target "
+                                 "bone, found 'mixamo'");
+    amcik_motion_release(&mm);
+    amcik_skeleton_release(&mx);
+    /* A target without a right hand: the default follow effector 'rhand' has none. */
+    amcik_skeleton b;
+    load(&b, "retarget/biped.asf");
+    amcik_skeleton_release(&a);
+    load(&a, "retarget/biped-noarm.asf");
+    amcik_motion m;
+    assert_int_equal(amcik_motion_create(&m, &b, 2, 1, 0, NULL, &err), AMCIK_OK);
+    text = "version: 1\nretarget:\n  map: auto\n";
+    assert_int_equal(amcik_script_parse(&sc, text, strlen(text), "m.yaml", &b, &err), AMCIK_OK);
+    amcik_retargeting rt;
+    amcik_retarget_options o;
+    amcik_retarget_options_default(&o);
+    o.target_skeleton = "noarm.asf";
+    assert_int_equal(amcik_retarget_prepare(&rt, &b, &m, &a, &sc, &o, &err), AMCIK_E_DATA);
+    assert_string_equal(err.msg, "follow effector 'rhand' (right hand) has no counterpart in the "
+                                 "target skeleton 'noarm.asf' (map it under retarget: map, or leave "
+                                 "it out of follow)");
+    assert_string_equal(err.path, "m.yaml");
+    assert_int_equal(err.line, 2);
+    amcik_script_release(&sc);
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&b);
+    amcik_skeleton_release(&a);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -802,7 +880,7 @@ int main(void)
         cmocka_unit_test(test_planted_foot),        cmocka_unit_test(test_short_legs),
         cmocka_unit_test(test_script_on_top),       cmocka_unit_test(test_threads_and_reports),
         cmocka_unit_test(test_progress),           cmocka_unit_test(test_scale_refused),
-        cmocka_unit_test(test_real_pairs),
+        cmocka_unit_test(test_real_pairs),         cmocka_unit_test(test_match_auto),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
