@@ -87,6 +87,7 @@ const cli_cmd cli_cmd_plot = {
     "Usage: amcik plot -s SKEL.asf -m MOTION.amc -o DIR [--format svg|png]\n"
     "                  [--scale N] [--compare OUT.amc [--to TARGET.asf]]\n"
     "                  [--stats STATS.csv] ...\n"
+    "       amcik plot -m CLIP.bvh -o DIR [--compare OUT.bvh] ...\n"
     "\n"
     "Writes one picture per file into DIR (made if missing), each only when its\n"
     "input is given, and prints the paths written:\n"

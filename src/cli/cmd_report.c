@@ -48,6 +48,7 @@ const cli_cmd cli_cmd_report = {
     "Usage: amcik report -s SKEL.asf -m MOTION.amc [-o REPORT.html]\n"
     "                    [--compare OUT.amc [--to TARGET.asf]] [--stats STATS.csv]\n"
     "                    [--summary SUMMARY.json] [--feet LIST] [-c SCRIPT.yaml] ...\n"
+    "       amcik report -m CLIP.bvh [--compare OUT.bvh] ...\n"
     "\n"
     "Writes one HTML file that opens from disk in any current browser and fetches\n"
     "nothing: a 3D stick-figure player of the clip (play, pause, scrub, speed,\n"
