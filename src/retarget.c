@@ -10,27 +10,40 @@
  * amcik_solve_run(); solve.c and ik.c do the solving.
  *
  * Decisions, step by step:
- *  - Matching: every source bone goes to the target bone of its name, or of
- *    the name retarget: map gives it; the root goes to the root.  The two
- *    trees must then be the same: same parents, no bone left over on either
- *    side.  Errors name the bones and the target file.
+ *  - Matching: every source bone goes to the target bone retarget: map
+ *    names for it, the root to the root, the others by the map's name.  By
+ *    names (the default) the target bone of its own name, and the two trees
+ *    must then be the same: same parents, no bone left over on either side.
+ *    By body part (map: auto, for rigs of other conventions: CMU against
+ *    Mixamo, LAFAN1, ...) amcik_anatomy_match() pairs the bones chain by
+ *    chain, so the trees may differ and a bone may have no counterpart;
+ *    only an order turned round (a counterpart above its ancestor's) is
+ *    refused, and the bones the retarget acts through (follow, feet, the
+ *    script's constraints) must have counterparts.  The bones with
+ *    channels that only one side has are warned about.  Errors name the
+ *    bones and the target file.
  *  - Root scale s: the number given, or (auto) hip_dst / hip_src with
  *    amcik_hip_height(): the rest-pose (all channels 0) height of the root
  *    above the lowest end of the feet bones.  Every source point p lands at
  *    s * p + offset, offset = position_dst - s * position_src (the :root
  *    position presets), exactly where the target's root goes when its
  *    translation channels are the source's times s.  The floor scales alike.
- *  - Naive copy: per target bone, per channel, the source bone's channel of
- *    the same kind (rx, ry, ...) whatever its place in the dof list, angles
- *    converted when the units differ, 0 for a kind the source lacks; the
- *    root's tx ty tz times s.  Values are copied as they are: the CMU
- *    subjects share their axis frames, and where two skeletons' `axis`
- *    differ the copy is what the issue calls naive.
- *  - Follow effectors (default lfoot rfoot lhand rhand): the end of the
- *    target bone is sent to s * p + offset, p the source bone's end, every
- *    frame - the source's position relative to its root, scaled, placed at
- *    the target's root.
- *  - Contacts: found on the source's feet points (contacts.h), thresholds
+ *  - Naive copy (transfer.h): per target bone, per channel, the source
+ *    bone's channel of the same kind (rx, ry, ...) whatever its place in
+ *    the dof list, angles converted when the units differ, 0 for a kind the
+ *    source lacks; the root's tx ty tz times s - where the two bones share
+ *    their axis frame, as the CMU subjects do.  Where they do not, and on
+ *    every bone when rotations are asked for (a BVH rig, map: auto: other
+ *    conventions, rotation orders, rest poses), each target bone gets its
+ *    source bone's world rotation, aligned by the shortest rotation between
+ *    their rest directions, written into its own channels.
+ *  - Follow effectors (default the feet and hands by their names,
+ *    amcik_anatomy_follow(): lfoot rfoot lhand rhand on CMU's): the end of
+ *    the target bone is sent to s * p + offset, p the source bone's end,
+ *    every frame - the source's position relative to its root, scaled,
+ *    placed at the target's root.
+ *  - Contacts: found on the source's feet points (contacts.h; default the
+ *    toes by their names, amcik_anatomy_feet()), thresholds
  *    from the script or auto with body = the source's hip height.  Each
  *    becomes a pin: the mean of the contact's scaled points (never below
  *    the floor), held for the whole contact and eased in before and out

@@ -2,10 +2,12 @@
  * clip.h - a clip, a skeleton with a motion, from whichever files hold it.
  *
  * Acclaim keeps a clip in two files (ASF skeleton, AMC motion), BVH in one.
- * amcik_clip_load() is the one call a command makes to get the same
- * amcik_skeleton and amcik_motion from either: a motion file named .bvh or
- * whose first word is HIERARCHY (so stdin works too) is BVH and carries its
- * skeleton; any other motion is AMC and needs its ASF.
+ * amcik_clip_load_with() is the one call a command makes to get the same
+ * amcik_skeleton and amcik_motion from either, with the same reading
+ * options (warnings, allow_truncated) for both: a motion file named .bvh
+ * or whose first word is HIERARCHY (so stdin works too) is BVH and carries
+ * its skeleton; any other motion is AMC and needs its ASF.
+ * amcik_clip_write() writes a motion back in the format it holds.
  */
 #ifndef AMCIK_CLIP_H
 #define AMCIK_CLIP_H
