@@ -100,11 +100,10 @@ int cli_load_skeleton(amcik_skeleton *sk, const char *path);
 #define CLI_HELP_ALLOW_TRUNCATED \
     "      --allow-truncated  a motion cut inside a frame: read its complete frames\n"
 
-/* Loads a motion (warnings through cli_warn; allow_truncated as the option);
- * on failure reports and returns the exit status.  cli_parse_motion()
- * parses text already read (it takes the text, as amcik_amc_parse()). */
-int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
-                    int allow_truncated);
+/* Parses an AMC motion already read against sk (it takes the text, as
+ * amcik_amc_parse(); warnings through cli_warn; allow_truncated as the
+ * option); on failure reports and returns the exit status.  A clip is
+ * loaded with cli_load_clip() below. */
 int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                      const char *path, int allow_truncated);
 

@@ -6,7 +6,9 @@
  * Whatever the bytes, the reader returns AMCIK_OK or AMCIK_E_DATA with a
  * line and column (never a crash, a leak or undefined behaviour: the
  * sanitizers see to that), and a clip that reads is written back byte for
- * byte and, derived from the model, reads again with the same frames.
+ * byte and, derived from the model, reads again with the same frames.  A
+ * clip refused as truncated reads with allow_truncated, and what is then
+ * written reads back, strictly, with the frames it kept.
  */
 #include "amcik/bvh.h"
 #include "amcik/fk.h"
@@ -37,6 +39,31 @@ static char *write_mem(const amcik_motion *m, const amcik_skeleton *sk, const am
     return buf;
 }
 
+/* The complete frames of a truncated clip, and the file written of them. */
+static void truncated(const uint8_t *data, size_t size)
+{
+    char *text = malloc(size + 1);
+    if (!text)
+        return;
+    memcpy(text, data, size);
+    text[size] = '\0';
+    amcik_skeleton sk, sk2;
+    amcik_motion m, m2;
+    amcik_error err;
+    amcik_amc_read_options o = {NULL, NULL, 1};
+    if (amcik_bvh_parse_with(&sk, &m, text, size, "cut.bvh", &o, &err) != AMCIK_OK)
+        abort();
+    size_t len;
+    char *out = write_mem(&m, &sk, NULL, &len);
+    if (!out || amcik_bvh_parse(&sk2, &m2, out, len, "kept.bvh", NULL, NULL, &err) != AMCIK_OK ||
+        m2.n_frames != m.n_frames)
+        abort();
+    amcik_motion_release(&m2);
+    amcik_skeleton_release(&sk2);
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     char *text = malloc(size + 1);
@@ -51,6 +78,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (rc != AMCIK_OK) {
         if (rc != AMCIK_E_DATA || err.line < 1 || err.column < 1)
             abort();
+        if (strncmp(err.msg, "file ends inside frame ", 23) == 0)
+            truncated(data, size);
         return 0;
     }
     size_t len;
