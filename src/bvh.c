@@ -767,6 +767,7 @@ int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
 {
     amcik_skeleton_init(sk);
     amcik_motion_init(m);
+    sk->length_unit_unknown = 1;
     m->text = text;
     m->text_len = len;
     m->format = AMCIK_MOTION_BVH;

@@ -25,6 +25,7 @@
  */
 #include "amcik/contacts.h"
 #include "amcik/fk.h"
+#include "amcik/retarget.h"
 #include "amcik/stats.h"
 
 #include <float.h>
@@ -49,6 +50,19 @@ void amcik_contact_params_from_script(amcik_contact_params *p, const amcik_retar
     p->height = r->height;
     p->speed = r->speed;
     p->min_frames = r->min_frames;
+}
+
+void amcik_contact_params_from_thresholds(amcik_contact_params *p,
+                                          const amcik_contact_thresholds *t)
+{
+    amcik_contact_params_default(p);
+    p->floor_auto = t->floor_auto;
+    p->height_auto = t->height_auto;
+    p->speed_auto = t->speed_auto;
+    p->floor = t->floor;
+    p->height = t->height;
+    p->speed = t->speed;
+    p->min_frames = t->min_frames;
 }
 
 void amcik_contacts_init(amcik_contacts *c)
@@ -329,4 +343,177 @@ int amcik_contacts_write_json(FILE *fp, const amcik_contacts *c, const amcik_ske
     }
     fputs(c->n_feet ? "\n]}\n" : "]}\n", fp);
     return check(fp, err);
+}
+
+/* ---- Contacts as frames ------------------------------------------------ */
+
+static int same_thresholds(const amcik_contact_thresholds *a, const amcik_contact_thresholds *b)
+{
+    return a->floor_auto == b->floor_auto && a->height_auto == b->height_auto &&
+           a->speed_auto == b->speed_auto && a->min_frames == b->min_frames &&
+           (a->floor_auto || a->floor == b->floor) && (a->height_auto || a->height == b->height) &&
+           (a->speed_auto || a->speed == b->speed);
+}
+
+static int same_point(const amcik_constraint *a, const amcik_constraint *b)
+{
+    return a->effector == b->effector &&
+           memcmp(a->effector_offset, b->effector_offset, sizeof a->effector_offset) == 0;
+}
+
+/* The contact search of the group of constraints whose thresholds are
+ * those of constraint lead: its distinct points as feet, their positions
+ * over m, the contacts, and every member's frames from them. */
+static int resolve_group(amcik_script *s, int lead, const amcik_skeleton *sk,
+                         const amcik_motion *m, const double *world, const int *point_of,
+                         int n_points, unsigned char *done, amcik_warn_fn warn, void *warn_ctx,
+                         amcik_error *err)
+{
+    int nc = s->n_constraints, n_feet = 0;
+    long nf = m->n_frames;
+    const amcik_contact_thresholds *t = &s->constraints[lead].contacts;
+    int *foot_point = malloc((size_t)nc * sizeof *foot_point);   /* foot -> world point */
+    int *foot_of = malloc((size_t)nc * sizeof *foot_of);         /* constraint -> foot */
+    int *bones = malloc((size_t)nc * sizeof *bones);
+    double *pos = malloc((size_t)(nf > 0 ? nf : 1) * (size_t)nc * 3 * sizeof *pos);
+    amcik_contacts cs;
+    amcik_contacts_init(&cs);
+    int rc = AMCIK_OK;
+    if (!foot_point || !foot_of || !bones || !pos) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    for (int i = lead; i < nc; i++) {
+        const amcik_constraint *con = &s->constraints[i];
+        foot_of[i] = -1;
+        if (done[i] || !con->frames_contacts || !same_thresholds(&con->contacts, t))
+            continue;
+        int foot = 0;
+        while (foot < n_feet && foot_point[foot] != point_of[i])
+            foot++;
+        if (foot == n_feet) {
+            foot_point[n_feet] = point_of[i];
+            bones[n_feet++] = con->effector;
+        }
+        foot_of[i] = foot;
+        done[i] = 1;
+    }
+    for (long f = 0; f < nf; f++)
+        for (int k = 0; k < n_feet; k++)
+            memcpy(pos + 3 * ((size_t)f * n_feet + k),
+                   world + 3 * ((size_t)f * n_points + foot_point[k]), 3 * sizeof *pos);
+    amcik_contact_params p;
+    amcik_contact_params_from_thresholds(&p, t);
+    p.body = amcik_hip_height(sk, bones, n_feet);
+    if ((rc = amcik_contacts_find(&cs, pos, nf, n_feet, &p, err)))
+        goto done;
+    for (int i = lead; i < nc && !rc; i++) {
+        amcik_constraint *con = &s->constraints[i];
+        if (foot_of[i] < 0)
+            continue;
+        amcik_frameset_release(&con->frames);
+        for (int k = 0; k < cs.n && !rc; k++)
+            if (cs.c[k].foot == foot_of[i])
+                rc = amcik_frameset_add(&con->frames, m->frame_number[cs.c[k].first],
+                                        m->frame_number[cs.c[k].last], con->line, con->column,
+                                        err);
+        if (!rc && con->frames.n == 0 && warn) {
+            amcik_error w;
+            amcik_fail(&w, AMCIK_OK, s->path, con->line, con->column,
+                       "constraint '%s': 'frames: contacts' finds no contact of '%s' in the "
+                       "motion, so the constraint is never active", con->name,
+                       sk->bones[con->effector].name);
+            warn(warn_ctx, &w);
+        }
+    }
+done:
+    amcik_contacts_release(&cs);
+    free(foot_point);
+    free(foot_of);
+    free(bones);
+    free(pos);
+    return rc;
+}
+
+int amcik_script_resolve_contacts(amcik_script *s, const amcik_skeleton *sk,
+                                  const amcik_motion *m, amcik_warn_fn warn, void *warn_ctx,
+                                  amcik_error *err)
+{
+    int nc = s->n_constraints, n_points = 0;
+    long nf = m->n_frames;
+    /* Every distinct effector point of a frames: contacts constraint,
+     * posed once per frame. */
+    int *point_of = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *point_of);
+    int *lead_of = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *lead_of);
+    unsigned char *done = calloc((size_t)(nc > 0 ? nc : 1), 1);
+    double *world = NULL;
+    amcik_pose pose = {0};
+    int rc = AMCIK_OK;
+    if (!point_of || !lead_of || !done) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    for (int i = 0; i < nc; i++) {
+        point_of[i] = -1;
+        if (!s->constraints[i].frames_contacts)
+            continue;
+        int j = 0;
+        while (j < i && !(s->constraints[j].frames_contacts &&
+                          same_point(&s->constraints[j], &s->constraints[i])))
+            j++;
+        point_of[i] = j < i ? point_of[j] : n_points++;
+        lead_of[point_of[i]] = i;
+    }
+    if (n_points == 0)
+        goto done;
+    world = malloc((size_t)(nf > 0 ? nf : 1) * (size_t)n_points * 3 * sizeof *world);
+    if (!world) {
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    if ((rc = amcik_pose_init(&pose, sk, err)))
+        goto done;
+    double scale = amcik_motion_angle_scale(m);
+    for (long f = 0; f < nf; f++) {
+        amcik_fk(sk, amcik_motion_frame(m, f), scale, &pose);
+        for (int q = 0; q < n_points; q++) {
+            const amcik_constraint *con = &s->constraints[lead_of[q]];
+            const double *G = pose.G + 9 * con->effector, *e = pose.end + 3 * con->effector;
+            const double *o = con->effector_offset;
+            double *w = world + 3 * ((size_t)f * n_points + q);
+            for (int d = 0; d < 3; d++)
+                w[d] = e[d] + (G[3 * d] * o[0] + G[3 * d + 1] * o[1] + G[3 * d + 2] * o[2]);
+        }
+    }
+    for (int i = 0; i < nc && !rc; i++)
+        if (s->constraints[i].frames_contacts && !done[i])
+            rc = resolve_group(s, i, sk, m, world, point_of, n_points, done, warn, warn_ctx, err);
+done:
+    if (!rc)
+        s->contacts_resolved = 1;
+    amcik_pose_release(&pose);
+    free(world);
+    free(point_of);
+    free(lead_of);
+    free(done);
+    return rc;
+}
+
+void amcik_contacts_write_frames(FILE *fp, const amcik_contacts *c, int foot,
+                                 const long *frame_number)
+{
+    int first = 1;
+    fputc('[', fp);
+    for (int k = 0; k < c->n; k++) {
+        const amcik_contact *ct = &c->c[k];
+        if (ct->foot != foot)
+            continue;
+        if (ct->first == ct->last)
+            fprintf(fp, "%s\"%ld\"", first ? "" : ", ", frame_number[ct->first]);
+        else
+            fprintf(fp, "%s\"%ld-%ld\"", first ? "" : ", ", frame_number[ct->first],
+                    frame_number[ct->last]);
+        first = 0;
+    }
+    fputc(']', fp);
 }

@@ -25,6 +25,9 @@
  * constraint on or off does not make the output jump; a range that starts at
  * the first frame of the motion (or ends at its last) is not eased there,
  * since nothing switches.
+ * A `frames: contacts` constraint needs its frames found in the motion
+ * first (amcik_script_resolve_contacts, contacts.h): each contact is then
+ * one range, pinned and blended on its own.
  */
 #include "amcik/solve.h"
 #include "amcik/fk.h"
@@ -241,6 +244,15 @@ int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
                           "plan of %d effectors over %ld frames has no room for %d constraints at %d",
                           ne, p->n_frames, nc, first);
     }
+    for (int i = 0; i < nc; i++)
+        if (sc->constraints[i].frames_contacts && !sc->contacts_resolved) {
+            amcik_plan_release(p);
+            return amcik_fail(err, AMCIK_E_ARG, sc->path, sc->constraints[i].line,
+                              sc->constraints[i].column,
+                              "constraint '%s': its 'frames: contacts' must be found in the "
+                              "motion first (amcik_script_resolve_contacts)",
+                              sc->constraints[i].name);
+        }
     const amcik_bone *root = &sk->bones[0];
     for (int d = 0; d < root->n_dof; d++) {
         int ch = root->dof[d];

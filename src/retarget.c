@@ -337,7 +337,7 @@ static void make_header(const amcik_retargeting *rt, const amcik_retarget_option
     buf[0] = '\0';
     put_raw(buf, cap, &len, "# retargeted by ");
     put_clean(buf, cap, &len, o->producer ? o->producer : "amcik");
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < 3 && rt->provenance != AMCIK_PROVENANCE_NONE; i++) {
         put_raw(buf, cap, &len, label[i]);
         put_clean(buf, cap, &len, name[i][0] ? name[i] : "(unnamed)");
     }
@@ -867,9 +867,9 @@ static int pick_bones(const amcik_skeleton *sk, int present, const int *given, i
     return 0;
 }
 
-static void copy_name(char *dst, size_t cap, const char *s)
+static void copy_name(char *dst, size_t cap, const char *path, amcik_provenance mode)
 {
-    snprintf(dst, cap, "%s", s ? s : "");
+    amcik_provenance_name(dst, cap, path, mode);
 }
 
 int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
@@ -889,9 +889,12 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     rt->src_sk = src_sk;
     rt->dst_sk = dst_sk;
     rt->blend = o->blend >= 0 ? o->blend : AMCIK_RETARGET_BLEND;
-    copy_name(rt->source_motion, sizeof rt->source_motion, o->source_motion);
-    copy_name(rt->source_skeleton, sizeof rt->source_skeleton, o->source_skeleton);
-    copy_name(rt->target_skeleton, sizeof rt->target_skeleton, o->target_skeleton);
+    rt->provenance = o->provenance;
+    copy_name(rt->source_motion, sizeof rt->source_motion, o->source_motion, o->provenance);
+    copy_name(rt->source_skeleton, sizeof rt->source_skeleton, o->source_skeleton,
+              o->provenance);
+    copy_name(rt->target_skeleton, sizeof rt->target_skeleton, o->target_skeleton,
+              o->provenance);
     long n = src->n_frames;
     double *fol_pos = NULL, *feet_pos = NULL;
     char *header = NULL;
@@ -1317,30 +1320,44 @@ static void json_put(FILE *fp, const char *text, double x, int digits)
     amcik_json_number(fp, x, digits);
 }
 
+/* A provenance name, or null when the files are not named. */
+static void json_name(FILE *fp, const amcik_retargeting *rt, const char *name)
+{
+    if (rt->provenance == AMCIK_PROVENANCE_NONE)
+        fputs("null", fp);
+    else
+        amcik_json_string(fp, name);
+}
+
+/* A length of the target (T) or the source (S) skeleton in the reported unit. */
+#define T(x) amcik_unit_from_file((x), rt->units, rt->dst_sk->length_unit)
+#define S(x) amcik_unit_from_file((x), rt->units, rt->src_sk->length_unit)
+
 static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_metrics *m)
 {
     const amcik_skeleton *ds = rt->dst_sk;
     const long *num = rt->naive.frame_number;
     fputs("\"retarget\": {\n    \"source_motion\": ", fp);
-    amcik_json_string(fp, rt->source_motion);
+    json_name(fp, rt, rt->source_motion);
     fputs(",\n    \"source_skeleton\": ", fp);
-    amcik_json_string(fp, rt->source_skeleton);
+    json_name(fp, rt, rt->source_skeleton);
     fputs(",\n    \"target_skeleton\": ", fp);
-    amcik_json_string(fp, rt->target_skeleton);
+    json_name(fp, rt, rt->target_skeleton);
+    fprintf(fp, ",\n    \"units\": \"%s\"", amcik_unit_name(rt->units));
     json_put(fp, ",\n    \"root_scale\": ", rt->root_scale, 10);
     fprintf(fp, ", \"root_scale_auto\": %s", rt->root_scale_auto ? "true" : "false");
-    json_put(fp, ", \"hip_height\": {\"source\": ", rt->hip_src, 10);
-    json_put(fp, ", \"target\": ", rt->hip_dst, 10);
+    json_put(fp, ", \"hip_height\": {\"source\": ", S(rt->hip_src), 10);
+    json_put(fp, ", \"target\": ", T(rt->hip_dst), 10);
     fprintf(fp, "},\n    \"blend_frames\": %d, \"min_frames\": %d, \"reach_tolerance\": %g,\n",
-            rt->blend, rt->contact_params.min_frames, AMCIK_RETARGET_REACH_TOL);
+            rt->blend, rt->contact_params.min_frames, T(AMCIK_RETARGET_REACH_TOL));
     fprintf(fp, "    \"frames_pass2\": %ld", rt->frames_pass2);
-    json_put(fp, ", \"lift_max\": ", rt->lift_max, 6);
-    json_put(fp, ", \"root_shift_max\": ", rt->root_shift_max, 6);
-    json_put(fp, ",\n    \"skate\": {\"naive\": ", m->skate_total_naive, 6);
-    json_put(fp, ", \"result\": ", m->skate_total_result, 6);
+    json_put(fp, ", \"lift_max\": ", T(rt->lift_max), 6);
+    json_put(fp, ", \"root_shift_max\": ", T(rt->root_shift_max), 6);
+    json_put(fp, ",\n    \"skate\": {\"naive\": ", T(m->skate_total_naive), 6);
+    json_put(fp, ", \"result\": ", T(m->skate_total_result), 6);
     json_put(fp, ", \"cut\": ", m->skate_cut, 6);
-    json_put(fp, "},\n    \"penetration\": {\"naive\": ", m->penetration_max_naive, 6);
-    json_put(fp, ", \"result\": ", m->penetration_max_result, 6);
+    json_put(fp, "},\n    \"penetration\": {\"naive\": ", T(m->penetration_max_naive), 6);
+    json_put(fp, ", \"result\": ", T(m->penetration_max_result), 6);
     json_put(fp, "},\n    \"within_tolerance_min\": ", m->within_min, 6);
     json_put(fp, ",\n    \"max_extra_jump_deg\": ", m->max_extra_jump_deg, 6);
     fputs(",\n    \"feet\": [", fp);
@@ -1352,15 +1369,15 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         fputs(j ? ",\n      {\"foot\": " : "\n      {\"foot\": ", fp);
         amcik_json_string(fp, ds->bones[rt->feet_dst[j]].name);
         fprintf(fp, ", \"contacts\": %ld, \"contact_frames\": %ld", count, ft->frames);
-        json_put(fp, ", \"source_floor\": ", ft->floor, 10);
-        json_put(fp, ", \"height\": ", ft->height, 10);
-        json_put(fp, ", \"speed\": ", ft->speed, 10);
-        json_put(fp, ", \"floor\": ", rt->floor[j], 10);
-        json_put(fp, ",\n       \"skate_naive\": ", m->skate_naive[j], 6);
-        json_put(fp, ", \"skate_result\": ", m->skate_result[j], 6);
+        json_put(fp, ", \"source_floor\": ", S(ft->floor), 10);
+        json_put(fp, ", \"height\": ", S(ft->height), 10);
+        json_put(fp, ", \"speed\": ", S(ft->speed), 10);
+        json_put(fp, ", \"floor\": ", T(rt->floor[j]), 10);
+        json_put(fp, ",\n       \"skate_naive\": ", T(m->skate_naive[j]), 6);
+        json_put(fp, ", \"skate_result\": ", T(m->skate_result[j]), 6);
         json_put(fp, ", \"skate_cut\": ", cut(m->skate_naive[j], m->skate_result[j]), 6);
-        json_put(fp, ", \"penetration_naive\": ", m->penetration_naive[j], 6);
-        json_put(fp, ", \"penetration_result\": ", m->penetration_result[j], 6);
+        json_put(fp, ", \"penetration_naive\": ", T(m->penetration_naive[j]), 6);
+        json_put(fp, ", \"penetration_result\": ", T(m->penetration_result[j]), 6);
         fputc('}', fp);
     }
     fputs(rt->n_feet ? "\n    ],\n" : "],\n", fp);
@@ -1371,20 +1388,22 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         amcik_json_string(fp, rt->plan.eff[rt->eff_follow + e].name);
         fprintf(fp, ", \"frames\": %ld, \"within_tolerance\": %ld", a->frames, a->within);
         json_put(fp, ", \"fraction\": ", a->frames ? (double)a->within / (double)a->frames : 1.0, 6);
-        json_put(fp, ", \"error_max\": ", a->error_max, 6);
+        json_put(fp, ", \"error_max\": ", T(a->error_max), 6);
         fputc('}', fp);
     }
     fputs(m->n_reach ? "\n    ],\n" : "],\n", fp);
     fputs("    \"contacts\": [", fp);
     for (int k = 0; k < rt->contacts.n; k++) {
         const amcik_contact *c = &rt->contacts.c[k];
+        const double *pin = rt->pins + 3 * k;
+        const double p[3] = {T(pin[0]), T(pin[1]), T(pin[2])};
         fputs(k ? ",\n      {\"foot\": " : "\n      {\"foot\": ", fp);
         amcik_json_string(fp, ds->bones[rt->feet_dst[c->foot]].name);
         fprintf(fp, ", \"first\": %ld, \"last\": %ld, \"frames\": %ld, \"pin\": ",
                 num[c->first], num[c->last], c->last - c->first + 1);
-        json_vec(fp, rt->pins + 3 * k);
-        json_put(fp, ", \"skate_naive\": ", m->contact_skate_naive[k], 6);
-        json_put(fp, ", \"skate_result\": ", m->contact_skate_result[k], 6);
+        json_vec(fp, p);
+        json_put(fp, ", \"skate_naive\": ", T(m->contact_skate_naive[k]), 6);
+        json_put(fp, ", \"skate_result\": ", T(m->contact_skate_result[k]), 6);
         fputc('}', fp);
     }
     fputs(rt->contacts.n ? "\n    ]\n  }" : "]\n  }", fp);
@@ -1416,8 +1435,8 @@ int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
     for (int k = 0; k < rt->contacts.n; k++) {
         const amcik_contact *c = &rt->contacts.c[k];
         const double *pin = rt->pins + 3 * k;
-        const double v[5] = {pin[0], pin[1], pin[2], m->contact_skate_naive[k],
-                             m->contact_skate_result[k]};
+        const double v[5] = {T(pin[0]), T(pin[1]), T(pin[2]), T(m->contact_skate_naive[k]),
+                             T(m->contact_skate_result[k])};
         amcik_csv_field(fp, rt->dst_sk->bones[rt->feet_dst[c->foot]].name);
         fprintf(fp, ",%ld,%ld,%ld", num[c->first], num[c->last], c->last - c->first + 1);
         for (int i = 0; i < 5; i++) {
@@ -1430,3 +1449,6 @@ int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
         return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "error writing the contacts");
     return AMCIK_OK;
 }
+
+#undef T
+#undef S

@@ -63,9 +63,11 @@
  *   because constraints use the frames and root settings.
  */
 #include "amcik/script.h"
+#include "amcik/anatomy.h"
 #include "amcik/io.h"
 #include "amcik/solve.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -101,6 +103,7 @@ typedef struct ctx {
     const amcik_skeleton *sk;
     amcik_script *s;
     amcik_error *err;
+    amcik_unit unit;         /* of lengths written without one: the units: key */
     char found[80];          /* describe()'s buffer: one description per message */
 } ctx;
 
@@ -417,7 +420,7 @@ static const char *describe(ctx *c, const node *n)
     return c->found;
 }
 
-enum { NUM_OK, NUM_BAD, NUM_NONFINITE };
+enum { NUM_OK, NUM_BAD, NUM_NONFINITE, NUM_UNIT };
 
 static int nonfinite_word(const char *t)
 {
@@ -430,26 +433,68 @@ static int nonfinite_word(const char *t)
     return 0;
 }
 
-static int scalar_number(const node *n, double *out)
+/* The n bytes at t as a whole finite decimal number. */
+static int decimal(const char *t, size_t n, double *out)
 {
-    if (n->kind != NODE_SCALAR || !n->plain)
-        return NUM_BAD;
-    const char *t = n->text;
-    if (nonfinite_word(t))
-        return NUM_NONFINITE;
+    char buf[128];
     /* strtod alone would take hex, "inf" and leading spaces. */
-    if (!*t || strspn(t, "0123456789+-.eE") != strlen(t))
+    if (n == 0 || n >= sizeof buf || strspn(t, "0123456789+-.eE") < n)
         return NUM_BAD;
+    memcpy(buf, t, n);
+    buf[n] = '\0';
     char *end;
     errno = 0;
-    double v = strtod(t, &end);
-    if (end == t || *end)
+    double v = strtod(buf, &end);
+    if (end == buf || *end)
         return NUM_BAD;
     /* Overflow is refused; underflow to (nearly) zero is a fair reading. */
     if (!isfinite(v) || (errno == ERANGE && fabs(v) > 1.0))
         return NUM_NONFINITE;
     *out = v;
     return NUM_OK;
+}
+
+/* A plain scalar "NUM" or, for a length, "NUM UNIT" / "NUMUNIT" (a YAML
+ * plain scalar keeps the space: `[0, 10 cm, 0]`).  NUM_UNIT: the number
+ * carries a word of letters after it, at text + *unit_off, *unit_len
+ * bytes; the caller decides whether it names a unit. */
+static int scalar_value(const node *n, double *out, size_t *unit_off, size_t *unit_len)
+{
+    if (n->kind != NODE_SCALAR || !n->plain)
+        return NUM_BAD;
+    const char *t = n->text;
+    if (nonfinite_word(t))
+        return NUM_NONFINITE;
+    size_t len = strlen(t), num = strspn(t, "0123456789+-.eE");
+    if (num == len)
+        return decimal(t, len, out);
+    /* The unit is a word of letters after the number, spaces between
+     * allowed; a number that ends in an exponent's e ("1e", "5em") is no
+     * number at all. */
+    size_t end = num;
+    if (end > 0 && (t[end - 1] == 'e' || t[end - 1] == 'E'))
+        return NUM_BAD;
+    size_t u = end;
+    while (u < len && (t[u] == ' ' || t[u] == '\t'))
+        u++;
+    size_t w = u;
+    while (w < len && isalpha((unsigned char)t[w]))
+        w++;
+    if (w == u || w != len)
+        return NUM_BAD;
+    int st = decimal(t, end, out);
+    if (st != NUM_OK)
+        return st;
+    *unit_off = u;
+    *unit_len = w - u;
+    return NUM_UNIT;
+}
+
+static int scalar_number(const node *n, double *out)
+{
+    size_t off, len;
+    int st = scalar_value(n, out, &off, &len);
+    return st == NUM_UNIT ? NUM_BAD : st;
 }
 
 enum bound { ANY, NONNEG, POSITIVE };
@@ -463,12 +508,25 @@ static int check_bound(ctx *c, const node *k, const node *v, enum bound b, doubl
     return AMCIK_OK;
 }
 
+/* A number for key k that is not a length carries a unit: say so. */
+static int unit_on_number(ctx *c, const node *k, const node *v)
+{
+    double x;
+    size_t off, len;
+    if (scalar_value(v, &x, &off, &len) != NUM_UNIT)
+        return AMCIK_OK;
+    return fail(c, v, "'%s' is not a length and takes no unit, found %s", k->text,
+                describe(c, v));
+}
+
 static int get_number(ctx *c, const node *k, const node *v, enum bound b, double *out)
 {
     double x = 0;
     int st = scalar_number(v, &x);
-    if (st == NUM_BAD)
-        return fail(c, v, "'%s' must be a number, found %s", k->text, describe(c, v));
+    if (st == NUM_BAD) {
+        int rc = unit_on_number(c, k, v);
+        return rc ? rc : fail(c, v, "'%s' must be a number, found %s", k->text, describe(c, v));
+    }
     if (st == NUM_NONFINITE)
         return fail(c, v, "'%s' must be a finite number, found %s", k->text, describe(c, v));
     int rc = check_bound(c, k, v, b, x);
@@ -477,27 +535,97 @@ static int get_number(ctx *c, const node *k, const node *v, enum bound b, double
     return rc;
 }
 
-/* auto, or a number within bound b: *is_auto and *out are set accordingly. */
-static int get_auto_number(ctx *c, const node *k, const node *v, enum bound b, int *is_auto,
-                           double *out)
+/* The unit named at the n bytes of v's text from off, or an error there. */
+static int find_unit(ctx *c, const node *v, size_t off, size_t n, amcik_unit *u)
+{
+    if (amcik_unit_find(v->text + off, n, u) && *u != AMCIK_UNIT_FILE)
+        return AMCIK_OK;
+    node at = *v;
+    at.column += (long)off;
+    char word[40];
+    snprintf(word, sizeof word, "%.*s", n > 32 ? 32 : (int)n, v->text + off);
+    /* "file" is the script's default, not a unit to write after a number. */
+    const char *near = amcik_nearest_of(word, amcik_unit_names + 1, AMCIK_UNIT_COUNT - 1);
+    if (near)
+        return fail(c, &at, "unknown unit '%s' (did you mean '%s'?): a length takes m, cm, mm or "
+                            "in", word, near);
+    return fail(c, &at, "unknown unit '%s': a length takes m, cm, mm or in", word);
+}
+
+/* x in unit u at v, in file units. */
+static int to_file_units(ctx *c, const node *k, const node *v, long col, double x, amcik_unit u,
+                         double *out)
+{
+    node at = *v;
+    at.column += col;
+    if (u != AMCIK_UNIT_FILE && c->sk->length_unit_unknown)
+        return fail(c, &at, "'%s' in %s needs the skeleton's length unit, which a BVH file "
+                            "does not give (write lengths in the file's units)", k->text,
+                    amcik_unit_name(u));
+    double y = amcik_unit_to_file(x, u, c->sk->length_unit);
+    if (!isfinite(y))
+        return fail(c, v, "'%s' must be a finite length, found %s (past 1.8e308 in the "
+                          "skeleton's units)", k->text, describe(c, v));
+    *out = y;
+    return AMCIK_OK;
+}
+
+/* A length: a number in the script's units, or with its own unit
+ * ("10 cm"), converted to file units.  The bound applies to the value as
+ * written (the conversion keeps its sign). */
+static int get_length(ctx *c, const node *k, const node *v, enum bound b, double *out)
+{
+    double x = 0;
+    size_t off = 0, len = 0;
+    amcik_unit u = c->unit;
+    int st = scalar_value(v, &x, &off, &len);
+    if (st == NUM_BAD)
+        return fail(c, v, "'%s' must be a number, found %s", k->text, describe(c, v));
+    if (st == NUM_NONFINITE)
+        return fail(c, v, "'%s' must be a finite number, found %s", k->text, describe(c, v));
+    int rc = st == NUM_UNIT ? find_unit(c, v, off, len, &u) : AMCIK_OK;
+    if (!rc)
+        rc = check_bound(c, k, v, b, x);
+    return rc ? rc : to_file_units(c, k, v, st == NUM_UNIT ? (long)off : 0, x, u, out);
+}
+
+/* auto, or a number within bound b: *is_auto and *out are set
+ * accordingly.  length: the number is a length (get_length). */
+static int get_auto_value(ctx *c, const node *k, const node *v, enum bound b, int length,
+                          int *is_auto, double *out)
 {
     double x = 0;
     if (v->kind == NODE_SCALAR && strcmp(v->text, "auto") == 0) {
         *is_auto = 1;
         return AMCIK_OK;
     }
-    int st = scalar_number(v, &x);
+    size_t off, len;
+    int st = scalar_value(v, &x, &off, &len);
+    if (st == NUM_UNIT && !length)
+        return unit_on_number(c, k, v);
     if (st == NUM_BAD)
         return fail(c, v, "'%s' must be auto or a number, found %s", k->text, describe(c, v));
     if (st == NUM_NONFINITE)
         return fail(c, v, "'%s' must be auto or a finite number, found %s", k->text,
                     describe(c, v));
-    int rc = check_bound(c, k, v, b, x);
+    int rc = length ? get_length(c, k, v, b, &x) : check_bound(c, k, v, b, x);
     if (!rc) {
         *is_auto = 0;
         *out = x;
     }
     return rc;
+}
+
+static int get_auto_number(ctx *c, const node *k, const node *v, enum bound b, int *is_auto,
+                           double *out)
+{
+    return get_auto_value(c, k, v, b, 0, is_auto, out);
+}
+
+static int get_auto_length(ctx *c, const node *k, const node *v, enum bound b, int *is_auto,
+                           double *out)
+{
+    return get_auto_value(c, k, v, b, 1, is_auto, out);
 }
 
 static int get_long(ctx *c, const node *k, const node *v, long min, long max, long *out)
@@ -567,6 +695,7 @@ static int get_enum(ctx *c, const node *k, const node *v, const char *const *nam
     return fail(c, v, "'%s' must be one of %s, found %s", k->text, list, describe(c, v));
 }
 
+/* A VEC3 of lengths (point, position, offset, a key's position). */
 static int get_vec3(ctx *c, const node *k, const node *v, double out[3])
 {
     double x[3];
@@ -574,13 +703,17 @@ static int get_vec3(ctx *c, const node *k, const node *v, double out[3])
         return fail(c, v, "'%s' must be a list of 3 numbers, found %s", k->text, describe(c, v));
     for (int i = 0; i < 3; i++) {
         const node *e = &v->kids[i];
-        int st = scalar_number(e, &x[i]);
+        size_t off, len;
+        int st = scalar_value(e, &x[i], &off, &len);
         if (st == NUM_BAD)
             return fail(c, e, "'%s' must be a list of 3 numbers, found %s", k->text,
                         describe(c, e));
         if (st == NUM_NONFINITE)
             return fail(c, e, "'%s' must be a list of 3 finite numbers, found %s", k->text,
                         describe(c, e));
+        int rc = get_length(c, k, e, ANY, &x[i]);
+        if (rc)
+            return rc;
     }
     memcpy(out, x, sizeof x);
     return AMCIK_OK;
@@ -648,17 +781,40 @@ static int get_bone_list(ctx *c, const node *k, const node *v, int **out, int *n
     return AMCIK_OK;
 }
 
-static int frames_item(ctx *c, const node *v, amcik_frameset *fs)
+/* A word where frame numbers were expected: a typo of all or contacts is
+ * said as one; anything else is left to the frame parser's message. */
+static int frames_word(ctx *c, const node *k, const node *v)
 {
-    return amcik_frameset_parse(fs, v->text, c->path, v->line, v->column + v->quoted, c->err);
+    static const char *const words[] = {"all", "contacts"};
+    const char *t = v->text;
+    if (!*t || strspn(t, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ") != strlen(t))
+        return AMCIK_OK;
+    const char *near = amcik_nearest_of(t, words, 2);
+    if (!near || strcmp(near, t) == 0)
+        return AMCIK_OK;
+    return fail(c, v, "'%s' must be all, contacts, or frame numbers and ranges like '10-20', "
+                      "found %s (did you mean '%s'?)", k->text, describe(c, v), near);
 }
 
-/* Replaces *fs by the selection v. */
-static int get_frames(ctx *c, const node *k, const node *v, amcik_frameset *fs)
+static int frames_item(ctx *c, const node *k, const node *v, amcik_frameset *fs)
+{
+    int rc = frames_word(c, k, v);
+    return rc ? rc : amcik_frameset_parse(fs, v->text, c->path, v->line, v->column + v->quoted,
+                                          c->err);
+}
+
+/* Replaces *fs by the selection v; *contacts is set when v is the word
+ * contacts (the frames then come from amcik_script_resolve_contacts()). */
+static int get_frames(ctx *c, const node *k, const node *v, amcik_frameset *fs, int *contacts)
 {
     amcik_frameset_release(fs);
+    *contacts = 0;
+    if (v->kind == NODE_SCALAR && strcmp(v->text, "contacts") == 0) {
+        *contacts = 1;
+        return AMCIK_OK;
+    }
     if (v->kind == NODE_SCALAR)
-        return frames_item(c, v, fs);
+        return frames_item(c, k, v, fs);
     if (v->kind != NODE_LIST)
         return fail(c, v, "'%s' must be all, frame numbers or ranges like '10-20', found %s",
                     k->text, describe(c, v));
@@ -666,10 +822,15 @@ static int get_frames(ctx *c, const node *k, const node *v, amcik_frameset *fs)
         return fail(c, v, "'%s' is an empty list (write all, or frame numbers)", k->text);
     for (int i = 0; i < v->n; i++) {
         const node *e = &v->kids[i];
-        int rc = e->kind == NODE_SCALAR ? frames_item(c, e, fs)
-                                        : fail(c, e, "'%s' items must be frame numbers or "
-                                                     "ranges like '10-20', found %s",
-                                               k->text, describe(c, e));
+        int rc;
+        if (e->kind == NODE_SCALAR && strcmp(e->text, "contacts") == 0)
+            rc = fail(c, e, "'contacts' cannot be combined with frame numbers (write "
+                            "'%s: contacts' alone)", k->text);
+        else if (e->kind == NODE_SCALAR)
+            rc = frames_item(c, k, e, fs);
+        else
+            rc = fail(c, e, "'%s' items must be frame numbers or ranges like '10-20', found %s",
+                      k->text, describe(c, e));
         if (rc)
             return rc;
     }
@@ -760,7 +921,7 @@ static int solver_method(ctx *c, const node *k, const node *v, void *obj)
 
 static int solver_tolerance(ctx *c, const node *k, const node *v, void *obj)
 {
-    return get_number(c, k, v, POSITIVE, &((amcik_solver_opts *)obj)->tolerance);
+    return get_length(c, k, v, POSITIVE, &((amcik_solver_opts *)obj)->tolerance);
 }
 
 static int solver_max_iterations(ctx *c, const node *k, const node *v, void *obj)
@@ -833,6 +994,37 @@ static int root_rotate(ctx *c, const node *k, const node *v, void *obj)
 
 static const key_def root_keys[] = {{"translate", root_translate}, {"rotate", root_rotate}};
 
+/* ---- contacts: ------------------------------------------------------- */
+
+/* The thresholds of a contacts: mapping, wherever it stands. */
+static int contacts_floor(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_contact_thresholds *t = obj;
+    return get_auto_length(c, k, v, ANY, &t->floor_auto, &t->floor);
+}
+
+static int contacts_height(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_contact_thresholds *t = obj;
+    return get_auto_length(c, k, v, POSITIVE, &t->height_auto, &t->height);
+}
+
+static int contacts_speed(ctx *c, const node *k, const node *v, void *obj)
+{
+    amcik_contact_thresholds *t = obj;
+    return get_auto_length(c, k, v, POSITIVE, &t->speed_auto, &t->speed);
+}
+
+static int contacts_min_frames(ctx *c, const node *k, const node *v, void *obj)
+{
+    return get_int(c, k, v, 1, &((amcik_contact_thresholds *)obj)->min_frames);
+}
+
+static const key_def contacts_keys[] = {
+    {"floor", contacts_floor}, {"height", contacts_height}, {"speed", contacts_speed},
+    {"min_frames", contacts_min_frames},
+};
+
 /* ---- constraints: ----------------------------------------------------- */
 
 /* What a constraint's keys leave for the checks after its walk. */
@@ -841,6 +1033,7 @@ typedef struct cstate {
     const node *chain_key, *chain;   /* resolved once the effector is known */
     const node *target;              /* the key that chose the target kind */
     const node *interp;              /* the interpolation key */
+    const node *contacts;            /* the contacts key */
     int has_effector, has_frames;
 } cstate;
 
@@ -879,7 +1072,7 @@ static int con_frames(ctx *c, const node *k, const node *v, void *obj)
 {
     cstate *st = obj;
     st->has_frames = 1;
-    return get_frames(c, k, v, &st->con->frames);
+    return get_frames(c, k, v, &st->con->frames, &st->con->frames_contacts);
 }
 
 static int con_pin(ctx *c, const node *k, const node *v, void *obj)
@@ -908,7 +1101,7 @@ static int con_above(ctx *c, const node *k, const node *v, void *obj)
 {
     cstate *st = obj;
     int rc = set_target(c, st, k, AMCIK_TARGET_ABOVE);
-    return rc ? rc : get_number(c, k, v, ANY, &st->con->above);
+    return rc ? rc : get_length(c, k, v, ANY, &st->con->above);
 }
 
 /* One {frame, position} key. */
@@ -997,16 +1190,96 @@ static int con_weight(ctx *c, const node *k, const node *v, void *obj)
     return get_number(c, k, v, POSITIVE, &((cstate *)obj)->con->weight);
 }
 
+static int con_contacts(ctx *c, const node *k, const node *v, void *obj)
+{
+    cstate *st = obj;
+    st->contacts = k;
+    return walk_section(c, k, v, contacts_keys, N_KEYS(contacts_keys), &st->con->contacts);
+}
+
 static const key_def constraint_keys[] = {
     {"name", key_done},        {"effector", con_effector}, {"chain", con_chain},
     {"point", con_point},      {"frames", con_frames},     {"pin", con_pin},
     {"position", con_position}, {"offset", con_offset},    {"keys", con_keys},
     {"above", con_above},      {"interpolation", con_interpolation},
     {"orientation", con_orientation}, {"blend", con_blend}, {"weight", con_weight},
+    {"contacts", con_contacts},
 };
 
+/* The chain shortcuts (amcik-script(5), CHAIN RULES): the part each
+ * starts at, nearest the root on the effector's path, and the part it
+ * falls back on when the skeleton has none. */
+static const struct {
+    char name[8];            /* inline, for amcik_nearest_name */
+    amcik_part part, fallback;
+    const char *says;        /* what the part is, for messages */
+} shortcuts[] = {
+    {"", AMCIK_PART_NONE, AMCIK_PART_NONE, ""},
+    {"leg", AMCIK_PART_THIGH, AMCIK_PART_NONE, "a thigh (lfemur, LeftUpLeg)"},
+    {"arm", AMCIK_PART_CLAVICLE, AMCIK_PART_UPPERARM,
+     "a clavicle or an upper arm (lclavicle, LeftShoulder, lhumerus, LeftArm)"},
+    {"spine", AMCIK_PART_SPINE, AMCIK_PART_CHEST,
+     "a spine or chest bone (lowerback, Spine, thorax, Chest)"},
+};
+
+static amcik_chain_shortcut shortcut_named(const char *t)
+{
+    for (int i = AMCIK_CHAIN_LEG; i <= AMCIK_CHAIN_SPINE; i++)
+        if (strcmp(shortcuts[i].name, t) == 0)
+            return (amcik_chain_shortcut)i;
+    return AMCIK_CHAIN_BONES;
+}
+
+/* The bone a shortcut starts at: of its part (else its fallback part),
+ * the one nearest the root on the path from the effector, the root
+ * itself left out (the root: section governs it). */
+static int shortcut_top(ctx *c, const cstate *st, amcik_chain_shortcut sc, const node *v,
+                        int *top)
+{
+    const amcik_skeleton *sk = c->sk;
+    int eff = st->con->effector;
+    for (int pass = 0; pass < 2; pass++) {
+        amcik_part want = pass ? shortcuts[sc].fallback : shortcuts[sc].part;
+        *top = -1;
+        for (int p = eff; want != AMCIK_PART_NONE && p > 0; p = sk->bones[p].parent) {
+            amcik_bone_part bp = amcik_anatomy_classify(sk->bones[p].name);
+            if (bp.part == want && !bp.end)
+                *top = p;
+        }
+        if (*top > 0)
+            return AMCIK_OK;
+    }
+    return fail(c, v, "chain '%s' of effector '%s' finds no %s on the way from it to the root",
+                shortcuts[sc].name, sk->bones[eff].name, shortcuts[sc].says);
+}
+
+/* A chain that is one bone, or a shortcut, into *b. */
+static int chain_bone(ctx *c, cstate *st, const node *k, const node *v, int *b)
+{
+    const amcik_skeleton *sk = c->sk;
+    char name[AMCIK_NAME_MAX];
+    int rc = get_string(c, k, v, "a bone name", name, sizeof name);
+    if (rc)
+        return rc;
+    /* A bone of that name wins: a script that names it keeps its meaning. */
+    if ((*b = amcik_skeleton_find_bone(sk, name)) >= 0)
+        return AMCIK_OK;
+    amcik_chain_shortcut sc = shortcut_named(name);
+    if (sc != AMCIK_CHAIN_BONES) {
+        st->con->shortcut = sc;
+        return shortcut_top(c, st, sc, v, b);
+    }
+    if (amcik_nearest_name(name, sk->bones[0].name, (size_t)sk->n_bones, sizeof sk->bones[0]))
+        return find_bone(c, v, b);
+    const char *near = amcik_nearest_name(name, shortcuts[1].name, 3, sizeof shortcuts[0]);
+    if (near)
+        return fail(c, v, "chain '%s' is neither a bone of the skeleton nor one of leg, arm, "
+                          "spine (did you mean '%s'?)", name, near);
+    return find_bone(c, v, b);
+}
+
 /* Marks in on[] the bones a chain value selects. */
-static int select_chain(ctx *c, const cstate *st, unsigned char *on, unsigned char *path)
+static int select_chain(ctx *c, cstate *st, unsigned char *on, unsigned char *path)
 {
     const amcik_skeleton *sk = c->sk;
     const node *k = st->chain_key, *v = st->chain;
@@ -1021,7 +1294,7 @@ static int select_chain(ctx *c, const cstate *st, unsigned char *on, unsigned ch
         path[p] = 1;
     for (int i = 0; i < n; i++) {
         const node *e = single ? v : &v->kids[i];
-        int b, rc = get_bone(c, k, e, &b);
+        int b, rc = single ? chain_bone(c, st, k, e, &b) : get_bone(c, k, e, &b);
         if (rc)
             return rc;
         if (!path[b])
@@ -1043,7 +1316,7 @@ static int select_chain(ctx *c, const cstate *st, unsigned char *on, unsigned ch
 }
 
 /* The chain, root side first, from the bones on the effector's path. */
-static int resolve_chain(ctx *c, const cstate *st)
+static int resolve_chain(ctx *c, cstate *st)
 {
     const amcik_skeleton *sk = c->sk;
     amcik_constraint *con = st->con;
@@ -1072,7 +1345,13 @@ static int resolve_chain(ctx *c, const cstate *st)
     const amcik_script *s = c->s;
     int root_moves = s->root_translate[0] || s->root_translate[1] || s->root_translate[2] ||
                      s->root_rotate;
-    if (!rc && dof == 0 && !root_moves)
+    if (!rc && dof == 0 && !root_moves && con->shortcut != AMCIK_CHAIN_BONES)
+        rc = fail(c, st->chain, "constraint '%s' can move nothing: chain '%s' of effector '%s' "
+                                "resolved to %s..%s, which has no channels, and the 'root' "
+                                "section frees none", con->name, shortcuts[con->shortcut].name,
+                  sk->bones[con->effector].name, sk->bones[con->chain[0]].name,
+                  sk->bones[con->effector].name);
+    else if (!rc && dof == 0 && !root_moves)
         rc = fail(c, st->chain, "constraint '%s' can move nothing: its chain has no channels "
                                 "and the 'root' section frees none", con->name);
     free(on);
@@ -1084,13 +1363,15 @@ static void constraint_init(amcik_constraint *con)
     memset(con, 0, sizeof *con);
     con->effector = -1;
     con->weight = 1.0;
+    con->contacts.floor_auto = con->contacts.height_auto = con->contacts.speed_auto = 1;
+    con->contacts.min_frames = 4;
     amcik_frameset_init(&con->frames);
 }
 
 static int parse_constraint(ctx *c, const node *m, int idx)
 {
     amcik_constraint *con = &c->s->constraints[idx];
-    cstate st = {con, NULL, NULL, NULL, NULL, 0, 0};
+    cstate st = {con, NULL, NULL, NULL, NULL, NULL, 0, 0};
     const node *name_key, *name;
     char where[AMCIK_NAME_MAX + 16];
     if (m->kind != NODE_MAP)
@@ -1108,6 +1389,7 @@ static int parse_constraint(ctx *c, const node *m, int idx)
     if (rc)
         return rc;
     snprintf(where, sizeof where, "constraint '%s'", con->name);
+    con->contacts = c->s->contacts;
     if ((rc = walk_map(c, m, where, constraint_keys, N_KEYS(constraint_keys), &st)))
         return rc;
     if (!st.has_effector)
@@ -1119,8 +1401,14 @@ static int parse_constraint(ctx *c, const node *m, int idx)
                           "above", con->name);
     if (st.interp && con->kind != AMCIK_TARGET_KEYS)
         return fail(c, st.interp, "'interpolation' applies only to a 'keys' target");
-    if (!st.has_frames && (rc = amcik_frameset_copy(&con->frames, &c->s->frames, c->err)))
-        return rc;
+    if (!st.has_frames) {
+        if ((rc = amcik_frameset_copy(&con->frames, &c->s->frames, c->err)))
+            return rc;
+        con->frames_contacts = c->s->frames_contacts;
+    }
+    if (st.contacts && !con->frames_contacts)
+        return fail(c, st.contacts, "'contacts' applies only to a constraint with 'frames: "
+                                    "contacts'");
     return resolve_chain(c, &st);
 }
 
@@ -1224,37 +1512,41 @@ static int contacts_feet(ctx *c, const node *k, const node *v, void *obj)
     return get_bone_list(c, k, v, &st->r->feet, &st->r->n_feet);
 }
 
-static int contacts_floor(ctx *c, const node *k, const node *v, void *obj)
+/* retarget: contacts: the thresholds, and the feet. */
+typedef struct retarget_contacts {
+    rstate *st;
+    amcik_contact_thresholds t;
+} retarget_contacts;
+
+static int ret_contacts_key(ctx *c, const node *k, const node *v, void *obj)
 {
-    amcik_retarget *r = ((rstate *)obj)->r;
-    return get_auto_number(c, k, v, ANY, &r->floor_auto, &r->floor);
+    retarget_contacts *rc = obj;
+    for (size_t i = 0; i < N_KEYS(contacts_keys); i++)
+        if (strcmp(contacts_keys[i].name, k->text) == 0)
+            return contacts_keys[i].fn(c, k, v, &rc->t);
+    return contacts_feet(c, k, v, rc->st);
 }
 
-static int contacts_height(ctx *c, const node *k, const node *v, void *obj)
-{
-    amcik_retarget *r = ((rstate *)obj)->r;
-    return get_auto_number(c, k, v, POSITIVE, &r->height_auto, &r->height);
-}
-
-static int contacts_speed(ctx *c, const node *k, const node *v, void *obj)
-{
-    amcik_retarget *r = ((rstate *)obj)->r;
-    return get_auto_number(c, k, v, POSITIVE, &r->speed_auto, &r->speed);
-}
-
-static int contacts_min_frames(ctx *c, const node *k, const node *v, void *obj)
-{
-    return get_int(c, k, v, 1, &((rstate *)obj)->r->min_frames);
-}
-
-static const key_def contacts_keys[] = {
-    {"feet", contacts_feet},   {"floor", contacts_floor},           {"height", contacts_height},
-    {"speed", contacts_speed}, {"min_frames", contacts_min_frames},
+static const key_def ret_contacts_keys[] = {
+    {"feet", ret_contacts_key},   {"floor", ret_contacts_key}, {"height", ret_contacts_key},
+    {"speed", ret_contacts_key}, {"min_frames", ret_contacts_key},
 };
 
 static int ret_contacts(ctx *c, const node *k, const node *v, void *obj)
 {
-    return walk_section(c, k, v, contacts_keys, N_KEYS(contacts_keys), obj);
+    rstate *st = obj;
+    amcik_retarget *r = st->r;
+    retarget_contacts rc = {st, {r->floor_auto, r->height_auto, r->speed_auto, r->floor,
+                                 r->height, r->speed, r->min_frames}};
+    int e = walk_section(c, k, v, ret_contacts_keys, N_KEYS(ret_contacts_keys), &rc);
+    r->floor_auto = rc.t.floor_auto;
+    r->height_auto = rc.t.height_auto;
+    r->speed_auto = rc.t.speed_auto;
+    r->floor = rc.t.floor;
+    r->height = rc.t.height;
+    r->speed = rc.t.speed;
+    r->min_frames = rc.t.min_frames;
+    return e;
 }
 
 static const key_def retarget_keys[] = {
@@ -1283,7 +1575,15 @@ static int parse_retarget(ctx *c, const node *k, const node *v)
     static const char *const feet[] = {"ltoes", "rtoes"};
     amcik_retarget *r = &c->s->retarget;
     rstate st = {r, 0, 0};
+    const amcik_contact_thresholds *t = &c->s->contacts;
     r->present = 1;
+    r->floor_auto = t->floor_auto;
+    r->height_auto = t->height_auto;
+    r->speed_auto = t->speed_auto;
+    r->floor = t->floor;
+    r->height = t->height;
+    r->speed = t->speed;
+    r->min_frames = t->min_frames;
     r->at = (amcik_pos){k->line, k->column};
     memcpy(r->path, c->s->path, sizeof r->path);
     int rc = walk_section(c, k, v, retarget_keys, N_KEYS(retarget_keys), &st);
@@ -1297,9 +1597,32 @@ static int parse_retarget(ctx *c, const node *k, const node *v)
 /* ---- The script ------------------------------------------------------- */
 
 static const key_def top_keys[] = {
-    {"version", key_done}, {"solver", key_done},      {"frames", key_done},
-    {"root", key_done},    {"constraints", key_done}, {"retarget", key_done},
+    {"version", key_done}, {"units", key_done},       {"solver", key_done},
+    {"frames", key_done},  {"contacts", key_done},    {"root", key_done},
+    {"constraints", key_done}, {"retarget", key_done},
 };
+
+/* units: the unit of every length written without one. */
+static int get_units(ctx *c, const node *k, const node *v)
+{
+    amcik_unit u;
+    if (v->kind == NODE_SCALAR && amcik_unit_find(v->text, strlen(v->text), &u)) {
+        if (u != AMCIK_UNIT_FILE && c->sk->length_unit_unknown)
+            return fail(c, v, "'%s: %s' needs the skeleton's length unit, which a BVH file does "
+                              "not give (write lengths in the file's units)", k->text, v->text);
+        c->unit = u;
+        c->s->units = u;
+        return AMCIK_OK;
+    }
+    const char *near = v->kind == NODE_SCALAR
+                           ? amcik_nearest_of(v->text, amcik_unit_names, AMCIK_UNIT_COUNT)
+                           : NULL;
+    if (near)
+        return fail(c, v, "'%s' must be one of file, m, cm, mm, in, found %s (did you mean "
+                          "'%s'?)", k->text, describe(c, v), near);
+    return fail(c, v, "'%s' must be one of file, m, cm, mm, in, found %s", k->text,
+                describe(c, v));
+}
 
 static int parse_script(ctx *c, const node *root)
 {
@@ -1322,10 +1645,17 @@ static int parse_script(ctx *c, const node *root)
     s->version = (int)version;
     if ((rc = walk_map(c, root, NULL, top_keys, N_KEYS(top_keys), NULL)))
         return rc;
+    /* The units before any length; the contacts before the constraints
+     * and the retarget that take them as defaults. */
+    if ((v = map_get(root, "units", &k)) && (rc = get_units(c, k, v)))
+        return rc;
     if ((v = map_get(root, "solver", &k)) &&
         (rc = walk_section(c, k, v, solver_keys, N_KEYS(solver_keys), &s->solver)))
         return rc;
-    if ((v = map_get(root, "frames", &k)) && (rc = get_frames(c, k, v, &s->frames)))
+    if ((v = map_get(root, "frames", &k)) && (rc = get_frames(c, k, v, &s->frames, &s->frames_contacts)))
+        return rc;
+    if ((v = map_get(root, "contacts", &k)) &&
+        (rc = walk_section(c, k, v, contacts_keys, N_KEYS(contacts_keys), &s->contacts)))
         return rc;
     if ((v = map_get(root, "root", &k)) &&
         (rc = walk_section(c, k, v, root_keys, N_KEYS(root_keys), s)))
@@ -1374,6 +1704,8 @@ void amcik_script_init(amcik_script *s)
     amcik_solver_opts_default(&s->solver);
     amcik_frameset_init(&s->frames);
     s->frames.all = 1;
+    s->contacts.floor_auto = s->contacts.height_auto = s->contacts.speed_auto = 1;
+    s->contacts.min_frames = 4;
     s->retarget.root_scale_auto = 1;
     s->retarget.root_scale = 1.0;
     s->retarget.floor_auto = s->retarget.height_auto = s->retarget.speed_auto = 1;

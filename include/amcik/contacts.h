@@ -62,6 +62,10 @@ void amcik_contact_params_default(amcik_contact_params *p);
 /* The thresholds of a script's retarget: contacts: section. */
 void amcik_contact_params_from_script(amcik_contact_params *p, const amcik_retarget *r);
 
+/* The thresholds of a script's contacts: mapping (body 0). */
+void amcik_contact_params_from_thresholds(amcik_contact_params *p,
+                                          const amcik_contact_thresholds *t);
+
 typedef struct amcik_contact {
     int foot;                 /* index into the feet */
     long first, last;         /* frame indices (not AMC numbers), inclusive */
@@ -105,6 +109,30 @@ int amcik_contacts_detect(amcik_contacts *out, const amcik_skeleton *sk, const a
 
 /* Horizontal (x, z) drift of point i of pos over frames [first, last]. */
 double amcik_skate(const double *pos, int n_feet, int i, long first, long last);
+
+/* Contacts as frames: fills the frames of every `frames: contacts`
+ * constraint of s with the ranges where its effector point (the end of
+ * its effector bone plus its point) is in contact in m, found as
+ * amcik_contacts_detect() finds them.  Constraints whose thresholds are
+ * the same are searched together, their distinct effector points being
+ * the feet (one auto floor for all, as `amcik contacts --feet A,B` finds
+ * it; body the hip height of their bones), so that two feet with the
+ * default thresholds get exactly the contacts `amcik contacts` and a
+ * retarget find.  Each contact is one range (contacts never touch), so a
+ * pin holds each at its own first frame or mean, eased in and out by the
+ * constraint's blend.  A constraint that finds no contact is warned about
+ * (through warn, at the constraint) and stays inactive.  Sets
+ * s->contacts_resolved; calling it again finds the same frames.  sk and m
+ * are those the script was read and checked against. */
+int amcik_script_resolve_contacts(amcik_script *s, const amcik_skeleton *sk,
+                                  const amcik_motion *m, amcik_warn_fn warn, void *warn_ctx,
+                                  amcik_error *err);
+
+/* The ranges of one foot (contacts of foot i) as a YAML flow list of quoted
+ * AMC frame ranges, a ready `frames:` value: ["15-41", "61-83"]; [] when it
+ * has none. */
+void amcik_contacts_write_frames(FILE *fp, const amcik_contacts *c, int foot,
+                                 const long *frame_number);
 
 /* CSV: foot,first,last,frames,x,y,z,skate - one row per contact, first and
  * last AMC frame numbers (frame_number[]), x y z the mean planted point,

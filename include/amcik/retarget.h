@@ -26,6 +26,7 @@
 #include <stdio.h>
 #include "amcik/amc.h"
 #include "amcik/contacts.h"
+#include "amcik/provenance.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
 
@@ -37,11 +38,14 @@
                                              foot tilts as its leg lifts it, 10% covers that */
 
 typedef struct amcik_retarget_options {
-    const char *source_motion;     /* names for the AMC header and the summary; may be NULL */
+    const char *source_motion;     /* paths of the inputs, named in the AMC header and the
+                                      summary as provenance says; may be NULL */
     const char *source_skeleton;
-    const char *target_skeleton;   /* also the path in skeleton-matching errors */
+    const char *target_skeleton;   /* also the path, as given, in skeleton-matching errors */
     const char *producer;          /* e.g. "amcik 0.1.0"; NULL for "amcik" */
     int blend;                     /* frames of easing; < 0 for AMCIK_RETARGET_BLEND */
+    amcik_provenance provenance;   /* how the header and the summary name the three files:
+                                      file names (default), full paths, or not at all */
 } amcik_retarget_options;
 
 void amcik_retarget_options_default(amcik_retarget_options *o);
@@ -76,7 +80,12 @@ typedef struct amcik_retargeting {
     long frames_pass2;
     int solved;                /* amcik_retarget_solve() was called */
     int eff_follow, eff_pin, eff_floor, eff_script;   /* first effector of each group, both plans */
-    char source_motion[256], source_skeleton[256], target_skeleton[256];
+    char source_motion[256], source_skeleton[256], target_skeleton[256];   /* as provenance
+                                                                              names them */
+    amcik_provenance provenance;
+    amcik_unit units;          /* the unit of the lengths the summary and the contacts CSV
+                                  report: file (each skeleton's own) after prepare; a caller
+                                  may set it before those calls */
 } amcik_retargeting;
 
 void amcik_retarget_init(amcik_retargeting *rt);
@@ -172,12 +181,16 @@ int amcik_retarget_evaluate(const amcik_retargeting *rt, const amcik_motion *out
                             amcik_error *err);
 
 /* The summary's "retarget" member, "\"retarget\": {...}", as a new string
- * (the caller frees it), for amcik_stats_write_json()'s extra. */
+ * (the caller frees it), for amcik_stats_write_json()'s extra.  Lengths
+ * are in rt->units: the source's (its floor, thresholds and hip height)
+ * through the source skeleton's length unit, the others through the
+ * target's; the member "units" names the unit. */
 int amcik_retarget_summary_json(const amcik_retargeting *rt, const amcik_retarget_metrics *m,
                                 char **json, amcik_error *err);
 
 /* CSV: foot,first,last,frames,pin_x,pin_y,pin_z,skate_naive,skate_result,
- * one row per contact, AMC frame numbers, 10 significant digits. */
+ * one row per contact, AMC frame numbers, 10 significant digits, lengths
+ * in rt->units. */
 int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
                                       const amcik_retarget_metrics *m, amcik_error *err);
 

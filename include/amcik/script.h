@@ -13,6 +13,7 @@
 #include "amcik/amc.h"
 #include "amcik/frames.h"
 #include "amcik/skeleton.h"
+#include "amcik/units.h"
 
 typedef enum amcik_method { AMCIK_METHOD_PINV, AMCIK_METHOD_DLS, AMCIK_METHOD_SDLS } amcik_method;
 
@@ -49,6 +50,22 @@ typedef struct amcik_key {
     long line, column;       /* of the key's frame value, for later range errors */
 } amcik_key;
 
+/* The thresholds of a contact search (contacts.h), as a `contacts:` mapping
+ * gives them: at the top level for every `frames: contacts` (and as the
+ * defaults of retarget: contacts:), in a constraint for its own.  Lengths
+ * in file units. */
+typedef struct amcik_contact_thresholds {
+    int floor_auto, height_auto, speed_auto;   /* default 1 each */
+    double floor, height, speed;
+    int min_frames;          /* default 4 */
+} amcik_contact_thresholds;
+
+/* The chain shortcuts (`chain: leg`, ...; amcik-script(5), CHAIN RULES). */
+typedef enum amcik_chain_shortcut {
+    AMCIK_CHAIN_BONES = 0,   /* a bone or a list of bones, as written */
+    AMCIK_CHAIN_LEG, AMCIK_CHAIN_ARM, AMCIK_CHAIN_SPINE
+} amcik_chain_shortcut;
+
 typedef struct amcik_constraint {
     char name[AMCIK_NAME_MAX];
     long line, column;       /* of the constraint's mapping, for later errors */
@@ -57,7 +74,13 @@ typedef struct amcik_constraint {
                                   world coordinates relative to its end; default 0 */
     int n_chain;
     int *chain;              /* bone indices whose channels may move, root side first */
+    amcik_chain_shortcut shortcut;   /* how the chain was named; the bones are resolved */
     amcik_frameset frames;   /* the constraint's own, else the script's default */
+    int frames_contacts;     /* frames: contacts: the frames where the effector point is
+                                in contact; frames stays empty until
+                                amcik_script_resolve_contacts() (contacts.h) fills it */
+    amcik_contact_thresholds contacts;   /* the search's thresholds: the top-level
+                                            contacts: with the constraint's own on top */
     amcik_target_kind kind;
     int pin_mean;            /* pin: 0 first, 1 mean */
     double position[3];      /* position */
@@ -87,15 +110,21 @@ typedef struct amcik_retarget {
     int n_feet;
     int *feet;               /* source bone indices; default ltoes rtoes */
     int floor_auto, height_auto, speed_auto;   /* default 1 each */
-    double floor, height, speed;
+    double floor, height, speed;   /* file units; default: the top-level contacts: */
     int min_frames;          /* default 4 */
 } amcik_retarget;
 
 typedef struct amcik_script {
     char path[4096];
     int version;             /* 1 */
+    amcik_unit units;        /* units: the unit of lengths written without one (default
+                                file); every length below is converted to file units */
     amcik_solver_opts solver;
     amcik_frameset frames;   /* default frames: all */
+    int frames_contacts;     /* the default frames are `contacts` */
+    amcik_contact_thresholds contacts;   /* top-level contacts: (defaults: all auto, 4) */
+    int contacts_resolved;   /* amcik_script_resolve_contacts() has filled the frames of
+                                every frames: contacts constraint */
     int root_translate[3];   /* x, y, z may move */
     int root_rotate;
     int n_constraints;
@@ -110,8 +139,11 @@ void amcik_script_init(amcik_script *s);
 void amcik_script_release(amcik_script *s);
 
 /* Parses and validates a script against sk; errors carry the script's
- * FILE:LINE:COL.  s is initialised by the call and, on failure, released.
- * text holds len bytes and need not be NUL-terminated; any bytes are safe
+ * FILE:LINE:COL.  Lengths are converted to sk's file units (units.h) as
+ * they are read; a unit other than `file` is refused for a skeleton whose
+ * length unit is unknown (a BVH file).  Chain shortcuts are resolved from
+ * sk's bone names (anatomy.h).  s is initialised by the call and, on
+ * failure, released.  text holds len bytes and need not be NUL-terminated; any bytes are safe
  * (a NUL or invalid UTF-8 is an error).  Work is linear in the script's
  * size (duplicate keys are found through a hash), and the solver: keys are
  * bounded (AMCIK_*_MAX above), so a script cannot make a run endless. */

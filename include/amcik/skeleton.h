@@ -82,6 +82,9 @@ typedef struct amcik_skeleton {
     char *units_extra;            /* ":units" lines other than mass/length/angle, or NULL */
     double mass;                  /* ":units mass", 1 when absent */
     double length_unit;           /* ":units length", 1 when absent */
+    unsigned char length_unit_unknown;  /* the file cannot say its length unit (BVH):
+                                     length_unit is only the default, and a conversion to
+                                     metres or inches (units.h) would be a guess */
     int angle_rad;                /* ":units angle rad" */
     double root_position[3];      /* ":root position" */
 

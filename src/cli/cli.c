@@ -198,6 +198,40 @@ int cli_double(const cli_cmd *cmd, const char *opt, const char *text, double *ou
     return 0;
 }
 
+int cli_units(const cli_cmd *cmd, const char *opt, const char *text, amcik_unit *u)
+{
+    if (amcik_unit_find(text, strlen(text), u))
+        return 0;
+    const char *near = amcik_nearest_of(text, amcik_unit_names, AMCIK_UNIT_COUNT);
+    if (near)
+        return cli_usage_error(cmd, "%s must be file, m, cm, mm or in, not '%s' (did you mean "
+                                    "'%s'?)", opt, text, near);
+    return cli_usage_error(cmd, "%s must be file, m, cm, mm or in, not '%s'", opt, text);
+}
+
+int cli_units_known(const cli_cmd *cmd, const char *opt, amcik_unit u, const amcik_skeleton *sk,
+                    const char *path)
+{
+    if (u == AMCIK_UNIT_FILE || !sk->length_unit_unknown)
+        return 0;
+    return cli_usage_error(cmd, "%s %s needs the skeleton's length unit, and '%s' (BVH) does not "
+                                "give it", opt, amcik_unit_name(u), path);
+}
+
+int cli_provenance(const cli_cmd *cmd, const char *text, amcik_provenance *p)
+{
+    for (int i = 0; i < 3; i++)
+        if (strcmp(text, amcik_provenance_names[i]) == 0) {
+            *p = (amcik_provenance)i;
+            return 0;
+        }
+    const char *near = amcik_nearest_of(text, amcik_provenance_names, 3);
+    if (near)
+        return cli_usage_error(cmd, "--provenance must be name, full or none, not '%s' (did you "
+                                    "mean '%s'?)", text, near);
+    return cli_usage_error(cmd, "--provenance must be name, full or none, not '%s'", text);
+}
+
 int cli_load_skeleton(amcik_skeleton *sk, const char *path)
 {
     amcik_error err;

@@ -11,7 +11,9 @@
 #include "amcik/frames.h"
 #include "amcik/io.h"
 #include "amcik/output.h"
+#include "amcik/provenance.h"
 #include "amcik/skeleton.h"
+#include "amcik/units.h"
 
 #define AMCIK_VERSION "0.1.0"
 
@@ -89,6 +91,22 @@ void cli_warn(void *ctx, const amcik_error *w);
 /* Parses an integer option value in [lo, hi]; prints a usage error. */
 int cli_int(const cli_cmd *cmd, const char *opt, const char *text, long lo, long hi, long *out);
 int cli_double(const cli_cmd *cmd, const char *opt, const char *text, double *out);
+
+/* Parses a --units value (file, m, cm, mm, in) into *u; a usage error,
+ * with the nearest unit, otherwise. */
+int cli_units(const cli_cmd *cmd, const char *opt, const char *text, amcik_unit *u);
+
+/* A usage error when unit u is not file and sk cannot say its length
+ * unit (a BVH skeleton): what, e.g. "the statistics", would be a guess. */
+int cli_units_known(const cli_cmd *cmd, const char *opt, amcik_unit u, const amcik_skeleton *sk,
+                    const char *path);
+
+/* Parses a --provenance value (name, full, none); a usage error otherwise. */
+int cli_provenance(const cli_cmd *cmd, const char *text, amcik_provenance *p);
+#define CLI_HELP_PROVENANCE \
+    "      --provenance P    how the output names its input files: name (default:\n" \
+    "                        file names, the same bytes from any folder), full\n" \
+    "                        (absolute paths) or none\n"
 
 /* Loads a skeleton; on failure reports and returns the exit status. */
 int cli_load_skeleton(amcik_skeleton *sk, const char *path);

@@ -4,9 +4,35 @@
  * without solving, so that a batch can be checked before it is run.
  */
 #include "cli.h"
+#include "amcik/contacts.h"
 #include "amcik/script.h"
 
 #include <stdio.h>
+
+/* What the script leaves to the skeleton and the motion, said: the bones a
+ * chain shortcut resolved to, the frames frames: contacts found. */
+static void resolved(FILE *out, const amcik_script *sc, const amcik_skeleton *sk, int motion)
+{
+    static const char *const names[] = {"", "leg", "arm", "spine"};
+    for (int i = 0; i < sc->n_constraints; i++) {
+        const amcik_constraint *c = &sc->constraints[i];
+        if (c->shortcut != AMCIK_CHAIN_BONES)
+            fprintf(out, "  %s: chain '%s' resolves to %s..%s\n", c->name, names[c->shortcut],
+                    sk->bones[c->chain[0]].name, sk->bones[c->effector].name);
+        if (!c->frames_contacts || !motion)
+            continue;
+        fprintf(out, "  %s: 'frames: contacts' finds %d contact%s%s", c->name, c->frames.n,
+                c->frames.n == 1 ? "" : "s", c->frames.n ? ": " : "");
+        for (int k = 0; k < c->frames.n; k++) {
+            const amcik_frame_range *r = &c->frames.ranges[k];
+            if (r->first == r->last)
+                fprintf(out, "%s%ld", k ? ", " : "", r->first);
+            else
+                fprintf(out, "%s%ld-%ld", k ? ", " : "", r->first, r->last);
+        }
+        fputc('\n', out);
+    }
+}
 
 static int run(int argc, char **argv)
 {
@@ -50,11 +76,15 @@ static int run(int argc, char **argv)
         rc = cli_report(&err);
     if (!rc && motion)
         rc = cli_load_motion(&m, &sk, motion, allow_truncated);
-    if (!rc && motion && amcik_script_check_motion(&sc, &m, &err) != AMCIK_OK)
+    if (!rc && motion && (amcik_script_check_motion(&sc, &m, &err) != AMCIK_OK ||
+                          amcik_script_resolve_contacts(&sc, &sk, &m, cli_warn, NULL, &err) !=
+                              AMCIK_OK))
         rc = cli_report(&err);
-    if (!rc && out)
+    if (!rc && out) {
         fprintf(out, "%s: ok, %d constraint%s%s\n", script, sc.n_constraints,
                 sc.n_constraints == 1 ? "" : "s", motion ? ", frames within the motion" : "");
+        resolved(out, &sc, &sk, motion != NULL);
+    }
     rc = cli_outputs_end(&set, rc);
     amcik_script_release(&sc);
     amcik_motion_release(&m);
@@ -69,7 +99,9 @@ const cli_cmd cli_cmd_check = {
     "Validates the script against the skeleton (keys, types, bones, chains,\n"
     "targets) and, with a motion, that its frame ranges and keys lie inside the\n"
     "motion.  Prints 'SCRIPT: ok, N constraints' and exits 0, or reports the first\n"
-    "problem as FILE:LINE:COL and exits 3.\n"
+    "problem as FILE:LINE:COL and exits 3.  Then, per constraint, the bones a chain\n"
+    "shortcut (leg, arm, spine) resolves to and, with a motion, the contacts that\n"
+    "'frames: contacts' finds.\n"
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -c, --script FILE     the YAML constraint script\n"

@@ -1,9 +1,12 @@
 /*
  * cmd_contacts.c - `amcik contacts`: the foot contacts a retarget would pin
  * (contacts.c), printed alone so that the thresholds can be tuned before a
- * batch: CSV (foot,first,last,frames,x,y,z,skate) or JSON with the
- * thresholds used.  Thresholds come from the defaults (auto), or from a
- * script's retarget: contacts: section with -c, and then from the flags.
+ * batch: CSV (foot,first,last,frames,x,y,z,skate), JSON with the
+ * thresholds used, or YAML whose lists are ready `frames:` values of a
+ * script (what `frames: contacts` finds, written out for editing).
+ * Thresholds come from the defaults (auto), or from a script with -c (its
+ * retarget: contacts: section, else its top-level contacts:), and then
+ * from the flags.
  */
 #include "cli.h"
 #include "amcik/contacts.h"
@@ -29,6 +32,28 @@ static int threshold(const char *opt, const char *text, int any_sign, int *is_au
                                opt, text);
     *is_auto = 0;
     return 0;
+}
+
+/* YAML: one line per foot, its contacts as a frames: value. */
+static int write_yaml(FILE *fp, const amcik_contacts *cs, const amcik_skeleton *sk,
+                      const int *feet, const long *frame_number, amcik_error *err)
+{
+    fputs("# amcik contacts: the frames where each foot is planted, as frames: values\n", fp);
+    for (int i = 0; i < cs->n_feet; i++)
+        fprintf(fp, "# %s: floor %.10g, height %.10g, speed %.10g per frame\n",
+                sk->bones[feet[i]].name, cs->feet[i].floor + 0.0, cs->feet[i].height,
+                cs->feet[i].speed);
+    for (int i = 0; i < cs->n_feet; i++) {
+        long n = 0;
+        for (int k = 0; k < cs->n; k++)
+            n += cs->c[k].foot == i;
+        fprintf(fp, "%s: ", sk->bones[feet[i]].name);
+        amcik_contacts_write_frames(fp, cs, i, frame_number);
+        fputs(n ? "\n" : "   # no contact found\n", fp);
+    }
+    if (ferror(fp))
+        return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "error writing the contacts");
+    return AMCIK_OK;
 }
 
 /* The bones of a comma-separated list into feet (at most n_max), none the root. */
@@ -62,9 +87,10 @@ static int run(int argc, char **argv)
         return rc;
     if (!skel || !motion)
         return cli_usage_error(&cli_cmd_contacts, "needs -s SKEL.asf and -m MOTION.amc");
-    int json = strcmp(format, "json") == 0;
-    if (!json && strcmp(format, "csv") != 0)
-        return cli_usage_error(&cli_cmd_contacts, "--format must be csv or json, not '%s'", format);
+    int json = strcmp(format, "json") == 0, yaml = strcmp(format, "yaml") == 0;
+    if (!json && !yaml && strcmp(format, "csv") != 0)
+        return cli_usage_error(&cli_cmd_contacts, "--format must be csv, json or yaml, not '%s'",
+                               format);
     amcik_skeleton sk;
     amcik_motion m;
     amcik_script sc;
@@ -100,6 +126,8 @@ static int run(int argc, char **argv)
     if (!rc) {
         if (sc.retarget.present)
             amcik_contact_params_from_script(&cp, &sc.retarget);
+        else
+            amcik_contact_params_from_thresholds(&cp, &sc.contacts);
         if (feet_list) {
             rc = parse_feet(&sk, feet_list, feet, sk.n_bones, &n_feet);
         } else if (sc.retarget.present) {
@@ -131,8 +159,10 @@ static int run(int argc, char **argv)
         if (amcik_contacts_detect(&cs, &sk, &m, feet, n_feet, &cp, &err) != AMCIK_OK)
             rc = cli_report(&err);
     }
-    if (!rc && (json ? amcik_contacts_write_json(out, &cs, &sk, feet, m.frame_number, &err)
-                     : amcik_contacts_write_csv(out, &cs, &sk, feet, m.frame_number, &err)) != AMCIK_OK)
+    if (!rc && (json   ? amcik_contacts_write_json(out, &cs, &sk, feet, m.frame_number, &err)
+                : yaml ? write_yaml(out, &cs, &sk, feet, m.frame_number, &err)
+                       : amcik_contacts_write_csv(out, &cs, &sk, feet, m.frame_number, &err)) !=
+                   AMCIK_OK)
         rc = cli_write_failed(&set, &err);
     rc = cli_outputs_end(&set, rc);
     free(feet);
@@ -147,7 +177,8 @@ const cli_cmd cli_cmd_contacts = {
     "contacts", run, "foot contacts of a motion, as a retarget pins them",
     "Usage: amcik contacts -s SKEL.asf -m MOTION.amc [--feet ltoes,rtoes]\n"
     "                      [--floor auto|H] [--height auto|H] [--speed auto|V]\n"
-    "                      [--min-frames N] [-c SCRIPT.yaml] [--format csv|json] [-o OUT]\n"
+    "                      [--min-frames N] [-c SCRIPT.yaml] [--format csv|json|yaml]\n"
+    "                      [-o OUT]\n"
     "                      [-q]\n"
     "\n"
     "Finds the frames where each foot point (the end of a --feet bone) is planted:\n"
@@ -157,12 +188,14 @@ const cli_cmd cli_cmd_contacts = {
     "clip itself: speed = max(sqrt(P10 * P90), P90 / 10) of the point's speed,\n"
     "floor = the lowest over the feet of P5 of a point's heights on its slow\n"
     "frames, height = max((P95 of its heights - floor) / 2, hip height / 20).\n"
-    "-c takes the thresholds and feet of a script's retarget: contacts: section;\n"
-    "flags override it.  These are the contacts `amcik solve --to` pins.\n"
+    "-c takes the thresholds and feet of a script's retarget: contacts: section\n"
+    "(else the thresholds of its top-level contacts:); flags override it.  These\n"
+    "are the contacts `amcik solve --to` pins and `frames: contacts` selects.\n"
     "\n"
     "CSV: foot,first,last,frames,x,y,z,skate - one row per contact, first and last\n"
     "AMC frame numbers, x y z the mean planted point, skate its horizontal drift\n"
-    "summed over the contact.  JSON adds the thresholds used per foot.\n"
+    "summed over the contact.  JSON adds the thresholds used per foot.  YAML gives\n"
+    "each foot's contacts as a ready frames: value (ltoes: [\"1-41\", \"104-173\"]).\n"
     "\n"
     "  -s, --skeleton FILE   the ASF skeleton\n"
     "  -m, --motion FILE     the AMC motion ('-' for stdin)\n"
@@ -172,7 +205,7 @@ const cli_cmd cli_cmd_contacts = {
     "      --speed auto|V    how slow counts, units per frame (default auto)\n"
     "      --min-frames N    the fewest frames of a contact (default 4)\n"
     "  -c, --script FILE     start from this script's retarget: contacts: section\n"
-    "      --format FMT      csv (default) or json\n"
+    "      --format FMT      csv (default), json or yaml\n"
     "  -o, --output FILE     where to write (default '-', stdout)\n"
     "  -q, --quiet           no warnings\n"
     CLI_HELP_ALLOW_TRUNCATED,

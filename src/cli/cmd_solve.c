@@ -10,6 +10,12 @@
  * pin and floor targets, the script's constraints on top), the output is
  * the target skeleton's AMC and the summary gains a "retarget" object;
  * --contacts writes the contacts found.  The script is then optional.
+ *
+ * --units converts the lengths of the statistics, the summary, the table
+ * and the contacts CSV (the CSV header stays as stats.h fixes it; the
+ * summary's "units" names the unit); the HTML report, which reads the
+ * figures back with the motions, gets them in file units.  --provenance
+ * says how the retarget's header and summary name the input files.
  */
 #include "cli.h"
 #include "report_inputs.h"
@@ -17,6 +23,7 @@
 #include "amcik/script.h"
 #include "amcik/solve.h"
 #include "amcik/stats.h"
+#include "amcik/contacts.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -70,7 +77,7 @@ static void clear_progress(progress *p)
 
 typedef struct solve_args {
     const char *skel, *motion, *script, *out, *stats, *summary, *threads, *frames, *prec;
-    const char *to, *contacts, *report;
+    const char *to, *contacts, *report, *units, *provenance;
     int quiet, strict, allow_truncated;
 } solve_args;
 
@@ -134,19 +141,64 @@ static int write_outputs(solve_outputs *o, const amcik_skeleton *sk, const amcik
     return cli_outputs_end(&o->set, rc);
 }
 
-/* The retarget's line of the stderr table. */
-static void retarget_table(const amcik_retargeting *rt, const amcik_retarget_metrics *m)
+/* The retarget's line of the stderr table, lengths in unit u. */
+static void retarget_table(const amcik_retargeting *rt, const amcik_retarget_metrics *m,
+                           const char *to, amcik_unit u)
 {
+    double L = rt->dst_sk->length_unit;
+    char in[32] = "";
+    if (u != AMCIK_UNIT_FILE)
+        snprintf(in, sizeof in, " (lengths in %s)", amcik_unit_name(u));
+#define U(x) amcik_unit_from_file((x), u, L)
     fprintf(stderr, "retarget onto %s, root scale %.4g: %d contacts; skate %.4g -> %.4g (%.2f%% less); "
                     "penetration %.3g -> %.3g; effectors within %g on >= %.2f%% of their frames; "
-                    "feet lifted up to %.3g, root shifted up to %.3g\n",
-            rt->target_skeleton, rt->root_scale, rt->contacts.n, m->skate_total_naive,
-            m->skate_total_result, 100 * m->skate_cut, m->penetration_max_naive,
-            m->penetration_max_result, AMCIK_RETARGET_REACH_TOL, 100 * m->within_min, rt->lift_max,
-            rt->root_shift_max);
+                    "feet lifted up to %.3g, root shifted up to %.3g%s\n",
+            to, rt->root_scale, rt->contacts.n, U(m->skate_total_naive),
+            U(m->skate_total_result), 100 * m->skate_cut, U(m->penetration_max_naive),
+            U(m->penetration_max_result), U(AMCIK_RETARGET_REACH_TOL), 100 * m->within_min,
+            U(rt->lift_max), U(rt->root_shift_max), in);
+#undef U
 }
 
-static int check_args(solve_args *a, long *threads, long *precision)
+/* The report's rows with their lengths (targets, achieved points, errors)
+ * in unit u, a copy into out that amcik_solve_report_release() frees. */
+static int report_in_units(amcik_solve_report *out, const amcik_solve_report *rep, amcik_unit u,
+                           double length_unit)
+{
+    *out = *rep;
+    out->rows = malloc((size_t)(rep->n_rows > 0 ? rep->n_rows : 1) * sizeof *out->rows);
+    if (!out->rows) {
+        memset(out, 0, sizeof *out);
+        return cli_report(&(amcik_error){.code = AMCIK_E_NOMEM, .msg = "out of memory"});
+    }
+    for (long i = 0; i < rep->n_rows; i++) {
+        amcik_solve_row *r = &out->rows[i];
+        *r = rep->rows[i];
+        for (int d = 0; d < 3; d++) {
+            r->target[d] = amcik_unit_from_file(r->target[d], u, length_unit);
+            r->achieved[d] = amcik_unit_from_file(r->achieved[d], u, length_unit);
+        }
+        r->error_before = amcik_unit_from_file(r->error_before, u, length_unit);
+        r->error_after = amcik_unit_from_file(r->error_after, u, length_unit);
+    }
+    return 0;
+}
+
+/* The summary's extra members: the unit, then the retarget's, as a new
+ * string. */
+static char *summary_extra(amcik_unit u, const char *retarget_json)
+{
+    const char *name = amcik_unit_name(u);
+    size_t n = strlen(name) + (retarget_json ? strlen(retarget_json) : 0) + 32;
+    char *s = malloc(n);
+    if (s)
+        snprintf(s, n, "\"units\": \"%s\"%s%s", name, retarget_json ? ",\n  " : "",
+                 retarget_json ? retarget_json : "");
+    return s;
+}
+
+static int check_args(solve_args *a, long *threads, long *precision, amcik_unit *units,
+                      amcik_provenance *prov)
 {
     const cli_cmd *cmd = &cli_cmd_solve;
     if (!a->skel || !a->motion || (!a->script && !a->to))
@@ -159,6 +211,12 @@ static int check_args(solve_args *a, long *threads, long *precision)
         return rc;
     *precision = 0;
     if (a->prec && (rc = cli_int(cmd, "--precision", a->prec, 1, 17, precision)))
+        return rc;
+    *units = AMCIK_UNIT_FILE;
+    if (a->units && (rc = cli_units(cmd, "--units", a->units, units)))
+        return rc;
+    *prov = AMCIK_PROVENANCE_NAME;
+    if (a->provenance && (rc = cli_provenance(cmd, a->provenance, prov)))
         return rc;
     return 0;
 }
@@ -173,14 +231,17 @@ static int run(int argc, char **argv)
         {"threads", 'j', &a.threads, NULL},  {"frames", 0, &a.frames, NULL},
         {"precision", 0, &a.prec, NULL},     {"strict", 0, NULL, &a.strict},
         {"to", 0, &a.to, NULL},              {"contacts", 0, &a.contacts, NULL},
-        {"report", 0, &a.report, NULL},      CLI_OPT_ALLOW_TRUNCATED(&a.allow_truncated),
+        {"report", 0, &a.report, NULL},      {"units", 0, &a.units, NULL},
+        {"provenance", 0, &a.provenance, NULL}, CLI_OPT_ALLOW_TRUNCATED(&a.allow_truncated),
     };
     const char *pos[1];
     int n_pos;
     long threads, precision;
+    amcik_unit units;
+    amcik_provenance prov;
     int rc = cli_parse(&cli_cmd_solve, argc, argv, opts, (int)(sizeof opts / sizeof opts[0]), pos,
                        0, &n_pos);
-    if (rc || (rc = check_args(&a, &threads, &precision)))
+    if (rc || (rc = check_args(&a, &threads, &precision, &units, &prov)))
         return rc;
     a.quiet = cli_quiet;
     amcik_frameset fs;
@@ -199,10 +260,10 @@ static int run(int argc, char **argv)
     amcik_plan plan;
     amcik_retargeting rt;
     amcik_retarget_metrics rm;
-    amcik_solve_report rep;
-    amcik_constraint_summary *sum = NULL;
+    amcik_solve_report rep, rep_u;
+    amcik_constraint_summary *sum = NULL, *sum_u = NULL;
     amcik_error err;
-    char *extra = NULL;
+    char *rjson = NULL, *rjson_u = NULL, *extra = NULL, *extra_u = NULL;
     amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
     amcik_skeleton_init(&dst);
@@ -213,6 +274,7 @@ static int run(int argc, char **argv)
     amcik_retarget_init(&rt);
     memset(&rm, 0, sizeof rm);
     memset(&rep, 0, sizeof rep);
+    memset(&rep_u, 0, sizeof rep_u);
     rc = cli_load_skeleton(&sk, a.skel);
     if (!rc)
         rc = cli_load_motion(&src, &sk, a.motion, a.allow_truncated);
@@ -220,6 +282,10 @@ static int run(int argc, char **argv)
         rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
                             amcik_script_check_motion(&sc, &src, &err) != AMCIK_OK))
+        rc = cli_report(&err);
+    /* frames: contacts, found on the source as amcik contacts finds them
+     * (and before a retarget maps the constraints onto its target). */
+    if (!rc && amcik_script_resolve_contacts(&sc, &sk, &src, cli_warn, NULL, &err) != AMCIK_OK)
         rc = cli_report(&err);
     /* Which skeleton, plan and starting motion the solve works on. */
     const amcik_skeleton *solve_sk = &sk;
@@ -242,6 +308,7 @@ static int run(int argc, char **argv)
         ropt.source_skeleton = a.skel;
         ropt.target_skeleton = to;
         ropt.producer = "amcik " AMCIK_VERSION;
+        ropt.provenance = prov;
         if (!rc && amcik_retarget_prepare(&rt, &sk, &src, &dst, &sc, &ropt, &err) != AMCIK_OK)
             rc = cli_report(&err);
         solve_sk = &dst;
@@ -249,6 +316,8 @@ static int run(int argc, char **argv)
     } else if (!rc && amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK) {
         rc = cli_report(&err);
     }
+    if (!rc)
+        rc = cli_units_known(&cli_cmd_solve, "--units", units, solve_sk, retarget ? to : a.skel);
     progress pr = {now(), 0, 0};
     amcik_solve_options so = {.threads = (int)threads, .frames = a.frames ? &fs : NULL,
                               .progress_ctx = &pr, .precision = (int)precision};
@@ -267,21 +336,41 @@ static int run(int argc, char **argv)
             rc = cli_report(&err);
     }
     if (!rc && retarget && (amcik_retarget_evaluate(&rt, &out_m, &rep, &rm, &err) != AMCIK_OK ||
-                            amcik_retarget_summary_json(&rt, &rm, &extra, &err) != AMCIK_OK))
+                            amcik_retarget_summary_json(&rt, &rm, &rjson, &err) != AMCIK_OK))
         rc = cli_report(&err);
-    retarget_out ro = {retarget ? &rt : NULL, retarget ? &rm : NULL, extra};
+    /* The figures written and shown, in --units; the report's in file units. */
+    const amcik_solve_report *rep_out = &rep;
+    const amcik_constraint_summary *sum_out = sum;
+    if (!rc && units != AMCIK_UNIT_FILE) {
+        rc = report_in_units(&rep_u, &rep, units, solve_sk->length_unit);
+        sum_u = rc ? NULL : calloc((size_t)(solve_plan->n_eff > 0 ? solve_plan->n_eff : 1),
+                                   sizeof *sum_u);
+        if (!rc && (!sum_u || amcik_stats_summarize(solve_plan, &rep_u, sum_u, &err) != AMCIK_OK))
+            rc = cli_report(&err);
+        rt.units = units;
+        if (!rc && retarget && amcik_retarget_summary_json(&rt, &rm, &rjson_u, &err) != AMCIK_OK)
+            rc = cli_report(&err);
+        rep_out = &rep_u;
+        sum_out = sum_u;
+    }
+    if (!rc && (!(extra = summary_extra(AMCIK_UNIT_FILE, rjson)) ||
+                !(extra_u = summary_extra(units, rjson_u ? rjson_u : rjson))))
+        rc = cli_report(&(amcik_error){.code = AMCIK_E_NOMEM, .msg = "out of memory"});
+    retarget_out ro = {retarget ? &rt : NULL, retarget ? &rm : NULL, extra_u};
     cli_solve_run report_run = {a.skel, a.motion, a.script, retarget ? to : NULL, a.out, a.stats,
                                 a.summary, &sk, &src, solve_sk, &out_m, (int)precision,
                                 solve_plan, &rep, sum, extra, retarget ? &rt : NULL};
     if (!rc)
-        rc = write_outputs(&outs, solve_sk, solve_plan, &out_m, &rep, sum, (int)precision, &ro,
-                           &report_run);
+        rc = write_outputs(&outs, solve_sk, solve_plan, &out_m, rep_out, sum_out, (int)precision,
+                           &ro, &report_run);
     else
         cli_outputs_end(&outs.set, rc);
     if (!rc && !a.quiet) {
-        amcik_stats_write_table(stderr, solve_plan, &rep, sum);
+        amcik_stats_write_table(stderr, solve_plan, rep_out, sum_out);
+        if (units != AMCIK_UNIT_FILE)
+            fprintf(stderr, "(errors in %s)\n", amcik_unit_name(units));
         if (retarget)
-            retarget_table(&rt, &rm);
+            retarget_table(&rt, &rm, to, units);
     }
     /* Frames that did not converge are said in every status, exit 0 unless
      * --strict: a batch decides what they mean. */
@@ -293,8 +382,13 @@ static int run(int argc, char **argv)
     if (unsolved > 0 && a.strict)
         rc = EXIT_UNSOLVED;
     free(extra);
+    free(extra_u);
+    free(rjson);
+    free(rjson_u);
     free(sum);
+    free(sum_u);
     amcik_retarget_metrics_release(&rm);
+    amcik_solve_report_release(&rep_u);
     amcik_solve_report_release(&rep);
     amcik_retarget_release(&rt);
     amcik_plan_release(&plan);
@@ -314,6 +408,7 @@ const cli_cmd cli_cmd_solve = {
     "                   [--stats STATS.csv] [--summary SUMMARY.json] [--threads N]\n"
     "                   [--frames SEL] [--precision N] [--quiet] [--strict]\n"
     "                   [--to TARGET.asf] [--contacts CONTACTS.csv] [--report FILE.html]\n"
+    "                   [--units file|m|cm|mm|in] [--provenance name|full|none]\n"
     "\n"
     "Every frame: the script's active constraints become effector targets and one\n"
     "simultaneous IK solve moves their chains; the frame is written.  A frame with\n"
@@ -347,5 +442,8 @@ const cli_cmd cli_cmd_solve = {
     "                        without -c, a retarget with every default)\n"
     "      --contacts FILE   the contacts found and pinned, as CSV (with a retarget)\n"
     "      --report FILE     the HTML report of the run (see amcik report)\n"
+    "      --units U         lengths of the statistics, summary, table and contacts in U:\n"
+    "                        file (default: the skeleton's own), m, cm, mm or in\n"
+    CLI_HELP_PROVENANCE
     CLI_HELP_ALLOW_TRUNCATED,
 };
