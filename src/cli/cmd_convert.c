@@ -19,21 +19,22 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The BVH clip's motion on its ASF-expressible skeleton. */
+/* The BVH clip's motion on its ASF-expressible skeleton; the header's
+ * "#!OML:ASF" line names the skeleton written as prov says. */
 static int to_acclaim(const amcik_skeleton *sk, const amcik_motion *m, const char *asf_path,
-                      amcik_skeleton *ask, amcik_motion *am, amcik_error *err)
+                      amcik_provenance prov, amcik_skeleton *ask, amcik_motion *am,
+                      amcik_error *err)
 {
     int *map = NULL;
     int rc = amcik_skeleton_acclaim(ask, &map, sk, err);
     if (rc)
         return rc;
-    char header[4096 + 128];
-    const char *base = asf_path ? strrchr(asf_path, '/') : NULL;
-    base = base ? base + 1 : asf_path;
+    char header[4096 + 128], base[4096];
+    amcik_provenance_name(base, sizeof base, asf_path, prov);
     char rate[64];
     snprintf(rate, sizeof rate, "%.17g", amcik_motion_frame_rate(m));
     snprintf(header, sizeof header, "%s%.4000s%s:FULLY-SPECIFIED\n:DEGREES\n:SAMPLES-PER-SECOND %s\n",
-             base ? "#!OML:ASF " : "", base ? base : "", base ? "\n" : "", rate);
+             base[0] ? "#!OML:ASF " : "", base, base[0] ? "\n" : "", rate);
     rc = amcik_motion_create(am, ask, m->n_frames, m->n_frames ? m->frame_number[0] : 1,
                              m->angle_rad, header, err);
     if (!rc) {
@@ -53,12 +54,13 @@ static int to_acclaim(const amcik_skeleton *sk, const amcik_motion *m, const cha
 static int run(int argc, char **argv)
 {
     const char *skel = NULL, *motion = NULL, *out_path = "-", *format = NULL, *order = NULL;
-    const char *prec_text = NULL, *units = NULL, *skel_out = NULL;
+    const char *prec_text = NULL, *units = NULL, *skel_out = NULL, *prov_text = NULL;
     const cli_opt opts[] = {
         {"skeleton", 's', &skel, NULL},   {"motion", 'm', &motion, NULL},
         {"output", 'o', &out_path, NULL}, {"format", 0, &format, NULL},
         {"order", 0, &order, NULL},       {"precision", 0, &prec_text, NULL},
         {"units", 0, &units, NULL},       {"skeleton-out", 0, &skel_out, NULL},
+        {"provenance", 0, &prov_text, NULL},
     };
     const cli_cmd *cmd = &cli_cmd_convert;
     const char *pos[1];
@@ -68,6 +70,9 @@ static int run(int argc, char **argv)
         return rc;
     if (!motion)
         return cli_usage_error(cmd, "needs -m MOTION (an AMC motion with -s SKEL.asf, or a BVH clip)");
+    amcik_provenance prov = AMCIK_PROVENANCE_NAME;
+    if (prov_text && (rc = cli_provenance(cmd, prov_text, &prov)))
+        return rc;
     int to_bvh;
     if (format) {
         if (strcmp(format, "bvh") && strcmp(format, "amc"))
@@ -140,7 +145,7 @@ static int run(int argc, char **argv)
         if (amcik_bvh_write(&m, &sk, out, &bo, &err) != AMCIK_OK)
             rc = cli_write_failed(&set, &err);
     } else if (!rc && from_bvh) {
-        if (to_acclaim(&sk, &m, skel_out, &ask, &am, &err) != AMCIK_OK)
+        if (to_acclaim(&sk, &m, skel_out, prov, &ask, &am, &err) != AMCIK_OK)
             rc = cli_report(&err);
         else if (amcik_amc_write(&am, &ask, out, (int)precision, &err) != AMCIK_OK ||
                  amcik_asf_write(&ask, sout, &err) != AMCIK_OK)
@@ -163,7 +168,7 @@ static int run(int argc, char **argv)
 const cli_cmd cli_cmd_convert = {
     "convert", run, "convert a clip between ASF/AMC and BVH",
     "Usage: amcik convert -s SKEL.asf -m MOTION.amc -o OUT.bvh [--order ZXY] [--units file|m|cm]\n"
-    "       amcik convert -m IN.bvh -o OUT.amc --skeleton-out OUT.asf\n"
+    "       amcik convert -m IN.bvh -o OUT.amc --skeleton-out OUT.asf [--provenance P]\n"
     "       amcik convert -m IN.bvh -o OUT.bvh [--order XYZ] [--precision N]\n"
     "\n"
     "Writes the clip in the other format; its forward kinematics stay the same.\n"
@@ -182,5 +187,7 @@ const cli_cmd cli_cmd_convert = {
     "      --precision N       significant digits of written values (1-17, default 6)\n"
     "      --units U           BVH lengths in file units (default), m or cm (from the\n"
     "                          ASF's :units length: metres = value * 0.0254 / L)\n"
-    "      --skeleton-out FILE the ASF skeleton of an AMC output\n",
+    "      --skeleton-out FILE the ASF skeleton of an AMC output\n"
+    "      --provenance P      how the AMC output's '#!OML:ASF' line names that\n"
+    "                          skeleton: name (default), full (absolute path) or none\n",
 };
