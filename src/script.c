@@ -1215,11 +1215,11 @@ static const struct {
     const char *says;        /* what the part is, for messages */
 } shortcuts[] = {
     {"", AMCIK_PART_NONE, AMCIK_PART_NONE, ""},
-    {"leg", AMCIK_PART_THIGH, AMCIK_PART_NONE, "a thigh (lfemur, LeftUpLeg)"},
+    {"leg", AMCIK_PART_THIGH, AMCIK_PART_NONE, "thigh (lfemur, LeftUpLeg)"},
     {"arm", AMCIK_PART_CLAVICLE, AMCIK_PART_UPPERARM,
-     "a clavicle or an upper arm (lclavicle, LeftShoulder, lhumerus, LeftArm)"},
+     "clavicle or upper arm (lclavicle, LeftShoulder, lhumerus, LeftArm)"},
     {"spine", AMCIK_PART_SPINE, AMCIK_PART_CHEST,
-     "a spine or chest bone (lowerback, Spine, thorax, Chest)"},
+     "spine or chest bone (lowerback, Spine, thorax, Chest)"},
 };
 
 static amcik_chain_shortcut shortcut_named(const char *t)

@@ -10,6 +10,8 @@
 #include "amcik/asf.h"
 #include "amcik/contacts.h"
 #include "amcik/retarget.h"
+#include "amcik/script.h"
+#include "amcik/solve.h"
 
 #include <float.h>
 #include <math.h>
@@ -337,6 +339,169 @@ static void test_real_walk(void **state)
     amcik_skeleton_release(&sk);
 }
 
+/* ---- Contacts as frames (amcik_script_resolve_contacts) ---------------- */
+
+typedef struct sample_clip {
+    amcik_skeleton sk;
+    amcik_motion m;
+} sample_clip;
+
+static void load_sample(sample_clip *c)
+{
+    amcik_error err;
+    assert_int_equal(amcik_asf_load(&c->sk, amcik_test_data("../../motions/sample.asf"), NULL,
+                                    NULL, &err), AMCIK_OK);
+    assert_int_equal(amcik_amc_load(&c->m, &c->sk, amcik_test_data("../../motions/walk.amc"),
+                                    &err), AMCIK_OK);
+}
+
+static void release_sample(sample_clip *c)
+{
+    amcik_motion_release(&c->m);
+    amcik_skeleton_release(&c->sk);
+}
+
+static void script_on(amcik_script *s, const char *yaml, const amcik_skeleton *sk)
+{
+    amcik_error err;
+    int rc = amcik_script_parse(s, yaml, strlen(yaml), "t.yaml", sk, &err);
+    if (rc != AMCIK_OK)
+        print_error("%s\n", err.msg);
+    assert_int_equal(rc, AMCIK_OK);
+}
+
+/* The frames of a resolved constraint are the contacts of its foot that
+ * amcik_contacts_detect() finds with the same feet and thresholds. */
+static void assert_frames_are(const amcik_frameset *fs, const amcik_contacts *cs, int foot,
+                              const amcik_motion *m)
+{
+    int k = 0;
+    for (int i = 0; i < cs->n; i++) {
+        if (cs->c[i].foot != foot)
+            continue;
+        assert_true(k < fs->n);
+        assert_int_equal(fs->ranges[k].first, m->frame_number[cs->c[i].first]);
+        assert_int_equal(fs->ranges[k].last, m->frame_number[cs->c[i].last]);
+        k++;
+    }
+    assert_int_equal(k, fs->n);
+}
+
+static int warnings;
+static char last_warning[1024];
+static void count_warning(void *ctx, const amcik_error *w)
+{
+    (void)ctx;
+    warnings++;
+    snprintf(last_warning, sizeof last_warning, "%s:%ld:%ld: %s", w->path, w->line, w->column,
+             w->msg);
+}
+
+static void test_script_contacts(void **state)
+{
+    (void)state;
+    sample_clip c;
+    load_sample(&c);
+    amcik_script s;
+    amcik_error err;
+    script_on(&s, "version: 1\nconstraints:\n"
+                  "  - {name: l, effector: ltoes, chain: leg, frames: contacts, pin: first}\n"
+                  "  - {name: r, effector: rtoes, chain: leg, frames: contacts, pin: first}\n"
+                  "  - {name: l2, effector: ltoes, chain: leg, frames: contacts, offset: [0, 0, 0],\n"
+                  "     orientation: source}\n"
+                  "  - {name: hand, effector: lhand, chain: arm, offset: [0, 1, 0]}\n", &c.sk);
+    /* Unresolved, the plan refuses to guess. */
+    amcik_plan p;
+    assert_int_equal(amcik_plan_from_script(&p, &c.sk, &s, &c.m, &err), AMCIK_E_ARG);
+    assert_string_equal(err.msg, "constraint 'l': its 'frames: contacts' must be found in the "
+                                 "motion first (amcik_script_resolve_contacts)");
+    warnings = 0;
+    assert_int_equal(amcik_script_resolve_contacts(&s, &c.sk, &c.m, count_warning, NULL, &err),
+                     AMCIK_OK);
+    assert_int_equal(warnings, 0);
+    assert_int_equal(s.contacts_resolved, 1);
+    /* What `amcik contacts` finds: feet ltoes, rtoes, every threshold auto. */
+    int feet[2] = {amcik_skeleton_find_bone(&c.sk, "ltoes"), amcik_skeleton_find_bone(&c.sk, "rtoes")};
+    amcik_contact_params cp;
+    amcik_contact_params_default(&cp);
+    cp.body = amcik_hip_height(&c.sk, feet, 2);
+    amcik_contacts cs;
+    assert_int_equal(amcik_contacts_detect(&cs, &c.sk, &c.m, feet, 2, &cp, &err), AMCIK_OK);
+    assert_int_equal(cs.n, 6);   /* three stances a foot in the 3 s sample walk */
+    assert_frames_are(&s.constraints[0].frames, &cs, 0, &c.m);
+    assert_frames_are(&s.constraints[1].frames, &cs, 1, &c.m);
+    assert_frames_are(&s.constraints[2].frames, &cs, 0, &c.m);   /* the same point: the same foot */
+    assert_int_equal(s.constraints[3].frames.all, 1);
+    /* Each contact is its own range: a pin holds it at its own first frame. */
+    assert_int_equal(amcik_plan_from_script(&p, &c.sk, &s, &c.m, &err), AMCIK_OK);
+    const amcik_frame_range *r1 = &s.constraints[0].frames.ranges[1];
+    long f0 = amcik_motion_find_frame(&c.m, r1->first), f1 = amcik_motion_find_frame(&c.m, r1->last);
+    const amcik_plan_target *t0 = &p.t[(size_t)f0 * p.n_eff], *t1 = &p.t[(size_t)f1 * p.n_eff];
+    assert_true(t0->active && t1->active && !p.t[(size_t)(f0 - 1) * p.n_eff].active);
+    for (int d = 0; d < 3; d++)
+        assert_true(t0->pos[d] == t1->pos[d]);
+    amcik_plan_release(&p);
+    /* Resolving again finds the same. */
+    assert_int_equal(amcik_script_resolve_contacts(&s, &c.sk, &c.m, count_warning, NULL, &err),
+                     AMCIK_OK);
+    assert_frames_are(&s.constraints[0].frames, &cs, 0, &c.m);
+    amcik_contacts_release(&cs);
+    amcik_script_release(&s);
+
+    /* The YAML writer gives the same ranges as a frames: value. */
+    assert_int_equal(amcik_contacts_detect(&cs, &c.sk, &c.m, feet, 2, &cp, &err), AMCIK_OK);
+    char *text = NULL;
+    size_t len = 0;
+    FILE *fp = open_memstream(&text, &len);
+    assert_non_null(fp);
+    amcik_contacts_write_frames(fp, &cs, 0, c.m.frame_number);
+    fclose(fp);
+    assert_string_equal(text, "[\"1-41\", \"104-173\", \"236-305\"]");
+    free(text);
+    amcik_contacts_release(&cs);
+    release_sample(&c);
+}
+
+/* Other thresholds make another search (its own floor); a point that never
+ * rests gives no contact and a warning at its constraint. */
+static void test_script_contacts_groups(void **state)
+{
+    (void)state;
+    sample_clip c;
+    load_sample(&c);
+    amcik_script s;
+    amcik_error err;
+    script_on(&s, "version: 1\ncontacts: {min_frames: 60}\nconstraints:\n"
+                  "  - {name: l, effector: ltoes, chain: leg, frames: contacts, pin: first}\n"
+                  "  - {name: r, effector: rtoes, chain: leg, frames: contacts, pin: mean,\n"
+                  "     contacts: {min_frames: 4}}\n"
+                  "  - {name: head, effector: head, chain: spine, frames: contacts, pin: first,\n"
+                  "     contacts: {height: 0.001, speed: 1e-9}}\n", &c.sk);
+    warnings = 0;
+    assert_int_equal(amcik_script_resolve_contacts(&s, &c.sk, &c.m, count_warning, NULL, &err),
+                     AMCIK_OK);
+    assert_int_equal(warnings, 1);
+    assert_string_equal(last_warning, "t.yaml:7:5: constraint 'head': 'frames: contacts' finds no "
+                                      "contact of 'head' in the motion, so the constraint is never "
+                                      "active");
+    assert_int_equal(s.constraints[2].frames.n, 0);
+    /* ltoes alone, min_frames 60: its floor is its own; its three stances
+     * are 41, 70 and 70 frames long. */
+    int lt = amcik_skeleton_find_bone(&c.sk, "ltoes");
+    amcik_contact_params cp;
+    amcik_contact_params_default(&cp);
+    cp.min_frames = 60;
+    cp.body = amcik_hip_height(&c.sk, &lt, 1);
+    amcik_contacts cs;
+    assert_int_equal(amcik_contacts_detect(&cs, &c.sk, &c.m, &lt, 1, &cp, &err), AMCIK_OK);
+    assert_frames_are(&s.constraints[0].frames, &cs, 0, &c.m);
+    assert_int_equal(s.constraints[0].frames.n, 2);
+    amcik_contacts_release(&cs);
+    assert_int_equal(s.constraints[1].frames.n, 3);
+    amcik_script_release(&s);
+    release_sample(&c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -345,6 +510,7 @@ int main(void)
         cmocka_unit_test(test_two_feet_one_floor), cmocka_unit_test(test_degenerate),
         cmocka_unit_test(test_bad_params),       cmocka_unit_test(test_writers),
         cmocka_unit_test(test_real_walk),
+        cmocka_unit_test(test_script_contacts),  cmocka_unit_test(test_script_contacts_groups),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

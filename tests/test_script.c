@@ -63,6 +63,7 @@ static int group_setup(void **state)
     if (!sk)
         return -1;
     build_cmu(sk);
+    sk->length_unit = 0.45;   /* CMU's: lengths in a script convert through it */
     *state = sk;
     return 0;
 }
@@ -620,6 +621,233 @@ static void test_not_nul_terminated(void **state)
     amcik_script_release(&s);
 }
 
+/* ---- Units ------------------------------------------------------------ */
+
+static void test_units(void **state)
+{
+    const amcik_skeleton *sk = *state;
+    const double L = 0.45;
+    amcik_script s;
+    parse_ok("version: 1\n", sk, &s);
+    assert_int_equal(s.units, AMCIK_UNIT_FILE);
+    amcik_script_release(&s);
+    /* The script's unit, and values carrying their own, converted as
+     * units.h says: v * L / D(u), in that order, to the bit. */
+    parse_ok("version: 1\nunits: cm\nsolver: {tolerance: 0.01}\ncontacts: {height: 2, speed: 0.5 mm}\n"
+             "constraints:\n"
+             "  - {name: a, effector: lhand, chain: lclavicle, offset: [0, 10, -2.5]}\n"
+             "  - {name: b, effector: lfoot, chain: lfemur, offset: [1 m, 10cm, 25.4 mm]}\n"
+             "  - {name: c, effector: rfoot, chain: rfemur, above: 3 in, point: [1, 0, 0]}\n"
+             "  - {name: d, effector: head, chain: lowerback, position: [0, 1.5 m, 0]}\n"
+             "  - {name: e, effector: rhand, chain: rclavicle,\n"
+             "     keys: [{frame: 1, position: [0, 100, 0]}, {frame: 9, position: [1e-3 m, 0, 0]}]}\n"
+             "retarget: {contacts: {floor: -1, height: 4}}\n",
+             sk, &s);
+    assert_int_equal(s.units, AMCIK_UNIT_CM);
+    assert_true(s.solver.tolerance == 0.01 * L / 2.54);
+    assert_true(s.contacts.height == 2 * L / 2.54);
+    assert_true(s.contacts.speed == 0.5 * L / 25.4);
+    assert_true(s.constraints[0].offset[1] == 10 * L / 2.54);
+    assert_true(s.constraints[0].offset[2] == -2.5 * L / 2.54);
+    assert_true(s.constraints[1].offset[0] == 1 * L / 0.0254);
+    assert_true(s.constraints[1].offset[1] == 10 * L / 2.54);
+    assert_true(s.constraints[1].offset[2] == 25.4 * L / 25.4);
+    assert_true(s.constraints[2].above == 3 * L / 1.0);
+    assert_true(s.constraints[2].effector_offset[0] == 1 * L / 2.54);
+    assert_true(s.constraints[3].position[1] == 1.5 * L / 0.0254);
+    assert_true(s.constraints[4].keys[0].position[1] == 100 * L / 2.54);
+    assert_true(s.constraints[4].keys[1].position[0] == 1e-3 * L / 0.0254);
+    assert_true(s.retarget.floor == -1 * L / 2.54);
+    assert_true(s.retarget.height == 4 * L / 2.54);
+    /* The top-level contacts: are the retarget's defaults. */
+    assert_int_equal(s.retarget.speed_auto, 0);
+    assert_true(s.retarget.speed == 0.5 * L / 25.4);
+    amcik_script_release(&s);
+    /* file: no conversion; a per-value unit still converts. */
+    parse_ok("version: 1\nunits: file\nconstraints:\n"
+             "  - {name: a, effector: lhand, chain: lclavicle, offset: [0.1, 2 in, 0]}\n", sk, &s);
+    assert_true(s.constraints[0].offset[0] == 0.1);
+    assert_true(s.constraints[0].offset[1] == 2 * L);
+    amcik_script_release(&s);
+}
+
+static void test_units_unknown_length(void **state)
+{
+    (void)state;
+    static const amcik_test_bone spec[] = {{"lfemur", 0, {0, -1, 0}, 1, {0}, NULL, "rx ry rz"}};
+    amcik_skeleton sk;
+    amcik_test_build(&sk, spec, 1, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    sk.length_unit_unknown = 1;   /* as a BVH file leaves it */
+    amcik_script s;
+    amcik_error err;
+    char buf[512];
+    parse_ok("version: 1\nunits: file\nconstraints:\n"
+             "  - {name: a, effector: lfemur, chain: lfemur, offset: [0, 1, 0]}\n", &sk, &s);
+    amcik_script_release(&s);
+    assert_int_equal(parse("version: 1\nunits: cm\n", &sk, &s, &err), AMCIK_E_DATA);
+    amcik_error_format(&err, buf, sizeof buf);
+    assert_string_equal(buf, "t.yaml:2:8: 'units: cm' needs the skeleton's length unit, which a "
+                             "BVH file does not give (write lengths in the file's units)");
+    assert_int_equal(parse("version: 1\nconstraints:\n"
+                           "  - {name: a, effector: lfemur, chain: lfemur, offset: [0, 1 cm, 0]}\n",
+                           &sk, &s, &err), AMCIK_E_DATA);
+    amcik_error_format(&err, buf, sizeof buf);
+    assert_string_equal(buf, "t.yaml:3:62: 'offset' in cm needs the skeleton's length unit, which "
+                             "a BVH file does not give (write lengths in the file's units)");
+    amcik_skeleton_release(&sk);
+}
+
+/* ---- Chain shortcuts --------------------------------------------------- */
+
+static void shortcut_expect(const amcik_skeleton *sk, const char *effector, const char *chain,
+                            int n, const char *const *bones)
+{
+    char yaml[256];
+    amcik_script s;
+    snprintf(yaml, sizeof yaml, "version: 1\nconstraints:\n"
+                                "  - {name: a, effector: %s, chain: %s, offset: [0, 0, 0]}\n",
+             effector, chain);
+    parse_ok(yaml, sk, &s);
+    assert_int_equal(s.constraints[0].n_chain, n);
+    for (int i = 0; i < n; i++)
+        assert_string_equal(sk->bones[s.constraints[0].chain[i]].name, bones[i]);
+    amcik_script_release(&s);
+}
+
+static void test_chain_shortcuts(void **state)
+{
+    const amcik_skeleton *sk = *state;
+    static const char *const leg[] = {"lfemur", "ltibia", "lfoot", "ltoes"};
+    static const char *const rleg[] = {"rfemur", "rtibia", "rfoot"};
+    static const char *const arm[] = {"lclavicle", "lhumerus", "lradius", "lwrist", "lhand"};
+    static const char *const thumb[] = {"rclavicle", "rhumerus", "rradius", "rwrist", "rthumb"};
+    static const char *const spine[] = {"lowerback", "upperback", "thorax", "lowerneck",
+                                        "upperneck", "head"};
+    static const char *const spine_hand[] = {"lowerback", "upperback", "thorax", "lclavicle",
+                                             "lhumerus", "lradius", "lwrist", "lhand"};
+    shortcut_expect(sk, "ltoes", "leg", 4, leg);
+    shortcut_expect(sk, "rfoot", "leg", 3, rleg);
+    shortcut_expect(sk, "lhand", "arm", 5, arm);
+    shortcut_expect(sk, "rthumb", "arm", 5, thumb);
+    shortcut_expect(sk, "head", "spine", 6, spine);
+    shortcut_expect(sk, "lhand", "spine", 8, spine_hand);
+    amcik_script s;
+    parse_ok(CON("    effector: ltoes\n    chain: leg\n    pin: first\n"), sk, &s);
+    assert_int_equal(s.constraints[0].shortcut, AMCIK_CHAIN_LEG);
+    amcik_script_release(&s);
+    parse_ok(CON("    effector: ltoes\n    chain: lfemur\n    pin: first\n"), sk, &s);
+    assert_int_equal(s.constraints[0].shortcut, AMCIK_CHAIN_BONES);
+    amcik_script_release(&s);
+}
+
+/* Mixamo-style BVH names, a skeleton without clavicles, a bone named as a
+ * shortcut (which wins). */
+static void test_chain_shortcuts_conventions(void **state)
+{
+    (void)state;
+    static const amcik_test_bone mixamo[] = {
+        {"mixamorig:LeftUpLeg", 0, {0.1, -1, 0}, 4, {0}, NULL, "rz rx ry"},
+        {"mixamorig:LeftLeg", 1, {0, -1, 0}, 4, {0}, NULL, "rz rx ry"},
+        {"mixamorig:LeftFoot", 2, {0, -1, 0.3}, 1, {0}, NULL, "rz rx ry"},
+        {"mixamorig:LeftToeBase", 3, {0, 0, 1}, 1, {0}, NULL, "rz rx ry"},
+        {"mixamorig:Spine", 0, {0, 1, 0}, 1, {0}, NULL, "rz rx ry"},
+        {"mixamorig:Spine1", 5, {0, 1, 0}, 1, {0}, NULL, "rz rx ry"},
+        {"mixamorig:Spine2", 6, {0, 1, 0}, 1, {0}, NULL, "rz rx ry"},
+        {"mixamorig:Neck", 7, {0, 1, 0}, 1, {0}, NULL, "rz rx ry"},
+        {"mixamorig:Head", 8, {0, 1, 0}, 1, {0}, NULL, "rz rx ry"},
+        {"mixamorig:LeftShoulder", 7, {1, 0, 0}, 1, {0}, NULL, "rz rx ry"},
+        {"mixamorig:LeftArm", 10, {1, 0, 0}, 2, {0}, NULL, "rz rx ry"},
+        {"mixamorig:LeftForeArm", 11, {1, 0, 0}, 2, {0}, NULL, "rz rx ry"},
+        {"mixamorig:LeftHand", 12, {1, 0, 0}, 1, {0}, NULL, "rz rx ry"},
+    };
+    amcik_skeleton sk;
+    amcik_test_build(&sk, mixamo, 13, "tx ty tz rz rx ry", NULL, NULL, NULL, 0);
+    static const char *const leg[] = {"mixamorig:LeftUpLeg", "mixamorig:LeftLeg",
+                                      "mixamorig:LeftFoot", "mixamorig:LeftToeBase"};
+    static const char *const arm[] = {"mixamorig:LeftShoulder", "mixamorig:LeftArm",
+                                      "mixamorig:LeftForeArm", "mixamorig:LeftHand"};
+    static const char *const spine[] = {"mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2",
+                                        "mixamorig:Neck", "mixamorig:Head"};
+    shortcut_expect(&sk, "mixamorig:LeftToeBase", "leg", 4, leg);
+    shortcut_expect(&sk, "mixamorig:LeftHand", "arm", 4, arm);
+    shortcut_expect(&sk, "mixamorig:Head", "spine", 5, spine);
+    amcik_skeleton_release(&sk);
+
+    static const amcik_test_bone plain[] = {
+        {"chest", 0, {0, 1, 0}, 2, {0}, NULL, "rx ry rz"},
+        {"LeftUpperArm", 1, {1, 0, 0}, 2, {0}, NULL, "rx ry rz"},
+        {"LeftLowerArm", 2, {1, 0, 0}, 2, {0}, NULL, "rx"},
+        {"LeftHand", 3, {1, 0, 0}, 1, {0}, NULL, "rx rz"},
+        {"leg", 0, {0, -1, 0}, 3, {0}, NULL, "rx"},
+        {"foot", 5, {0, -1, 0}, 1, {0}, NULL, "rx"},
+    };
+    amcik_test_build(&sk, plain, 6, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    static const char *const upper[] = {"LeftUpperArm", "LeftLowerArm", "LeftHand"};
+    static const char *const chest[] = {"chest", "LeftUpperArm", "LeftLowerArm", "LeftHand"};
+    static const char *const named[] = {"leg", "foot"};
+    shortcut_expect(&sk, "LeftHand", "arm", 3, upper);     /* no clavicle: the upper arm */
+    shortcut_expect(&sk, "LeftHand", "spine", 4, chest);   /* no spine bone: the chest */
+    shortcut_expect(&sk, "foot", "leg", 2, named);         /* the bone called leg */
+    amcik_skeleton_release(&sk);
+
+    static const amcik_test_bone stiff[] = {
+        {"lfemur", 0, {0, -1, 0}, 3, {0}, NULL, NULL},
+        {"ltibia", 1, {0, -1, 0}, 3, {0}, NULL, NULL},
+    };
+    amcik_test_build(&sk, stiff, 2, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    amcik_script s;
+    amcik_error err;
+    char buf[512];
+    assert_int_equal(parse(CON("    effector: ltibia\n    chain: leg\n    pin: first\n"), &sk, &s,
+                           &err), AMCIK_E_DATA);
+    amcik_error_format(&err, buf, sizeof buf);
+    assert_string_equal(buf, "t.yaml:5:12: constraint 'c' can move nothing: chain 'leg' of "
+                             "effector 'ltibia' resolved to lfemur..ltibia, which has no "
+                             "channels, and the 'root' section frees none");
+    amcik_skeleton_release(&sk);
+}
+
+/* ---- frames: contacts -------------------------------------------------- */
+
+static void test_frames_contacts(void **state)
+{
+    const amcik_skeleton *sk = *state;
+    amcik_script s;
+    parse_ok("version: 1\nunits: cm\ncontacts: {height: 2, min_frames: 6}\nconstraints:\n"
+             "  - {name: a, effector: ltoes, chain: leg, frames: contacts, pin: first,\n"
+             "     contacts: {speed: 1, floor: auto}}\n"
+             "  - {name: b, effector: rtoes, chain: leg, frames: \"contacts\", pin: mean}\n"
+             "  - {name: c, effector: lhand, chain: arm, offset: [0, 1, 0]}\n",
+             sk, &s);
+    const amcik_constraint *a = &s.constraints[0], *b = &s.constraints[1], *c = &s.constraints[2];
+    assert_int_equal(a->frames_contacts, 1);
+    assert_int_equal(a->frames.all, 0);
+    assert_int_equal(a->frames.n, 0);
+    assert_int_equal(a->contacts.height_auto, 0);
+    assert_true(a->contacts.height == 2 * 0.45 / 2.54);
+    assert_int_equal(a->contacts.speed_auto, 0);
+    assert_true(a->contacts.speed == 1 * 0.45 / 2.54);
+    assert_int_equal(a->contacts.floor_auto, 1);
+    assert_int_equal(a->contacts.min_frames, 6);
+    assert_int_equal(b->frames_contacts, 1);
+    assert_int_equal(b->contacts.speed_auto, 1);
+    assert_int_equal(b->contacts.min_frames, 6);
+    assert_int_equal(c->frames_contacts, 0);
+    assert_int_equal(c->frames.all, 1);
+    assert_int_equal(s.contacts_resolved, 0);
+    amcik_script_release(&s);
+    /* The top-level frames: contacts is inherited; a constraint's own
+     * frames replace it. */
+    parse_ok("version: 1\nframes: contacts\nconstraints:\n"
+             "  - {name: a, effector: ltoes, chain: leg, pin: first}\n"
+             "  - {name: b, effector: rtoes, chain: leg, pin: first, frames: 1-5}\n", sk, &s);
+    assert_int_equal(s.frames_contacts, 1);
+    assert_int_equal(s.constraints[0].frames_contacts, 1);
+    assert_int_equal(s.constraints[1].frames_contacts, 0);
+    assert_int_equal(s.constraints[1].frames.n, 1);
+    amcik_script_release(&s);
+}
+
 /* ---- Errors, inline --------------------------------------------------- */
 
 struct bad {
@@ -938,6 +1166,80 @@ static const struct bad bad_rows[] = {
      "t.yaml:2:35: 'min_frames' must be at least 1, found '0'"},
     {"version: 1\nretarget: {contacts: {min_frames: auto}}\n",
      "t.yaml:2:35: 'min_frames' must be an integer, found 'auto'"},
+    /* units */
+    {"version: 1\nunits: cn\n",
+     "t.yaml:2:8: 'units' must be one of file, m, cm, mm, in, found 'cn' (did you mean 'cm'?)"},
+    {"version: 1\nunits: inch\n",
+     "t.yaml:2:8: 'units' must be one of file, m, cm, mm, in, found 'inch' (did you mean 'in'?)"},
+    {"version: 1\nunits: furlong\n",
+     "t.yaml:2:8: 'units' must be one of file, m, cm, mm, in, found 'furlong'"},
+    {"version: 1\nunits: [cm]\n",
+     "t.yaml:2:8: 'units' must be one of file, m, cm, mm, in, found a list of 1 item"},
+    {"version: 1\nunit: cm\n", "t.yaml:2:1: unknown key 'unit' (did you mean 'units'?)"},
+    {CON("    offset: [0, 10 cn, 0]\n"),
+     "t.yaml:4:20: unknown unit 'cn' (did you mean 'cm'?): a length takes m, cm, mm or in"},
+    {CON("    offset: [0, 10cn, 0]\n"),
+     "t.yaml:4:19: unknown unit 'cn' (did you mean 'cm'?): a length takes m, cm, mm or in"},
+    {CON("    offset: [0, 10 parsecs, 0]\n"),
+     "t.yaml:4:20: unknown unit 'parsecs': a length takes m, cm, mm or in"},
+    {CON("    offset: [0, 10 file, 0]\n"),
+     "t.yaml:4:20: unknown unit 'file': a length takes m, cm, mm or in"},
+    {CON("    offset: [0, 10 c m, 0]\n"),
+     "t.yaml:4:17: 'offset' must be a list of 3 numbers, found '10 c m'"},
+    {CON("    above: 5em\n"), "t.yaml:4:12: 'above' must be a number, found '5em'"},
+    {CON("    above: 1e999 cm\n"), "t.yaml:4:12: 'above' must be a finite number, found '1e999 cm'"},
+    {CON("    above: '3 cm'\n"), "t.yaml:4:12: 'above' must be a number, found the string '3 cm'"},
+    {CON("    above: 1e308 m\n"),
+     "t.yaml:4:12: 'above' must be a finite length, found '1e308 m' (past 1.8e308 in the "
+     "skeleton's units)"},
+    {CON("    weight: 2 cm\n"), "t.yaml:4:13: 'weight' is not a length and takes no unit, found "
+                               "'2 cm'"},
+    {CON("    blend: 4 cm\n"), "t.yaml:4:12: 'blend' must be an integer, found '4 cm'"},
+    {"version: 1\nsolver: {tolerance: 0 mm}\n",
+     "t.yaml:2:21: 'tolerance' must be greater than 0, found '0 mm'"},
+    {"version: 1\nsolver: {damping: 0.1 m}\n",
+     "t.yaml:2:19: 'damping' is not a length and takes no unit, found '0.1 m'"},
+    {"version: 1\nretarget: {root_scale: 2 cm}\n",
+     "t.yaml:2:24: 'root_scale' is not a length and takes no unit, found '2 cm'"},
+    {"version: 1\nretarget: {contacts: {height: 2 km}}\n",
+     "t.yaml:2:33: unknown unit 'km' (did you mean 'm'?): a length takes m, cm, mm or in"},
+    {"version: 1\nretarget: {contacts: {height: -2 cm}}\n",
+     "t.yaml:2:31: 'height' must be greater than 0, found '-2 cm'"},
+    /* chain shortcuts */
+    {CON("    effector: lhand\n    chain: leg\n    pin: first\n"),
+     "t.yaml:5:12: chain 'leg' of effector 'lhand' finds no thigh (lfemur, LeftUpLeg) on the way "
+     "from it to the root"},
+    {CON("    effector: ltoes\n    chain: arm\n    pin: first\n"),
+     "t.yaml:5:12: chain 'arm' of effector 'ltoes' finds no clavicle or upper arm (lclavicle, "
+     "LeftShoulder, lhumerus, LeftArm) on the way from it to the root"},
+    {CON("    effector: rfoot\n    chain: spine\n    pin: first\n"),
+     "t.yaml:5:12: chain 'spine' of effector 'rfoot' finds no spine or chest bone (lowerback, "
+     "Spine, thorax, Chest) on the way from it to the root"},
+    {CON("    effector: lhand\n    chain: lge\n    pin: first\n"),
+     "t.yaml:5:12: chain 'lge' is neither a bone of the skeleton nor one of leg, arm, spine (did "
+     "you mean 'leg'?)"},
+    {CON("    effector: lhand\n    chain: [arm]\n    pin: first\n"),
+     "t.yaml:5:13: bone 'arm' is not in the skeleton"},
+    /* frames: contacts and contacts: */
+    {"version: 1\nframes: [contacts, 5]\n",
+     "t.yaml:2:10: 'contacts' cannot be combined with frame numbers (write 'frames: contacts' "
+     "alone)"},
+    {"version: 1\nframes: contact\n",
+     "t.yaml:2:9: 'frames' must be all, contacts, or frame numbers and ranges like '10-20', found "
+     "'contact' (did you mean 'contacts'?)"},
+    {CON("    frames: [1, contats]\n"),
+     "t.yaml:4:17: 'frames' must be all, contacts, or frame numbers and ranges like '10-20', "
+     "found 'contats' (did you mean 'contacts'?)"},
+    {CON("    effector: lfoot\n    chain: lfemur\n    pin: first\n    contacts: {height: 1}\n"),
+     "t.yaml:7:5: 'contacts' applies only to a constraint with 'frames: contacts'"},
+    {CON("    contacts: {hieght: 1}\n"),
+     "t.yaml:4:16: unknown key 'hieght' in 'contacts' (did you mean 'height'?)"},
+    {CON("    contacts: {feet: [ltoes]}\n"), "t.yaml:4:16: unknown key 'feet' in 'contacts'"},
+    {"version: 1\ncontacts: {speed: 0}\n", "t.yaml:2:19: 'speed' must be greater than 0, found '0'"},
+    {"version: 1\ncontacts: {floor: auto, min_frames: 0}\n",
+     "t.yaml:2:37: 'min_frames' must be at least 1, found '0'"},
+    {"version: 1\ncontacts: 5\n", "t.yaml:2:11: 'contacts' must be a mapping, found '5'"},
+    {"version: 1\ncontact: {}\n", "t.yaml:2:1: unknown key 'contact' (did you mean 'contacts'?)"},
 };
 
 static void test_errors(void **state)
@@ -1243,6 +1545,11 @@ int main(void)
         cmocka_unit_test(test_check_motion),
         cmocka_unit_test(test_check_motion_with_create),
         cmocka_unit_test(test_configs),
+        cmocka_unit_test(test_units),
+        cmocka_unit_test(test_units_unknown_length),
+        cmocka_unit_test(test_chain_shortcuts),
+        cmocka_unit_test(test_chain_shortcuts_conventions),
+        cmocka_unit_test(test_frames_contacts),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }

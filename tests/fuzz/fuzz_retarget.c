@@ -9,6 +9,7 @@
  * script with more than two constraints of its own is only prepared.
  */
 #include "fuzz.h"
+#include "amcik/contacts.h"
 #include "amcik/retarget.h"
 #include "amcik/script.h"
 #include "amcik/stats.h"
@@ -108,7 +109,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             sc.solver.max_iterations = 6;
         if (sc.solver.coherence_passes > 1)
             sc.solver.coherence_passes = 1;
-        run(&sc, asf ? &dst : &src_sk);
+        if ((rc = amcik_script_resolve_contacts(&sc, &src_sk, &clip, NULL, NULL, &err)))
+            fuzz_check_failure(rc, &err);
+        else
+            run(&sc, asf ? &dst : &src_sk);
         amcik_script_release(&sc);
     }
     amcik_skeleton_release(&dst);

@@ -10,6 +10,7 @@
  * written, the coherence window included.
  */
 #include "fuzz.h"
+#include "amcik/contacts.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
 #include "amcik/stats.h"
@@ -49,6 +50,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (sc.solver.coherence_passes > 2)
         sc.solver.coherence_passes = 2;
     if ((rc = amcik_script_check_motion(&sc, &clip, &err)) == AMCIK_OK &&
+        (rc = amcik_script_resolve_contacts(&sc, &sk, &clip, NULL, NULL, &err)) == AMCIK_OK &&
         (rc = amcik_plan_from_script(&plan, &sk, &sc, &clip, &err)) == AMCIK_OK &&
         sc.n_constraints <= FUZZ_SOLVE_MAX) {
         amcik_solve_options so = {.threads = 1};
