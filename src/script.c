@@ -7,36 +7,43 @@
  * Schema (every key optional unless marked; defaults in brackets):
  *
  *   script     ::= { version: 1                  required; the only version
+ *                    units: file|m|cm|mm|in      [file]; of every LENGTH written bare
  *                    solver: solver              [every default]
  *                    frames: FRAMES              [all]; default of every constraint
+ *                    contacts: contacts          [all auto]; of every frames: contacts,
+ *                                                and the defaults of retarget: contacts:
  *                    root: root                  [no root channel moves]
  *                    constraints: [constraint*]  [none]
  *                    retarget: retarget }        [absent]
- *   solver     ::= { method: pinv|dls|sdls [sdls]   tolerance: NUM > 0 [1.0e-4]
+ *   solver     ::= { method: pinv|dls|sdls [sdls]   tolerance: LENGTH > 0 [1.0e-4]
  *                    max_iterations: INT 1..100000 [100]   damping: NUM >= 0 [0.05]
  *                    joint_limits: BOOL [true]      stay_close: NUM >= 0 [0.01]
  *                    coherence: INT 0..120 [8]      coherence_passes: INT 1..10 [3] }
  *   root       ::= { translate: BOOL | [x|y|z, ...] [false]   rotate: BOOL [false] }
  *   constraint ::= { name: NAME                  required, unique
  *                    effector: BONE              required; the END of the bone
- *                    chain: BONE | [BONE, ...]   required
+ *                    chain: BONE | leg|arm|spine | [BONE, ...]   required
  *                    point: VEC3                 [0, 0, 0], offset from the bone's end
  *                    frames: FRAMES              [the script's frames]
+ *                    contacts: contacts          [the script's]; only with frames: contacts
  *                    target                      required, exactly one of
- *                      pin: first|mean | position: VEC3 | offset: VEC3 | above: NUM
+ *                      pin: first|mean | position: VEC3 | offset: VEC3 | above: LENGTH
  *                      | keys: [{frame: INT >= 0, position: VEC3}, ...]  frames increasing
  *                    interpolation: linear|smooth [linear]   only with keys
  *                    orientation: source         [absent]
  *                    blend: INT >= 0 [0]         weight: NUM > 0 [1] }
+ *   contacts   ::= { floor: auto | LENGTH [auto]   height: auto | LENGTH > 0 [auto]
+ *                    speed: auto | LENGTH > 0 [auto]   min_frames: INT >= 1 [4] }
  *   retarget   ::= { to: PATH                    relative to the script's folder
  *                    map: {BONE: NAME, ...}      [{}]; target names distinct
  *                    root_scale: auto | NUM > 0  [auto]
  *                    follow: [BONE, ...]         [those of lfoot rfoot lhand rhand in sk]
  *                    contacts: { feet: [BONE, ...] [those of ltoes rtoes in sk]
- *                                floor: auto | NUM [auto]   height: auto | NUM > 0 [auto]
- *                                speed: auto | NUM > 0 [auto]  min_frames: INT >= 1 [4] } }
- *   FRAMES     ::= all | INT | "A-B" | "1,5,10-20" | [INT | "A-B", ...]   (see frames.c)
- *   VEC3       ::= [NUM, NUM, NUM]
+ *                                and the keys of contacts, defaults the script's } }
+ *   FRAMES     ::= all | contacts | INT | "A-B" | "1,5,10-20" | [INT | "A-B", ...]
+ *   VEC3       ::= [LENGTH, LENGTH, LENGTH]
+ *   LENGTH     ::= NUM | NUM UNIT | NUMUNIT     UNIT one of m cm mm in; converted to
+ *                                               the skeleton's units (units.h)
  *
  * The events become a tree of nodes first (a script is small): checks that
  * span keys - one target per constraint, a chain that needs the effector,
@@ -59,8 +66,18 @@
  *   commented out.
  * - Anchors, aliases, tags and multiple documents are refused.
  * - Keys are checked in document order; the top-level sections are
- *   processed as version, solver, frames, root, constraints, retarget,
- *   because constraints use the frames and root settings.
+ *   processed as version, units, solver, frames, contacts, root,
+ *   constraints, retarget, because lengths use the units and constraints
+ *   the frames, contacts and root settings.
+ * - A length is converted as it is read, so that the rest of amcik knows
+ *   only the skeleton's units; a unit after a number that is no length is
+ *   an error rather than a silent misreading.
+ * - The chain shortcuts (leg, arm, spine) are resolved here from the bone
+ *   names (anatomy.h): the constraint then holds bones like any other.  A
+ *   bone named like a shortcut is that bone.
+ * - frames: contacts needs the motion: the constraint keeps the flag and
+ *   its thresholds, and amcik_script_resolve_contacts() (contacts.h) fills
+ *   its frames.
  */
 #include "amcik/script.h"
 #include "amcik/anatomy.h"
