@@ -286,6 +286,8 @@ expect 0 "$AMCIK" diff "$T/walk.bvh" $WALK -s $SAMPLE --positions --tol 1e-9
 expect 0 "$AMCIK" diff "$T/walk.bvh" $WALK -s $SAMPLE --positions --units cm --tol 1e-9
 expect 2 "$AMCIK" diff "$T/walk.bvh" "$T/walk.bvh" --positions --units cm
 has "$T/err" "needs the skeleton's length unit, and '$T/walk.bvh' (BVH) does not give it"
+expect 3 "$AMCIK" diff $WALK tests/data/bvh/branches.bvh -s $SAMPLE --positions
+same_text "$T/err" "amcik: the skeletons of '$WALK' and 'tests/data/bvh/branches.bvh' have no bone name in common (positions are compared by bone name)"
 # Exit 3 on bad input, 2 on usage.
 expect 3 "$AMCIK" diff $WALK tests/data/bad/amc-frame-order.amc -s $SAMPLE
 expect 2 "$AMCIK" diff $WALK $WALK --align frames

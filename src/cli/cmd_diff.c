@@ -418,10 +418,11 @@ static double shown(const pos_units *pu, double x)
     return amcik_unit_from_file(x, pu->u, pu->length_unit);
 }
 
-static int compare_positions(const amcik_skeleton *ska, const amcik_skeleton *skb,
-                             const amcik_motion *a, const amcik_motion *b, const alignment *al,
+static int compare_positions(const clip *A, const clip *B, const alignment *al,
                              const pos_units *pu, diff_result *r)
 {
+    const amcik_skeleton *ska = A->sk, *skb = B->sk;
+    const amcik_motion *a = &A->m, *b = &B->m;
     amcik_pose pa, pb;
     amcik_error err;
     amcik_error_clear(&err);
@@ -441,8 +442,8 @@ static int compare_positions(const amcik_skeleton *ska, const amcik_skeleton *sk
     }
     r->only_bones[1] = skb->n_bones - r->n_pos_bones;
     if (r->n_pos_bones == 0) {
-        amcik_fail(&err, AMCIK_E_DATA, NULL, 0, 0, "'%s' and '%s' have no bone name in common",
-                   ska->bones[0].name, skb->bones[0].name);
+        amcik_fail(&err, AMCIK_E_DATA, NULL, 0, 0, "the skeletons of '%s' and '%s' have no bone "
+                   "name in common (positions are compared by bone name)", A->path, B->path);
         return cli_report(&err);
     }
     if (amcik_pose_init(&pa, ska, &err) != AMCIK_OK)
@@ -646,9 +647,9 @@ static void json_report(FILE *fp, const diff_setup *ds, const alignment *al, dif
     json_only(fp, al, 1, b);
     fprintf(fp, ", \"between_a\": %ld, \"between_b\": %ld, \"rate_a\": ", al->between[0],
             al->between[1]);
-    amcik_json_number(fp, amcik_motion_frame_rate(a), 17);
+    amcik_json_number(fp, amcik_motion_frame_rate(a), 10);
     fputs(", \"rate_b\": ", fp);
-    amcik_json_number(fp, amcik_motion_frame_rate(b), 17);
+    amcik_json_number(fp, amcik_motion_frame_rate(b), 10);
     fputs("},\n  \"channels\": ", fp);
     if (!ds->channels) {
         fputs("null", fp);
@@ -872,7 +873,7 @@ static int run(int argc, char **argv)
     if (!rc && same_sk)
         rc = compare_channels(json ? NULL : out, A.sk, ds.inferred, &A.m, &B.m, &al, tol, &r);
     if (!rc && positions)
-        rc = compare_positions(A.sk, B.sk, &A.m, &B.m, &al, &ds.pu, &r);
+        rc = compare_positions(&A, &B, &al, &ds.pu, &r);
     if (!rc) {
         int differ = r.values || r.pos_diffs || al.only[0] || al.only[1];
         if (out && json) {
