@@ -28,6 +28,9 @@
  * The plan also carries the weight (1 - stiffness) of every channel: the
  * script's stiffness of its bone, else the anatomical default of the bone's
  * name (anatomy.h).
+ * A `frames: contacts` constraint needs its frames found in the motion
+ * first (amcik_script_resolve_contacts, contacts.h): each contact is then
+ * one range, pinned and blended on its own.
  */
 #include "amcik/solve.h"
 #include "amcik/anatomy.h"
@@ -269,6 +272,15 @@ int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
                           "plan of %d effectors over %ld frames has no room for %d constraints at %d",
                           ne, p->n_frames, nc, first);
     }
+    for (int i = 0; i < nc; i++)
+        if (sc->constraints[i].frames_contacts && !sc->contacts_resolved) {
+            amcik_plan_release(p);
+            return amcik_fail(err, AMCIK_E_ARG, sc->path, sc->constraints[i].line,
+                              sc->constraints[i].column,
+                              "constraint '%s': its 'frames: contacts' must be found in the "
+                              "motion first (amcik_script_resolve_contacts)",
+                              sc->constraints[i].name);
+        }
     const amcik_bone *root = &sk->bones[0];
     for (int d = 0; d < root->n_dof; d++) {
         int ch = root->dof[d];
