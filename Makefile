@@ -138,9 +138,23 @@ $(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(TEST_HELPER_OBJ) $(LIB) | $(
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(TEST_HELPER_OBJ) $(LIB) $(CMOCKA_LIBS) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
 
+# The SVD bench's anchors, GSL's Golub-Reinsch and LAPACK's dgesvj, timed
+# in the same run when they are installed (test-only: libgsl-dev and
+# liblapack-dev; .ci/run installs them): GSL through pkg-config, LAPACK
+# through its .pc file or, since Debian's may lack one, a link probe.  The
+# bench says which are absent.  Asked only when the bench is built.
+BENCH_GSL = $(shell pkg-config --exists gsl 2>/dev/null && echo 1)
+BENCH_LAPACK_LIBS = $(shell pkg-config --libs lapack 2>/dev/null || \
+    { printf 'void dgesvj_(void);\nint main(void) { dgesvj_(); return 0; }\n' | \
+      $(CC) -x c - -o /dev/null -llapack >/dev/null 2>&1 && echo -llapack; })
+BENCH_FLAGS = $(if $(BENCH_GSL),-DAMCIK_BENCH_GSL $(shell pkg-config --cflags gsl)) \
+    $(if $(strip $(BENCH_LAPACK_LIBS)),-DAMCIK_BENCH_LAPACK)
+BENCH_LIBS = $(if $(BENCH_GSL),$(shell pkg-config --libs gsl)) $(BENCH_LAPACK_LIBS)
+
 $(BENCH_BIN): $(wildcard bench/*.c bench/*.h) $(LIB) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $(wildcard bench/*.c) $(LIB) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(BENCH_FLAGS) -o $@ $(wildcard bench/*.c) $(LIB) \
+	    $(YAML_LIBS) $(CAIRO_LIBS) $(BENCH_LIBS) $(LDLIBS)
 
 $(GEN_BIN): tools/gen-sample.c $(LIB) | $(DEPS_OK)
 	@mkdir -p $(dir $@)

@@ -47,6 +47,38 @@ const char *bench_data(const char *real, const char *sample, char *buf, size_t s
     return buf;
 }
 
+enum { TABLE_MAX = 64 };
+static struct row {
+    char figure[48], floor[48], measured[64], anchor[96];
+    int met;
+} table[TABLE_MAX];
+static int table_len;
+
+void bench_table_add(const char *figure, const char *floor, const char *measured,
+                     const char *anchor, int met)
+{
+    if (table_len == TABLE_MAX)
+        return;
+    struct row *r = &table[table_len++];
+    snprintf(r->figure, sizeof r->figure, "%s", figure);
+    snprintf(r->floor, sizeof r->floor, "%s", floor);
+    snprintf(r->measured, sizeof r->measured, "%s", measured);
+    snprintf(r->anchor, sizeof r->anchor, "%s", anchor);
+    r->met = met;
+}
+
+static void print_table(void)
+{
+    if (!table_len)
+        return;
+    printf("== floors: figure, floor, measured (median), anchor in the same run\n");
+    printf("  %-22s %-20s %-26s %-30s %s\n", "figure", "floor", "measured", "anchor", "");
+    for (int i = 0; i < table_len; i++)
+        printf("  %-22s %-20s %-26s %-30s %s\n", table[i].figure, table[i].floor,
+               table[i].measured, table[i].anchor,
+               table[i].met > 0 ? "ok" : table[i].met == 0 ? "BELOW" : "?");
+}
+
 int main(int argc, char **argv)
 {
     static const struct { const char *name; void (*run)(void); } parts[] = {
@@ -66,5 +98,6 @@ int main(int argc, char **argv)
         if (wanted)
             parts[i].run();
     }
+    print_table();
     return 0;
 }

@@ -17,6 +17,13 @@ double bench_p95(double *v, int n);
 /* Path of a data file: ../shared/mocap/cmu/REAL if it exists, else motions/SAMPLE. */
 const char *bench_data(const char *real, const char *sample, char *buf, size_t size);
 
+/* A row of the table of floors printed at the end: the figure, its floor,
+ * the measured median, the anchor timed in the same run (or why there is
+ * none); met is 1 when the floor holds, 0 when not, -1 when it cannot be
+ * told (no anchor). */
+void bench_table_add(const char *figure, const char *floor, const char *measured,
+                     const char *anchor, int met);
+
 void amcik_bench_io_memory(void);     /* peak RSS of amcik cat (first: see bench_io.c) */
 void amcik_bench_solve_memory(void);  /* peak RSS of amcik solve */
 void amcik_bench_io(void);      /* AMC parse, FK, AMC write, peak RSS */
