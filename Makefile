@@ -110,7 +110,7 @@ $(BUILD)/obj/cli/%.o: src/cli/%.c $(wildcard include/amcik/*.h src/cli/*.h) | $(
 # The per-frame and per-iteration modules gain 15-25% at -O3 (FK measured
 # with callgrind: 21% fewer instructions); the rest stays at -O2.
 ifneq ($(SAN),1)
-HOT := fk ik svd amc bvh solve num
+HOT := fk ik svd amc bvh solve num textout
 $(HOT:%=$(BUILD)/obj/%.o) $(HOT:%=$(BUILD)/pic/%.o): HOT_CFLAGS := -O3
 endif
 

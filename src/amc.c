@@ -40,6 +40,7 @@
 #include "amcik/num.h"
 #include "amcik/asf.h"
 #include "amcik/io.h"
+#include "amcik/textout.h"
 
 #include <limits.h>
 #include <stdarg.h>
@@ -939,16 +940,39 @@ long amcik_motion_find_frame(const amcik_motion *m, long num)
 /* ------------------------------------------------------------------------ */
 /* Writing                                                                   */
 
-/* "name v1 v2 ..." without a line end.  A negative zero is written "0": it
- * is the same angle, and "-0" lines are noise in diffs. */
-static size_t format_line(char *buf, size_t cap, const amcik_bone *b, const double *v, int prec)
+/* The longest bone line the writer formats: name, the values with their
+ * blanks, a line end. */
+#define LINE_ROOM (AMCIK_NAME_MAX + AMCIK_MAX_DOF * (AMCIK_NUM_BUF + 1) + 2)
+
+/* "name v1 v2 ..." without a line end, at p (LINE_ROOM bytes), the name of
+ * nlen bytes; returns the length.  A negative zero is written "0": it is
+ * the same angle, and "-0" lines are noise in diffs. */
+static size_t format_line(char *p, const amcik_bone *b, size_t nlen, const double *v, int prec)
 {
-    size_t n = (size_t)snprintf(buf, cap, "%s", b->name);
-    for (int k = 0; k < b->n_dof && n + AMCIK_NUM_BUF + 1 < cap; k++) {
-        buf[n++] = ' ';
-        n += amcik_format_g(buf + n, v[k], prec);
+    memcpy(p, b->name, nlen);
+    size_t n = nlen;
+    for (int k = 0; k < b->n_dof; k++) {
+        p[n++] = ' ';
+        n += amcik_format_g(p + n, v[k], prec);
     }
-    return n < cap ? n : cap - 1;
+    return n;
+}
+
+/* The decimal digits of a frame number and a line end at p (24 bytes). */
+static size_t format_frame_number(char *p, long num)
+{
+    char d[24];
+    int i = (int)sizeof d;
+    unsigned long u = num < 0 ? 0UL - (unsigned long)num : (unsigned long)num;
+    do
+        d[--i] = (char)('0' + u % 10);
+    while (u /= 10);
+    if (num < 0)
+        d[--i] = '-';
+    size_t n = sizeof d - (size_t)i;
+    memcpy(p, d + i, n);
+    p[n] = '\n';
+    return n + 1;
 }
 
 /* The first value the writer would re-format that is not finite. */
@@ -984,8 +1008,17 @@ int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, 
     int rc = check_finite(m, sk, err);
     if (rc)
         return rc;
-    /* name + 7 values of at most 24 characters each, with room to spare. */
-    char line[AMCIK_NAME_MAX + AMCIK_MAX_DOF * 32 + 8];
+    /* The names' lengths, once: every line starts with one. */
+    size_t *nlen = malloc((size_t)(sk->n_bones > 0 ? sk->n_bones : 1) * sizeof *nlen);
+    if (!nlen)
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    for (int b = 0; b < sk->n_bones; b++)
+        nlen[b] = strlen(sk->bones[b].name);
+    amcik_textout t;
+    if ((rc = amcik_textout_open(&t, out, err)) != AMCIK_OK) {
+        free(nlen);
+        return rc;
+    }
     /* A BVH motion's header is its hierarchy: AMC gets the keywords instead. */
     const char *header = m->header;
     size_t header_len = m->header_len;
@@ -993,59 +1026,58 @@ int amcik_amc_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, 
         header = m->angle_rad ? ":FULLY-SPECIFIED\n:RADIANS\n" : ":FULLY-SPECIFIED\n:DEGREES\n";
         header_len = strlen(header);
     }
-    int ok = header_len == 0 || fwrite(header, 1, header_len, out) == header_len;
+    amcik_textout_put(&t, header, header_len);
     const size_t nl = (size_t)m->n_lines, nb = (size_t)m->n_bones;
     if (m->text && m->format == AMCIK_MOTION_AMC) {
         size_t run = m->n_frames ? m->frame_off[0] : 0;   /* start of unchanged bytes not yet written */
-        for (long f = 0; f < m->n_frames && ok; f++) {
+        for (long f = 0; f < m->n_frames && !t.failed; f++) {
             const unsigned char *d = m->dirty ? m->dirty + (size_t)f * nb : NULL;
             if (!d || !memchr(d, 1, nb))
                 continue;
             size_t base = m->frame_off[f], fend = m->frame_off[f + 1];
             size_t first = nl ? base + m->line_off[(size_t)f * nl] : fend;
-            ok = fwrite(m->text + run, 1, first - run, out) == first - run;
-            for (size_t k = 0; k < nl && ok; k++) {
+            amcik_textout_put(&t, m->text + run, first - run);
+            for (size_t k = 0; k < nl; k++) {
                 size_t start = base + m->line_off[(size_t)f * nl + k];
                 size_t stop = k + 1 < nl ? base + m->line_off[(size_t)f * nl + k + 1] : fend;
                 int b = m->line_bone[(size_t)f * nl + k];
                 if (!d[b]) {
-                    ok = fwrite(m->text + start, 1, stop - start, out) == stop - start;
+                    amcik_textout_put(&t, m->text + start, stop - start);
                     continue;
                 }
-                size_t n = format_line(line, sizeof line, &sk->bones[b],
-                                       amcik_motion_frame(m, f) + sk->bones[b].chan_offset,
-                                       amcik_motion_line_digits(m, f, b, precision));
-                ok = fwrite(line, 1, n, out) == n;
+                char *p = amcik_textout_room(&t, LINE_ROOM);
+                amcik_textout_wrote(&t, format_line(p, &sk->bones[b], nlen[b],
+                                                    amcik_motion_frame(m, f) + sk->bones[b].chan_offset,
+                                                    amcik_motion_line_digits(m, f, b, precision)));
                 /* The source line's own ending and whatever follows it. */
                 const char *nlp = memchr(m->text + start, '\n', stop - start);
-                if (nlp && ok) {
+                if (nlp) {
                     size_t term = (size_t)(nlp - m->text);
                     if (term > start && m->text[term - 1] == '\r')
                         term--;
-                    ok = fwrite(m->text + term, 1, stop - term, out) == stop - term;
+                    amcik_textout_put(&t, m->text + term, stop - term);
                 }
             }
             run = fend;
         }
         size_t tail = m->n_frames ? m->frame_off[m->n_frames] : 0;
-        if (ok && tail > run)
-            ok = fwrite(m->text + run, 1, tail - run, out) == tail - run;
+        if (tail > run)
+            amcik_textout_put(&t, m->text + run, tail - run);
     } else {
-        for (long f = 0; f < m->n_frames && ok; f++) {
-            ok = fprintf(out, "%ld\n", m->frame_number[f]) > 0;
-            for (int b = 0; b < sk->n_bones && ok; b++) {
+        for (long f = 0; f < m->n_frames && !t.failed; f++) {
+            amcik_textout_wrote(&t, format_frame_number(amcik_textout_room(&t, 24), m->frame_number[f]));
+            for (int b = 0; b < sk->n_bones; b++) {
                 const amcik_bone *bone = &sk->bones[b];
                 if (bone->n_dof == 0)
                     continue;
-                size_t n = format_line(line, sizeof line, bone,
-                                       amcik_motion_frame(m, f) + bone->chan_offset,
+                char *p = amcik_textout_room(&t, LINE_ROOM);
+                size_t n = format_line(p, bone, nlen[b], amcik_motion_frame(m, f) + bone->chan_offset,
                                        amcik_motion_line_digits(m, f, b, precision));
-                line[n++] = '\n';
-                ok = fwrite(line, 1, n, out) == n;
+                p[n++] = '\n';
+                amcik_textout_wrote(&t, n);
             }
         }
     }
-    if (!ok || fflush(out) != 0 || ferror(out))
-        return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
-    return AMCIK_OK;
+    free(nlen);
+    return amcik_textout_close(&t, err);
 }

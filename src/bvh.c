@@ -16,6 +16,7 @@
  * bytes of every frame nobody changed.
  */
 #include "amcik/bvh.h"
+#include "amcik/textout.h"
 #include "amcik/fk.h"
 #include "amcik/io.h"
 #include "amcik/num.h"
@@ -866,7 +867,11 @@ static size_t exact_num(char *buf, double v)
     return n;
 }
 
-/* Exact mode: the hierarchy and untouched frames as read. */
+/* Exact mode: the hierarchy and untouched frames as read; a changed
+ * frame's line keeps its blanks and its clean values' spelling, the dirty
+ * bones' values re-formatted in their place.  The frame lines were checked
+ * by the reader: blank-separated NUMs, so a token ends at the first byte
+ * that is not above ' '. */
 static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int prec,
                        amcik_error *err)
 {
@@ -877,59 +882,56 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
     for (int b = 0; b < sk->n_bones; b++)
         for (int k = 0; k < sk->bones[b].n_dof; k++)
             chan_bone[sk->bones[b].chan_offset + k] = b;
-    const size_t cap = 16384;
-    char *line = malloc(cap);
-    if (!line) {
+    amcik_textout t;
+    int rc = amcik_textout_open(&t, out, err);
+    if (rc) {
         free(chan_bone);
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        return rc;
     }
-    int ok = fwrite(m->text, 1, m->header_len, out) == m->header_len;
+    amcik_textout_put(&t, m->text, m->header_len);
     size_t run = m->header_len;   /* start of unchanged bytes not yet written */
-    for (long f = 0; f < m->n_frames && ok; f++) {
+    for (long f = 0; f < m->n_frames && !t.failed; f++) {
         const unsigned char *d = m->dirty + (size_t)f * nb;
         if (!memchr(d, 1, nb))
             continue;
         size_t start = m->frame_off[f], stop = m->frame_off[f + 1];
-        ok = fwrite(m->text + run, 1, start - run, out) == start - run;
+        amcik_textout_put(&t, m->text + run, start - run);
         const char *s = m->text + start, *e = m->text + stop;
         const double *v = amcik_motion_frame(m, f);
-        size_t n = 0;
         for (int i = 0; i < m->n_channels; i++) {
             const char *b0 = s;
             while (s < e && is_blank(*s))
                 s++;
-            const char *t = s;
-            while (t < e && !is_blank(*t) && *t != '\n')
-                t++;
+            const char *tk = s;
+            while (tk < e && (unsigned char)*tk > ' ')
+                tk++;
             int c = m->file_chan[i];
-            size_t lead = (size_t)(s - b0), tl = (size_t)(t - s);
-            if (n + lead + tl + AMCIK_NUM_BUF > cap) {
-                ok = fwrite(line, 1, n, out) == n;
-                n = 0;
-            }
-            if (lead + tl + AMCIK_NUM_BUF > cap) {   /* a token longer than the buffer */
-                ok = ok && fwrite(b0, 1, lead + tl, out) == lead + tl;
-                s = t;
+            size_t lead = (size_t)(s - b0), tl = (size_t)(tk - s);
+            if (lead + tl + AMCIK_NUM_BUF > AMCIK_TEXTOUT_CAP) {   /* a token longer than the buffer */
+                amcik_textout_put(&t, b0, lead + tl);
+                s = tk;
                 continue;
             }
-            memcpy(line + n, b0, lead);
-            n += lead;
+            char *p = amcik_textout_room(&t, lead + tl + AMCIK_NUM_BUF);
+            size_t n = 0;
+            for (; n < lead; n++)
+                p[n] = b0[n];
             if (d[chan_bone[c]]) {
-                n += amcik_format_g(line + n, v[c], prec);
+                n += amcik_format_g(p + n, v[c], prec);
             } else {
-                memcpy(line + n, s, tl);
+                memcpy(p + n, s, tl);
                 n += tl;
             }
-            s = t;
+            amcik_textout_wrote(&t, n);
+            s = tk;
         }
-        ok = ok && fwrite(line, 1, n, out) == n && fwrite(s, 1, (size_t)(e - s), out) == (size_t)(e - s);
+        amcik_textout_put(&t, s, (size_t)(e - s));
         run = stop;
     }
-    if (ok && m->text_len > run)
-        ok = fwrite(m->text + run, 1, m->text_len - run, out) == m->text_len - run;
-    free(line);
+    if (m->text_len > run)
+        amcik_textout_put(&t, m->text + run, m->text_len - run);
     free(chan_bone);
-    return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+    return amcik_textout_close(&t, err);
 }
 
 static void put_indent(FILE *out, int depth)

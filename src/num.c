@@ -4,9 +4,26 @@
  *
  * Scanning: Clinger's fast path (exact when the significand and the power
  * of ten are both exact doubles), strtod() on a bounded copy otherwise, so
- * the result is bit for bit strtod()'s.  Formatting: the "%.*g" spelling, so
- * that a value formatted and scanned back is exactly the value a reader of
- * the written file finds (amcik_round_g).
+ * the result is bit for bit strtod()'s.
+ *
+ * Formatting: the "%.*g" spelling of ISO C 7.21.6.1, digits rounded as
+ * glibc rounds them (exactly, half to even), so that a value formatted and
+ * scanned back is exactly the value a reader of the written file finds
+ * (amcik_round_g).  snprintf() costs about 250 ns a value, most of it in
+ * the multiple-precision arithmetic glibc uses for every input; the values
+ * written here (angles and lengths, 1e-20 to 1e20) take an exact shortcut
+ * instead.  A finite x is m 2^q exactly (m < 2^53), so with k = prec - 1 -
+ * e (10^e <= |x| < 10^(e+1)) the scaled value |x| 10^k is the rational
+ * m 5^k 2^(q+k) for k >= 0, m 2^q / 10^-k for k < 0: one 64 x 64 -> 128-bit
+ * product and a shift, or one division, give its integer part and the
+ * exact remainder, hence the correctly rounded prec digits with the tie
+ * (an exact half) to even, which is what glibc prints.  This is the
+ * integer scaling of Steele & White's (1990) fixed-precision printing
+ * (the "exact" half of Ryu printf, Adams 2019, without its tables, since
+ * 128 bits cover the range taken); outside it (k > 27, or a quotient or
+ * shift that would not fit) snprintf() prints, so the spelling is glibc's
+ * for every input.  The same digits give amcik_round_g() its value by one
+ * more correctly rounded operation (Clinger), without a scan.
  */
 #include "amcik/num.h"
 
@@ -132,6 +149,258 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
     return AMCIK_NUM_OK;
 }
 
+/* 5^k for k <= 27, the largest power below 2^64 whose product with a
+ * 53-bit significand stays below 2^117; 10^n for n <= 19 (below 2^64). */
+static const uint64_t pow5[28] = {
+    1ULL, 5ULL, 25ULL, 125ULL, 625ULL, 3125ULL, 15625ULL, 78125ULL, 390625ULL, 1953125ULL,
+    9765625ULL, 48828125ULL, 244140625ULL, 1220703125ULL, 6103515625ULL, 30517578125ULL,
+    152587890625ULL, 762939453125ULL, 3814697265625ULL, 19073486328125ULL,
+    95367431640625ULL, 476837158203125ULL, 2384185791015625ULL, 11920928955078125ULL,
+    59604644775390625ULL, 298023223876953125ULL, 1490116119384765625ULL,
+    7450580596923828125ULL,
+};
+static const uint64_t pow10_u64[20] = {
+    1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 1000000ULL, 10000000ULL,
+    100000000ULL, 1000000000ULL, 10000000000ULL, 100000000000ULL, 1000000000000ULL,
+    10000000000000ULL, 100000000000000ULL, 1000000000000000ULL, 10000000000000000ULL,
+    100000000000000000ULL, 1000000000000000000ULL, 10000000000000000000ULL,
+};
+
+#if defined(__SIZEOF_INT128__)
+typedef unsigned __int128 u128;
+
+/* floor(v) and whether v rounds up (v - floor(v) > 1/2, or = 1/2 with an
+ * odd floor) for v = m 2^q 10^k; 0 when this cannot be done in 128 bits. */
+static inline int scaled(uint64_t m, int q, int k, uint64_t *fl, int *up)
+{
+    if (k >= 0) {
+        if (k > 27)
+            return 0;
+        int sh = q + k;
+        u128 p = (u128)m * pow5[k];
+        uint64_t hi = (uint64_t)(p >> 64), lo = (uint64_t)p;
+        if (sh >= 0) {
+            if (sh > 63 || hi || (lo >> (63 - sh)) > 1)
+                return 0;
+            *fl = lo << sh;
+            *up = 0;
+            return 1;
+        }
+        /* the integer part f and the remainder rh:rl of p / 2^s, against
+         * the half hh:hl, in 64-bit halves (a shift of a 128-bit value by
+         * a variable count is a chain of branches) */
+        int s = -sh;
+        uint64_t f, rh = 0, rl, hh = 0, hl = 0;
+        if (s < 64) {
+            if (hi >> s)
+                return 0;
+            f = (hi << (64 - s)) | (lo >> s);
+            rl = lo & ((UINT64_C(1) << s) - 1);
+            hl = UINT64_C(1) << (s - 1);
+        } else if (s == 64) {
+            f = hi;
+            rl = lo;
+            hl = UINT64_C(1) << 63;
+        } else if (s < 128) {
+            f = hi >> (s - 64);
+            rh = hi & ((UINT64_C(1) << (s - 64)) - 1);
+            rl = lo;
+            hh = UINT64_C(1) << (s - 65);
+        } else {
+            return 0;
+        }
+        *fl = f;
+        *up = rh > hh || (rh == hh && (rl > hl || (rl == hl && (f & 1))));
+        return 1;
+    }
+    int n = -k;
+    if (n > 19)
+        return 0;
+    uint64_t d = pow10_u64[n];
+    if (q >= 0) {
+        if (q > 74)
+            return 0;
+        u128 num = (u128)m << q, f = num / d, rem = num - f * d;
+        if (f >> 64)
+            return 0;
+        *fl = (uint64_t)f;
+        *up = 2 * rem > d || (2 * rem == d && (*fl & 1));
+        return 1;
+    }
+    /* v = m / (10^n 2^-q): the divisor is at most m, or v < 1 */
+    if (-q > 63 || (d >> (64 + q)) != 0)
+        return 0;
+    uint64_t dd = d << -q, f = m / dd, rem = m - f * dd;
+    *fl = f;
+    *up = rem > dd - rem || (rem == dd - rem && (f & 1));
+    return 1;
+}
+
+/* The prec (1..17) significant digits of finite nonzero x as "%.*g"
+ * rounds them: *r in [10^(prec-1), 10^prec) and the decimal exponent *e of
+ * the first digit, so that the printed value is r 10^(*e - prec + 1).
+ * Returns 0 where the exact arithmetic would not fit (then snprintf). */
+static inline __attribute__((always_inline)) int digits_of(double x, int prec, uint64_t *r,
+                                                           int *e)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    int be = (int)(bits >> 52 & 0x7ff);
+    uint64_t m = bits & ((UINT64_C(1) << 52) - 1);
+    int q;
+    if (be == 0) {
+        q = -1074;
+    } else {
+        m |= UINT64_C(1) << 52;
+        q = be - 1075;
+    }
+    if (m == 0)
+        return 0;
+    /* 2^lg <= |x| < 2^(lg+1), so floor(log10 |x|) is ex or ex + 1 */
+    int lg = q + 63 - __builtin_clzll(m);
+    /* floor(lg log10(2)), exactly for every |lg| < 1200 (checked against
+     * a 50-digit log10(2)); >> of a negative value floors with gcc and
+     * clang, the compilers of __int128 */
+    int ex = (int)(((int64_t)lg * 646456993) >> 31);
+    for (int tries = 0; tries < 2; tries++, ex++) {
+        int k = prec - 1 - ex;
+        uint64_t fl;
+        int up;
+        if (!scaled(m, q, k, &fl, &up))
+            return 0;
+        if (fl >= pow10_u64[prec])
+            continue;   /* the exponent is ex + 1 */
+        fl += (uint64_t)up;
+        if (fl == pow10_u64[prec]) {   /* 9.9999996 -> 10.0000 */
+            fl = pow10_u64[prec - 1];
+            ex++;
+        }
+        *r = fl;
+        *e = ex;
+        return 1;
+    }
+    return 0;
+}
+#else
+static int digits_of(double x, int prec, uint64_t *r, int *e)
+{
+    (void)x;
+    (void)prec;
+    (void)r;
+    (void)e;
+    return 0;
+}
+#endif
+
+static const char two_digits[201] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+/* The n decimal digits of r (r < 10^n) at p.  For n <= 9, by fixed-point
+ * arithmetic: y = r M with M = floor(2^57 / 10^(n-L)) + 1 (L = 1 or 2
+ * leading digits, so that the rest pair up) is r / 10^(n-L) in 57
+ * fractional bits, too large by less than r / 2^57 < 10^(L-n) 10^(2n-L)
+ * / 2^57 < 10^(L-n) (2n - L <= 17), so the integer part of y and of its
+ * fraction times 100, again and again, are the exact digits, with one
+ * multiplication per pair and no division (the method of James Anhalt's
+ * and Junekey Jeon's integer printers).  Longer ones, two digits at a time
+ * from the right. */
+static inline void put_digits(char *p, uint64_t r, int n)
+{
+    if (n <= 9) {
+        static const uint64_t mul[5] = {
+            UINT64_C(144115188075855873), UINT64_C(1441151880758559), UINT64_C(14411518807586),
+            UINT64_C(144115188076), UINT64_C(1441151881),
+        };
+        const uint64_t frac = (UINT64_C(1) << 57) - 1;
+        uint64_t y = r * mul[(n - 1) / 2];
+        int i;
+        if (n & 1) {
+            p[0] = (char)('0' + (y >> 57));
+            i = 1;
+        } else {
+            memcpy(p, two_digits + 2 * (y >> 57), 2);
+            i = 2;
+        }
+        for (; i < n; i += 2) {
+            y = (y & frac) * 100;
+            memcpy(p + i, two_digits + 2 * (y >> 57), 2);
+        }
+        return;
+    }
+    while (n >= 2) {
+        unsigned t = (unsigned)(r % 100) * 2;
+        r /= 100;
+        p[--n] = two_digits[t + 1];
+        p[--n] = two_digits[t];
+    }
+    if (n)
+        p[0] = (char)('0' + r);
+}
+
+/* "%.*g" of the digits r (prec of them, exponent e; see digits_of) with a
+ * '-' when neg, into buf (AMCIK_NUM_BUF bytes): style f for -4 <= e < prec,
+ * else style e, trailing zeros of the fraction and a bare decimal point
+ * left out.  The digits are put where they end up, the point made room
+ * for by moving what follows it (a fixed 16-byte move where it fits in
+ * buf: one load and one store). */
+static inline size_t spell_digits(char *buf, int neg, uint64_t r, int prec, int e)
+{
+    char *p = buf + neg;
+    buf[0] = '-';
+    if (e >= 0 && e < prec) {
+        put_digits(p, r, prec);
+        int nd = prec;
+        while (nd > e + 1 && p[nd - 1] == '0')
+            nd--;
+        if (nd == e + 1) {
+            p[nd] = '\0';
+            return (size_t)(p + nd - buf);
+        }
+        char *pt = p + e + 1;
+        if (pt + 1 + 16 <= buf + AMCIK_NUM_BUF)
+            memmove(pt + 1, pt, 16);
+        else
+            memmove(pt + 1, pt, (size_t)(nd - e - 1));
+        *pt = '.';
+        p[nd + 1] = '\0';
+        return (size_t)(p + nd + 1 - buf);
+    }
+    if (e < 0 && e >= -4) {
+        memcpy(p, "0.0000", 6);
+        char *d = p + 1 - e;   /* after "0." and -e - 1 zeros */
+        put_digits(d, r, prec);
+        int nd = prec;
+        while (nd > 1 && d[nd - 1] == '0')
+            nd--;
+        d[nd] = '\0';
+        return (size_t)(d + nd - buf);
+    }
+    /* style e: the digits from p + 1, the first moved before the point */
+    put_digits(p + 1, r, prec);
+    int nd = prec;
+    while (nd > 1 && p[nd] == '0')
+        nd--;
+    p[0] = p[1];
+    char *q = p + 1;
+    if (nd > 1) {
+        p[1] = '.';
+        q = p + nd + 1;
+    }
+    *q++ = 'e';
+    *q++ = e < 0 ? '-' : '+';
+    unsigned a = (unsigned)(e < 0 ? -e : e);
+    if (a >= 100) {
+        *q++ = (char)('0' + a / 100);
+        a %= 100;
+    }
+    *q++ = two_digits[2 * a];
+    *q++ = two_digits[2 * a + 1];
+    *q = '\0';
+    return (size_t)(q - buf);
+}
+
 /* "%.*g" of x; the reading of it back, through amcik_scan_double(), into
  * *back.  Returns the length, 0 when the digits carry x past DBL_MAX. */
 static size_t spell(char *buf, double x, int prec, double *back)
@@ -155,6 +424,15 @@ size_t amcik_format_g(char *buf, double x, int prec)
     if (prec > 17)
         prec = 17;
     if (!(fabs(x) >= 1e308)) {
+        uint64_t r;
+        int e;
+        if (x == 0) {
+            buf[0] = '0';
+            buf[1] = '\0';
+            return 1;
+        }
+        if (digits_of(x, prec, &r, &e))
+            return spell_digits(buf, x < 0, r, prec, e);
         int n = snprintf(buf, AMCIK_NUM_BUF, "%.*g", prec, x);
         return n > 0 ? (size_t)n : 0;
     }
@@ -167,49 +445,6 @@ size_t amcik_format_g(char *buf, double x, int prec)
     return n;
 }
 
-/* x rounded to prec (1..15) significant digits without printing it, or 0
- * when this cannot be sure to match the printed digits bit for bit (then
- * the caller prints).  With 10^e <= |x| < 10^(e+1) and k = prec - 1 - e,
- * y = |x| 10^k is one correctly rounded operation on exact operands
- * (|k| <= 22), so it is within half an ulp of the exact product; away from
- * a halfway point by more than that, its nearest integer R is the exact
- * product's, which is what "%.*g" prints (R 10^-k), and R / 10^k (or
- * R * 10^-k) is again one correct rounding of exact operands: the double
- * strtod reads from those digits (Clinger 1990). */
-static double round_fast(double x, int prec)
-{
-#if FAST_PATH
-    double a = fabs(x);
-    int be;
-    frexp(a, &be);
-    int e = (int)floor((be - 1) * 0.30102999566398120);   /* log10(2): within 1 of the exponent */
-    for (int tries = 0; tries < 3; tries++) {
-        int k = prec - 1 - e;
-        if (k < -22 || k > 22)
-            return 0;
-        double y = k >= 0 ? a * exact_pow10[k] : a / exact_pow10[-k];
-        if (y < exact_pow10[prec - 1]) {
-            e--;
-            continue;
-        }
-        if (y >= exact_pow10[prec]) {
-            e++;
-            continue;
-        }
-        double fl = floor(y), t = y - fl;   /* exact: y < 2^50 */
-        if (fabs(t - 0.5) <= y * 0x1p-51)
-            return 0;   /* too close to halfway to tell */
-        double r = fl + (t > 0.5);
-        double v = k >= 0 ? r / exact_pow10[k] : r * exact_pow10[-k];
-        return x < 0 ? -v : v;
-    }
-#else
-    (void)x;
-    (void)prec;
-#endif
-    return 0;
-}
-
 double amcik_round_g(double x, int prec)
 {
     if (!isfinite(x))
@@ -218,11 +453,23 @@ double amcik_round_g(double x, int prec)
         return 0.0;   /* written "0" */
     if (prec >= 17)
         return x;     /* 17 digits give every double back */
-    if (prec >= 1 && prec <= 15) {
-        double v = round_fast(x, prec);
-        if (v != 0)
-            return v;
+    if (prec < 1)
+        prec = 1;
+#if FAST_PATH
+    /* The digits r 10^t as strtod reads them: one correctly rounded
+     * operation on exact operands when r <= 2^53 and |t| <= 22 (Clinger
+     * 1990), as in amcik_scan_double. */
+    uint64_t r;
+    int e;
+    if (!(fabs(x) >= 1e308) && digits_of(x, prec, &r, &e)) {
+        int t = e - prec + 1;
+        if (r <= (UINT64_C(1) << 53) && t >= -22 && t <= 22) {
+            double v = (double)r;
+            v = t < 0 ? v / exact_pow10[-t] : v * exact_pow10[t];
+            return x < 0 ? -v : v;
+        }
     }
+#endif
     char buf[AMCIK_NUM_BUF];
     size_t n = amcik_format_g(buf, x, prec);
     const char *stop;

@@ -103,6 +103,137 @@ static void test_round_is_reading(void **state)
     assert_true(checked > 190000);
 }
 
+static uint64_t next_bits(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);   /* splitmix64 */
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+/* amcik_format_g(x, p) against snprintf("%.*g") and amcik_round_g(x, p)
+ * against strtod of that (below 1e308, where the two agree by design;
+ * test_format_near_max has the rest); returns the number of mismatches (printing the
+ * first few). */
+static long compare(double x, int p)
+{
+    static long shown;
+    if (fabs(x) >= 1e308)
+        return 0;   /* the rule of test_format_near_max, not snprintf's */
+    char ours[AMCIK_NUM_BUF], want[64];
+    size_t n = amcik_format_g(ours, x, p);
+    snprintf(want, sizeof want, "%.*g", p, x == 0 ? 0.0 : x);
+    long bad = 0;
+    if (strcmp(ours, want) != 0 || n != strlen(want)) {
+        if (shown++ < 10)
+            print_error("%a (%.17g) at %d: '%s', snprintf '%s'\n", x, x, p, ours, want);
+        bad++;
+    }
+    double got = amcik_round_g(x, p), back = strtod(want, NULL);
+    if (memcmp(&got, &back, sizeof got) != 0) {
+        if (shown++ < 10)
+            print_error("%a at %d: round_g %.17g, strtod('%s') %.17g\n", x, p, got, want, back);
+        bad++;
+    }
+    return bad;
+}
+
+/* Random doubles: every bit pattern (so every exponent, subnormals
+ * included), the magnitudes of real motions, and decimals of a few digits
+ * (what the readers produce, re-formatted at fewer digits or more). */
+static double random_double(uint64_t *seed, int kind)
+{
+    uint64_t b = next_bits(seed);
+    double x;
+    switch (kind) {
+    case 0:   /* any finite double */
+        b &= ~(UINT64_C(0x7ff) << 52) | ((b % 0x7ff) << 52);
+        memcpy(&x, &b, sizeof x);
+        return x;
+    case 1:   /* a uniform magnitude of 10^-30 .. 10^30 */
+        x = pow(10, (double)(b % 61) - 30) * (1 + (double)(next_bits(seed) >> 11) * 0x1p-53);
+        return b & 1 ? -x : x;
+    case 2:   /* degrees and lengths */
+        return amcik_test_uniform(seed, -400, 400);
+    default:  /* d.dddddd spellings read back */
+        x = (double)(int64_t)(b % 20000001) - 10000000;
+        return x / pow(10, (double)(next_bits(seed) % 12));
+    }
+}
+
+static void test_format_random(void **state)
+{
+    (void)state;
+    uint64_t seed = 20240602;
+    long bad = 0;
+    for (long i = 0; i < 1000000; i++) {
+        double x = random_double(&seed, (int)(i % 4));
+        bad += compare(x, 1 + (int)(i % 17));
+        bad += compare(x, 6);
+    }
+    for (long i = 0; i < 60000; i++) {
+        double x = random_double(&seed, (int)(i % 4));
+        for (int p = 1; p <= 17; p++)
+            bad += compare(x, p);
+    }
+    assert_int_equal(bad, 0);
+}
+
+/* Where rounding is hardest: exact halves (to even, as glibc), the values
+ * either side of them, powers of ten and their neighbours, carries into a
+ * new power of ten (9.9999995 -> "10"), the style switch at 1e-4 and at
+ * 10^p, subnormals, the smallest and largest doubles. */
+static void test_format_hard_cases(void **state)
+{
+    (void)state;
+    long bad = 0;
+    uint64_t seed = 7;
+    /* n + 1/2 for n of every length: a tie at the digits of n */
+    for (int i = 0; i < 12000; i++) {
+        int len = 1 + i % 16;
+        uint64_t n = next_bits(&seed) % (UINT64_C(1) << (len * 10 / 3 + 1));
+        for (int sh = 1; sh <= 12; sh += 11) {
+            double x = ldexp((double)(2 * n + 1), -sh);   /* odd / 2^sh: exact */
+            double y = x * pow(10, (double)(i % 7) - 3);
+            for (int p = 1; p <= 17; p++) {
+                bad += compare(x, p) + compare(-x, p) + compare(y, p);
+                bad += compare(nextafter(x, 0), p) + compare(nextafter(x, INFINITY), p);
+            }
+        }
+    }
+    for (int e = -323; e <= 308; e++) {
+        double t = pow(10, e);
+        double xs[] = {t, nextafter(t, 0), nextafter(t, INFINITY), 9.5 * t, 9.9999995 * t,
+                       9.99999949999 * t, 5 * t, 4.5 * t, 0.5 * t, 0.0001 * t};
+        for (size_t k = 0; k < sizeof xs / sizeof xs[0]; k++)
+            for (int p = 1; p <= 17; p++)
+                if (isfinite(xs[k]) && xs[k] < 1e308)
+                    bad += compare(xs[k], p) + compare(-xs[k], p);
+    }
+    double special[] = {4.9406564584124654e-324, 2.2250738585072009e-308, DBL_MIN,
+                        0x1.fffffffffffffp-1023, 0x1p-1060, 1e-4, 0.0001 - 1e-20, 9.99995e-5,
+                        999999.5, 9999995, 0.5, 1.5, 2.5, 0.125, 0.375, 1e22, 1e23, 9.9999995,
+                        -9.9999995, 99.999995, 1e15, 1e16, 1e17, 123456789012345678.0,
+                        0x1p53, 0x1p63, 0x1p64, 0x1p100, 1.7e308, 9.999999999999999e307};
+    for (size_t k = 0; k < sizeof special / sizeof special[0]; k++)
+        for (int p = 1; p <= 17; p++)
+            bad += compare(special[k], p) + compare(-special[k], p);
+    assert_int_equal(bad, 0);
+    char buf[AMCIK_NUM_BUF];
+    amcik_format_g(buf, 9.9999995, 6);   /* not "10.0000" nor "9.99999" */
+    assert_string_equal(buf, "10");
+    amcik_format_g(buf, 2.5, 1);         /* a tie goes to the even digit */
+    assert_string_equal(buf, "2");
+    amcik_format_g(buf, 0.000123456, 6);
+    assert_string_equal(buf, "0.000123456");
+    amcik_format_g(buf, 0.0000123456, 6);
+    assert_string_equal(buf, "1.23456e-05");
+    amcik_format_g(buf, 123456, 6);
+    assert_string_equal(buf, "123456");
+    amcik_format_g(buf, 1234567, 6);
+    assert_string_equal(buf, "1.23457e+06");
+}
+
 static void test_round_special(void **state)
 {
     (void)state;
@@ -122,6 +253,8 @@ int main(void)
         cmocka_unit_test(test_format_near_max),
         cmocka_unit_test(test_round_is_reading),
         cmocka_unit_test(test_round_special),
+        cmocka_unit_test(test_format_random),
+        cmocka_unit_test(test_format_hard_cases),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
