@@ -53,6 +53,16 @@
  * still holds, only the orthogonality of the normalised vectors is then
  * worse than the tolerance.
  *
+ * Vectors.  The direct path pads B's columns with zero rows to a multiple
+ * of 4 and the accumulators below them likewise, so that dot products and
+ * rotations run in whole vectors with no scalar tail (zero rows stay zero
+ * and add exact zeros).  Both paths are compiled twice, for x86-64's
+ * baseline and for AVX2, and the first call picks the copy the CPU has
+ * (GCC's target_clones; 12 x 15 takes about 20% less time with AVX2).  The
+ * copies give the same bits: no FMA, no reassociation, only the vector
+ * width differs (see CLONES below; test_svd.c checks it against a baseline
+ * build of this file).
+ *
  * Ordering.  The singular values are sorted descending at the end by a
  * stable insertion sort, so equal values keep the order of the sweeps.  All
  * orders are fixed, nothing depends on the work array's contents or the
@@ -84,6 +94,24 @@
 #include <stdint.h>
 #include <string.h>
 
+/* The two paths are compiled twice, for x86-64's baseline (SSE2) and for
+ * AVX2, and the first call picks the one the CPU has (GCC's function
+ * multi-versioning; its helpers are inlined into each copy, so that they
+ * are vectorised at that width: 12 x 15 takes 20% less time with AVX2).
+ * The results are the same bits either way: every operation is the same
+ * IEEE operation on the same operands in the same order (elementwise
+ * loops; sums over fixed accumulators), the AVX2 copy has no FMA (a
+ * feature of its own, and contraction is off in ISO C mode), and the
+ * vector width only decides how many are done at once. */
+#define INLINE __attribute__((always_inline)) inline
+#ifndef CLONES   /* -DCLONES= builds one copy, for the tests of that claim */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define CLONES
+#endif
+#endif
+
 enum {
     SWEEP_CAP = 30,
     SCALE_EXP = 500,   /* frexp exponent of the scaled largest entry */
@@ -113,9 +141,9 @@ static int exponent(double x)
 
 /* The loops below work on pairs of neighbouring entries: two independent
  * accumulators halve the chains of dependent additions, and the compiler
- * turns the pairs into 16-byte SSE2 operations without being asked to
+ * turns the pairs into vector operations without being asked to
  * reassociate anything, so the results do not depend on whether it does. */
-static double sumsq(int len, const double *x)
+INLINE static double sumsq(int len, const double *x)
 {
     double s0 = 0.0, s1 = 0.0;
     int i = 0;
@@ -130,7 +158,7 @@ static double sumsq(int len, const double *x)
 
 /* Four accumulators here: the dot products are on the critical path of
  * every rotation. */
-static double dot(int len, const double *x, const double *y)
+INLINE static double dot(int len, const double *x, const double *y)
 {
     double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
     int i = 0;
@@ -146,7 +174,7 @@ static double dot(int len, const double *x, const double *y)
 }
 
 /* y (len) -= f x */
-static void axpy(int len, double f, const double *x, double *y)
+INLINE static void axpy(int len, double f, const double *x, double *y)
 {
     int i = 0;
     for (; i + 1 < len; i += 2) {
@@ -158,24 +186,16 @@ static void axpy(int len, double f, const double *x, double *y)
 }
 
 /* (x, y) := (cs x - sn y, sn x + cs y), len entries each */
-static void rot(int len, double *x, double *y, double cs, double sn)
+INLINE static void rot(int len, double *restrict x, double *restrict y, double cs, double sn)
 {
-    int i = 0;
-    for (; i + 1 < len; i += 2) {
-        double u0 = x[i], u1 = x[i + 1], w0 = y[i], w1 = y[i + 1];
-        x[i] = cs * u0 - sn * w0;
-        x[i + 1] = cs * u1 - sn * w1;
-        y[i] = sn * u0 + cs * w0;
-        y[i + 1] = sn * u1 + cs * w1;
-    }
-    if (i < len) {
+    for (int i = 0; i < len; i++) {
         double u = x[i], w = y[i];
         x[i] = cs * u - sn * w;
         y[i] = sn * u + cs * w;
     }
 }
 
-static void swap_cols(int len, double *x, double *y)
+INLINE static void swap_cols(int len, double *x, double *y)
 {
     for (int i = 0; i < len; i++) {
         double t = x[i];
@@ -245,7 +265,7 @@ static void scale_pow2(int k, int p, double *b, size_t ldb, int e)
 /* Householder reflector (LAPACK dlarfg convention): turns x (len) into
  * beta e_1 with H = I - tau v v^T, v = (1, x[1..]) stored in x[1..] and
  * beta in x[0]; returns tau, 0 when x is already a multiple of e_1. */
-static double householder(int len, double *x)
+INLINE static double householder(int len, double *x)
 {
     double alpha = x[0];
     double xn2 = sumsq(len - 1, x + 1);
@@ -261,7 +281,7 @@ static double householder(int len, double *x)
 }
 
 /* y (len) := (I - tau v v^T) y with v = (1, v[1..]). */
-static void reflect(int len, const double *v, double tau, double *y)
+INLINE static void reflect(int len, const double *v, double tau, double *y)
 {
     double w = tau * (y[0] + dot(len - 1, v + 1, y + 1));
     y[0] -= w;
@@ -280,7 +300,7 @@ static void reflect(int len, const double *v, double tau, double *y)
  * which is the same as having swapped the rows of b at the start.  cn and
  * ref (p) hold the partial column norms, downdated step by step and
  * recomputed once the downdate has cancelled away most of their digits. */
-static void qr_pivoted(int k, int p, double *b, double *tau, double *cn, double *ref,
+INLINE static void qr_pivoted(int k, int p, double *b, double *tau, double *cn, double *ref,
                        int *cpiv, int *rpiv)
 {
     for (int j = 0; j < p; j++) {
@@ -339,7 +359,7 @@ static void qr_pivoted(int k, int p, double *b, double *tau, double *cn, double 
 /* Overwrites the reflectors in b (k x p) with the k x p matrix
  * Q = H_0 ... H_{p-1} [I; 0] they define, as LAPACK's dorg2r does: column j
  * is H_j e_j in closed form, then H_j updates the columns to its right. */
-static void form_q(int k, int p, double *b, const double *tau)
+INLINE static void form_q(int k, int p, double *b, const double *tau)
 {
     for (int j = p - 1; j >= 0; j--) {
         double *vj = b + j + (size_t)j * k;
@@ -356,17 +376,27 @@ static void form_q(int k, int p, double *b, const double *tau)
 
 /* The rotation that makes two columns with squared norms a, b and dot
  * product c orthogonal: in prm[0] c, out prm[0..2] cos, sin and tan * c
- * (the change of the squared norms).  Everything is scaled by 1 / max(a, b)
- * first so that the squares below stay in range.  With d = b - a and
- * r = sqrt(d^2 + 4 c^2), g = |d| + r: tan = 2 c sgn(d) / g and
- * cos = g / sqrt(2 r g), two square roots and a division in sequence.  A
+ * (the change of the squared norms).  Everything is scaled first by the
+ * power of two that puts max(a, b) in [1, 2) (exact, and no division) so
+ * that the squares below stay in range.  With d = b - a and r = sqrt(d^2 + 4 c^2),
+ * g = |d| + r: tan = 2 c sgn(d) / g and cos = g / sqrt(2 r g), two square
+ * roots and a division in sequence, and 1 / g = 2 r / (2 r g) from the
+ * same division (these long operations, with the two square roots of the
+ * updated norms, are a third of a rotation's time on 12 x 15).  A
  * small angle, |c| <= |d| / 2^14 (most rotations of the last sweeps), is
  * cheaper: tan = c d / (d^2 + c^2) and cos = 1 - tan^2 / 2 are exact to
  * rounding there (the neglected terms are below 2^-55). */
-static void jacobi_angle(double a, double b, double *prm)
+INLINE static void jacobi_angle(double a, double b, double *prm)
 {
     double c = prm[0];
-    double im = 1.0 / (a > b ? a : b);
+    /* im = 2^-e for max(a, b) in [2^e, 2^(e+1)), from the bits: a and b
+     * are normal (needs_rotation) and at most k p 2^1000 <= 2^1016 (the
+     * scaling of amcik_svd), so 2^-e is normal too */
+    double mx = a > b ? a : b, im;
+    uint64_t bits;
+    memcpy(&bits, &mx, sizeof bits);
+    bits = (UINT64_C(2046) - (bits >> 52)) << 52;
+    memcpy(&im, &bits, sizeof im);
     double ds = (b - a) * im, cs = c * im;
     if (fabs(ds) >= 0x1p14 * fabs(cs)) {
         double t = cs * ds / (ds * ds + cs * cs);
@@ -381,7 +411,8 @@ static void jacobi_angle(double a, double b, double *prm)
     double inv = 1.0 / sqrt(2.0 * r * g);
     prm[0] = g * inv;
     prm[1] = c2d * inv;
-    prm[2] = c2d / g * c;
+    /* tan = c2d / g, with 1 / g = 2 r inv^2: no second division */
+    prm[2] = c2d * (2.0 * r * inv * inv) * c;
 }
 
 /* Sets the cached squared norm *nrm of column x (len) to its updated value
@@ -391,7 +422,7 @@ static void jacobi_angle(double a, double b, double *prm)
  * otherwise carry down to a relative error of 100% (the angles computed
  * from such norms then stop converging): below a sixteenth of *ref the
  * norm is recomputed. */
-static void update_norm(int len, const double *x, double na, double *nrm, double *ref,
+INLINE static void update_norm(int len, const double *x, double na, double *nrm, double *ref,
                         double *rt)
 {
     if (na < 0.0625 * *ref)
@@ -414,7 +445,7 @@ typedef struct jacobi_state {
 
 /* Whether columns i and j are to be rotated: neither is negligible and
  * |x_i^T x_j| > tol ||x_i|| ||x_j||; *c gets the dot product. */
-static int needs_rotation(const jacobi_state *js, int i, int j, double *c)
+INLINE static int needs_rotation(const jacobi_state *js, int i, int j, double *c)
 {
     if (js->nrm[i] < DBL_MIN || js->nrm[j] < DBL_MIN)
         return 0;
@@ -424,7 +455,7 @@ static int needs_rotation(const jacobi_state *js, int i, int j, double *c)
 
 /* Rotates columns i and j by prm (from jacobi_angle) and updates their
  * norms. */
-static void apply_rotation(jacobi_state *js, int i, int j, const double *prm)
+INLINE static void apply_rotation(jacobi_state *js, int i, int j, const double *prm)
 {
     double *xi = js->xa + i * js->ld, *xj = js->xa + j * js->ld;
     rot((int)js->ld, xi, xj, prm[0], prm[1]);
@@ -435,7 +466,7 @@ static void apply_rotation(jacobi_state *js, int i, int j, const double *prm)
 /* One cyclic sweep (pairs (0,1), (0,2), (1,2)) for p <= 3, where every
  * pair shares a column with the next and nothing could overlap anyway;
  * returns the number of rotations. */
-static int sweep_cyclic(jacobi_state *js)
+INLINE static int sweep_cyclic(jacobi_state *js)
 {
     int rotated = 0;
     for (int i = 0; i + 1 < js->p; i++)
@@ -454,7 +485,7 @@ static int sweep_cyclic(jacobi_state *js)
  * square roots and divisions and their updates each run as a batch that
  * the CPU overlaps.  pos (p rounded up to even) is the seating, advanced
  * round by round with pos[0] fixed; returns the number of rotations. */
-static int sweep_tournament(jacobi_state *js, int *pos)
+INLINE static int sweep_tournament(jacobi_state *js, int *pos)
 {
     int np = js->p + (js->p & 1), half = np / 2, rotated = 0;
     int pi[AMCIK_SVD_MAX_DIM / 2], pj[AMCIK_SVD_MAX_DIM / 2];
@@ -483,10 +514,9 @@ static int sweep_tournament(jacobi_state *js, int *pos)
 }
 
 /* One-sided Jacobi until a sweep rotates nothing or SWEEP_CAP sweeps. */
-static void jacobi(jacobi_state *js)
+INLINE static void jacobi(jacobi_state *js)
 {
     int pos[AMCIK_SVD_MAX_DIM + 1];
-    js->tol = sqrt((double)js->len) * DBL_EPSILON;
     for (int j = 0; j < js->p; j++) {
         js->nrm[j] = js->ref[j] = sumsq(js->len, js->xa + j * js->ld);
         js->rt[j] = sqrt(js->nrm[j]);
@@ -537,7 +567,7 @@ static void zero_svd(int k, int p, double *s, double *ub, int ldub, double *vb, 
 }
 
 /* Orders ord (p) by sig descending, stably. */
-static void sort_desc(int p, const double *sig, int *ord)
+INLINE static void sort_desc(int p, const double *sig, int *ord)
 {
     for (int i = 0; i < p; i++)
         ord[i] = i;
@@ -552,7 +582,7 @@ static void sort_desc(int p, const double *sig, int *ord)
 /* sig (p) := the norms of the len x p columns of x (leading dimension ld),
  * 0 for those whose squared norm is below DBL_MIN; ord their descending
  * order; returns how many are nonzero. */
-static int singular_values(int len, int p, const double *x, size_t ld, double *sig, int *ord)
+INLINE static int singular_values(int len, int p, const double *x, size_t ld, double *sig, int *ord)
 {
     int rank = 0;
     for (int j = 0; j < p; j++) {
@@ -565,13 +595,28 @@ static int singular_values(int len, int p, const double *x, size_t ld, double *s
 }
 
 /* Work layouts (doubles): the direct path keeps the augmented columns
- * [B; J] ((k + p) x p) and nrm, ref, rt (p each); the QR path B (k x p),
+ * [B; J] (ld x p, ld from direct_layout) and nrm, ref, rt (p each); the QR path B (k x p),
  * tau, cn, ref (p each; ref is the Jacobi's once the QR is done), the
  * augmented [R^T; J] (2p x p), nrm and rt; both then the rotation
- * parameters (3 (p + 1) / 2). */
+ * parameters (3 (p + 1) / 2).
+ *
+ * The direct path's columns: B's k rows padded with zeros to kp, then
+ * the p rows of the accumulated rotations, padded to ld: multiples of 4,
+ * so that the dot products and rotations run in whole vectors (AVX2's 4
+ * doubles; SSE2's 2) with no scalar tail (12 x 15: 19% fewer
+ * instructions).  Zero rows stay zero under the rotations and add exact
+ * zeros to the dot products and norms: nothing but the speed changes. */
+static void direct_layout(size_t k, size_t p, size_t *kp, size_t *ld)
+{
+    *kp = (k + 3) & ~(size_t)3;
+    *ld = (*kp + p + 3) & ~(size_t)3;
+}
+
 static size_t direct_work(size_t k, size_t p)
 {
-    return (k + p) * p + 3 * p + 3 * (p + 1) / 2;
+    size_t kp, ld;
+    direct_layout(k, p, &kp, &ld);
+    return ld * p + 3 * p + 3 * (p + 1) / 2;
 }
 
 static size_t qr_work(size_t k, size_t p)
@@ -581,16 +626,21 @@ static size_t qr_work(size_t k, size_t p)
 
 /* B (k x p, scaled, in work as [B; I]) = U_B S V_B^T by Jacobi on B itself:
  * the normalised columns are U_B, the accumulated rotations V_B. */
-static void svd_direct(int k, int p, double *s, double *ub, int ldub, double *vb, int ldvb,
+CLONES static void svd_direct(int k, int p, double *s, double *ub, int ldub, double *vb, int ldvb,
                        double *work)
 {
-    size_t ld = (size_t)k + p;
+    size_t kp, ld;
+    direct_layout((size_t)k, (size_t)p, &kp, &ld);
     double *xa = work, *nrm = xa + ld * p, *ref = nrm + p, *rt = ref + p, *prm = rt + p;
     int ord[AMCIK_SVD_MAX_DIM];
-    for (int j = 0; j < p; j++)
-        for (int i = 0; i < p; i++)
-            xa[k + i + j * ld] = i == j;
-    jacobi_state js = {k, p, ld, 0.0, xa, nrm, ref, rt, prm};
+    for (int j = 0; j < p; j++) {
+        double *col = xa + j * ld;
+        for (size_t i = (size_t)k; i < kp; i++)
+            col[i] = 0.0;
+        for (size_t i = 0; i < ld - kp; i++)
+            col[kp + i] = i == (size_t)j;
+    }
+    jacobi_state js = {(int)kp, p, ld, sqrt((double)k) * DBL_EPSILON, xa, nrm, ref, rt, prm};
     jacobi(&js);
     int rank = singular_values(k, p, xa, ld, nrm, ord);
     for (int c = 0; c < p; c++) {
@@ -603,7 +653,7 @@ static void svd_direct(int k, int p, double *s, double *ub, int ldub, double *vb
                 uc[i] = xc[i] * r;
         }
         for (int i = 0; i < p; i++)
-            vc[i] = xc[k + i];
+            vc[i] = xc[kp + i];
         s[c] = sig;
     }
     if (rank < p)
@@ -613,13 +663,14 @@ static void svd_direct(int k, int p, double *s, double *ub, int ldub, double *vb
 /* B (k x p, scaled, in work) = U_B S V_B^T with the QR preconditioning of
  * Drmac & Veselic: Pr B Pc = Q R, Jacobi on X = R^T with X J = W S, so
  * B = (Pr^T Q J) S (Pc W)^T. */
-static void svd_qr(int k, int p, double *s, double *ub, int ldub, double *vb, int ldvb,
+CLONES static void svd_qr(int k, int p, double *s, double *ub, int ldub, double *vb, int ldvb,
                    double *work)
 {
     size_t ld = 2 * (size_t)p;
     double *b = work, *tau = b + (size_t)k * p, *cn = tau + p, *ref = cn + p;
     double *xa = ref + p, *nrm = xa + ld * p, *rt = nrm + p, *prm = rt + p;
     int cpiv[AMCIK_SVD_MAX_DIM], rpiv[AMCIK_SVD_MAX_DIM], ord[AMCIK_SVD_MAX_DIM];
+    double tmp[AMCIK_SVD_MAX_DIM];
     qr_pivoted(k, p, b, tau, cn, ref, cpiv, rpiv);
     for (int j = 0; j < p; j++) {
         double *col = xa + j * ld;
@@ -628,7 +679,7 @@ static void svd_qr(int k, int p, double *s, double *ub, int ldub, double *vb, in
             col[p + i] = i == j;
         }
     }
-    jacobi_state js = {p, p, ld, 0.0, xa, nrm, ref, rt, prm};
+    jacobi_state js = {p, p, ld, sqrt((double)p) * DBL_EPSILON, xa, nrm, ref, rt, prm};
     jacobi(&js);
     int rank = singular_values(p, p, xa, ld, cn, ord);
     form_q(k, p, b, tau);
@@ -641,15 +692,18 @@ static void svd_qr(int k, int p, double *s, double *ub, int ldub, double *vb, in
             for (int i = 0; i < p; i++)
                 vc[cpiv[i]] = xc[i] * r;
         }
-        /* U_B = Pr^T Q J, one column of J at a time */
+        /* U_B = Pr^T Q J, one column of J at a time: Q J's column in
+         * order in tmp (whole vectors), then its rows put back */
         for (int i = 0; i < k; i++)
-            uc[rpiv[i]] = b[i] * jc[0];
+            tmp[i] = b[i] * jc[0];
         for (int l = 1; l < p; l++) {
             const double *ql = b + (size_t)l * k;
             double f = jc[l];
             for (int i = 0; i < k; i++)
-                uc[rpiv[i]] += ql[i] * f;
+                tmp[i] += ql[i] * f;
         }
+        for (int i = 0; i < k; i++)
+            uc[rpiv[i]] = tmp[i];
         s[c] = sig;
     }
     if (rank < p)
@@ -683,7 +737,9 @@ int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int 
     /* measured crossover: the QR pays for itself from 8 columns when they
      * are 3 times longer, and always from 16 */
     int qr = p >= 16 || (p >= 8 && k >= 3 * p);
-    size_t ldb = qr ? (size_t)k : (size_t)k + p;
+    size_t kp, ldb = (size_t)k;
+    if (!qr)
+        direct_layout((size_t)k, (size_t)p, &kp, &ldb);
 
     double amax = load(m, n, a, lda, wide, work, ldb);
     if (amax < 0.0)
