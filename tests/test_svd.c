@@ -21,6 +21,23 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* svd.c once more, as the reference of test_clones_same_bits: one copy of
+ * its paths (CLONES empty) compiled for this file's target, x86-64's
+ * baseline, at this file's optimisation level, its public functions
+ * renamed so that the library's own stay what the other tests call. */
+#define CLONES
+#define amcik_svd ref_svd
+#define amcik_svd_work_size ref_svd_work_size
+#define amcik_lsq_work_size ref_lsq_work_size
+#define amcik_lsq_apply ref_lsq_apply
+#define amcik_lsq_solve ref_lsq_solve
+#include "../src/svd.c"
+#undef amcik_svd
+#undef amcik_svd_work_size
+#undef amcik_lsq_work_size
+#undef amcik_lsq_apply
+#undef amcik_lsq_solve
+
 #define TOL 1e-13
 #define GRADED_TOL 1e-12
 
@@ -776,6 +793,66 @@ static void test_determinism(void **state)
     }
 }
 
+/* The library picks its AVX2 copy of the paths on a CPU that has AVX2 and
+ * the baseline copy elsewhere; both must give the bits of the reference
+ * (svd.c compiled into this file as one baseline copy, see the top), so
+ * that a clip solves to the same bytes on every x86-64 machine.  Both
+ * paths (direct and QR), wide and tall, random, graded, rank-deficient
+ * and scaled to the extremes, with work arrays of different garbage. */
+static void test_clones_same_bits(void **state)
+{
+    (void)state;
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+    if (!__builtin_cpu_supports("avx2"))
+        print_message("note: no AVX2 here, the library ran its baseline copy\n");
+#endif
+    rng r = {10};
+    static const int shapes[][2] = {{3, 3},  {3, 7},   {3, 21},  {3, 45},  {6, 30},
+                                    {9, 30}, {12, 15}, {15, 12}, {12, 45}, {7, 7},
+                                    {8, 24}, {16, 16}, {5, 60},  {40, 33}, {1, 9}};
+    int compared = 0;
+    for (size_t t = 0; t < sizeof shapes / sizeof shapes[0]; t++)
+        for (int kind = 0; kind < 4; kind++) {
+            int m = shapes[t][0], n = shapes[t][1], k = m < n ? m : n;
+            size_t ws = amcik_svd_work_size(m, n);
+            assert_true(ref_svd_work_size(m, n) == ws);
+            double *a = alloc((size_t)m * n), *w = alloc(ws);
+            double *s1 = alloc((size_t)k), *u1 = alloc((size_t)m * k), *v1 = alloc((size_t)n * k);
+            double *s2 = alloc((size_t)k), *u2 = alloc((size_t)m * k), *v2 = alloc((size_t)n * k);
+            for (int j = 0; j < n; j++)
+                for (int i = 0; i < m; i++) {
+                    double x = gauss(&r);
+                    if (kind == 1) /* graded rows and columns */
+                        x = ldexp(x, (i * 7 + j * 5) % 60 - 30);
+                    else if (kind == 2) /* rank <= 2: columns j and j mod 2 parallel */
+                        x = (j % 2 ? 1.0 : -3.0) * (double)(i + 1) * (j + 1) +
+                            (j % 3 == 0 ? (double)i * i : 0.0);
+                    else if (kind == 3)
+                        x = ldexp(x, -1000);
+                    a[i + (size_t)j * m] = x;
+                }
+            for (size_t i = 0; i < ws; i++)
+                w[i] = (double)i;
+            assert_int_equal(amcik_svd(m, n, a, m, s1, u1, m, v1, n, w), AMCIK_SVD_OK);
+            for (size_t i = 0; i < ws; i++)
+                w[i] = -1e300;
+            assert_int_equal(ref_svd(m, n, a, m, s2, u2, m, v2, n, w), AMCIK_SVD_OK);
+            assert_memory_equal(s1, s2, (size_t)k * sizeof *s1);
+            assert_memory_equal(u1, u2, (size_t)m * k * sizeof *u1);
+            assert_memory_equal(v1, v2, (size_t)n * k * sizeof *v1);
+            compared++;
+            free(a);
+            free(w);
+            free(s1);
+            free(u1);
+            free(v1);
+            free(s2);
+            free(u2);
+            free(v2);
+        }
+    assert_int_equal(compared, 60);
+}
+
 /* ---- least squares -------------------------------------------------------- */
 
 /* Solves the n x n system g x = h by Gaussian elimination with partial
@@ -1205,6 +1282,7 @@ int main(void)
         cmocka_unit_test(test_extreme_scaling),
         cmocka_unit_test(test_mixed_magnitudes),
         cmocka_unit_test(test_determinism),
+        cmocka_unit_test(test_clones_same_bits),
         cmocka_unit_test(test_lsq_pinv),
         cmocka_unit_test(test_lsq_truncated),
         cmocka_unit_test(test_lsq_dls),
