@@ -595,33 +595,36 @@ INLINE static int singular_values(int len, int p, const double *x, size_t ld, do
 }
 
 /* Work layouts (doubles): the direct path keeps the augmented columns
- * [B; J] (ld x p, ld from direct_layout) and nrm, ref, rt (p each); the QR path B (k x p),
- * tau, cn, ref (p each; ref is the Jacobi's once the QR is done), the
- * augmented [R^T; J] (2p x p), nrm and rt; both then the rotation
- * parameters (3 (p + 1) / 2).
+ * [B; J] (ld x p, from padded_layout(k, p)) and nrm, ref, rt (p each); the
+ * QR path B (k x p), tau, cn, ref (p each; ref is the Jacobi's once the QR
+ * is done), the augmented [R^T; J] (ld x p, from padded_layout(p, p)), nrm
+ * and rt; both then the rotation parameters (3 (p + 1) / 2).
  *
- * The direct path's columns: B's k rows padded with zeros to kp, then
- * the p rows of the accumulated rotations, padded to ld: multiples of 4,
- * so that the dot products and rotations run in whole vectors (AVX2's 4
- * doubles; SSE2's 2) with no scalar tail (12 x 15: 19% fewer
- * instructions).  Zero rows stay zero under the rotations and add exact
- * zeros to the dot products and norms: nothing but the speed changes. */
-static void direct_layout(size_t k, size_t p, size_t *kp, size_t *ld)
+ * The augmented columns: the len rows of the matrix Jacobi works on,
+ * padded with zeros to lp, then the p rows of the accumulated rotations,
+ * padded to ld: multiples of 4, so that the dot products and rotations
+ * run in whole vectors (AVX2's 4 doubles; SSE2's 2) with no scalar tail
+ * (12 x 15: 19% fewer instructions).  Zero rows stay zero under the
+ * rotations and add exact zeros to the dot products and norms: nothing
+ * but the speed changes. */
+static void padded_layout(size_t len, size_t p, size_t *lp, size_t *ld)
 {
-    *kp = (k + 3) & ~(size_t)3;
-    *ld = (*kp + p + 3) & ~(size_t)3;
+    *lp = (len + 3) & ~(size_t)3;
+    *ld = (*lp + p + 3) & ~(size_t)3;
 }
 
 static size_t direct_work(size_t k, size_t p)
 {
     size_t kp, ld;
-    direct_layout(k, p, &kp, &ld);
+    padded_layout(k, p, &kp, &ld);
     return ld * p + 3 * p + 3 * (p + 1) / 2;
 }
 
 static size_t qr_work(size_t k, size_t p)
 {
-    return k * p + 3 * p + 2 * p * p + 2 * p + 3 * (p + 1) / 2;
+    size_t pp, ld;
+    padded_layout(p, p, &pp, &ld);
+    return k * p + 3 * p + ld * p + 2 * p + 3 * (p + 1) / 2;
 }
 
 /* B (k x p, scaled, in work as [B; I]) = U_B S V_B^T by Jacobi on B itself:
@@ -630,7 +633,7 @@ CLONES static void svd_direct(int k, int p, double *s, double *ub, int ldub, dou
                        double *work)
 {
     size_t kp, ld;
-    direct_layout((size_t)k, (size_t)p, &kp, &ld);
+    padded_layout((size_t)k, (size_t)p, &kp, &ld);
     double *xa = work, *nrm = xa + ld * p, *ref = nrm + p, *rt = ref + p, *prm = rt + p;
     int ord[AMCIK_SVD_MAX_DIM];
     for (int j = 0; j < p; j++) {
@@ -666,7 +669,8 @@ CLONES static void svd_direct(int k, int p, double *s, double *ub, int ldub, dou
 CLONES static void svd_qr(int k, int p, double *s, double *ub, int ldub, double *vb, int ldvb,
                    double *work)
 {
-    size_t ld = 2 * (size_t)p;
+    size_t pp, ld;
+    padded_layout((size_t)p, (size_t)p, &pp, &ld);
     double *b = work, *tau = b + (size_t)k * p, *cn = tau + p, *ref = cn + p;
     double *xa = ref + p, *nrm = xa + ld * p, *rt = nrm + p, *prm = rt + p;
     int cpiv[AMCIK_SVD_MAX_DIM], rpiv[AMCIK_SVD_MAX_DIM], ord[AMCIK_SVD_MAX_DIM];
@@ -674,18 +678,20 @@ CLONES static void svd_qr(int k, int p, double *s, double *ub, int ldub, double 
     qr_pivoted(k, p, b, tau, cn, ref, cpiv, rpiv);
     for (int j = 0; j < p; j++) {
         double *col = xa + j * ld;
-        for (int i = 0; i < p; i++) {
+        for (int i = 0; i < p; i++)
             col[i] = i >= j ? b[j + (size_t)i * k] : 0.0;
-            col[p + i] = i == j;
-        }
+        for (size_t i = (size_t)p; i < pp; i++)
+            col[i] = 0.0;
+        for (size_t i = 0; i < ld - pp; i++)
+            col[pp + i] = i == (size_t)j;
     }
-    jacobi_state js = {p, p, ld, sqrt((double)p) * DBL_EPSILON, xa, nrm, ref, rt, prm};
+    jacobi_state js = {(int)pp, p, ld, sqrt((double)p) * DBL_EPSILON, xa, nrm, ref, rt, prm};
     jacobi(&js);
     int rank = singular_values(p, p, xa, ld, cn, ord);
     form_q(k, p, b, tau);
     for (int c = 0; c < p; c++) {
         double sig = cn[ord[c]];
-        const double *xc = xa + ord[c] * ld, *jc = xc + p;
+        const double *xc = xa + ord[c] * ld, *jc = xc + pp;
         double *vc = vb + (size_t)c * ldvb, *uc = ub + (size_t)c * ldub;
         if (sig > 0.0) {
             double r = 1.0 / sig;
@@ -739,7 +745,7 @@ int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int 
     int qr = p >= 16 || (p >= 8 && k >= 3 * p);
     size_t kp, ldb = (size_t)k;
     if (!qr)
-        direct_layout((size_t)k, (size_t)p, &kp, &ldb);
+        padded_layout((size_t)k, (size_t)p, &kp, &ldb);
 
     double amax = load(m, n, a, lda, wide, work, ldb);
     if (amax < 0.0)
