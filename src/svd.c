@@ -41,20 +41,21 @@
  * when they fall below a sixteenth of their last exact value.
  *
  * Convergence.  A pair (x, y) is rotated only when
- * |x^T y| > sqrt(len) eps ||x|| ||y|| (len the column length; as in LAPACK's
- * dgesvj), the size of the rounding error of the computed dot product
- * itself: a looser bound leaves the normalised vectors measurably less
- * orthogonal, a tighter one spends sweeps rotating by rounding noise.  The
- * loop ends after a sweep that rotates nothing.  Convergence is quadratic:
- * 4 to 8 sweeps on random matrices, at most 13 on the rank-deficient,
- * graded and clustered constructions of the tests (the last sweep only
- * checks).  The hard cap of 30 sweeps (dgesvj's too) only bounds the time
- * on a pathological input, whose last iterate is then returned: a = U S V^T
- * still holds, only the orthogonality of the normalised vectors is then
- * worse than the tolerance.
+ * |x^T y| > sqrt(len) eps ||x|| ||y|| (len the column length without the
+ * padding; as in LAPACK's dgesvj), the size of the rounding error of the
+ * computed dot product itself: a looser bound leaves the normalised
+ * vectors measurably less orthogonal, a tighter one spends sweeps rotating
+ * by rounding noise.  The loop ends after a sweep that rotates nothing.
+ * Convergence is quadratic: 4 to 8 sweeps on random matrices, at most 13
+ * on the rank-deficient, graded and clustered constructions of the tests
+ * (the last sweep only checks).  The hard cap of 30 sweeps (dgesvj's too)
+ * only bounds the time on a pathological input, whose last iterate is then
+ * returned: a = U S V^T still holds, only the orthogonality of the
+ * normalised vectors is then worse than the tolerance.
  *
- * Vectors.  The direct path pads B's columns with zero rows to a multiple
- * of 4 and the accumulators below them likewise, so that dot products and
+ * Vectors.  The columns Jacobi rotates (B's on the direct path, R^T's on
+ * the QR path) are padded with zero rows to a multiple of 4 and the
+ * accumulators below them likewise, so that dot products and
  * rotations run in whole vectors with no scalar tail (zero rows stay zero
  * and add exact zeros).  Both paths are compiled twice, for x86-64's
  * baseline and for AVX2, and the first call picks the copy the CPU has
@@ -104,7 +105,7 @@
  * feature of its own, and contraction is off in ISO C mode), and the
  * vector width only decides how many are done at once. */
 #define INLINE __attribute__((always_inline)) inline
-#ifndef CLONES   /* -DCLONES= builds one copy, for the tests of that claim */
+#ifndef CLONES   /* CLONES defined empty builds one copy: test_svd.c's reference */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
 #define CLONES __attribute__((target_clones("avx2", "default")))
 #else
