@@ -31,15 +31,6 @@ static int n_rot(const amcik_bone *b)
     return n;
 }
 
-/* M of a bone from its own values, as fk.c builds it. */
-static void bone_rotation(const amcik_bone *b, const double *v, double scale, double M[9])
-{
-    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    memcpy(M, I, sizeof I);
-    for (int k = b->n_dof - 1; k >= 0; k--)
-        if (is_rot(b->dof[k]))
-            amcik_mat3_rotate_cols(M, b->dof[k] - AMCIK_CH_RX, cos(v[k] * scale), sin(v[k] * scale));
-}
 
 /* The angle in (-pi, pi]. */
 static double wrap(double a)
@@ -57,7 +48,7 @@ static double wrap(double a)
 static double heading(const amcik_bone *root, const double *v, double scale, int up)
 {
     double M[9], X[9], q[4];
-    bone_rotation(root, v, scale, M);
+    amcik_fk_bone_rotation(root, v, scale, M);
     amcik_mat3_mul(root->C, M, X);
     amcik_mat3_mul(X, root->Cinv, M);
     amcik_quat_from_mat3(M, q);
@@ -95,7 +86,7 @@ static void moved_root(const amcik_skeleton *sk, const move *mv, const double *v
     for (int c = 0; c < 3; c++)
         t[c] = y[c] + mv->to[c] - sk->root_position[c];
     double M0[9];
-    bone_rotation(&sk->bones[0], v, scale, M0);
+    amcik_fk_bone_rotation(&sk->bones[0], v, scale, M0);
     amcik_mat3_mul(mv->K, M0, M);
 }
 
@@ -123,7 +114,7 @@ static void residual(amcik_concat_report *r, const amcik_bone *bone, int b, cons
     if (nr == 0 || nr == 3)
         return;
     double got[9];
-    bone_rotation(bone, v, scale, got);
+    amcik_fk_bone_rotation(bone, v, scale, got);
     double res = amcik_mat3_angle(M, got) * 180.0 / AMCIK_PI;
     if (r->residual_bone < 0 || res > r->max_residual_deg) {
         r->max_residual_deg = res;
@@ -227,7 +218,7 @@ int amcik_concat(amcik_motion *dst, const amcik_skeleton *sk, const amcik_motion
             if (moved)
                 moved_root(sk, &mv, vb + o, sa, t, MB);
             else
-                bone_rotation(bone, vb + o, sa, MB);
+                amcik_fk_bone_rotation(bone, vb + o, sa, MB);
             for (int k = 0; k < bone->n_dof; k++)
                 v[k] = moved && bone->dof[k] <= AMCIK_CH_TZ ? t[bone->dof[k]] : vb[o + k];
             if (!blend && !moved) {
@@ -245,7 +236,7 @@ int amcik_concat(amcik_motion *dst, const amcik_skeleton *sk, const amcik_motion
             memcpy(M, MB, sizeof M);
             if (blend) {
                 double MA[9], qa[4], qb[4], q[4];
-                bone_rotation(bone, va + o, sa, MA);
+                amcik_fk_bone_rotation(bone, va + o, sa, MA);
                 amcik_quat_from_mat3(MA, qa);
                 amcik_quat_from_mat3(MB, qb);
                 amcik_quat_slerp(qa, qb, wb, q);

@@ -67,12 +67,18 @@ static inline void apply_channels(const amcik_bone *b, const double *v, double s
     }
 }
 
-void amcik_fk_channel_rotation(const amcik_bone *bone, const double *chan, double angle_scale,
-                               double M[9])
+void amcik_fk_bone_rotation(const amcik_bone *bone, const double *v, double angle_scale,
+                            double M[9])
 {
     static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     memcpy(M, I, sizeof I);
-    apply_channels(bone, chan + bone->chan_offset, angle_scale, M, NULL);
+    apply_channels(bone, v, angle_scale, M, NULL);
+}
+
+void amcik_fk_channel_rotation(const amcik_bone *bone, const double *chan, double angle_scale,
+                               double M[9])
+{
+    amcik_fk_bone_rotation(bone, chan + bone->chan_offset, angle_scale, M);
 }
 
 /* a shifted by whole turns to lie within half a turn of near. */

@@ -487,20 +487,6 @@ done:
 /* ------------------------------------------------------------------------ */
 /* Mirroring a motion                                                        */
 
-static int is_rot(int ch)
-{
-    return ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ;
-}
-
-/* M of a bone from its own values, as fk.c builds it. */
-static void bone_rotation(const amcik_bone *b, const double *v, double scale, double M[9])
-{
-    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    memcpy(M, I, sizeof I);
-    for (int k = b->n_dof - 1; k >= 0; k--)
-        if (is_rot(b->dof[k]))
-            amcik_mat3_rotate_cols(M, b->dof[k] - AMCIK_CH_RX, cos(v[k] * scale), sin(v[k] * scale));
-}
 
 /* Output bone p's values for a decomposed pair: T M T^T in p's order, and
  * translations as vectors. */
@@ -511,7 +497,7 @@ static void mirror_decomposed(const amcik_mirror *mp, const amcik_skeleton *sk, 
     const amcik_bone *bb = &sk->bones[b], *pb = &sk->bones[p];
     const double *T = mp->T + 9 * b;
     double M[9], X[9], Tt[9], t[3] = {0, 0, 0}, mt[3];
-    bone_rotation(bb, in + bb->chan_offset, scale, M);
+    amcik_fk_bone_rotation(bb, in + bb->chan_offset, scale, M);
     amcik_mat3_transpose(T, Tt);
     amcik_mat3_mul(T, M, X);
     amcik_mat3_mul(X, Tt, M);

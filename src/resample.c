@@ -142,15 +142,6 @@ static int is_rot(int ch)
     return ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ;
 }
 
-/* M of a bone from its own values (n_dof of them), as fk.c builds it. */
-static void bone_rotation(const amcik_bone *b, const double *v, double scale, double M[9])
-{
-    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    memcpy(M, I, sizeof I);
-    for (int k = b->n_dof - 1; k >= 0; k--)
-        if (is_rot(b->dof[k]))
-            amcik_mat3_rotate_cols(M, b->dof[k] - AMCIK_CH_RX, cos(v[k] * scale), sin(v[k] * scale));
-}
 
 static int n_rot(const amcik_bone *b)
 {
@@ -299,7 +290,7 @@ int amcik_resample(amcik_motion *dst, const amcik_skeleton *sk, const amcik_moti
                     if (is_rot(bone->dof[d]))
                         v[d] = amcik_round_g(v[d], precision);
                 if (nr < 3) {
-                    bone_rotation(bone, v, scale, got);
+                    amcik_fk_bone_rotation(bone, v, scale, got);
                     double res = amcik_mat3_angle(M, got) * 180.0 / AMCIK_PI;
                     if (res > r.max_residual_deg) {
                         r.max_residual_deg = res;

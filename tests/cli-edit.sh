@@ -204,7 +204,9 @@ expect 0 $ED -s $SAMPLE -m $WALK -o "$T/a.amc" --frames 1-190 -q
 expect 0 $ED -s $SAMPLE -m $WALK -o "$T/b.amc" --frames 181-360 -q
 expect 0 $ED -s $SAMPLE -m "$T/a.amc" -o "$T/j.amc" --concat "$T/b.amc" --blend 10 --precision 17
 has "$T/err" "^amcik edit: --concat $T/b.amc: 190 + 180 frames, 10 blended -> 360; its frame 11 turned "
-has "$T/err" "; largest residual of the blended bones with fewer than three rotation channels .* deg ('ltibia', frame 186)$"
+# (the residual is rounding, 1e-14 deg: which blended frame holds the
+# largest is noise, that it is one of them is not)
+has "$T/err" "; largest residual of the blended bones with fewer than three rotation channels .* deg ('ltibia', frame 18[1-9])$"
 "$AMCIK" fk -s $SAMPLE -m $WALK --precision 17 >"$T/fa.csv"
 "$AMCIK" fk -s $SAMPLE -m "$T/j.amc" --precision 17 >"$T/fb.csv"
 fk_close "$T/fa.csv" "$T/fb.csv" 1e-9

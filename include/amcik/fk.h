@@ -56,6 +56,11 @@ void amcik_fk_bone(const amcik_skeleton *sk, int b, const double *chan, double a
 void amcik_fk_channel_rotation(const amcik_bone *bone, const double *chan,
                                double angle_scale, double M[9]);
 
+/* The same from the bone's own n_dof values v (a frame's values from
+ * bone->chan_offset on), as amcik_fk_channel_angles() takes them. */
+void amcik_fk_bone_rotation(const amcik_bone *bone, const double *v, double angle_scale,
+                            double M[9]);
+
 /* The inverse: bone's rotation channel values for the rotation M (in C-frame
  * terms, as amcik_fk_channel_rotation builds it), written into v (the
  * bone's n_dof values, in the file's unit: radians / angle_scale); the
