@@ -40,18 +40,6 @@ void amcik_contact_params_default(amcik_contact_params *p)
     p->min_frames = 4;
 }
 
-void amcik_contact_params_from_script(amcik_contact_params *p, const amcik_retarget *r)
-{
-    amcik_contact_params_default(p);
-    p->floor_auto = r->floor_auto;
-    p->height_auto = r->height_auto;
-    p->speed_auto = r->speed_auto;
-    p->floor = r->floor;
-    p->height = r->height;
-    p->speed = r->speed;
-    p->min_frames = r->min_frames;
-}
-
 void amcik_contact_params_from_thresholds(amcik_contact_params *p,
                                           const amcik_contact_thresholds *t)
 {

@@ -1314,7 +1314,7 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     }
 
     /* Contacts on the source, pins and floors on the target. */
-    amcik_contact_params_from_script(&rt->contact_params, r);
+    amcik_contact_params_from_thresholds(&rt->contact_params, &r->contacts);
     rt->contact_params.body = rt->hip_src;
     if ((rc = amcik_contacts_find(&rt->contacts, feet_pos, n, nt, &rt->contact_params, err)))
         goto done;

@@ -1679,16 +1679,9 @@ static int ret_contacts(ctx *c, const node *k, const node *v, void *obj)
 {
     rstate *st = obj;
     amcik_retarget *r = st->r;
-    retarget_contacts rc = {st, {r->floor_auto, r->height_auto, r->speed_auto, r->floor,
-                                 r->height, r->speed, r->min_frames}};
+    retarget_contacts rc = {st, r->contacts};
     int e = walk_section(c, k, v, ret_contacts_keys, N_KEYS(ret_contacts_keys), &rc);
-    r->floor_auto = rc.t.floor_auto;
-    r->height_auto = rc.t.height_auto;
-    r->speed_auto = rc.t.speed_auto;
-    r->floor = rc.t.floor;
-    r->height = rc.t.height;
-    r->speed = rc.t.speed;
-    r->min_frames = rc.t.min_frames;
+    r->contacts = rc.t;
     return e;
 }
 
@@ -1701,15 +1694,8 @@ static int parse_retarget(ctx *c, const node *k, const node *v)
 {
     amcik_retarget *r = &c->s->retarget;
     rstate st = {r, 0, 0};
-    const amcik_contact_thresholds *t = &c->s->contacts;
     r->present = 1;
-    r->floor_auto = t->floor_auto;
-    r->height_auto = t->height_auto;
-    r->speed_auto = t->speed_auto;
-    r->floor = t->floor;
-    r->height = t->height;
-    r->speed = t->speed;
-    r->min_frames = t->min_frames;
+    r->contacts = c->s->contacts;
     r->at = (amcik_pos){k->line, k->column};
     memcpy(r->path, c->s->path, sizeof r->path);
     int rc = walk_section(c, k, v, retarget_keys, N_KEYS(retarget_keys), &st);
@@ -1849,8 +1835,7 @@ void amcik_script_init(amcik_script *s)
     s->contacts.min_frames = 4;
     s->retarget.root_scale_auto = 1;
     s->retarget.root_scale = 1.0;
-    s->retarget.floor_auto = s->retarget.height_auto = s->retarget.speed_auto = 1;
-    s->retarget.min_frames = 4;
+    s->retarget.contacts = s->contacts;
 }
 
 void amcik_script_release(amcik_script *s)

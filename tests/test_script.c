@@ -444,13 +444,13 @@ static void test_full_fixture(void **state)
     assert_int_equal(r->follow[1], bone(sk, "rhand"));
     assert_int_equal(r->n_feet, 1);
     assert_int_equal(r->feet[0], bone(sk, "lfoot"));
-    assert_int_equal(r->floor_auto, 0);
-    assert_near(r->floor, -1, 0);
-    assert_int_equal(r->height_auto, 0);
-    assert_near(r->height, 0.5, 0);
-    assert_int_equal(r->speed_auto, 0);
-    assert_near(r->speed, 2, 0);
-    assert_int_equal(r->min_frames, 6);
+    assert_int_equal(r->contacts.floor_auto, 0);
+    assert_near(r->contacts.floor, -1, 0);
+    assert_int_equal(r->contacts.height_auto, 0);
+    assert_near(r->contacts.height, 0.5, 0);
+    assert_int_equal(r->contacts.speed_auto, 0);
+    assert_near(r->contacts.speed, 2, 0);
+    assert_int_equal(r->contacts.min_frames, 6);
     amcik_script_release(&s);
 }
 
@@ -546,10 +546,10 @@ static void test_retarget_defaults(void **state)
     assert_int_equal(r->n_feet, 2);
     assert_int_equal(r->feet[0], bone(sk, "ltoes"));
     assert_int_equal(r->feet[1], bone(sk, "rtoes"));
-    assert_int_equal(r->floor_auto, 1);
-    assert_int_equal(r->height_auto, 1);
-    assert_int_equal(r->speed_auto, 1);
-    assert_int_equal(r->min_frames, 4);
+    assert_int_equal(r->contacts.floor_auto, 1);
+    assert_int_equal(r->contacts.height_auto, 1);
+    assert_int_equal(r->contacts.speed_auto, 1);
+    assert_int_equal(r->contacts.min_frames, 4);
     amcik_script_release(&s);
 
     parse_ok("version: 1\nretarget:\n  map:\n  follow: []\n  root_scale: auto\n"
@@ -558,8 +558,8 @@ static void test_retarget_defaults(void **state)
     assert_string_equal(s.retarget.to, "");
     assert_int_equal(s.retarget.n_follow, 0);
     assert_int_equal(s.retarget.root_scale_auto, 1);
-    assert_int_equal(s.retarget.floor_auto, 1);
-    assert_int_equal(s.retarget.height_auto, 1);
+    assert_int_equal(s.retarget.contacts.floor_auto, 1);
+    assert_int_equal(s.retarget.contacts.height_auto, 1);
     amcik_script_release(&s);
 }
 
@@ -666,11 +666,11 @@ static void test_units(void **state)
     assert_true(s.constraints[3].position[1] == 1.5 * L / 0.0254);
     assert_true(s.constraints[4].keys[0].position[1] == 100 * L / 2.54);
     assert_true(s.constraints[4].keys[1].position[0] == 1e-3 * L / 0.0254);
-    assert_true(s.retarget.floor == -1 * L / 2.54);
-    assert_true(s.retarget.height == 4 * L / 2.54);
+    assert_true(s.retarget.contacts.floor == -1 * L / 2.54);
+    assert_true(s.retarget.contacts.height == 4 * L / 2.54);
     /* The top-level contacts: are the retarget's defaults. */
-    assert_int_equal(s.retarget.speed_auto, 0);
-    assert_true(s.retarget.speed == 0.5 * L / 25.4);
+    assert_int_equal(s.retarget.contacts.speed_auto, 0);
+    assert_true(s.retarget.contacts.speed == 0.5 * L / 25.4);
     amcik_script_release(&s);
     /* file: no conversion; a per-value unit still converts. */
     parse_ok("version: 1\nunits: file\nconstraints:\n"

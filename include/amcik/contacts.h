@@ -59,10 +59,8 @@ typedef struct amcik_contact_params {
 /* The defaults: everything auto, min_frames 4, body 0. */
 void amcik_contact_params_default(amcik_contact_params *p);
 
-/* The thresholds of a script's retarget: contacts: section. */
-void amcik_contact_params_from_script(amcik_contact_params *p, const amcik_retarget *r);
-
-/* The thresholds of a script's contacts: mapping (body 0). */
+/* The thresholds of a script's contacts: mapping (body 0): the top-level
+ * one, a constraint's, or the retarget's (amcik_retarget.contacts). */
 void amcik_contact_params_from_thresholds(amcik_contact_params *p,
                                           const amcik_contact_thresholds *t);
 

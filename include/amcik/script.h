@@ -129,9 +129,8 @@ typedef struct amcik_retarget {
                                 lfoot rfoot lhand rhand on CMU skeletons), those present */
     int n_feet;
     int *feet;               /* source bone indices; default amcik_anatomy_feet() (ltoes rtoes) */
-    int floor_auto, height_auto, speed_auto;   /* default 1 each */
-    double floor, height, speed;   /* file units; default: the top-level contacts: */
-    int min_frames;          /* default 4 */
+    amcik_contact_thresholds contacts;   /* its contacts: thresholds (file units); default
+                                            the top-level contacts: */
 } amcik_retarget;
 
 typedef struct amcik_script {

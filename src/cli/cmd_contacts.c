@@ -127,7 +127,7 @@ static int run(int argc, char **argv)
     }
     if (!rc) {
         if (sc.retarget.present)
-            amcik_contact_params_from_script(&cp, &sc.retarget);
+            amcik_contact_params_from_thresholds(&cp, &sc.retarget.contacts);
         else
             amcik_contact_params_from_thresholds(&cp, &sc.contacts);
         if (feet_list) {

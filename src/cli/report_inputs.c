@@ -133,7 +133,7 @@ int cli_report_load(const cli_cmd *cmd, const cli_report_args *a, cli_report_dat
     if (!rc && a->script && amcik_script_load(&d->sc, a->script, &d->sk, &err) != AMCIK_OK)
         rc = cli_report(&err);
     if (!rc && d->sc.retarget.present)
-        amcik_contact_params_from_script(&cp, &d->sc.retarget);
+        amcik_contact_params_from_thresholds(&cp, &d->sc.retarget.contacts);
     if (!rc)
         rc = contact_options(cmd, a, &cp);
     if (!rc)
