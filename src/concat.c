@@ -23,14 +23,6 @@ static int is_rot(int ch)
     return ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ;
 }
 
-static int n_rot(const amcik_bone *b)
-{
-    int n = 0;
-    for (int k = 0; k < b->n_dof; k++)
-        n += is_rot(b->dof[k]);
-    return n;
-}
-
 
 /* The angle in (-pi, pi]. */
 static double wrap(double a)
@@ -110,7 +102,7 @@ static void written_frame(const amcik_motion *m, const amcik_skeleton *sk, long 
 static void residual(amcik_concat_report *r, const amcik_bone *bone, int b, const double M[9],
                      const double *v, double scale, long number)
 {
-    int nr = n_rot(bone);
+    int nr = amcik_bone_n_rotations(bone);
     if (nr == 0 || nr == 3)
         return;
     double got[9];
@@ -146,7 +138,7 @@ int amcik_concat(amcik_motion *dst, const amcik_skeleton *sk, const amcik_motion
     for (int k = 0; k < root->n_dof; k++)
         if (root->dof[k] <= AMCIK_CH_TZ)
             has_t[root->dof[k]] = 1;
-    if (!has_t[0] || !has_t[1] || !has_t[2] || n_rot(root) != 3)
+    if (!has_t[0] || !has_t[1] || !has_t[2] || amcik_bone_n_rotations(root) != 3)
         return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
                           "the root needs translation and rotation channels about all three axes "
                           "to move the second clip");
@@ -245,7 +237,7 @@ int amcik_concat(amcik_motion *dst, const amcik_skeleton *sk, const amcik_motion
                     if (!is_rot(bone->dof[k]))
                         v[k] = (1 - wb) * va[o + k] + wb * v[k];
             }
-            if (n_rot(bone) > 0)
+            if (amcik_bone_n_rotations(bone) > 0)
                 amcik_fk_channel_angles(bone, M, sa, prev + o, v);
             for (int k = 0; k < bone->n_dof; k++)
                 v[k] = amcik_round_g(v[k], prec);

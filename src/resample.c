@@ -143,14 +143,6 @@ static int is_rot(int ch)
 }
 
 
-static int n_rot(const amcik_bone *b)
-{
-    int n = 0;
-    for (int k = 0; k < b->n_dof; k++)
-        n += is_rot(b->dof[k]);
-    return n;
-}
-
 static void need_quats(spline *sp, long f)
 {
     if (sp->have[f])
@@ -159,7 +151,7 @@ static void need_quats(spline *sp, long f)
     for (size_t b = 0; b < nb; b++) {
         double M[9];
         double *qb = sp->q + ((size_t)f * nb + b) * 4;
-        if (!n_rot(&sp->sk->bones[b])) {
+        if (!amcik_bone_n_rotations(&sp->sk->bones[b])) {
             qb[0] = 1;
             qb[1] = qb[2] = qb[3] = 0;
             continue;
@@ -227,7 +219,7 @@ int amcik_resample(amcik_motion *dst, const amcik_skeleton *sk, const amcik_moti
     const double scale = amcik_motion_angle_scale(src);
     spline sp = {sk, src, scale, q, w, have};
     for (int b = 0; b < sk->n_bones; b++)
-        if (n_rot(&sk->bones[b]) > 0 && n_rot(&sk->bones[b]) < 3 && r.residual_bone < 0)
+        if (amcik_bone_n_rotations(&sk->bones[b]) > 0 && amcik_bone_n_rotations(&sk->bones[b]) < 3 && r.residual_bone < 0)
             r.residual_bone = b;
 
     for (long k = 0; k < n_out; k++) {
@@ -266,7 +258,7 @@ int amcik_resample(amcik_motion *dst, const amcik_skeleton *sk, const amcik_moti
                 limit_step(&dn, &dc, 1);
                 v[d] = amcik_round_g(p1[o + d] + c0 * dp + c1 * dc + c2 * dn, precision);
             }
-            int nr = n_rot(bone);
+            int nr = amcik_bone_n_rotations(bone);
             if (nr > 0) {
                 double wp[3], wc[3], wn[3];
                 memcpy(wp, w + ((size_t)jp * nb + (size_t)b) * 3, sizeof wp);

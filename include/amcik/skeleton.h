@@ -74,6 +74,15 @@ typedef struct amcik_bone {
     double offset_local[3];       /* C_parent^-1 * offset */
 } amcik_bone;
 
+/* How many of the bone's channels are rotations (rx, ry, rz). */
+static inline int amcik_bone_n_rotations(const amcik_bone *b)
+{
+    int n = 0;
+    for (int k = 0; k < b->n_dof; k++)
+        n += b->dof[k] >= AMCIK_CH_RX && b->dof[k] <= AMCIK_CH_RZ;
+    return n;
+}
+
 typedef struct amcik_skeleton {
     char *version;                /* ":version" value, or NULL */
     char *name;                   /* ":name" value, or NULL */
