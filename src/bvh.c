@@ -20,6 +20,7 @@
 #include "amcik/io.h"
 #include "amcik/num.h"
 #include "amcik/rot.h"
+#include "amcik/textout.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -1037,62 +1038,52 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
 {
     const size_t nb = (size_t)m->n_bones;
     int *chan_bone = channel_bones(sk);
-    const size_t cap = 16384;
-    char *line = malloc(cap);
-    if (!chan_bone || !line) {
-        free(chan_bone);
-        free(line);
+    if (!chan_bone)
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    if (!write_header(out, m->text, m->header_len, m->n_frames, amcik_motion_frame_rate(m))) {
+        free(chan_bone);
+        return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
     }
-    int ok = write_header(out, m->text, m->header_len, m->n_frames, amcik_motion_frame_rate(m));
+    amcik_textout t;
+    int rc = amcik_textout_open(&t, out, err);
+    if (rc) {
+        free(chan_bone);
+        return rc;
+    }
     size_t run = m->header_len;   /* start of unchanged bytes not yet written */
-    for (long f = 0; f < m->n_frames && ok; f++) {
+    for (long f = 0; f < m->n_frames && !t.failed; f++) {
         const unsigned char *d = m->dirty + (size_t)f * nb;
         if (!memchr(d, 1, nb))
             continue;
         size_t start = m->frame_off[f], stop = m->frame_off[f + 1];
-        ok = fwrite(m->text + run, 1, start - run, out) == start - run;
+        amcik_textout_put(&t, m->text + run, start - run);
         const char *s = m->text + start, *e = m->text + stop;
         const double *v = amcik_motion_frame(m, f);
-        size_t n = 0;
         for (int i = 0; i < m->n_channels; i++) {
             const char *b0 = s;
             while (s < e && is_blank(*s))
                 s++;
-            const char *t = s;
-            while (t < e && !is_blank(*t) && *t != '\n')
-                t++;
+            const char *tk = s;
+            while (tk < e && !is_blank(*tk) && *tk != '\n')
+                tk++;
             int c = m->file_chan[i], b = chan_bone[c];
-            size_t lead = (size_t)(s - b0), tl = (size_t)(t - s);
-            if (n + lead + tl + AMCIK_NUM_BUF > cap) {
-                ok = ok && fwrite(line, 1, n, out) == n;
-                n = 0;
-            }
-            if (lead + tl + AMCIK_NUM_BUF > cap) {   /* blanks longer than the buffer */
-                ok = ok && fwrite(b0, 1, lead, out) == lead;
-                lead = 0;
-            } else {
-                memcpy(line + n, b0, lead);
-                n += lead;
-            }
-            if (d[b]) {
-                n += amcik_format_g(line + n, v[c], amcik_motion_line_digits(m, f, b, prec));
-            } else {
-                memcpy(line + n, s, tl);
-                n += tl;
-            }
-            s = t;
+            amcik_textout_put(&t, b0, (size_t)(s - b0));
+            if (d[b])
+                amcik_textout_wrote(&t, amcik_format_g(amcik_textout_room(&t, AMCIK_NUM_BUF), v[c],
+                                                       amcik_motion_line_digits(m, f, b, prec)));
+            else
+                amcik_textout_put(&t, s, (size_t)(tk - s));
+            s = tk;
         }
-        ok = ok && fwrite(line, 1, n, out) == n && fwrite(s, 1, (size_t)(e - s), out) == (size_t)(e - s);
+        amcik_textout_put(&t, s, (size_t)(e - s));
         run = stop;
     }
     /* Up to the end of the last frame kept: a cut frame is left out. */
     size_t tail = m->frame_off[m->n_frames];
-    if (ok && tail > run)
-        ok = fwrite(m->text + run, 1, tail - run, out) == tail - run;
-    free(line);
+    if (tail > run)
+        amcik_textout_put(&t, m->text + run, tail - run);
     free(chan_bone);
-    return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+    return amcik_textout_close(&t, err);
 }
 
 /* Layout mode: a motion built in memory with a BVH file's layout
@@ -1103,35 +1094,37 @@ static int write_layout(const amcik_motion *m, const amcik_skeleton *sk, FILE *o
                         amcik_error *err)
 {
     int *chan_bone = channel_bones(sk);
-    size_t cap = (size_t)(m->n_channels > 0 ? m->n_channels : 1) * (AMCIK_NUM_BUF + 1) + 3;
-    char *line = malloc(cap);
-    if (!chan_bone || !line) {
-        free(chan_bone);
-        free(line);
+    if (!chan_bone)
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    }
     const char *nl = memchr(m->header, '\n', m->header_len);
     int crlf = nl && nl > m->header && nl[-1] == '\r';
-    int ok = write_header(out, m->header, m->header_len, m->n_frames, amcik_motion_frame_rate(m));
-    if (ok && m->header_len > 0 && m->header[m->header_len - 1] != '\n' && m->n_frames > 0)
-        ok = fputs(crlf ? "\r\n" : "\n", out) >= 0;
-    for (long f = 0; f < m->n_frames && ok; f++) {
+    if (!write_header(out, m->header, m->header_len, m->n_frames, amcik_motion_frame_rate(m))) {
+        free(chan_bone);
+        return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+    }
+    amcik_textout t;
+    int rc = amcik_textout_open(&t, out, err);
+    if (rc) {
+        free(chan_bone);
+        return rc;
+    }
+    if (m->header_len > 0 && m->header[m->header_len - 1] != '\n' && m->n_frames > 0)
+        amcik_textout_put(&t, crlf ? "\r\n" : "\n", crlf ? 2 : 1);
+    for (long f = 0; f < m->n_frames && !t.failed; f++) {
         const double *v = amcik_motion_frame(m, f);
-        size_t n = 0;
         for (int i = 0; i < m->n_channels; i++) {
             int c = m->file_chan[i];
+            char *p = amcik_textout_room(&t, AMCIK_NUM_BUF + 1);
+            size_t n = 0;
             if (i)
-                line[n++] = ' ';
-            n += amcik_format_g(line + n, v[c], amcik_motion_line_digits(m, f, chan_bone[c], prec));
+                p[n++] = ' ';
+            n += amcik_format_g(p + n, v[c], amcik_motion_line_digits(m, f, chan_bone[c], prec));
+            amcik_textout_wrote(&t, n);
         }
-        if (crlf)
-            line[n++] = '\r';
-        line[n++] = '\n';
-        ok = fwrite(line, 1, n, out) == n;
+        amcik_textout_put(&t, crlf ? "\r\n" : "\n", crlf ? 2 : 1);
     }
-    free(line);
     free(chan_bone);
-    return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+    return amcik_textout_close(&t, err);
 }
 
 int amcik_bvh_adopt_layout(amcik_motion *m, const amcik_motion *layout, amcik_error *err)
@@ -1279,6 +1272,17 @@ static int write_hierarchy(const amcik_skeleton *sk, FILE *out, const char *orde
     return 0;
 }
 
+/* One value of a derived frame line, a blank before all but the first. */
+static void put_value(amcik_textout *t, int *first, double v, int prec)
+{
+    char *p = amcik_textout_room(t, AMCIK_NUM_BUF + 1);
+    size_t n = 0;
+    if (!*first)
+        p[n++] = ' ';
+    *first = 0;
+    amcik_textout_wrote(t, n + amcik_format_g(p + n, v, prec));
+}
+
 static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *out,
                          const char *order, int prec, double scale, amcik_error *err)
 {
@@ -1294,11 +1298,9 @@ static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *
     size_t nb = (size_t)sk->n_bones;
     int *depth = malloc(nb * sizeof *depth);
     double *prev = calloc(nb * 3, sizeof *prev);
-    char *line = malloc(nb * 6 * (AMCIK_NUM_BUF + 1) + 2);
-    if (!depth || !prev || !line) {
+    if (!depth || !prev) {
         free(depth);
         free(prev);
-        free(line);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
     write_hierarchy(sk, out, order, scale, depth);
@@ -1306,10 +1308,16 @@ static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *
     exact_num(ft, 1.0 / amcik_motion_frame_rate(m));
     fprintf(out, "MOTION\nFrames: %ld\nFrame Time: %s\n", m->n_frames, ft);
     double ang = amcik_motion_angle_scale(m), deg = 180.0 / AMCIK_PI;
-    int ok = !ferror(out);
-    for (long f = 0; f < m->n_frames && ok; f++) {
+    amcik_textout t;
+    int rc = amcik_textout_open(&t, out, err);
+    if (rc) {
+        free(depth);
+        free(prev);
+        return rc;
+    }
+    for (long f = 0; f < m->n_frames && !t.failed; f++) {
         const double *chan = amcik_motion_frame(m, f);
-        size_t n = 0;
+        int first = 1;
         for (int k = 0; k < sk->n_bones; k++) {
             int b = sk->topo[k];
             const amcik_bone *bone = &sk->bones[b];
@@ -1320,15 +1328,13 @@ static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *
                     if (!isfinite(p[c] * scale)) {
                         free(depth);
                         free(prev);
-                        free(line);
+                        amcik_textout_close(&t, NULL);
                         return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
                                           "frame %ld: joint '%s' lies past the largest double "
                                           "(1.8e308), which no BVH holds", m->frame_number[f],
                                           bone->name);
                     }
-                    if (n)
-                        line[n++] = ' ';
-                    n += amcik_format_g(line + n, p[c] * scale, prec);
+                    put_value(&t, &first, p[c] * scale, prec);
                 }
             }
             /* C * M * C^-1, decomposed nearest the previous frame's angles. */
@@ -1339,19 +1345,14 @@ static int write_derived(const amcik_motion *m, const amcik_skeleton *sk, FILE *
             amcik_rot_decompose(R, axes, prev + 3 * b, a);
             memcpy(prev + 3 * b, a, sizeof a);
             for (int i = 0; i < 3; i++) {
-                int ax = order[i] - 'X';
-                if (n)
-                    line[n++] = ' ';
-                n += amcik_format_g(line + n, a[ax] * deg, prec);
+                put_value(&t, &first, a[order[i] - 'X'] * deg, prec);
             }
         }
-        line[n++] = '\n';
-        ok = fwrite(line, 1, n, out) == n;
+        amcik_textout_put(&t, "\n", 1);
     }
     free(depth);
     free(prev);
-    free(line);
-    return ok ? AMCIK_OK : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+    return amcik_textout_close(&t, err);
 }
 
 int amcik_bvh_write(const amcik_motion *m, const amcik_skeleton *sk, FILE *out,

@@ -274,6 +274,12 @@ else
         done
         return 1
     }
+    HUGE=$T/huge.amc
+    awk '/^[0-9]+\r?$/ { in_frames = 1 }
+         !in_frames { print; next }
+         { line[++n] = $0 }
+         END { f = 0; for (k = 0; k < 400; k++) for (i = 1; i <= n; i++)
+                   if (line[i] ~ /^[0-9]+\r?$/) print ++f; else print line[i] }' $WALK >"$HUGE"
     for sig in INT TERM HUP PIPE; do
         case $sig in INT) n=2 ;; TERM) n=15 ;; HUP) n=1 ;; PIPE) n=13 ;; esac
         # During the solve: a retarget solves every frame, on two threads.
@@ -292,9 +298,10 @@ else
         [ "$code" -eq $((128 + n)) ] && ok || bad "SIG$sig during the solve: exit $code, expected $((128 + n))"
         empty "$T/err"
         kept
-        # While writing the AMC: every line re-formatted, 29 MB.
+        # While writing the AMC: every line re-formatted, 116 MB (the writer
+        # does 400 MB/s: a smaller file is written before it is seen).
         fresh
-        env --default-signal=INT "$AMCIK" cat -s $SAMPLE -m "$BIG" --precision 17 -o "$D/keep.amc" \
+        env --default-signal=INT "$AMCIK" cat -s $SAMPLE -m "$HUGE" --precision 17 -o "$D/keep.amc" \
             2>"$T/err" &
         pid=$!
         if wait_for $pid writing; then
