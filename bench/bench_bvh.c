@@ -102,10 +102,18 @@ void amcik_bench_bvh(void)
     printf("  BVH write:  %8.1f MB/s  unchanged (copied)\n", time_write(&w, cap));
     amcik_motion_touch_all(&m, &sk);
     amcik_motion_touch_all(&bm, &bsk);
+    /* Per value too: a BVH byte holds more values than an AMC byte (no
+     * bone names, three channels on every joint), and formatting values
+     * is most of a writer's time. */
+    double nv_amc = (double)m.n_frames * sk.n_channels, nv_bvh = (double)bm.n_frames * bsk.n_channels;
     w = (writer){&m, &sk, 0, {0}};
-    printf("  AMC write:  %8.1f MB/s  every line re-formatted (%%.6g)\n", time_write(&w, cap));
+    double rate = time_write(&w, cap);
+    printf("  AMC write:  %8.1f MB/s  every line re-formatted (%%.6g), %.1f M values/s\n", rate,
+           rate * 1e6 / (double)len * nv_amc / 1e6);
     w = (writer){&bm, &bsk, 1, {0}};
-    printf("  BVH write:  %8.1f MB/s  every value re-formatted (%%.6g)\n", time_write(&w, cap));
+    rate = time_write(&w, cap);
+    printf("  BVH write:  %8.1f MB/s  every value re-formatted (%%.6g), %.1f M values/s\n", rate,
+           rate * 1e6 / (double)blen * nv_bvh / 1e6);
     w = (writer){&m, &sk, 1, {0}};
     printf("  BVH write:  %8.1f MB/s  from the ASF/AMC clip (C M C^-1 to ZXY Euler, %%.6g)\n",
            time_write(&w, cap));

@@ -1030,9 +1030,58 @@ static int check_finite(const amcik_motion *m, const amcik_skeleton *sk, int all
     return AMCIK_OK;
 }
 
+/* The end of the value at s: the reader checked the line (blank-separated
+ * numbers, all ASCII), so it is the first byte at or below ' '.  Eight
+ * bytes at a time: with every byte below 0x80, (x - 0x21...) & ~x & 0x80...
+ * marks exactly the bytes below 0x21 from the lowest one up (the first
+ * borrow is exact), and the lowest mark is the end. */
+static const char *value_end(const char *s, const char *e)
+{
+    const uint64_t ones = UINT64_C(0x0101010101010101), high = UINT64_C(0x8080808080808080);
+    while (e - s >= 8) {
+        uint64_t x;
+        memcpy(&x, s, sizeof x);
+        uint64_t hit = (x - 0x21 * ones) & ~x & high;
+        if (hit)
+            return s + (__builtin_ctzll(hit) >> 3);
+        s += 8;
+    }
+    while (s < e && (unsigned char)*s > ' ')
+        s++;
+    return s;
+}
+
+/* Frame f's line s..e into p: its blanks and clean values as read, the
+ * dirty bones' values re-formatted; returns the bytes written, at most
+ * (e - s) + n_channels * AMCIK_NUM_BUF. */
+static size_t exact_line(const amcik_motion *m, const int *chan_bone, long f,
+                         const unsigned char *d, int prec, const char *s, const char *e, char *p)
+{
+    const double *v = amcik_motion_frame(m, f);
+    char *p0 = p;
+    for (int i = 0; i < m->n_channels; i++) {
+        if (s < e && *s == ' ')   /* mostly one blank */
+            *p++ = *s++;
+        while (s < e && is_blank(*s))
+            *p++ = *s++;
+        const char *tk = value_end(s, e);
+        int c = m->file_chan[i], b = chan_bone[c];
+        if (d[b]) {
+            p += amcik_format_g(p, v[c], amcik_motion_line_digits(m, f, b, prec));
+        } else {
+            memcpy(p, s, (size_t)(tk - s));
+            p += tk - s;
+        }
+        s = tk;
+    }
+    memcpy(p, s, (size_t)(e - s));
+    return (size_t)(p + (e - s) - p0);
+}
+
 /* Exact mode: the hierarchy and untouched frames as read; a dirty bone's
  * values re-formatted at its line's digits (amcik_motion_line_digits), the
- * rest of its frame's line as it was. */
+ * rest of its frame's line as it was.  A line longer than the buffer goes
+ * value by value. */
 static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int prec,
                        amcik_error *err)
 {
@@ -1059,6 +1108,13 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
         amcik_textout_put(&t, m->text + run, start - run);
         const char *s = m->text + start, *e = m->text + stop;
         const double *v = amcik_motion_frame(m, f);
+        size_t most = (stop - start) + (size_t)m->n_channels * AMCIK_NUM_BUF;
+        if (most <= AMCIK_TEXTOUT_CAP) {
+            amcik_textout_wrote(&t, exact_line(m, chan_bone, f, d, prec, s, e,
+                                               amcik_textout_room(&t, most)));
+            run = stop;
+            continue;
+        }
         for (int i = 0; i < m->n_channels; i++) {
             const char *b0 = s;
             while (s < e && is_blank(*s))
