@@ -10,10 +10,9 @@
 # libFuzzer's limit is wall-clock time, so on a loaded machine a process
 # that was simply not scheduled "times out".  A timeout is therefore run
 # again on its own, three times: when the fastest of them takes under the
-# limit it is counted
-# (and kept in BUILD/artifacts/NAME/stalls/) as a stall of the machine, the
-# campaign goes on for the rest of its time, and the summary says how many
-# there were.  Run from the top of the tree (the harnesses read their
+# limit it is counted (and kept in BUILD/artifacts/NAME/stalls/) as a stall
+# of the machine, the campaign goes on for the rest of its time, and the
+# summary says how many there were.  Run from the top of the tree (the harnesses read their
 # fixtures there).
 set -u
 build=$1
