@@ -976,7 +976,16 @@ static int write_header(FILE *out, const char *h, size_t len, long n_frames, dou
         return fwrite(h, 1, len, out) == len;
     char count[32], time[AMCIK_NUM_BUF];
     size_t cn = (size_t)snprintf(count, sizeof count, "%ld", n_frames), tn = 0;
-    int same_count = cn == tok_e[1] - tok_s[1] && memcmp(count, h + tok_s[1], cn) == 0;
+    /* By value: "Frames: 007" the reader took for 7 frames stays as written. */
+    long said = 0;
+    int same_count = 1;
+    for (size_t i = tok_s[1]; i < tok_e[1] && same_count; i++) {
+        if (h[i] < '0' || h[i] > '9' || said > (LONG_MAX - 9) / 10)
+            same_count = 0;
+        else
+            said = said * 10 + (h[i] - '0');
+    }
+    same_count = same_count && said == n_frames;
     const char *stop;
     double ft = 0;
     int same_time = !(rate > 0) ||

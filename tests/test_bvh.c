@@ -404,6 +404,47 @@ static void test_round_trip_real(void **state)
     assert_true(worst < 1e-9);
 }
 
+/* A frame count spelled otherwise ("00", "007") is the same count: the
+ * file is written back byte for byte (a fuzz finding: "Frames:\f00" was
+ * re-spelled "0"); a count that says something else is re-spelled. */
+static void test_count_spellings(void **state)
+{
+    (void)state;
+    static const char *const texts[] = {
+        "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Zrotation Xrotation Yrotation\n}\n"
+        "MOTION\nFrames:\f00\nFrame Time: 0.0333333\n",
+        "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Zrotation Xrotation Yrotation\n}\n"
+        "MOTION\nFrames: 002\nFrame Time: 0.0333333\n1 2 3\n4 5 6\n",
+    };
+    for (size_t i = 0; i < sizeof texts / sizeof texts[0]; i++) {
+        size_t len = strlen(texts[i]), outlen;
+        char *text = malloc(len + 1);
+        memcpy(text, texts[i], len + 1);
+        amcik_skeleton sk;
+        amcik_motion m;
+        amcik_error err;
+        assert_int_equal(amcik_bvh_parse(&sk, &m, text, len, "c.bvh", NULL, NULL, &err), AMCIK_OK);
+        char *out = write_to_memory(1, &m, &sk, NULL, 0, &outlen);
+        assert_int_equal(outlen, len);
+        assert_memory_equal(out, texts[i], len);
+        free(out);
+        if (m.n_frames == 2) {
+            /* One frame kept: "1" in place of "002", the rest as it was. */
+            m.n_frames = 1;
+            out = write_to_memory(1, &m, &sk, NULL, 0, &outlen);
+            const char *want = "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Zrotation "
+                               "Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n"
+                               "1 2 3\n";
+            assert_int_equal(outlen, strlen(want));
+            assert_memory_equal(out, want, outlen);
+            free(out);
+            m.n_frames = 2;
+        }
+        amcik_motion_release(&m);
+        amcik_skeleton_release(&sk);
+    }
+}
+
 static void test_exact_edit(void **state)
 {
     (void)state;
@@ -623,6 +664,7 @@ int main(void)
         cmocka_unit_test(test_round_trip_sample),
         cmocka_unit_test(test_round_trip_real),
         cmocka_unit_test(test_exact_edit),
+        cmocka_unit_test(test_count_spellings),
         cmocka_unit_test(test_bad_corpus),
         cmocka_unit_test(test_mutations),
         cmocka_unit_test(test_clip_load),
