@@ -9,10 +9,10 @@
 #
 # libFuzzer's limit is wall-clock time, so on a loaded machine a process
 # that was simply not scheduled "times out".  A timeout is therefore run
-# again on its own, three times: when the fastest of them takes under the
-# limit it is counted (and kept in BUILD/artifacts/NAME/stalls/) as a stall
-# of the machine, the campaign goes on for the rest of its time, and the
-# summary says how many there were.  Run from the top of the tree (the harnesses read their
+# again on its own, three times: when the fastest of them uses less
+# processor time than the limit it is counted (and kept in
+# BUILD/artifacts/NAME/stalls/) as a stall of the machine, the campaign goes
+# on for the rest of its time, and the summary says how many there were.  Run from the top of the tree (the harnesses read their
 # fixtures there).
 set -u
 build=$1
@@ -51,14 +51,18 @@ for name in $names; do
         [ "$rc" -eq 0 ] && break
         unit=$(sed -n 's/.*Test unit written to \(.*timeout-[0-9a-f]*\).*/\1/p' "$log.run" | tail -n 1)
         [ -n "$unit" ] || break
-        # The fastest of three runs: one may be descheduled again.
+        # The processor time of the fastest of three runs (user + system,
+        # from the shell's times): what a hang burns, and what a process
+        # waiting for a core does not.
         ms=
         for _ in 1 2 3; do
-            t=$("$bin" -runs=1 "$unit" 2>&1 | sed -n 's/^Executed .* in \([0-9]*\) ms$/\1/p')
+            t=$( ("$bin" -runs=1 "$unit" >/dev/null 2>&1; times) | sed -n 2p |
+                awk '{ s = 0; for (i = 1; i <= 2; i++) { split($i, a, "m"); s += a[1] * 60 + a[2] }
+                       printf "%d", s * 1000 }')
             if [ -n "$t" ] && { [ -z "$ms" ] || [ "$t" -lt "$ms" ]; }; then ms=$t; fi
         done
         if [ -z "$ms" ] || [ "$ms" -ge 1000 ]; then
-            echo "fuzz $name: $unit takes ${ms:-more than 1000} ms on its own: a hang"
+            echo "fuzz $name: $unit takes ${ms:-more than 1000} ms of processor time on its own: a hang"
             break
         fi
         stalls=$((stalls + 1))
