@@ -10,9 +10,15 @@
  * previous frame's correction, the IK's own solution before the settle
  * rounds it (rounding is no information to carry on), within the rate
  * limit of it.  Then the joins are mended in block order on this thread
- * (join_blocks(): solve.h).  Every frame's statistics rows have a fixed
+ * (join_block(): solve.h).  Every frame's statistics rows have a fixed
  * place.  The output and the rows are therefore the same bytes for any
  * thread count.
+ *
+ * Windows: the frames a block reads and writes are addressed through an
+ * amcik_solve_window (clip frame f is its frame f - base), and what its
+ * join reads through its seam.  amcik_solve_run() has one window of every
+ * frame and a seam per block; the engine calls let stream.c hold a few
+ * blocks' windows at a time and run the very same sweeps and joins.
  *
  * A frame: the plan's active targets become effector targets, the union of
  * their chains (plus the root channels the script frees) may move, one
@@ -47,21 +53,15 @@
 #define FLOOR_SLACK 1e-9   /* below the floor by more than this counts as a violation */
 #define COHERENCE_JUMP 1.0 /* degrees of extra change a frame that make a step rough */
 
+typedef amcik_solve_window window;
+typedef amcik_solve_seam seam;
+
 typedef struct solve_job {
     const amcik_skeleton *sk;
     const amcik_plan *plan;
-    const amcik_motion *src;
-    amcik_motion *out;
     const amcik_solve_options *o;
-    amcik_solve_row *rows;     /* n_frames * n_eff slots */
-    unsigned char *row_used;   /* n_frames * n_eff */
-    signed char *frame_status; /* n_frames: -1 unsolved, else amcik_ik_status */
-    const double *start;       /* n_frames * n_channels starting poses, or NULL: the source */
-    const unsigned char *todo; /* n_frames: frames this pass solves, or NULL: every frame */
-    double *src_pos;           /* n_frames * n_eff * 3: source effector positions, once known */
-    double *src_rot;           /* n_frames * n_eff: source orientation errors (radians), likewise */
-    unsigned char *src_pos_known;  /* n_frames */
-    const unsigned char *work; /* n_frames: selected, with an active target (progress) */
+    long n_frames;             /* of the clip */
+    int angle_rad;
     int precision;             /* the output's digits, 1..17 */
     int report;                /* this pass reports progress */
     long progress_before, progress_total;
@@ -69,10 +69,11 @@ typedef struct solve_job {
     long overlap, n_blocks;    /* frames solved past a block's end, and crossfaded at a join */
     long head_len;             /* frames at a block's start a join may solve again */
     int n_var;                 /* the workers' variables */
-    double *head, *tail;       /* per block: its first overlap frames, and the frame before its
-                                  end with the overlap frames after it (raw IK solutions) */
-    unsigned char *head_ok, *tail_ok;  /* ... solved */
-    unsigned char *tail_on;    /* ... the variables each moved */
+    /* amcik_solve_run: every frame in one window, and a seam per block. */
+    window *whole;
+    seam *seams;
+    const double *start;       /* n_frames * n_channels starting poses, or NULL: the source */
+    const unsigned char *todo; /* n_frames: frames this pass solves, or NULL: every frame */
     atomic_long next;
     atomic_long done;
 } solve_job;
@@ -96,21 +97,43 @@ typedef struct worker {
     double *prev;              /* n_channels: the previous frame's IK solution ... */
     long prev_frame;           /* ... of this frame index, -1 when none */
     unsigned char *prev_on;    /* n_var: the variables it moved */
-    long frames;               /* progress: frames of the chunk with something to solve */
     pthread_t thread;
 } worker;
 
-static int effector_in_range(const amcik_plan *plan, long f, int i)
+struct amcik_solve_engine {
+    solve_job job;
+    worker *ws;
+    int n_workers;
+};
+
+/* Frame f's pieces in a window (f a clip frame inside it). */
+static long at(const window *W, long f)
 {
-    return plan->t[(size_t)f * plan->n_eff + i].active;
+    return f - W->base;
 }
 
-static void set_targets(worker *w, long f, const unsigned char *use_above, const double *above_pos)
+static const double *src_frame(const window *W, long f)
+{
+    return amcik_motion_frame(W->src, at(W, f));
+}
+
+static const amcik_plan_target *target(const window *W, const amcik_plan *plan, long f, int i)
+{
+    return &W->t[(size_t)at(W, f) * (size_t)plan->n_eff + (size_t)i];
+}
+
+static int effector_in_range(const window *W, const amcik_plan *plan, long f, int i)
+{
+    return target(W, plan, f, i)->active;
+}
+
+static void set_targets(worker *w, const window *W, long f, const unsigned char *use_above,
+                        const double *above_pos)
 {
     const amcik_plan *plan = w->job->plan;
     amcik_ik_problem *ik = &w->ik;
     for (int i = 0; i < plan->n_eff; i++) {
-        const amcik_plan_target *t = &plan->t[(size_t)f * plan->n_eff + i];
+        const amcik_plan_target *t = target(W, plan, f, i);
         amcik_ik_effector *e = &ik->eff[i];
         e->active = t->active && (!plan->eff[i].above || use_above[i]);
         if (plan->eff[i].above && use_above[i])
@@ -134,7 +157,7 @@ static void set_targets(worker *w, long f, const unsigned char *use_above, const
  * centre of the rate limit (NULL otherwise), NaN for the variables the
  * previous frame left at their source: a chain that a constraint switches
  * on starts where the script says (blend eases it), not at a rate. */
-static const double *frame_start(worker *w, long f, const double **near)
+static const double *frame_start(worker *w, const window *W, long f, const double **near)
 {
     const solve_job *job = w->job;
     size_t nc = (size_t)job->sk->n_channels;
@@ -143,7 +166,7 @@ static const double *frame_start(worker *w, long f, const double **near)
         return job->start + (size_t)f * nc;
     if (w->prev_frame < 0 || w->prev_frame != f - 1)
         return w->blend;
-    const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
+    const double *src = src_frame(W, f), *src0 = src_frame(W, f - 1);
     double g = job->plan->velocity_prior;
     double half_box = job->plan->opts.max_step > 0 ? 0.5 * job->plan->opts.max_step / w->ik.angle_scale
                                                    : HUGE_VAL;
@@ -166,15 +189,15 @@ static const double *frame_start(worker *w, long f, const double **near)
 }
 
 /* Solves frame f into w->chan; returns 0 when nothing was active. */
-static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned char *use_above,
-                       double *above_pos)
+static int solve_frame(worker *w, const window *W, long f, const amcik_ik_result **res,
+                       unsigned char *use_above, double *above_pos)
 {
     const amcik_plan *plan = w->job->plan;
-    const double *src = amcik_motion_frame(w->job->src, f);
+    const double *src = src_frame(W, f);
     int n_eff = plan->n_eff, any = 0, any_above = 0;
     for (int i = 0; i < n_eff; i++) {
         use_above[i] = 0;
-        if (!effector_in_range(plan, f, i))
+        if (!effector_in_range(W, plan, f, i))
             continue;
         if (plan->eff[i].above)
             any_above = 1;
@@ -183,11 +206,11 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     }
     if (!any && !any_above)
         return 0;
-    const double *near, *start = frame_start(w, f, &near);
+    const double *near, *start = frame_start(w, W, f, &near);
     memcpy(w->chan, src, (size_t)w->job->sk->n_channels * sizeof(double));
     *res = NULL;
     if (any) {
-        set_targets(w, f, use_above, above_pos);
+        set_targets(w, W, f, use_above, above_pos);
         *res = amcik_ik_solve_near(&w->ik, src, start, near, w->chan, &plan->opts);
     }
     if (!any_above)
@@ -195,7 +218,7 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     int again = 0;
     amcik_ik_effector_positions(&w->ik, w->chan, w->pos_after);
     for (int i = 0; i < n_eff; i++) {
-        if (!plan->eff[i].above || !effector_in_range(plan, f, i))
+        if (!plan->eff[i].above || !effector_in_range(W, plan, f, i))
             continue;
         double *p = above_pos + 3 * i;
         memcpy(p, w->pos_after + 3 * i, 3 * sizeof(double));
@@ -207,7 +230,7 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
     }
     if (!again)
         return any;
-    set_targets(w, f, use_above, above_pos);
+    set_targets(w, W, f, use_above, above_pos);
     *res = amcik_ik_solve_near(&w->ik, src, start, near, w->chan, &plan->opts);
     return 1;
 }
@@ -216,20 +239,20 @@ static int solve_frame(worker *w, long f, const amcik_ik_result **res, unsigned 
  * (amcik_motion_round_line: the source's line where rounding both gives
  * the same, changed[b] = 0).  Returns 0 when a rounded channel the solver
  * moved left its allowed interval [min(lo, source), max(hi, source)]. */
-static int round_pose(worker *w, long f, int digits)
+static int round_pose(worker *w, const window *W, long f, int digits)
 {
     const solve_job *job = w->job;
     const amcik_skeleton *sk = job->sk;
     for (int b = 0; b < sk->n_bones; b++) {
         int off = sk->bones[b].chan_offset;
         w->changed[b] = sk->bones[b].n_dof &&
-                        amcik_motion_round_line(job->src, sk, f, b, w->sol + off, digits,
+                        amcik_motion_round_line(W->src, sk, at(W, f), b, w->sol + off, digits,
                                                 job->precision, w->chan + off);
     }
     const amcik_ik_problem *ik = &w->ik;
     if (!job->plan->opts.joint_limits)
         return 1;
-    const double *src = amcik_motion_frame(job->src, f);
+    const double *src = src_frame(W, f);
     for (int j = 0; j < ik->n_var; j++) {
         int ch = ik->var_chan[j];
         if (!ik->var_on[j] || !w->changed[ik->var_bone[j]] || w->chan[ch] == w->sol[ch])
@@ -254,7 +277,8 @@ static double rot_error(const amcik_ik_problem *ik, int i)
 /* Poses w->chan into w->pos_after; whether it keeps what the IK achieved:
  * every effector it called converged within the tolerance, and no floor
  * that did not act undercut by more than it. */
-static int pose_holds(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
+static int pose_holds(worker *w, const window *W, long f, const amcik_ik_result *r,
+                      const unsigned char *use_above)
 {
     const amcik_plan *plan = w->job->plan;
     double tol = plan->opts.tolerance, rot_tol = plan->opts.orientation_tolerance;
@@ -266,7 +290,7 @@ static int pose_holds(worker *w, long f, const amcik_ik_result *r, const unsigne
             if (r->eff_status[i] == AMCIK_IK_CONVERGED &&
                 (amcik_distance3(e->target, p) > tol || (e->orientation && rot_error(&w->ik, i) > rot_tol)))
                 return 0;
-        } else if (plan->eff[i].above && !use_above[i] && effector_in_range(plan, f, i) &&
+        } else if (plan->eff[i].above && !use_above[i] && effector_in_range(W, plan, f, i) &&
                    p[1] < plan->eff[i].floor - tol) {
             return 0;
         }
@@ -276,42 +300,45 @@ static int pose_holds(worker *w, long f, const amcik_ik_result *r, const unsigne
 
 /* Settles frame f (see the top of the file): w->chan becomes the pose as
  * written, its lines go into the output, w->pos_after holds its effectors. */
-static void settle_frame(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
+static void settle_frame(worker *w, const window *W, long f, const amcik_ik_result *r,
+                         const unsigned char *use_above)
 {
     solve_job *job = w->job;
     const amcik_skeleton *sk = job->sk;
+    long i = at(W, f);
     memcpy(w->sol, w->chan, (size_t)sk->n_channels * sizeof *w->sol);
     for (int b = 0; b < sk->n_bones; b++)
         if (sk->bones[b].n_dof)
-            amcik_motion_written_bone(job->src, sk, f, b, job->precision,
+            amcik_motion_written_bone(W->src, sk, i, b, job->precision,
                                       w->wsrc + sk->bones[b].chan_offset);
     int digits = job->precision;
     for (;; digits++) {
-        int inside = round_pose(w, f, digits);
-        if ((pose_holds(w, f, r, use_above) && inside) || digits >= 17)
+        int inside = round_pose(w, W, f, digits);
+        if ((pose_holds(w, W, f, r, use_above) && inside) || digits >= 17)
             break;
     }
     for (int b = 0; b < sk->n_bones; b++) {
         if (!sk->bones[b].n_dof)
             continue;
         if (w->changed[b])
-            amcik_motion_set_bone_written(job->out, sk, f, b, w->chan + sk->bones[b].chan_offset,
+            amcik_motion_set_bone_written(W->out, sk, i, b, w->chan + sk->bones[b].chan_offset,
                                           digits);
         else
-            amcik_motion_copy_bone(job->out, job->src, sk, f, b, job->precision);
+            amcik_motion_copy_bone(W->out, W->src, sk, i, b, job->precision);
     }
 }
 
 /* What the written frame changed: the largest rotation-channel change from
  * the source (degrees) and the moved channels that sit on a bound of their
  * allowed interval. */
-static void written_change(const worker *w, long f, double *max_delta_deg, int *at_limits)
+static void written_change(const worker *w, const window *W, long f, double *max_delta_deg,
+                           int *at_limits)
 {
     const solve_job *job = w->job;
     const amcik_skeleton *sk = job->sk;
     const amcik_ik_problem *ik = &w->ik;
-    const double *src = amcik_motion_frame(job->src, f);
-    double to_deg = job->src->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    const double *src = src_frame(W, f);
+    double to_deg = job->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
     *max_delta_deg = 0;
     *at_limits = 0;
     for (int b = 0; b < sk->n_bones; b++) {
@@ -331,34 +358,36 @@ static void written_change(const worker *w, long f, double *max_delta_deg, int *
     }
 }
 
-static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsigned char *use_above)
+static void record_frame(worker *w, window *W, long f, const amcik_ik_result *r,
+                         const unsigned char *use_above)
 {
     solve_job *job = w->job;
     const amcik_plan *plan = job->plan;
-    settle_frame(w, f, r, use_above);
+    size_t ne = (size_t)plan->n_eff, li = (size_t)at(W, f);
+    settle_frame(w, W, f, r, use_above);
     /* The settled pose is the one posed last. */
     for (int i = 0; i < plan->n_eff; i++)
         w->rot_after[i] = w->ik.eff[i].active && w->ik.eff[i].orientation ? rot_error(&w->ik, i) : 0;
-    double *pos_before = job->src_pos + (size_t)f * plan->n_eff * 3;
-    double *rot_before = job->src_rot + (size_t)f * plan->n_eff;
-    if (!job->src_pos_known[f]) {
+    double *pos_before = W->src_pos + li * ne * 3;
+    double *rot_before = W->src_rot + li * ne;
+    if (!W->src_pos_known[li]) {
         amcik_ik_effector_positions(&w->ik, w->wsrc, pos_before);
         for (int i = 0; i < plan->n_eff; i++)
             rot_before[i] = w->ik.eff[i].orientation ? rot_error(&w->ik, i) : 0;
-        job->src_pos_known[f] = 1;
+        W->src_pos_known[li] = 1;
     }
     double max_delta;
     int at_limits;
-    written_change(w, f, &max_delta, &at_limits);
+    written_change(w, W, f, &max_delta, &at_limits);
     for (int i = 0; i < plan->n_eff; i++) {
         amcik_ik_effector *e = &w->ik.eff[i];
         if (!e->active || (plan->eff[i].above && !use_above[i]))
             continue;
-        size_t slot = (size_t)f * plan->n_eff + i;
-        amcik_solve_row *row = &job->rows[slot];
+        size_t slot = li * ne + (size_t)i;
+        amcik_solve_row *row = &W->rows[slot];
         memcpy(row->achieved, w->pos_after + 3 * i, sizeof row->achieved);
         memcpy(row->target, e->target, sizeof row->target);
-        row->frame = job->src->frame_number[f];
+        row->frame = W->src->frame_number[li];
         row->eff = i;
         row->error_before = amcik_distance3(e->target, pos_before + 3 * i);
         row->error_after = amcik_distance3(e->target, row->achieved);
@@ -368,15 +397,25 @@ static void record_frame(worker *w, long f, const amcik_ik_result *r, const unsi
         row->status = r->eff_status[i];
         row->at_limits = at_limits;
         row->max_delta_deg = max_delta;
-        job->row_used[slot] = 1;
+        W->row_used[slot] = 1;
     }
-    job->frame_status[f] = (signed char)r->status;
+    W->frame_status[li] = (signed char)r->status;
 }
 
-static int frame_selected(const solve_job *job, long f)
+static int frame_selected(const solve_job *job, const window *W, long f)
 {
-    return (!job->o->frames || amcik_frameset_contains(job->o->frames, job->src->frame_number[f])) &&
+    return (!job->o->frames ||
+            amcik_frameset_contains(job->o->frames, W->src->frame_number[at(W, f)])) &&
            (!job->todo || job->todo[f]);
+}
+
+/* Whether frame f has an active target: the progress counts it. */
+static int frame_has_work(const solve_job *job, const window *W, long f)
+{
+    for (int i = 0; i < job->plan->n_eff; i++)
+        if (effector_in_range(W, job->plan, f, i))
+            return 1;
+    return 0;
 }
 
 static double smoothstep(double x)
@@ -393,55 +432,71 @@ static void remember(worker *w, long f)
     w->prev_frame = f;
 }
 
-/* Keeps the raw solution of frame f of block b where a join needs it. */
-static void keep_for_join(worker *w, long b, long f0, long f1, long f)
+/* Keeps the raw solution of frame f as the seam's tail (f in [f1 - 1, f1 +
+ * overlap), f1 the block's end). */
+static void keep_tail(worker *w, seam *s, long f1, long f)
 {
     solve_job *job = w->job;
-    size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap, H = (size_t)job->head_len;
-    if (f >= f0 && f < f0 + job->head_len) {
-        size_t k = (size_t)b * H + (size_t)(f - f0);
-        memcpy(job->head + k * nc, w->chan, nc * sizeof(double));
-        job->head_ok[k] = 1;
-    }
-    if (f >= f1 - 1 && f < f1 + job->overlap) {
-        size_t k = (size_t)b * (K + 1) + (size_t)(f - f1 + 1);
-        memcpy(job->tail + k * nc, w->chan, nc * sizeof(double));
-        memcpy(job->tail_on + k * (size_t)job->n_var, w->ik.var_on, (size_t)job->n_var);
-        job->tail_ok[k] = 1;
-    }
+    size_t nc = (size_t)job->sk->n_channels, k = (size_t)(f - f1 + 1);
+    memcpy(s->tail + k * nc, w->chan, nc * sizeof(double));
+    memcpy(s->tail_on + k * (size_t)job->n_var, w->ik.var_on, (size_t)job->n_var);
+    s->tail_ok[k] = 1;
 }
 
-/* Blocks, in order from one atomic counter; each solved in order from its
- * lead-in on, and on past its end by the overlap (solve.h).  A coherence
- * pass (job->start) solves its frames from their starts alone, so a block
- * needs neither there. */
+/* Keeps the raw solution of frame f of block [f0, f1) where a join needs it. */
+static void keep_for_join(worker *w, seam *s, long f0, long f1, long f)
+{
+    solve_job *job = w->job;
+    size_t nc = (size_t)job->sk->n_channels;
+    if (f >= f0 && f < f0 + job->head_len) {
+        size_t k = (size_t)(f - f0);
+        memcpy(s->head + k * nc, w->chan, nc * sizeof(double));
+        s->head_ok[k] = 1;
+    }
+    if (f >= f1 - 1 && f < f1 + job->overlap)
+        keep_tail(w, s, f1, f);
+}
+
+/* Block b solved in order from its lead-in on, and on past its end by the
+ * overlap (solve.h).  A coherence pass (job->start) solves its frames from
+ * their starts alone, so a block needs neither there.  Returns the frames
+ * with something to solve. */
+static long sweep_block(worker *w, window *W, seam *s, long b)
+{
+    solve_job *job = w->job;
+    long n = job->n_frames, f0 = b * job->block;
+    long f1 = f0 + job->block < n ? f0 + job->block : n, counted = 0;
+    long lead = job->start || !job->overlap ? f0 : f0 > job->lead_in ? f0 - job->lead_in : 0;
+    long end = job->start || !job->overlap ? f1 : f1 + job->overlap < n ? f1 + job->overlap : n;
+    w->prev_frame = -1;
+    for (long f = lead; f < end; f++) {
+        if (!frame_selected(job, W, f))
+            continue;
+        int keep = f >= f0 && f < f1;
+        counted += keep && frame_has_work(job, W, f);
+        const amcik_ik_result *r = NULL;
+        if (!solve_frame(w, W, f, &r, w->use_above, w->above_pos) || !r)
+            continue;
+        remember(w, f);
+        if (job->overlap && !job->start)
+            keep_for_join(w, s, f0, f1, f);
+        if (keep)
+            record_frame(w, W, f, r, w->use_above);
+    }
+    return counted;
+}
+
+/* The whole clip's blocks, in order from one atomic counter. */
 static void *work(void *arg)
 {
     worker *w = arg;
     solve_job *job = w->job;
-    long n = job->src->n_frames;
+    long n = job->n_frames;
     for (;;) {
-        long b = atomic_fetch_add(&job->next, 1), f0 = b * job->block;
-        if (f0 >= n || b < 0)
+        long b = atomic_fetch_add(&job->next, 1);
+        if (b < 0 || b * job->block >= n)
             break;
-        long f1 = f0 + job->block < n ? f0 + job->block : n, counted = 0;
-        long lead = job->start || !job->overlap ? f0 : f0 > job->lead_in ? f0 - job->lead_in : 0;
-        long end = job->start || !job->overlap ? f1 : f1 + job->overlap < n ? f1 + job->overlap : n;
-        w->prev_frame = -1;
-        for (long f = lead; f < end; f++) {
-            if (!frame_selected(job, f))
-                continue;
-            int keep = f >= f0 && f < f1;
-            counted += keep && job->work[f];
-            const amcik_ik_result *r = NULL;
-            if (!solve_frame(w, f, &r, w->use_above, w->above_pos) || !r)
-                continue;
-            remember(w, f);
-            if (job->overlap && !job->start)
-                keep_for_join(w, b, f0, f1, f);
-            if (keep)
-                record_frame(w, f, r, w->use_above);
-        }
+        long counted = sweep_block(w, job->whole, job->seams ? &job->seams[b] : NULL, b);
         long done = atomic_fetch_add(&job->done, counted) + counted;
         if (w->index == 0 && job->report && job->o->progress)
             job->o->progress(job->o->progress_ctx, job->progress_before + done, job->progress_total);
@@ -451,10 +506,10 @@ static void *work(void *arg)
 
 /* Whether solution x of frame f lies within the rate limit of the frame
  * before, w->prev (frame f - 1), on every variable the limit holds. */
-static int within_rate(const worker *w, long f, const double *x)
+static int within_rate(const worker *w, const window *W, long f, const double *x)
 {
     const solve_job *job = w->job;
-    const double *src = amcik_motion_frame(job->src, f), *src0 = amcik_motion_frame(job->src, f - 1);
+    const double *src = src_frame(W, f), *src0 = src_frame(W, f - 1);
     double step = job->plan->opts.max_step / w->ik.angle_scale;
     if (!(job->plan->opts.max_step > 0))
         return 1;
@@ -468,73 +523,58 @@ static int within_rate(const worker *w, long f, const double *x)
     return 1;
 }
 
-/* Keeps the raw solution of frame f as block b's tail (f in [f1 - 1, f1 +
- * overlap), f1 the block's end). */
-static void keep_tail(worker *w, long b, long f1, long f)
-{
-    solve_job *job = w->job;
-    size_t nc = (size_t)job->sk->n_channels, k = (size_t)b * (size_t)(job->overlap + 1) +
-                                                 (size_t)(f - f1 + 1);
-    memcpy(job->tail + k * nc, w->chan, nc * sizeof(double));
-    memcpy(job->tail_on + k * (size_t)job->n_var, w->ik.var_on, (size_t)job->n_var);
-    job->tail_ok[k] = 1;
-}
-
-/* The joins (solve.h), in block order, on one thread: where block b meets
- * block b - 1 (as block b - 1 finally came out, its tail included), block b
- * is solved again from the join on, in order, each frame within the rate
- * limit of the one before: the overlap frames from the crossfade of the
- * two runs (smoothstep weights, the earlier block's first), then from
- * block b's own solution, until that lies within the limit of the frame
- * before (the rest of the block then follows from it as it did: the join
- * ends there) or for head_len frames, and then on as the sequential solve
- * goes, through the block's end and its tail, which the next join starts
- * from.  Up to the first frame either run left unsolved, after which both
- * start from the source alike.  Only solutions computed before are read:
- * the result does not depend on the threads. */
-static void join_blocks(worker *w)
+/* The join of block b (solve.h): where it meets block b - 1 (as block b - 1
+ * finally came out, its tail included: prev), block b is solved again from
+ * the join on, in order, each frame within the rate limit of the one
+ * before: the overlap frames from the crossfade of the two runs (smoothstep
+ * weights, the earlier block's first), then from block b's own solution,
+ * until that lies within the limit of the frame before (the rest of the
+ * block then follows from it as it did: the join ends there) or for
+ * head_len frames, and then on as the sequential solve goes, through the
+ * block's end and its tail, which the next join starts from.  Up to the
+ * first frame either run left unsolved, after which both start from the
+ * source alike.  Only solutions computed before are read: the result does
+ * not depend on the threads. */
+static void join_block(worker *w, window *W, seam *s, const seam *prev, long b)
 {
     solve_job *job = w->job;
     size_t nc = (size_t)job->sk->n_channels, K = (size_t)job->overlap, H = (size_t)job->head_len;
-    long n = job->src->n_frames;
-    for (long b = 1; b < job->n_blocks; b++) {
-        long f0 = b * job->block, f1 = f0 + job->block < n ? f0 + job->block : n;
-        long end = f1 + job->overlap < n ? f1 + job->overlap : n;
-        size_t t0 = (size_t)(b - 1) * (K + 1), h0 = (size_t)b * H;
-        w->prev_frame = -1;
-        if (job->tail_ok[t0]) {
-            memcpy(w->prev, job->tail + t0 * nc, nc * sizeof(double));
-            memcpy(w->prev_on, job->tail_on + t0 * (size_t)job->n_var, (size_t)job->n_var);
-            w->prev_frame = f0 - 1;
+    long n = job->n_frames;
+    long f0 = b * job->block, f1 = f0 + job->block < n ? f0 + job->block : n;
+    long end = f1 + job->overlap < n ? f1 + job->overlap : n;
+    w->prev_frame = -1;
+    if (prev->tail_ok[0]) {
+        memcpy(w->prev, prev->tail, nc * sizeof(double));
+        memcpy(w->prev_on, prev->tail_on, (size_t)job->n_var);
+        w->prev_frame = f0 - 1;
+    }
+    for (long f = f0; f < end; f++) {
+        size_t k = (size_t)(f - f0);
+        if ((k < H && !s->head_ok[k]) || (k < K && !prev->tail_ok[k + 1]) ||
+            !frame_selected(job, W, f))
+            break;
+        const double *c = k < H ? s->head + k * nc : NULL;
+        if (c && k >= K && w->prev_frame == f - 1 && within_rate(w, W, f, c))
+            break;
+        if (k < K) {
+            const double *a = prev->tail + (k + 1) * nc;
+            double wt = smoothstep((double)(k + 1) / (double)(K + 1));
+            for (size_t i = 0; i < nc; i++)
+                w->start[i] = (1 - wt) * a[i] + wt * c[i];
+        } else if (c) {
+            memcpy(w->start, c, nc * sizeof(double));
         }
-        for (long f = f0; f < end; f++) {
-            size_t k = (size_t)(f - f0);
-            if ((k < H && !job->head_ok[h0 + k]) || (k < K && !job->tail_ok[t0 + k + 1]) ||
-                !frame_selected(job, f))
-                break;
-            const double *c = k < H ? job->head + (h0 + k) * nc : NULL;
-            if (c && k >= K && w->prev_frame == f - 1 && within_rate(w, f, c))
-                break;
-            if (k < K) {
-                const double *a = job->tail + (t0 + k + 1) * nc;
-                double wt = smoothstep((double)(k + 1) / (double)(K + 1));
-                for (size_t i = 0; i < nc; i++)
-                    w->start[i] = (1 - wt) * a[i] + wt * c[i];
-            } else if (c) {
-                memcpy(w->start, c, nc * sizeof(double));
-            }
-            const amcik_ik_result *r = NULL;
-            w->blend = c ? w->start : NULL;
-            int solved = solve_frame(w, f, &r, w->use_above, w->above_pos) && r;
-            w->blend = NULL;
-            if (!solved)
-                break;
-            remember(w, f);
-            if (f >= f1 - 1)
-                keep_tail(w, b, f1, f);
-            if (f < f1)
-                record_frame(w, f, r, w->use_above);
-        }
+        const amcik_ik_result *r = NULL;
+        w->blend = c ? w->start : NULL;
+        int solved = solve_frame(w, W, f, &r, w->use_above, w->above_pos) && r;
+        w->blend = NULL;
+        if (!solved)
+            break;
+        remember(w, f);
+        if (f >= f1 - 1)
+            keep_tail(w, s, f1, f);
+        if (f < f1)
+            record_frame(w, W, f, r, w->use_above);
     }
 }
 
@@ -598,7 +638,7 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
         eff[i].orientation = plan->eff[i].orientation;
         eff[i].weight = plan->eff[i].weight;
     }
-    int rc = amcik_ik_problem_init(&w->ik, sk, plan->n_eff, eff, movable, job->src->angle_rad, err);
+    int rc = amcik_ik_problem_init(&w->ik, sk, plan->n_eff, eff, movable, job->angle_rad, err);
     free(movable);
     free(eff);
     if (rc == AMCIK_OK && !(w->prev_on = malloc((size_t)(w->ik.n_var > 0 ? w->ik.n_var : 1))))
@@ -633,12 +673,119 @@ long amcik_solve_block(double velocity_prior)
     return 4 * l > AMCIK_SOLVE_BLOCK_MIN ? 4 * l : AMCIK_SOLVE_BLOCK_MIN;
 }
 
-/* |step| of an angle from a to b in degrees, the step wrapped into
- * (-180, 180]: the change modulo 360. */
+/* ---- The engine ----------------------------------------------------------- */
+
+void amcik_solve_engine_free(amcik_solve_engine *e)
+{
+    if (!e)
+        return;
+    for (int t = 0; t < e->n_workers; t++)
+        worker_release(&e->ws[t]);
+    free(e->ws);
+    free(e);
+}
+
+int amcik_solve_engine_new(amcik_solve_engine **out, const amcik_skeleton *sk, const amcik_plan *plan,
+                           long n_frames, int angle_rad, const amcik_solve_options *o, int workers,
+                           amcik_error *err)
+{
+    *out = NULL;
+    int precision = o->precision ? o->precision : AMCIK_AMC_PRECISION;
+    if (precision < 1 || precision > 17)
+        return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "precision %d is not in 1..17", precision);
+    if (workers < 1)
+        workers = 1;
+    amcik_solve_engine *e = calloc(1, sizeof *e);
+    worker *ws = calloc((size_t)workers, sizeof *ws);
+    if (!e || !ws) {
+        free(e);
+        free(ws);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    e->ws = ws;
+    solve_job *job = &e->job;
+    job->sk = sk;
+    job->plan = plan;
+    job->o = o;
+    job->n_frames = n_frames;
+    job->angle_rad = angle_rad;
+    job->precision = precision;
+    job->report = 1;
+    job->block = o->block > 0 ? o->block : amcik_solve_block(plan->velocity_prior);
+    job->lead_in = amcik_solve_lead_in(plan->velocity_prior);
+    /* Frames carry over only with a prior or a rate limit: else blocks are
+     * independent frames and need no join. */
+    job->overlap = plan->velocity_prior > 0 || plan->opts.max_step > 0 ? AMCIK_SOLVE_OVERLAP : 0;
+    if (job->overlap > job->block)
+        job->overlap = job->block;
+    job->n_blocks = (n_frames + job->block - 1) / job->block;
+    if (job->n_blocks < 2)
+        job->overlap = 0;
+    job->head_len = job->overlap + AMCIK_SOLVE_CATCH_UP < job->block ? job->overlap + AMCIK_SOLVE_CATCH_UP
+                                                                     : job->block;
+    atomic_init(&job->next, 0);
+    atomic_init(&job->done, 0);
+    int rc = AMCIK_OK;
+    for (int t = 0; t < workers && rc == AMCIK_OK; t++) {
+        rc = worker_init(&ws[t], job, t, err);
+        if (rc == AMCIK_OK)
+            e->n_workers++;
+    }
+    if (rc) {
+        amcik_solve_engine_free(e);
+        return rc;
+    }
+    job->n_var = ws[0].ik.n_var;
+    *out = e;
+    return AMCIK_OK;
+}
+
+void amcik_solve_engine_geometry(const amcik_solve_engine *e, amcik_solve_geometry *g)
+{
+    const solve_job *job = &e->job;
+    g->n_frames = job->n_frames;
+    g->block = job->block;
+    g->lead_in = job->lead_in;
+    g->overlap = job->overlap;
+    g->head_len = job->head_len;
+    g->n_blocks = job->n_blocks;
+    g->n_channels = job->sk->n_channels;
+    g->n_var = job->n_var;
+}
+
+void amcik_solve_block_frames(const amcik_solve_geometry *g, long b, long *lo, long *f0, long *f1,
+                              long *hi)
+{
+    long n = g->n_frames;
+    *f0 = b * g->block;
+    *f1 = *f0 + g->block < n ? *f0 + g->block : n;
+    /* A join reads the source frame before the block even without a lead-in. */
+    long before = g->overlap ? (g->lead_in > 1 ? g->lead_in : 1) : 0;
+    *lo = *f0 > before ? *f0 - before : 0;
+    *hi = *f1 + g->overlap < n ? *f1 + g->overlap : n;
+}
+
+long amcik_solve_engine_sweep(amcik_solve_engine *e, int index, long b, amcik_solve_window *w,
+                              amcik_solve_seam *s)
+{
+    return sweep_block(&e->ws[index], w, s, b);
+}
+
+void amcik_solve_engine_join(amcik_solve_engine *e, int index, long b, amcik_solve_window *w,
+                             amcik_solve_seam *s, const amcik_solve_seam *prev)
+{
+    join_block(&e->ws[index], w, s, prev, b);
+}
+
+/* ---- Extra jump and acceleration ------------------------------------------ */
+
 /* The step from angle a to b in degrees, modulo 360: in (-180, 180]. */
 static double signed_step(double a, double b)
 {
-    double d = fmod(b - a, 360.0);
+    double d = b - a;
+    /* fmod is exact, and the identity below 360: the test spares the call. */
+    if (!(fabs(d) < 360.0))
+        d = fmod(d, 360.0);
     if (d > 180)
         d -= 360;
     else if (d <= -180)
@@ -659,65 +806,103 @@ static double extra_step(const double *a0, const double *a1, const double *b0, c
     return angle_step(b0[c] * to_deg, b1[c] * to_deg) - angle_step(a0[c] * to_deg, a1[c] * to_deg);
 }
 
-double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
-                        long *frame, int *bone, int *dof)
+void amcik_extra_init(amcik_extra *x)
 {
-    double worst = 0, to_deg = a->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
-    *frame = 0;
-    *bone = *dof = -1;
-    for (long f = 1; f < a->n_frames && f < b->n_frames; f++) {
-        const double *a0 = amcik_motion_frame(a, f - 1), *a1 = amcik_motion_frame(a, f);
-        const double *b0 = amcik_motion_frame(b, f - 1), *b1 = amcik_motion_frame(b, f);
-        for (int bi = 0; bi < sk->n_bones; bi++) {
-            const amcik_bone *bn = &sk->bones[bi];
-            for (int k = 0; k < bn->n_dof; k++) {
-                if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
-                    continue;
-                double extra = extra_step(a0, a1, b0, b1, bn->chan_offset + k, to_deg);
-                if (extra > worst) {
-                    worst = extra;
-                    *frame = b->frame_number[f];
-                    *bone = bi;
-                    *dof = k;
-                }
+    x->jump = x->accel = 0;
+    x->jump_frame = x->accel_frame = 0;
+    x->jump_bone = x->jump_dof = x->accel_bone = x->accel_dof = -1;
+}
+
+void amcik_extra_jump_at(amcik_extra *x, const amcik_skeleton *sk, double to_deg, const double *a0,
+                         const double *a1, const double *b0, const double *b1, long frame)
+{
+    for (int bi = 0; bi < sk->n_bones; bi++) {
+        const amcik_bone *bn = &sk->bones[bi];
+        for (int k = 0; k < bn->n_dof; k++) {
+            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
+                continue;
+            double extra = extra_step(a0, a1, b0, b1, bn->chan_offset + k, to_deg);
+            if (extra > x->jump) {
+                x->jump = extra;
+                x->jump_frame = frame;
+                x->jump_bone = bi;
+                x->jump_dof = k;
             }
         }
     }
-    return worst;
+}
+
+void amcik_extra_accel_at(amcik_extra *x, const amcik_skeleton *sk, double to_deg,
+                          const double *a0, const double *a1, const double *a2, const double *b0,
+                          const double *b1, const double *b2, long frame)
+{
+    for (int bi = 0; bi < sk->n_bones; bi++) {
+        const amcik_bone *bn = &sk->bones[bi];
+        for (int k = 0; k < bn->n_dof; k++) {
+            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
+                continue;
+            int c = bn->chan_offset + k;
+            double db = signed_step(b1[c] * to_deg, b2[c] * to_deg) -
+                        signed_step(b0[c] * to_deg, b1[c] * to_deg);
+            double da = signed_step(a1[c] * to_deg, a2[c] * to_deg) -
+                        signed_step(a0[c] * to_deg, a1[c] * to_deg);
+            double extra = fabs(db - da);
+            if (extra > x->accel) {
+                x->accel = extra;
+                x->accel_frame = frame;
+                x->accel_bone = bi;
+                x->accel_dof = k;
+            }
+        }
+    }
+}
+
+void amcik_extra_merge(amcik_extra *x, const amcik_extra *y)
+{
+    if (y->jump > x->jump) {
+        x->jump = y->jump;
+        x->jump_frame = y->jump_frame;
+        x->jump_bone = y->jump_bone;
+        x->jump_dof = y->jump_dof;
+    }
+    if (y->accel > x->accel) {
+        x->accel = y->accel;
+        x->accel_frame = y->accel_frame;
+        x->accel_bone = y->accel_bone;
+        x->accel_dof = y->accel_dof;
+    }
+}
+
+double amcik_extra_jump(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
+                        long *frame, int *bone, int *dof)
+{
+    double to_deg = a->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    amcik_extra x;
+    amcik_extra_init(&x);
+    for (long f = 1; f < a->n_frames && f < b->n_frames; f++)
+        amcik_extra_jump_at(&x, sk, to_deg, amcik_motion_frame(a, f - 1), amcik_motion_frame(a, f),
+                            amcik_motion_frame(b, f - 1), amcik_motion_frame(b, f), b->frame_number[f]);
+    *frame = x.jump_frame;
+    *bone = x.jump_bone;
+    *dof = x.jump_dof;
+    return x.jump;
 }
 
 double amcik_extra_accel(const amcik_skeleton *sk, const amcik_motion *a, const amcik_motion *b,
                          long *frame, int *bone, int *dof)
 {
-    double worst = 0, to_deg = a->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
-    *frame = 0;
-    *bone = *dof = -1;
-    for (long f = 1; f + 1 < a->n_frames && f + 1 < b->n_frames; f++) {
-        const double *a0 = amcik_motion_frame(a, f - 1), *a1 = amcik_motion_frame(a, f),
-                     *a2 = amcik_motion_frame(a, f + 1);
-        const double *b0 = amcik_motion_frame(b, f - 1), *b1 = amcik_motion_frame(b, f),
-                     *b2 = amcik_motion_frame(b, f + 1);
-        for (int bi = 0; bi < sk->n_bones; bi++) {
-            const amcik_bone *bn = &sk->bones[bi];
-            for (int k = 0; k < bn->n_dof; k++) {
-                if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
-                    continue;
-                int c = bn->chan_offset + k;
-                double db = signed_step(b1[c] * to_deg, b2[c] * to_deg) -
-                            signed_step(b0[c] * to_deg, b1[c] * to_deg);
-                double da = signed_step(a1[c] * to_deg, a2[c] * to_deg) -
-                            signed_step(a0[c] * to_deg, a1[c] * to_deg);
-                double extra = fabs(db - da);
-                if (extra > worst) {
-                    worst = extra;
-                    *frame = b->frame_number[f];
-                    *bone = bi;
-                    *dof = k;
-                }
-            }
-        }
-    }
-    return worst;
+    double to_deg = a->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
+    amcik_extra x;
+    amcik_extra_init(&x);
+    for (long f = 1; f + 1 < a->n_frames && f + 1 < b->n_frames; f++)
+        amcik_extra_accel_at(&x, sk, to_deg, amcik_motion_frame(a, f - 1), amcik_motion_frame(a, f),
+                             amcik_motion_frame(a, f + 1), amcik_motion_frame(b, f - 1),
+                             amcik_motion_frame(b, f), amcik_motion_frame(b, f + 1),
+                             b->frame_number[f]);
+    *frame = x.accel_frame;
+    *bone = x.accel_bone;
+    *dof = x.accel_dof;
+    return x.accel;
 }
 
 static double now_seconds(void)
@@ -727,30 +912,34 @@ static double now_seconds(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
+/* ---- Every frame at once (amcik_solve_run) --------------------------------- */
+
 static int compact_rows(solve_job *job, amcik_solve_report *rep, amcik_error *err)
 {
-    size_t slots = (size_t)job->src->n_frames * (size_t)job->plan->n_eff, n = 0;
+    const window *W = job->whole;
+    size_t slots = (size_t)job->n_frames * (size_t)job->plan->n_eff, n = 0;
     for (size_t s = 0; s < slots; s++)
-        n += job->row_used[s];
+        n += W->row_used[s];
     rep->rows = malloc((n > 0 ? n : 1) * sizeof *rep->rows);
     if (!rep->rows)
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     n = 0;
     for (size_t s = 0; s < slots; s++)
-        if (job->row_used[s])
-            rep->rows[n++] = job->rows[s];
+        if (W->row_used[s])
+            rep->rows[n++] = W->rows[s];
     rep->n_rows = (long)n;
     return AMCIK_OK;
 }
 
-/* One pass of fn (work, join_work) over the pool: worker 0 is this thread. */
+/* One pass of fn over the pool: worker 0 is this thread. */
 static void run_pass(solve_job *job, worker *ws, int threads, void *(*fn)(void *))
 {
+    window *W = job->whole;
+    size_t n1 = (size_t)(job->n_frames > 0 ? job->n_frames : 1);
     atomic_store(&job->next, 0);
     atomic_store(&job->done, 0);
-    memset(job->frame_status, -1, (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1));
-    memset(job->row_used, 0, (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1) *
-                                 (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1));
+    memset(W->frame_status, -1, n1);
+    memset(W->row_used, 0, n1 * (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1));
     int spawned = 1;
     for (int t = 1; t < threads; t++) {
         if (pthread_create(&ws[t].thread, NULL, fn, &ws[t]) != 0)
@@ -764,29 +953,31 @@ static void run_pass(solve_job *job, worker *ws, int threads, void *(*fn)(void *
 
 /* Starting poses for the coherence pass: the source plus the first pass's
  * change, averaged over a Gaussian window of solved neighbours (sigma =
- * radius / 2) that stops at unsolved frames. */
-static void coherent_starts(const solve_job *job, const amcik_motion *first, int radius, double *start)
+ * radius / 2) that stops at unsolved frames.  The weights depend on the
+ * distance alone, so they are computed once, not per frame and channel. */
+static void coherent_starts(const solve_job *job, const amcik_motion *first, int radius,
+                            const double *wt, double *start)
 {
-    const amcik_motion *src = job->src;
+    const window *W = job->whole;
+    const amcik_motion *src = W->src;
     long n = src->n_frames;
     int nc = job->sk->n_channels;
-    double sigma = radius / 2.0 > 0.5 ? radius / 2.0 : 0.5;
     for (long f = 0; f < n; f++) {
         double *st = start + (size_t)f * nc;
         memcpy(st, amcik_motion_frame(src, f), (size_t)nc * sizeof *st);
-        if (job->frame_status[f] < 0)
+        if (W->frame_status[f] < 0)
             continue;
         long g0 = f, g1 = f;
-        while (g0 > 0 && f - g0 < radius && job->frame_status[g0 - 1] >= 0)
+        while (g0 > 0 && f - g0 < radius && W->frame_status[g0 - 1] >= 0)
             g0--;
-        while (g1 + 1 < n && g1 - f < radius && job->frame_status[g1 + 1] >= 0)
+        while (g1 + 1 < n && g1 - f < radius && W->frame_status[g1 + 1] >= 0)
             g1++;
         for (int c = 0; c < nc; c++) {
             double sum = 0, wsum = 0;
             for (long g = g0; g <= g1; g++) {
-                double wt = exp(-(double)((g - f) * (g - f)) / (2 * sigma * sigma));
-                sum += wt * (amcik_motion_frame(first, g)[c] - amcik_motion_frame(src, g)[c]);
-                wsum += wt;
+                double k = wt[g > f ? g - f : f - g];
+                sum += k * (amcik_motion_frame(first, g)[c] - amcik_motion_frame(src, g)[c]);
+                wsum += k;
             }
             st[c] += sum / wsum;
         }
@@ -808,12 +999,13 @@ typedef struct pass_result {
  * worse, keep the previous pass's result. */
 static void keep_better(solve_job *job, const pass_result *prev)
 {
-    amcik_motion *out = job->out;
+    window *W = job->whole;
+    amcik_motion *out = W->out;
     size_t ne = (size_t)job->plan->n_eff, nc = (size_t)out->n_channels, nb = (size_t)out->n_bones;
-    for (long f = 0; f < job->src->n_frames; f++) {
+    for (long f = 0; f < job->n_frames; f++) {
         if (prev->status[f] < 0)
             continue;
-        if (job->todo[f] && amcik_ik_status_severity(job->frame_status[f]) <=
+        if (job->todo[f] && amcik_ik_status_severity(W->frame_status[f]) <=
                                amcik_ik_status_severity(prev->status[f]))
             continue;
         if (job->todo[f]) {
@@ -823,9 +1015,9 @@ static void keep_better(solve_job *job, const pass_result *prev)
             if (prev->digits)
                 memcpy(out->digits + (size_t)f * nb, prev->digits + (size_t)f * nb, nb);
         }
-        memcpy(job->rows + (size_t)f * ne, prev->rows + (size_t)f * ne, ne * sizeof *prev->rows);
-        memcpy(job->row_used + (size_t)f * ne, prev->used + (size_t)f * ne, ne);
-        job->frame_status[f] = prev->status[f];
+        memcpy(W->rows + (size_t)f * ne, prev->rows + (size_t)f * ne, ne * sizeof *prev->rows);
+        memcpy(W->row_used + (size_t)f * ne, prev->used + (size_t)f * ne, ne);
+        W->frame_status[f] = prev->status[f];
     }
 }
 
@@ -836,12 +1028,13 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
                          unsigned char *todo)
 {
     const amcik_skeleton *sk = job->sk;
-    const amcik_motion *src = job->src;
+    const window *W = job->whole;
+    const amcik_motion *src = W->src;
     long n = src->n_frames, count = 0;
     double to_deg = src->angle_rad ? 180.0 / 3.14159265358979323846 : 1.0;
     memset(todo, 0, (size_t)(n > 0 ? n : 1));
     for (long f = 1; f < n; f++) {
-        if (job->frame_status[f] < 0 && job->frame_status[f - 1] < 0)
+        if (W->frame_status[f] < 0 && W->frame_status[f - 1] < 0)
             continue;
         const double *a0 = amcik_motion_frame(src, f - 1), *a1 = amcik_motion_frame(src, f);
         const double *b0 = amcik_motion_frame(out, f - 1), *b1 = amcik_motion_frame(out, f);
@@ -857,7 +1050,7 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
         /* The window clamped to the motion: a radius far beyond it costs nothing. */
         long g0 = f - radius > 0 ? f - radius : 0, g1 = f + radius < n ? f + radius : n;
         for (long g = g0; g < g1; g++)
-            if (job->frame_status[g] >= 0 && !todo[g]) {
+            if (W->frame_status[g] >= 0 && !todo[g]) {
                 todo[g] = 1;
                 count++;
             }
@@ -875,15 +1068,18 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
  * to the source first, so only lines this pass changes are dirty.  *rough
  * says whether there was anything to do (else the later passes have
  * nothing either). */
-static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion *out, long *rough,
-                          amcik_error *err)
+static int coherence_pass(solve_job *job, worker *ws, int threads, long *rough, amcik_error *err)
 {
     const amcik_skeleton *sk = job->sk;
-    size_t n = (size_t)(job->src->n_frames > 0 ? job->src->n_frames : 1);
+    window *W = job->whole;
+    amcik_motion *out = W->out;
+    int radius = job->plan->coherence;
+    size_t n = (size_t)(job->n_frames > 0 ? job->n_frames : 1);
     size_t slots = n * (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1);
     size_t values = n * (size_t)sk->n_channels, lines = n * (size_t)out->n_bones;
     pass_result prev;
     double *start = malloc(values * sizeof *start);
+    double *wt = malloc(((size_t)radius + 1) * sizeof *wt);
     prev.values = malloc(values * sizeof *prev.values);
     prev.dirty = out->dirty ? malloc(lines) : NULL;
     prev.digits = out->digits ? malloc(lines) : NULL;
@@ -893,24 +1089,27 @@ static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion 
     unsigned char *todo = malloc(n);
     int rc = AMCIK_OK;
     *rough = 0;
-    if (!start || !prev.values || (out->dirty && !prev.dirty) || (out->digits && !prev.digits) ||
-        !prev.status || !prev.rows || !prev.used || !todo) {
+    if (!start || !wt || !prev.values || (out->dirty && !prev.dirty) ||
+        (out->digits && !prev.digits) || !prev.status || !prev.rows || !prev.used || !todo) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    } else if ((*rough = rough_frames(job, out, job->plan->coherence, todo)) > 0) {
-        coherent_starts(job, out, job->plan->coherence, start);
+    } else if ((*rough = rough_frames(job, out, radius, todo)) > 0) {
+        double sigma = radius / 2.0 > 0.5 ? radius / 2.0 : 0.5;
+        for (long d = 0; d <= radius; d++)
+            wt[d] = exp(-(double)(d * d) / (2 * sigma * sigma));
+        coherent_starts(job, out, radius, wt, start);
         memcpy(prev.values, out->values, values * sizeof *prev.values);
         if (prev.dirty)
             memcpy(prev.dirty, out->dirty, lines);
         if (prev.digits)
             memcpy(prev.digits, out->digits, lines);
-        memcpy(prev.status, job->frame_status, n);
-        memcpy(prev.rows, job->rows, slots * sizeof *prev.rows);
-        memcpy(prev.used, job->row_used, slots);
-        for (long f = 0; f < job->src->n_frames; f++)
+        memcpy(prev.status, W->frame_status, n);
+        memcpy(prev.rows, W->rows, slots * sizeof *prev.rows);
+        memcpy(prev.used, W->row_used, slots);
+        for (long f = 0; f < job->n_frames; f++)
             if (todo[f])
                 for (int b = 0; b < sk->n_bones; b++)
                     if (sk->bones[b].n_dof)
-                        amcik_motion_copy_bone(out, job->src, sk, f, b, job->precision);
+                        amcik_motion_copy_bone(out, W->src, sk, f, b, job->precision);
         job->start = start;
         job->todo = todo;
         job->report = 0;
@@ -920,6 +1119,7 @@ static int coherence_pass(solve_job *job, worker *ws, int threads, amcik_motion 
         job->todo = NULL;
     }
     free(start);
+    free(wt);
     free(prev.values);
     free(prev.dirty);
     free(prev.digits);
@@ -950,16 +1150,16 @@ double amcik_distance3(const double a[3], const double b[3])
 
 /* Frames selected by o->frames with an active target: the progress count. */
 static long frames_to_solve(const amcik_plan *plan, const amcik_motion *src,
-                            const amcik_solve_options *o, unsigned char *work)
+                            const amcik_solve_options *o)
 {
     long count = 0;
     for (long f = 0; f < src->n_frames; f++) {
-        work[f] = 0;
         if (o->frames && !amcik_frameset_contains(o->frames, src->frame_number[f]))
             continue;
-        for (int i = 0; i < plan->n_eff && !work[f]; i++)
-            work[f] = effector_in_range(plan, f, i);
-        count += work[f];
+        int any = 0;
+        for (int i = 0; i < plan->n_eff && !any; i++)
+            any = plan->t[(size_t)f * plan->n_eff + i].active;
+        count += any;
     }
     return count;
 }
@@ -967,11 +1167,12 @@ static long frames_to_solve(const amcik_plan *plan, const amcik_motion *src,
 /* Solved frames some of whose changed lines got more than the precision. */
 static long more_digits(const solve_job *job)
 {
-    const amcik_motion *out = job->out;
+    const window *W = job->whole;
+    const amcik_motion *out = W->out;
     long count = 0;
     size_t nb = (size_t)out->n_bones;
     for (long f = 0; f < out->n_frames && out->digits; f++) {
-        if (job->frame_status[f] < 0)
+        if (W->frame_status[f] < 0)
             continue;
         int more = 0;
         for (size_t b = 0; b < nb && !more; b++)
@@ -981,19 +1182,32 @@ static long more_digits(const solve_job *job)
     return count;
 }
 
-/* The first sweep's solutions the joins read, sized once per run. */
-static int join_buffers(solve_job *job, int n_var, amcik_error *err)
+/* The seams the joins read, one per block, sized once per run. */
+typedef struct seam_store {
+    double *head, *tail;
+    unsigned char *head_ok, *tail_ok, *tail_on;
+} seam_store;
+
+static int seams_alloc(solve_job *job, seam_store *st, amcik_error *err)
 {
-    size_t nb = (size_t)job->n_blocks, K = (size_t)job->overlap, nc = (size_t)job->sk->n_channels;
-    size_t nv = (size_t)(n_var > 0 ? n_var : 1);
-    job->n_var = n_var;
-    job->head = malloc(nb * (size_t)job->head_len * nc * sizeof *job->head);
-    job->tail = malloc(nb * (K + 1) * nc * sizeof *job->tail);
-    job->head_ok = calloc(nb * (size_t)job->head_len, 1);
-    job->tail_ok = calloc(nb * (K + 1), 1);
-    job->tail_on = malloc(nb * (K + 1) * nv);
-    if (!job->head || !job->tail || !job->head_ok || !job->tail_ok || !job->tail_on)
+    size_t nb = (size_t)job->n_blocks, K = (size_t)job->overlap, H = (size_t)job->head_len;
+    size_t nc = (size_t)job->sk->n_channels, nv = (size_t)(job->n_var > 0 ? job->n_var : 1);
+    st->head = malloc(nb * H * nc * sizeof *st->head);
+    st->tail = malloc(nb * (K + 1) * nc * sizeof *st->tail);
+    st->head_ok = calloc(nb * H, 1);
+    st->tail_ok = calloc(nb * (K + 1), 1);
+    st->tail_on = malloc(nb * (K + 1) * nv);
+    job->seams = malloc(nb * sizeof *job->seams);
+    if (!st->head || !st->tail || !st->head_ok || !st->tail_ok || !st->tail_on || !job->seams)
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t b = 0; b < nb; b++) {
+        seam *s = &job->seams[b];
+        s->head = st->head + b * H * nc;
+        s->head_ok = st->head_ok + b * H;
+        s->tail = st->tail + b * (K + 1) * nc;
+        s->tail_ok = st->tail_ok + b * (K + 1);
+        s->tail_on = st->tail_on + b * (K + 1) * nv;
+    }
     return AMCIK_OK;
 }
 
@@ -1019,100 +1233,77 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     int threads = o->threads < 1 ? 1 : o->threads;
     size_t n1 = (size_t)(src->n_frames > 0 ? src->n_frames : 1);
     size_t slots = n1 * (size_t)(plan->n_eff > 0 ? plan->n_eff : 1);
-    solve_job job;
-    memset(&job, 0, sizeof job);
-    job.sk = sk;
-    job.plan = plan;
-    job.src = src;
-    job.out = out;
-    job.o = o;
-    job.precision = precision;
-    job.report = 1;
-    job.rows = calloc(slots, sizeof *job.rows);   /* zeroed padding: rows compare with memcmp */
-    job.row_used = calloc(slots, 1);
-    job.frame_status = malloc(n1);
-    job.src_pos = malloc(slots * 3 * sizeof *job.src_pos);
-    job.src_rot = malloc(slots * sizeof *job.src_rot);
-    job.block = o->block > 0 ? o->block : amcik_solve_block(plan->velocity_prior);
-    job.lead_in = amcik_solve_lead_in(plan->velocity_prior);
-    /* Frames carry over only with a prior or a rate limit: else blocks are
-     * independent frames and need no join. */
-    job.overlap = plan->velocity_prior > 0 || plan->opts.max_step > 0 ? AMCIK_SOLVE_OVERLAP : 0;
-    if (job.overlap > job.block)
-        job.overlap = job.block;
-    job.n_blocks = (src->n_frames + job.block - 1) / job.block;
-    if (job.n_blocks < 2)
-        job.overlap = 0;
-    job.head_len = job.overlap + AMCIK_SOLVE_CATCH_UP < job.block ? job.overlap + AMCIK_SOLVE_CATCH_UP
-                                                                  : job.block;
-    job.src_pos_known = calloc(n1, 1);
-    unsigned char *work_frames = malloc(n1);
-    worker *ws = calloc((size_t)threads, sizeof *ws);
-    if (!job.rows || !job.row_used || !job.frame_status || !job.src_pos || !job.src_rot ||
-        !job.src_pos_known ||
-        !work_frames || !ws) {
+    amcik_solve_engine *e = NULL;
+    seam_store st;
+    memset(&st, 0, sizeof st);
+    window W = {
+        .base = 0,
+        .n = src->n_frames,
+        .src = src,
+        .out = out,
+        .t = plan->t,
+        .rows = calloc(slots, sizeof(amcik_solve_row)),   /* zeroed padding: rows compare with memcmp */
+        .row_used = calloc(slots, 1),
+        .frame_status = malloc(n1),
+        .src_pos = malloc(slots * 3 * sizeof(double)),
+        .src_rot = malloc(slots * sizeof(double)),
+        .src_pos_known = calloc(n1, 1),
+    };
+    if (!W.rows || !W.row_used || !W.frame_status || !W.src_pos || !W.src_rot || !W.src_pos_known) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
-    long count = frames_to_solve(plan, src, o, work_frames);
-    job.work = work_frames;
-    job.progress_before = o->progress_before;
-    job.progress_total = o->progress_before + count + o->progress_after;
-    atomic_init(&job.next, 0);
-    atomic_init(&job.done, 0);
-    int started = 0;
-    for (int t = 0; t < threads && rc == AMCIK_OK; t++) {
-        rc = worker_init(&ws[t], &job, t, err);
-        if (rc == AMCIK_OK)
-            started++;
-    }
-    if (rc == AMCIK_OK && job.overlap > 0)
-        rc = join_buffers(&job, ws[0].ik.n_var, err);
-    if (rc == AMCIK_OK) {
-        run_pass(&job, ws, threads, work);
-        if (job.overlap > 0) {
-            /* Rows at the same places: only the frames after the joins are solved again. */
-            join_blocks(&ws[0]);
-        }
-        if (o->progress)
-            o->progress(o->progress_ctx, job.progress_before + count, job.progress_total);
-    }
+    rc = amcik_solve_engine_new(&e, sk, plan, src->n_frames, src->angle_rad, o, threads, err);
+    if (rc)
+        goto done;
+    solve_job *job = &e->job;
+    job->whole = &W;
+    long count = frames_to_solve(plan, src, o);
+    job->progress_before = o->progress_before;
+    job->progress_total = o->progress_before + count + o->progress_after;
+    if (job->overlap > 0 && (rc = seams_alloc(job, &st, err)) != AMCIK_OK)
+        goto done;
+    run_pass(job, e->ws, threads, work);
+    /* Rows at the same places: only the frames after the joins are solved again. */
+    for (long b = 1; job->overlap > 0 && b < job->n_blocks; b++)
+        join_block(&e->ws[0], &W, &job->seams[b], &job->seams[b - 1], b);
+    if (o->progress)
+        o->progress(o->progress_ctx, job->progress_before + count, job->progress_total);
     long rough = 1;
     for (int k = 0; rc == AMCIK_OK && rough && plan->coherence > 0 && k < plan->coherence_passes; k++)
-        rc = coherence_pass(&job, ws, threads, out, &rough, err);
-    for (int t = 0; t < started; t++)
-        worker_release(&ws[t]);
+        rc = coherence_pass(job, e->ws, threads, &rough, err);
     if (rc == AMCIK_OK)
-        rc = compact_rows(&job, rep, err);
+        rc = compact_rows(job, rep, err);
     if (rc == AMCIK_OK) {
         rep->frames = src->n_frames;
         for (long f = 0; f < src->n_frames; f++)
-            if (job.frame_status[f] >= 0) {
+            if (W.frame_status[f] >= 0) {
                 rep->frames_solved++;
-                rep->status_count[job.frame_status[f]]++;
+                rep->status_count[W.frame_status[f]]++;
             }
         rep->max_extra_accel_deg = amcik_extra_accel(sk, src, out, &rep->accel_frame,
                                                      &rep->accel_bone, &rep->accel_dof);
         rep->max_extra_jump_deg = amcik_extra_jump(sk, src, out, &rep->jump_frame, &rep->jump_bone,
                                                    &rep->jump_dof);
         rep->precision = precision;
-        rep->frames_more_digits = more_digits(&job);
+        rep->frames_more_digits = more_digits(job);
         rep->wall_seconds = now_seconds() - t0;
     }
 done:
-    free(job.rows);
-    free(job.row_used);
-    free(job.frame_status);
-    free(job.src_pos);
-    free(job.src_rot);
-    free(job.head);
-    free(job.tail);
-    free(job.head_ok);
-    free(job.tail_ok);
-    free(job.tail_on);
-    free(job.src_pos_known);
-    free(work_frames);
-    free(ws);
+    if (e)
+        free(e->job.seams);
+    amcik_solve_engine_free(e);
+    free(W.rows);
+    free(W.row_used);
+    free(W.frame_status);
+    free(W.src_pos);
+    free(W.src_rot);
+    free(W.src_pos_known);
+    free(st.head);
+    free(st.tail);
+    free(st.head_ok);
+    free(st.tail_ok);
+    free(st.tail_on);
     if (rc) {
         amcik_solve_report_release(rep);
         amcik_motion_release(out);

@@ -221,6 +221,102 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
                     amcik_motion *out, const amcik_solve_options *o, amcik_solve_report *rep,
                     amcik_error *err);
 
+/* ---- The temporal scheme in pieces ---------------------------------------
+ * amcik_solve_run() holds every frame at once.  A caller that holds a clip
+ * a few blocks at a time (stream.h: read, planned, solved and written in
+ * windows) drives the same scheme through an engine, block by block, and
+ * gets the same bytes: amcik_solve_run() is these calls over one window of
+ * every frame.  What a block needs:
+ *   - a window from lo to hi (amcik_solve_block_frames): the block's frames
+ *     f0 .. f1 - 1, its lead-in before and its overlap after;
+ *   - its sweep (amcik_solve_engine_sweep), on any worker, in any order
+ *     with the other blocks' sweeps;
+ *   - for b > 0 (when the geometry has an overlap), its join
+ *     (amcik_solve_engine_join), after its own sweep and after block b - 1's
+ *     join (or sweep, for block 0): joins go in block order.
+ * After its join a block's output frames, rows and statuses are final.
+ * Different workers may run at the same time on different blocks. */
+
+/* Frames [base, base + n) of the clip with what the solve reads and writes
+ * there; frame i of each array is clip frame base + i. */
+typedef struct amcik_solve_window {
+    long base, n;
+    const amcik_motion *src;          /* the source's frames */
+    amcik_motion *out;                /* the output's: the source's values as written, dirty
+                                         and digits 0, before the sweep */
+    const amcik_plan_target *t;       /* n * plan->n_eff targets */
+    amcik_solve_row *rows;            /* n * n_eff row slots (zeroed: rows compare with memcmp) */
+    unsigned char *row_used;          /* n * n_eff, 0 before the sweep */
+    signed char *frame_status;        /* n, -1 before the sweep: unsolved, else amcik_ik_status */
+    double *src_pos;                  /* n * n_eff * 3, scratch */
+    double *src_rot;                  /* n * n_eff, scratch */
+    unsigned char *src_pos_known;     /* n, 0 before the sweep */
+} amcik_solve_window;
+
+/* What the join after a block reads of it (raw IK solutions). */
+typedef struct amcik_solve_seam {
+    double *head;                     /* head_len * n_channels: its first frames */
+    unsigned char *head_ok;           /* head_len, 0 before the sweep */
+    double *tail;                     /* (overlap + 1) * n_channels: its last frame and those after */
+    unsigned char *tail_ok;           /* overlap + 1, 0 before the sweep */
+    unsigned char *tail_on;           /* (overlap + 1) * n_var: the variables each moved */
+} amcik_solve_seam;
+
+typedef struct amcik_solve_geometry {
+    long n_frames;                    /* of the clip */
+    long block, lead_in, overlap, head_len, n_blocks;
+    int n_channels, n_var;
+} amcik_solve_geometry;
+
+typedef struct amcik_solve_engine amcik_solve_engine;
+
+/* An engine for plan (whose effectors, chains, options and weights it
+ * reads; not its targets) over a clip of n_frames frames in unit angle_rad,
+ * with workers IK problems, one per thread that calls it.  o's threads is
+ * not used; its frames, precision, block and progress are. */
+int amcik_solve_engine_new(amcik_solve_engine **e, const amcik_skeleton *sk, const amcik_plan *plan,
+                           long n_frames, int angle_rad, const amcik_solve_options *o, int workers,
+                           amcik_error *err);
+void amcik_solve_engine_free(amcik_solve_engine *e);   /* accepts NULL */
+void amcik_solve_engine_geometry(const amcik_solve_engine *e, amcik_solve_geometry *g);
+
+/* Block b's frames: the window it needs [*lo, *hi) and its own [*f0, *f1). */
+void amcik_solve_block_frames(const amcik_solve_geometry *g, long b, long *lo, long *f0, long *f1,
+                              long *hi);
+
+/* Solves block b in w (which holds at least its window) on worker
+ * `worker`, keeping in s what its join and the next block's join read (s
+ * may be NULL when the geometry has no overlap).  Returns the block's
+ * frames with something to solve (progress). */
+long amcik_solve_engine_sweep(amcik_solve_engine *e, int worker, long b, amcik_solve_window *w,
+                              amcik_solve_seam *s);
+
+/* Joins block b > 0 (solve.h, top) to block b - 1 on worker `worker`: w and
+ * s are block b's, prev block b - 1's seam as its own join left it. */
+void amcik_solve_engine_join(amcik_solve_engine *e, int worker, long b, amcik_solve_window *w,
+                             amcik_solve_seam *s, const amcik_solve_seam *prev);
+
+/* The extra jump and acceleration (amcik_extra_jump, amcik_extra_accel)
+ * taken term by term: the jump term of frame f compares the steps f - 1 ->
+ * f, the acceleration term of f the steps around it (a0..a2 the source's
+ * frames f - 1, f, f + 1, b0..b2 the output's; to_deg the motion's unit to
+ * degrees).  Each keeps the first largest term in the order fed; runs
+ * measured apart (blocks, in parallel) merge in frame order
+ * (amcik_extra_merge) into what one pass over the clip finds. */
+typedef struct amcik_extra {
+    double jump, accel;
+    long jump_frame, accel_frame;     /* AMC frame numbers, 0 when none */
+    int jump_bone, jump_dof, accel_bone, accel_dof;
+} amcik_extra;
+void amcik_extra_init(amcik_extra *x);
+void amcik_extra_jump_at(amcik_extra *x, const amcik_skeleton *sk, double to_deg, const double *a0,
+                         const double *a1, const double *b0, const double *b1, long frame);
+void amcik_extra_accel_at(amcik_extra *x, const amcik_skeleton *sk, double to_deg,
+                          const double *a0, const double *a1, const double *a2, const double *b0,
+                          const double *b1, const double *b2, long frame);
+/* x followed by y: as if y's terms had been fed after x's. */
+void amcik_extra_merge(amcik_extra *x, const amcik_extra *y);
+
 /* The largest amount by which a rotation channel's change between
  * consecutive frames of b exceeds its change in a (degrees), with where.
  * Changes are steps modulo 360 degrees (wrapped into (-180, 180]): a
