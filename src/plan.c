@@ -145,86 +145,247 @@ static void chain_mask(const amcik_skeleton *sk, const amcik_constraint *c, cons
     }
 }
 
-/* The source position of every constraint's effector point and rotation, per frame. */
-static int source_effectors(const amcik_skeleton *sk, const amcik_script *sc, const int *map,
-                            const amcik_motion *src, double *pos, double *R, amcik_error *err)
+/* The source position of a constraint's effector point in a posed frame,
+ * and the effector bone's global rotation. */
+static const double *source_point(const amcik_pose *pose, const amcik_constraint *c, int b,
+                                  double p[3])
 {
-    amcik_pose pose;
-    if (amcik_pose_init(&pose, sk, err) != AMCIK_OK)
-        return AMCIK_E_NOMEM;
-    double scale = amcik_motion_angle_scale(src);
+    const double *G = pose->G + 9 * b, *e = pose->end + 3 * b;
+    double off[3] = {
+        G[0] * c->effector_offset[0] + G[1] * c->effector_offset[1] + G[2] * c->effector_offset[2],
+        G[3] * c->effector_offset[0] + G[4] * c->effector_offset[1] + G[5] * c->effector_offset[2],
+        G[6] * c->effector_offset[0] + G[7] * c->effector_offset[1] + G[8] * c->effector_offset[2]};
+    for (int d = 0; d < 3; d++)
+        p[d] = e[d] + off[d];
+    return G;
+}
+
+/* The target of constraint c at frame f (clip index; AMC frame number num)
+ * of its range [f0, f1], sp the source's effector point there. */
+static void frame_target(const amcik_constraint *c, long f, long num, long f0, long f1, long n_frames,
+                         const double pin[3], const double sp[3], amcik_plan_target *tt)
+{
+    double goal[3];
+    switch (c->kind) {
+    case AMCIK_TARGET_PIN:
+        memcpy(goal, pin, sizeof goal);
+        break;
+    case AMCIK_TARGET_POSITION:
+        memcpy(goal, c->position, sizeof goal);
+        break;
+    case AMCIK_TARGET_OFFSET:
+        for (int d = 0; d < 3; d++)
+            goal[d] = sp[d] + c->offset[d];
+        break;
+    case AMCIK_TARGET_KEYS:
+        keys_at(c, (double)num, goal);
+        break;
+    default:   /* above: the solver clamps the solved pose */
+        memcpy(goal, sp, sizeof goal);
+        goal[1] = c->above;
+        break;
+    }
+    double w = 1.0;
+    if (c->blend > 0 && c->kind != AMCIK_TARGET_ABOVE) {
+        double b = (double)c->blend + 1.0;
+        if (f0 > 0)
+            w = fmin(w, smoothstep((double)(f - f0 + 1) / b));
+        if (f1 < n_frames - 1)
+            w = fmin(w, smoothstep((double)(f1 - f + 1) / b));
+    }
+    for (int d = 0; d < 3; d++)
+        tt->pos[d] = sp[d] + w * (goal[d] - sp[d]);
+    tt->active = 1;
+}
+
+void amcik_plan_ranges_release(amcik_plan_ranges *r)
+{
+    if (!r)
+        return;
+    free(r->first);
+    free(r->f0);
+    free(r->f1);
+    free(r->pin);
+    memset(r, 0, sizeof *r);
+}
+
+int amcik_plan_ranges_init(amcik_plan_ranges *r, const amcik_script *sc, const amcik_motion *clip,
+                           amcik_error *err)
+{
+    memset(r, 0, sizeof *r);
     int nc = sc->n_constraints;
-    for (long f = 0; f < src->n_frames; f++) {
-        amcik_fk(sk, amcik_motion_frame(src, f), scale, &pose);
-        for (int i = 0; i < nc; i++) {
-            const amcik_constraint *c = &sc->constraints[i];
-            int b = map ? map[c->effector] : c->effector;
-            const double *G = pose.G + 9 * b, *e = pose.end + 3 * b;
-            double off[3] = {
-                G[0] * c->effector_offset[0] + G[1] * c->effector_offset[1] + G[2] * c->effector_offset[2],
-                G[3] * c->effector_offset[0] + G[4] * c->effector_offset[1] + G[5] * c->effector_offset[2],
-                G[6] * c->effector_offset[0] + G[7] * c->effector_offset[1] + G[8] * c->effector_offset[2]};
-            double *p = pos + 3 * ((size_t)f * nc + i);
-            for (int d = 0; d < 3; d++)
-                p[d] = e[d] + off[d];
-            memcpy(R + 9 * ((size_t)f * nc + i), G, 9 * sizeof(double));
+    long n = clip->n_frames, count = 0, cap = 16;
+    r->n = nc;
+    r->n_frames = n;
+    r->first = malloc(((size_t)nc + 1) * sizeof *r->first);
+    r->f0 = malloc((size_t)cap * sizeof *r->f0);
+    r->f1 = malloc((size_t)cap * sizeof *r->f1);
+    int ok = r->first && r->f0 && r->f1;
+    for (int i = 0; i < nc && ok; i++) {
+        const amcik_frameset *fs = &sc->constraints[i].frames;
+        r->first[i] = count;
+        long f = 0;
+        while (f < n && ok) {
+            if (!frame_selected(fs, clip->frame_number[f])) {
+                f++;
+                continue;
+            }
+            long f1 = f;
+            while (f1 + 1 < n && frame_selected(fs, clip->frame_number[f1 + 1]))
+                f1++;
+            if (count == cap) {
+                long *a = realloc(r->f0, (size_t)cap * 2 * sizeof *a);
+                long *b = a ? realloc(r->f1, (size_t)cap * 2 * sizeof *b) : NULL;
+                if (a)
+                    r->f0 = a;
+                if (b)
+                    r->f1 = b;
+                ok = a && b;
+                cap *= 2;
+            }
+            if (ok) {
+                r->f0[count] = f;
+                r->f1[count] = f1;
+                count++;
+            }
+            f = f1 + 1;
         }
     }
-    amcik_pose_release(&pose);
+    if (ok) {
+        r->first[nc] = count;
+        ok = (r->pin = calloc((size_t)(count > 0 ? count : 1) * 3, sizeof *r->pin)) != NULL;
+    }
+    if (!ok) {
+        amcik_plan_ranges_release(r);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
     return AMCIK_OK;
 }
 
-/* Targets of constraint i over one range [f0, f1] of frame indices. */
-static void range_targets(const amcik_constraint *c, int i, int nc, const amcik_motion *src,
-                          const double *pos, long f0, long f1, amcik_plan_target *t)
+int amcik_plan_ranges_pins(const amcik_plan_ranges *r, const amcik_script *sc)
 {
-    double pin[3] = {0, 0, 0};
-    if (c->kind == AMCIK_TARGET_PIN) {
-        if (c->pin_mean) {
-            for (long f = f0; f <= f1; f++)
-                for (int d = 0; d < 3; d++)
-                    pin[d] += pos[3 * ((size_t)f * nc + i) + d];
+    for (int i = 0; i < r->n; i++)
+        if (sc->constraints[i].kind == AMCIK_TARGET_PIN && r->first[i + 1] > r->first[i])
+            return 1;
+    return 0;
+}
+
+/* The range of constraint i holding frame f at or after range k, or -1;
+ * k moves on to it (frames asked in increasing order walk the ranges once). */
+static long range_of(const amcik_plan_ranges *r, int i, long f, long *k)
+{
+    while (*k < r->first[i + 1] && r->f1[*k] < f)
+        (*k)++;
+    return *k < r->first[i + 1] && r->f0[*k] <= f ? *k : -1;
+}
+
+/* The first range of constraint i that ends at or after frame f. */
+static long first_range(const amcik_plan_ranges *r, int i, long f)
+{
+    long lo = r->first[i], hi = r->first[i + 1];
+    while (lo < hi) {
+        long mid = lo + (hi - lo) / 2;
+        if (r->f1[mid] < f)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
+                              const amcik_script *sc, const int *bone_map, const amcik_motion *win,
+                              long base, long a, long b, amcik_pose *pose)
+{
+    double scale = amcik_motion_angle_scale(win);
+    long *k = NULL, kbuf[64];
+    k = r->n <= 64 ? kbuf : malloc((size_t)r->n * sizeof *k);
+    if (!k)
+        return;
+    for (int i = 0; i < r->n; i++)
+        k[i] = first_range(r, i, a);
+    for (long f = a; f < b; f++) {
+        int posed = 0;
+        for (int i = 0; i < r->n; i++) {
+            const amcik_constraint *c = &sc->constraints[i];
+            long q;
+            if (c->kind != AMCIK_TARGET_PIN || (q = range_of(r, i, f, &k[i])) < 0 ||
+                (!c->pin_mean && f != r->f0[q]))
+                continue;
+            if (!posed)
+                amcik_fk(sk, amcik_motion_frame(win, f - base), scale, pose);
+            posed = 1;
+            double p[3];
+            source_point(pose, c, bone_map ? bone_map[c->effector] : c->effector, p);
             for (int d = 0; d < 3; d++)
-                pin[d] /= (double)(f1 - f0 + 1);
-        } else {
-            memcpy(pin, pos + 3 * ((size_t)f0 * nc + i), sizeof pin);
+                r->pin[3 * q + d] = c->pin_mean ? r->pin[3 * q + d] + p[d] : p[d];
         }
     }
-    for (long f = f0; f <= f1; f++) {
-        amcik_plan_target *tt = &t[(size_t)f * nc + i];
-        const double *sp = pos + 3 * ((size_t)f * nc + i);
-        double goal[3];
-        switch (c->kind) {
-        case AMCIK_TARGET_PIN:
-            memcpy(goal, pin, sizeof goal);
-            break;
-        case AMCIK_TARGET_POSITION:
-            memcpy(goal, c->position, sizeof goal);
-            break;
-        case AMCIK_TARGET_OFFSET:
+    if (k != kbuf)
+        free(k);
+}
+
+void amcik_plan_ranges_finish(amcik_plan_ranges *r, const amcik_script *sc)
+{
+    for (int i = 0; i < r->n; i++) {
+        const amcik_constraint *c = &sc->constraints[i];
+        if (c->kind != AMCIK_TARGET_PIN || !c->pin_mean)
+            continue;
+        for (long q = r->first[i]; q < r->first[i + 1]; q++)
             for (int d = 0; d < 3; d++)
-                goal[d] = sp[d] + c->offset[d];
-            break;
-        case AMCIK_TARGET_KEYS:
-            keys_at(c, (double)src->frame_number[f], goal);
-            break;
-        default:   /* above: the solver clamps the solved pose */
-            memcpy(goal, sp, sizeof goal);
-            goal[1] = c->above;
-            break;
-        }
-        double w = 1.0;
-        if (c->blend > 0 && c->kind != AMCIK_TARGET_ABOVE) {
-            double b = (double)c->blend + 1.0;
-            if (f0 > 0)
-                w = fmin(w, smoothstep((double)(f - f0 + 1) / b));
-            if (f1 < src->n_frames - 1)
-                w = fmin(w, smoothstep((double)(f1 - f + 1) / b));
-        }
-        for (int d = 0; d < 3; d++)
-            tt->pos[d] = sp[d] + w * (goal[d] - sp[d]);
-        tt->active = 1;
+                r->pin[3 * q + d] /= (double)(r->f1[q] - r->f0[q] + 1);
     }
+}
+
+void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amcik_skeleton *sk,
+                        const amcik_script *sc, const int *bone_map, const amcik_motion *win,
+                        long base, long a, long b, amcik_plan_target *t, amcik_pose *pose,
+                        int *bad_eff, long *bad_frame)
+{
+    double scale = amcik_motion_angle_scale(win);
+    long *k = NULL, kbuf[64];
+    *bad_eff = -1;
+    *bad_frame = -1;
+    k = r->n <= 64 ? kbuf : malloc((size_t)r->n * sizeof *k);
+    if (!k) {
+        *bad_eff = -2;
+        return;
+    }
+    for (int i = 0; i < r->n; i++)
+        k[i] = first_range(r, i, a);
+    for (long f = a; f < b; f++) {
+        amcik_fk(sk, amcik_motion_frame(win, f - base), scale, pose);
+        long num = win->frame_number[f - base];
+        for (int i = 0; i < r->n; i++) {
+            const amcik_constraint *c = &sc->constraints[i];
+            amcik_plan_target *tt = &t[(size_t)(f - a) * (size_t)ne + (size_t)(first + i)];
+            double sp[3];
+            const double *G = source_point(pose, c, bone_map ? bone_map[c->effector] : c->effector,
+                                           sp);
+            long q = range_of(r, i, f, &k[i]);
+            memset(tt, 0, sizeof *tt);
+            if (q >= 0)
+                frame_target(c, f, num, r->f0[q], r->f1[q], r->n_frames, r->pin + 3 * q, sp, tt);
+            memcpy(tt->R, G, 9 * sizeof(double));
+            /* Every figure of the solve must be a number a file can hold. */
+            if (tt->active && !(isfinite(tt->pos[0]) && isfinite(tt->pos[1]) && isfinite(tt->pos[2])) &&
+                (*bad_eff < 0 || i < *bad_eff)) {
+                *bad_eff = i;
+                *bad_frame = f;
+            }
+        }
+    }
+    if (k != kbuf)
+        free(k);
+}
+
+int amcik_plan_target_error(const amcik_script *sc, const amcik_motion *clip, int eff, long frame,
+                            amcik_error *err)
+{
+    const amcik_constraint *c = &sc->constraints[eff];
+    return amcik_fail(err, AMCIK_E_DATA, sc->path, c->line, c->column,
+                      "constraint '%s': its target in frame %ld is not a finite point "
+                      "(the numbers carry it past 1.8e308)", c->name, clip->frame_number[frame]);
 }
 
 void amcik_plan_set_solver(amcik_plan *p, const amcik_solver_opts *so)
@@ -258,6 +419,30 @@ void amcik_plan_set_stiffness(amcik_plan *p, const amcik_solver_opts *so, const 
     }
 }
 
+void amcik_plan_script_effectors(amcik_plan *p, int first, const amcik_skeleton *sk,
+                                 const amcik_script *sc, const int *bone_map)
+{
+    const amcik_bone *root = &sk->bones[0];
+    for (int d = 0; d < root->n_dof; d++) {
+        int ch = root->dof[d];
+        if ((ch <= AMCIK_CH_TZ && sc->root_translate[ch]) ||
+            (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ && sc->root_rotate))
+            p->root_mask[root->chan_offset + d] = 1;
+    }
+    for (int i = 0; i < sc->n_constraints; i++) {
+        const amcik_constraint *c = &sc->constraints[i];
+        amcik_plan_effector *e = &p->eff[first + i];
+        snprintf(e->name, sizeof e->name, "%s", c->name);
+        e->bone = bone_map ? bone_map[c->effector] : c->effector;
+        memcpy(e->point, c->effector_offset, sizeof e->point);
+        e->orientation = c->orientation_source;
+        e->weight = c->weight;
+        e->above = c->kind == AMCIK_TARGET_ABOVE;
+        e->floor = c->above;
+        chain_mask(sk, c, bone_map, e->chain);
+    }
+}
+
 int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
                           const amcik_script *sc, const int *bone_map, const amcik_motion *src,
                           amcik_error *err)
@@ -269,62 +454,32 @@ int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
                           "plan of %d effectors over %ld frames has no room for %d constraints at %d",
                           ne, p->n_frames, nc, first);
     }
-    const amcik_bone *root = &sk->bones[0];
-    for (int d = 0; d < root->n_dof; d++) {
-        int ch = root->dof[d];
-        if ((ch <= AMCIK_CH_TZ && sc->root_translate[ch]) ||
-            (ch >= AMCIK_CH_RX && ch <= AMCIK_CH_RZ && sc->root_rotate))
-            p->root_mask[root->chan_offset + d] = 1;
-    }
+    amcik_plan_script_effectors(p, first, sk, sc, bone_map);
     if (nc == 0)
         return AMCIK_OK;
-    /* Targets are computed per constraint (stride nc) and then placed at
-     * plan slot first + i (stride ne). */
-    size_t n = (size_t)(src->n_frames > 0 ? src->n_frames : 1) * (size_t)nc;
-    double *pos = malloc(n * 3 * sizeof *pos), *R = malloc(n * 9 * sizeof *R);
-    amcik_plan_target *t = calloc(n, sizeof *t);
-    int rc = AMCIK_OK;
-    if (!pos || !R || !t)
-        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    if (rc == AMCIK_OK)
-        rc = source_effectors(sk, sc, bone_map, src, pos, R, err);
-    for (int i = 0; i < nc && rc == AMCIK_OK; i++) {
-        const amcik_constraint *c = &sc->constraints[i];
-        amcik_plan_effector *e = &p->eff[first + i];
-        snprintf(e->name, sizeof e->name, "%s", c->name);
-        e->bone = bone_map ? bone_map[c->effector] : c->effector;
-        memcpy(e->point, c->effector_offset, sizeof e->point);
-        e->orientation = c->orientation_source;
-        e->weight = c->weight;
-        e->above = c->kind == AMCIK_TARGET_ABOVE;
-        e->floor = c->above;
-        chain_mask(sk, c, bone_map, e->chain);
-        long f = 0;
-        while (f < src->n_frames) {
-            if (!frame_selected(&c->frames, src->frame_number[f])) {
-                f++;
-                continue;
-            }
-            long f1 = f;
-            while (f1 + 1 < src->n_frames && frame_selected(&c->frames, src->frame_number[f1 + 1]))
-                f1++;
-            range_targets(c, i, nc, src, pos, f, f1, t);
-            f = f1 + 1;
-        }
-        for (f = 0; f < src->n_frames && rc == AMCIK_OK; f++) {
-            amcik_plan_target *dst = &p->t[(size_t)f * ne + first + i];
-            *dst = t[(size_t)f * nc + i];
-            memcpy(dst->R, R + 9 * ((size_t)f * nc + i), 9 * sizeof(double));
-            /* Every figure of the solve must be a number a file can hold. */
-            if (dst->active && !(isfinite(dst->pos[0]) && isfinite(dst->pos[1]) && isfinite(dst->pos[2])))
-                rc = amcik_fail(err, AMCIK_E_DATA, sc->path, c->line, c->column,
-                                "constraint '%s': its target in frame %ld is not a finite point "
-                                "(the numbers carry it past 1.8e308)", c->name, src->frame_number[f]);
-        }
+    amcik_plan_ranges r;
+    amcik_pose pose;
+    int rc = amcik_plan_ranges_init(&r, sc, src, err);
+    if (rc == AMCIK_OK && (rc = amcik_pose_init(&pose, sk, err)) != AMCIK_OK)
+        amcik_plan_ranges_release(&r);
+    if (rc) {
+        amcik_plan_release(p);
+        return rc;
     }
-    free(pos);
-    free(R);
-    free(t);
+    if (amcik_plan_ranges_pins(&r, sc)) {
+        amcik_plan_ranges_gather(&r, sk, sc, bone_map, src, 0, 0, src->n_frames, &pose);
+        amcik_plan_ranges_finish(&r, sc);
+    }
+    int bad;
+    long bad_frame;
+    amcik_plan_targets(&r, first, ne, sk, sc, bone_map, src, 0, 0, src->n_frames, p->t, &pose, &bad,
+                       &bad_frame);
+    if (bad == -2)
+        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    else if (bad >= 0)
+        rc = amcik_plan_target_error(sc, src, bad, bad_frame, err);
+    amcik_pose_release(&pose);
+    amcik_plan_ranges_release(&r);
     if (rc)
         amcik_plan_release(p);
     return rc;
@@ -344,7 +499,7 @@ int amcik_plan_from_script(amcik_plan *p, const amcik_skeleton *sk, const amcik_
     return rc;
 }
 
-void amcik_plan_floor_targets(amcik_plan *p)
+void amcik_plan_floor_frames(const amcik_plan *p, amcik_plan_target *t, long n_frames)
 {
     for (int a = 0; a < p->n_eff; a++) {
         const amcik_plan_effector *fl = &p->eff[a];
@@ -354,11 +509,16 @@ void amcik_plan_floor_targets(amcik_plan *p)
             const amcik_plan_effector *e = &p->eff[i];
             if (e->above || e->bone != fl->bone || memcmp(e->point, fl->point, sizeof e->point) != 0)
                 continue;
-            for (long f = 0; f < p->n_frames; f++) {
-                amcik_plan_target *t = &p->t[(size_t)f * p->n_eff + i];
-                if (t->active && p->t[(size_t)f * p->n_eff + a].active && t->pos[1] < fl->floor)
-                    t->pos[1] = fl->floor;
+            for (long f = 0; f < n_frames; f++) {
+                amcik_plan_target *tt = &t[(size_t)f * p->n_eff + i];
+                if (tt->active && t[(size_t)f * p->n_eff + a].active && tt->pos[1] < fl->floor)
+                    tt->pos[1] = fl->floor;
             }
         }
     }
+}
+
+void amcik_plan_floor_targets(amcik_plan *p)
+{
+    amcik_plan_floor_frames(p, p->t, p->n_frames);
 }

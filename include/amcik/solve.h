@@ -152,6 +152,54 @@ int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
 /* Lifts every target that lies below a floor ("above") of the same
  * effector point active in the same frame onto that floor. */
 void amcik_plan_floor_targets(amcik_plan *p);
+/* The same for n_frames frames of targets t (n_frames * p->n_eff) of p. */
+void amcik_plan_floor_frames(const amcik_plan *p, amcik_plan_target *t, long n_frames);
+
+/* ---- A script's targets, any frames at a time ---------------------------
+ * What amcik_plan_add_script() computes, in pieces, for a caller that holds
+ * a clip a window at a time (stream.h): what the targets need of the whole
+ * clip (each constraint's ranges of consecutive selected frames and, for
+ * pins, the point each range holds), then the targets of any frames from
+ * those frames of the source alone.  The same numbers either way. */
+typedef struct amcik_plan_ranges {
+    int n;                    /* constraints */
+    long n_frames;            /* of the clip */
+    long *first;              /* n + 1: constraint i's ranges are first[i] .. first[i + 1] - 1 */
+    long *f0, *f1;            /* each range's first and last frame index */
+    double *pin;              /* 3 per range: the point a pin holds there */
+} amcik_plan_ranges;
+
+/* The ranges of sc's constraints over the frame numbers of clip (only its
+ * frame numbers and count are read). */
+int amcik_plan_ranges_init(amcik_plan_ranges *r, const amcik_script *sc, const amcik_motion *clip,
+                           amcik_error *err);
+void amcik_plan_ranges_release(amcik_plan_ranges *r);
+/* Whether some range is a pin's: then every frame of the clip must be
+ * gathered, in order, before any target is computed. */
+int amcik_plan_ranges_pins(const amcik_plan_ranges *r, const amcik_script *sc);
+/* Gathers frames a .. b - 1 of the clip for the pins: win holds them (clip
+ * frame f is its frame f - base); pose is scratch FK of sk.  Call over the
+ * clip in frame order, each frame once, then amcik_plan_ranges_finish. */
+void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
+                              const amcik_script *sc, const int *bone_map, const amcik_motion *win,
+                              long base, long a, long b, amcik_pose *pose);
+void amcik_plan_ranges_finish(amcik_plan_ranges *r, const amcik_script *sc);
+/* The targets of frames a .. b - 1 into t (frame a's targets first, ne a
+ * frame, the script's at first .. first + sc->n_constraints - 1), from win
+ * as above.  *bad_eff is the first constraint (in script order) with an
+ * active target that is not a finite point, *bad_frame its first such frame
+ * (clip index); -1 when none, -2 for out of memory. */
+void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amcik_skeleton *sk,
+                        const amcik_script *sc, const int *bone_map, const amcik_motion *win,
+                        long base, long a, long b, amcik_plan_target *t, amcik_pose *pose,
+                        int *bad_eff, long *bad_frame);
+/* The error amcik_plan_add_script() gives for that target. */
+int amcik_plan_target_error(const amcik_script *sc, const amcik_motion *clip, int eff, long frame,
+                            amcik_error *err);
+/* Plan effectors first .. of sc's constraints, and sc's root: section in
+ * p->root_mask: amcik_plan_add_script() without the targets. */
+void amcik_plan_script_effectors(amcik_plan *p, int first, const amcik_skeleton *sk,
+                                 const amcik_script *sc, const int *bone_map);
 
 /* One row of the statistics. */
 typedef struct amcik_solve_row {
