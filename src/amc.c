@@ -40,6 +40,7 @@
 #include "amcik/num.h"
 #include "amcik/asf.h"
 #include "amcik/io.h"
+#include "amcik/bigmem.h"
 
 #include <limits.h>
 #include <stdarg.h>
@@ -66,7 +67,7 @@ void amcik_motion_release(amcik_motion *m)
     free(m->header);
     free(m->frame_number);
     free(m->values);
-    free(m->text);
+    amcik_read_free(m->text, m->text_map);
     free(m->frame_off);
     free(m->line_off);
     free(m->line_bone);
@@ -126,7 +127,15 @@ typedef struct amc_parser {
     int unterminated;         /* ... of a last line without its newline */
     size_t data_end;          /* end of the frames kept: the file, or where a cut frame starts */
     long rate_line;           /* line of :SAMPLES-PER-SECOND, 0 when none */
+    int index;                /* values and line tables of two frames only (an index) */
 } amc_parser;
+
+/* The row of frame f in the values and line tables: f, or in an index
+ * one of two rows (the previous frame's line order is the next one's guess). */
+static size_t row_of(const amc_parser *P, long f)
+{
+    return P->index ? (size_t)(f & 1) : (size_t)f;
+}
 
 static int PRINTF(3, 4) fail_at(amc_parser *P, const char *at, const char *fmt, ...)
 {
@@ -264,11 +273,12 @@ static int alloc_frames(amc_parser *P, long cap)
 {
     amcik_motion *m = P->m;
     size_t c = (size_t)cap, nl = (size_t)m->n_lines, nc = (size_t)m->n_channels;
+    size_t rows = P->index ? 2 : c;
     if (alloc_array((void **)&m->frame_number, c, 1, sizeof *m->frame_number, 0) ||
         alloc_array((void **)&m->frame_off, c + 1, 1, sizeof *m->frame_off, 0) ||
-        alloc_array((void **)&m->line_off, c, nl, sizeof *m->line_off, 0) ||
-        alloc_array((void **)&m->line_bone, c, nl, sizeof *m->line_bone, 0) ||
-        alloc_array((void **)&m->values, c, nc, sizeof *m->values, 0))
+        alloc_array((void **)&m->line_off, rows, nl, sizeof *m->line_off, 0) ||
+        alloc_array((void **)&m->line_bone, rows, nl, sizeof *m->line_bone, 0) ||
+        alloc_array((void **)&m->values, rows, nc, sizeof *m->values, 0))
         return nomem(P);
     P->cap = cap;
     return AMCIK_OK;
@@ -291,12 +301,13 @@ static int grow_frames(amc_parser *P)
 {
     amcik_motion *m = P->m;
     size_t c = 2 * (size_t)P->cap + 16, nl = (size_t)m->n_lines, nc = (size_t)m->n_channels;
+    size_t rows = P->index ? 2 : c;
     if ((nl && c > SIZE_MAX / nl / sizeof(uint32_t)) || (nc && c > SIZE_MAX / nc / sizeof(double)) ||
         grow((void **)&m->frame_number, c, sizeof *m->frame_number) ||
         grow((void **)&m->frame_off, c + 1, sizeof *m->frame_off) ||
-        grow((void **)&m->line_off, c * nl, sizeof *m->line_off) ||
-        grow((void **)&m->line_bone, c * nl, sizeof *m->line_bone) ||
-        grow((void **)&m->values, c * nc, sizeof *m->values))
+        grow((void **)&m->line_off, rows * nl, sizeof *m->line_off) ||
+        grow((void **)&m->line_bone, rows * nl, sizeof *m->line_bone) ||
+        grow((void **)&m->values, rows * nc, sizeof *m->values))
         return nomem(P);
     P->cap = (long)c;
     return AMCIK_OK;
@@ -507,7 +518,7 @@ static int parse_lines(amc_parser *P)
         size_t n = (size_t)(t - q);
         int b = -1;
         if (k < nl && f >= 0) {
-            int e = f > 0 ? m->line_bone[(size_t)(f - 1) * (size_t)nl + (size_t)k] : P->dof_bones[k];
+            int e = f > 0 ? m->line_bone[row_of(P, f - 1) * (size_t)nl + (size_t)k] : P->dof_bones[k];
             if (P->name_len[e] == n && memcmp(sk->bones[e].name, q, n) == 0)
                 b = e;
         }
@@ -531,10 +542,10 @@ static int parse_lines(amc_parser *P)
         P->seen_line[b] = P->lineno;
         if ((size_t)(p - frame_start) > UINT32_MAX)
             return fail_at(P, q, "frame %ld is longer than 4 GiB", m->frame_number[f]);
-        size_t idx = (size_t)f * (size_t)nl + (size_t)k++;
+        size_t idx = row_of(P, f) * (size_t)nl + (size_t)k++;
         m->line_off[idx] = (uint32_t)(p - frame_start);
         m->line_bone[idx] = (uint16_t)b;
-        double *v = m->values + (size_t)f * (size_t)nc + (size_t)bone->chan_offset;
+        double *v = m->values + row_of(P, f) * (size_t)nc + (size_t)bone->chan_offset;
         const char *s = t;
         for (int i = 0; i < bone->n_dof; i++) {
             while (s < ce && is_ws(*s))
@@ -626,13 +637,17 @@ int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_
     return amcik_amc_parse_with(m, sk, text, len, path, NULL, err);
 }
 
-int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
-                         const char *path, const amcik_amc_read_options *opt, amcik_error *err)
+/* The reader (above), into a complete motion or, with index set, an index
+ * (amc.h).  text_map: how text is owned (amcik_motion.text_map). */
+static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                      size_t text_map, const char *path, const amcik_amc_read_options *opt,
+                      int index, amcik_error *err)
 {
     static const amcik_amc_read_options none = {0};
     amcik_motion_init(m);
     m->text = text;
     m->text_len = len;
+    m->text_map = text_map;
     int rc = bad_skeleton(sk, err);
     if (rc) {
         amcik_motion_release(m);
@@ -650,6 +665,7 @@ int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
     P.opt = opt ? opt : &none;
     P.frame = -1;
     P.data_end = len;
+    P.index = index;
     m->n_bones = sk->n_bones;
     m->n_channels = sk->n_channels;
     rc = setup(&P);
@@ -669,16 +685,25 @@ int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
         m->frame_off[nf] = P.data_end;
         m->header_len = nf ? m->frame_off[0] : P.data_end;
         m->header = malloc(m->header_len + 1);
-        if (!m->header || alloc_array((void **)&m->dirty, nf, nb, 1, 1)) {
+        if (!m->header || (!index && alloc_array((void **)&m->dirty, nf, nb, 1, 1))) {
             rc = nomem(&P);
         } else {
             memcpy(m->header, text, m->header_len);
             m->header[m->header_len] = '\0';
             m->frame_number = shrink(m->frame_number, nf * sizeof *m->frame_number);
             m->frame_off = shrink(m->frame_off, (nf + 1) * sizeof *m->frame_off);
-            m->line_off = shrink(m->line_off, nf * nl * sizeof *m->line_off);
-            m->line_bone = shrink(m->line_bone, nf * nl * sizeof *m->line_bone);
-            m->values = shrink(m->values, nf * (size_t)m->n_channels * sizeof *m->values);
+            if (index) {
+                free(m->line_off);
+                free(m->line_bone);
+                free(m->values);
+                m->line_off = NULL;
+                m->line_bone = NULL;
+                m->values = NULL;
+            } else {
+                m->line_off = shrink(m->line_off, nf * nl * sizeof *m->line_off);
+                m->line_bone = shrink(m->line_bone, nf * nl * sizeof *m->line_bone);
+                m->values = shrink(m->values, nf * (size_t)m->n_channels * sizeof *m->values);
+            }
         }
     }
     free(P.name_len);
@@ -691,6 +716,132 @@ int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
     return rc;
 }
 
+int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                         const char *path, const amcik_amc_read_options *opt, amcik_error *err)
+{
+    return parse_text(m, sk, text, len, 0, path, opt, 0, err);
+}
+
+int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                         size_t text_map, const char *path, const amcik_amc_read_options *opt,
+                         amcik_error *err)
+{
+    return parse_text(m, sk, text, len, text_map, path, opt, 1, err);
+}
+
+int amcik_amc_load_index(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                         const amcik_amc_read_options *opt, amcik_error *err)
+{
+    char *text;
+    size_t len, map;
+    amcik_motion_init(m);
+    int rc = amcik_read_file_big(path, &text, &len, &map, err);
+    if (rc)
+        return rc;
+    return parse_text(m, sk, text, len, map, path, opt, 1, err);
+}
+
+int amcik_amc_index_complete(amcik_motion *m, const amcik_skeleton *sk,
+                             const amcik_amc_read_options *opt, amcik_error *err)
+{
+    amcik_amc_read_options quiet = {0};
+    if (opt)
+        quiet = *opt;
+    quiet.warn = NULL;
+    char *text = m->text;
+    size_t len = m->text_len, map = m->text_map;
+    m->text = NULL;
+    amcik_motion_release(m);
+    return parse_text(m, sk, text, len, map, "", &quiet, 0, err);
+}
+
+int amcik_amc_window_reader_init(amcik_amc_window_reader *r, const amcik_motion *index,
+                                 const amcik_skeleton *sk, amcik_error *err)
+{
+    amc_parser P;
+    amcik_motion scratch;
+    memset(r, 0, sizeof *r);
+    memset(&P, 0, sizeof P);
+    amcik_motion_init(&scratch);
+    P.sk = sk;
+    P.m = &scratch;
+    P.err = err;
+    P.path = "";
+    int rc = bad_skeleton(sk, err);
+    if (rc == AMCIK_OK)
+        rc = setup(&P);
+    r->index = index;
+    r->sk = sk;
+    r->name_len = P.name_len;
+    r->hash = P.hash;
+    r->mask = P.mask;
+    r->dof_bones = P.dof_bones;
+    r->seen_frame = P.seen_frame;
+    r->seen_line = P.seen_line;
+    if (rc)
+        amcik_amc_window_reader_release(r);
+    return rc;
+}
+
+void amcik_amc_window_reader_release(amcik_amc_window_reader *r)
+{
+    if (!r)
+        return;
+    free(r->name_len);
+    free(r->hash);
+    free(r->dof_bones);
+    free(r->seen_frame);
+    free(r->seen_line);
+    memset(r, 0, sizeof *r);
+}
+
+int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, amcik_motion *w)
+{
+    static const amcik_amc_read_options none = {0};
+    const amcik_motion *ix = r->index;
+    const amcik_skeleton *sk = r->sk;
+    amc_parser P;
+    amcik_error err;
+    memset(&P, 0, sizeof P);
+    P.sk = sk;
+    P.m = w;
+    P.text = ix->text + ix->frame_off[first];
+    P.end = ix->text + ix->frame_off[first + count];
+    P.path = "";
+    P.err = &err;
+    P.line = P.ce = P.text;
+    P.opt = &none;
+    P.frame = -1;
+    P.data_end = (size_t)(P.end - P.text);
+    P.cap = count;
+    P.name_len = r->name_len;
+    P.hash = r->hash;
+    P.mask = r->mask;
+    P.dof_bones = r->dof_bones;
+    P.seen_frame = r->seen_frame;
+    P.seen_line = r->seen_line;
+    for (int b = 0; b < sk->n_bones; b++)
+        r->seen_frame[b] = -1;
+    w->header = NULL;
+    w->header_len = 0;
+    w->text = (char *)P.text;
+    w->text_len = (size_t)(P.end - P.text);
+    w->text_map = 0;
+    w->n_bones = ix->n_bones;
+    w->n_channels = ix->n_channels;
+    w->n_lines = ix->n_lines;
+    w->n_frames = 0;
+    w->format = AMCIK_MOTION_AMC;
+    w->frame_rate = ix->frame_rate;
+    int rc = count > 0 ? parse_lines(&P) : AMCIK_OK;
+    if (rc == AMCIK_OK && w->n_frames != count)
+        rc = AMCIK_E_DATA;
+    if (rc == AMCIK_OK)
+        w->frame_off[count] = w->text_len;
+    w->angle_rad = ix->angle_rad;
+    return rc;
+}
+
 int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path, amcik_error *err)
 {
     return amcik_amc_load_with(m, sk, path, NULL, err);
@@ -700,12 +851,12 @@ int amcik_amc_load_with(amcik_motion *m, const amcik_skeleton *sk, const char *p
                         const amcik_amc_read_options *opt, amcik_error *err)
 {
     char *text;
-    size_t len;
+    size_t len, map;
     amcik_motion_init(m);
-    int rc = amcik_read_file(path, &text, &len, err);
+    int rc = amcik_read_file_big(path, &text, &len, &map, err);
     if (rc)
         return rc;
-    return amcik_amc_parse_with(m, sk, text, len, path, opt, err);
+    return parse_text(m, sk, text, len, map, path, opt, 0, err);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -784,6 +935,7 @@ int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *e
     dst->dirty = NULL;
     dst->file_chan = NULL;
     dst->digits = NULL;
+    dst->text_map = 0;
     size_t nf = (size_t)src->n_frames, nl = (size_t)src->n_lines;
     int bad = dup_array((void **)&dst->header, src->header, src->header_len + 1, 1, 1) ||
               dup_array((void **)&dst->frame_number, src->frame_number, nf, 1, sizeof(long)) ||

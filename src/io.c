@@ -2,6 +2,7 @@
  * io.c - whole-file input (see io.h).
  */
 #include "amcik/io.h"
+#include "amcik/bigmem.h"
 
 #include <errno.h>
 #include <stdint.h>
@@ -63,14 +64,43 @@ int amcik_read_file(const char *path, char **data, size_t *len, amcik_error *err
     return amcik_read_file_max(path, AMCIK_READ_MAX, data, len, err);
 }
 
+/* Reads path into a buffer of malloc() (*map stays 0) or, for a regular
+ * file of at least AMCIK_BIG_MIN bytes when big is set, of amcik_big_alloc()
+ * (*map its size): a large clip is then faulted in a few huge pages instead
+ * of a page at a time.  A file that grows while it is read moves to
+ * malloc() memory. */
+static int read_file(const char *path, size_t max, int big, char **data, size_t *len, size_t *map,
+                     amcik_error *err);
+
 int amcik_read_file_max(const char *path, size_t max, char **data, size_t *len, amcik_error *err)
+{
+    size_t map;
+    return read_file(path, max, 0, data, len, &map, err);
+}
+
+int amcik_read_file_big(const char *path, char **data, size_t *len, size_t *map, amcik_error *err)
+{
+    return read_file(path, AMCIK_READ_MAX, 1, data, len, map, err);
+}
+
+void amcik_read_free(char *data, size_t map)
+{
+    if (map)
+        amcik_big_free(data, map);
+    else
+        free(data);
+}
+
+static int read_file(const char *path, size_t max, int big, char **data, size_t *len, size_t *map,
+                     amcik_error *err)
 {
     FILE *fp = is_stdio(path) ? stdin : fopen(path, "rb");
     *data = NULL;
     *len = 0;
+    *map = 0;
     if (!fp)
         return amcik_fail(err, AMCIK_E_IO, path, 0, 0, "cannot open: %s", strerror(errno));
-    size_t cap = 1 << 16, n = 0;
+    size_t cap = 1 << 16, n = 0, bigcap = 0;
     char *buf = NULL;
     int rc = AMCIK_OK;
     struct stat st;
@@ -83,14 +113,20 @@ int amcik_read_file_max(const char *path, size_t max, char **data, size_t *len, 
     }
     if (cap > max + 2)
         cap = max + 2;
-    if (!(buf = malloc(cap)))
+    bigcap = big && cap >= AMCIK_BIG_MIN ? cap : 0;
+    if (!(buf = bigcap ? amcik_big_alloc(bigcap) : malloc(cap)))
         goto nomem;
     for (;;) {
         if (n + 1 >= cap) {
             size_t ncap = cap > max / 2 ? max + 2 : cap * 2;
-            char *nb = realloc(buf, ncap);
+            char *nb = bigcap ? malloc(ncap) : realloc(buf, ncap);
             if (!nb)
                 goto nomem;
+            if (bigcap) {
+                memcpy(nb, buf, n);
+                amcik_big_free(buf, bigcap);
+                bigcap = 0;
+            }
             buf = nb;
             cap = ncap;
         }
@@ -117,12 +153,13 @@ int amcik_read_file_max(const char *path, size_t max, char **data, size_t *len, 
     buf[n] = '\0';
     *data = buf;
     *len = n;
+    *map = bigcap;
     buf = NULL;
     goto done;
 nomem:
     rc = amcik_fail(err, AMCIK_E_NOMEM, path, 0, 0, "out of memory reading the file");
 done:
-    free(buf);
+    amcik_read_free(buf, bigcap);
     if (fp != stdin)
         fclose(fp);
     return rc;

@@ -22,53 +22,96 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-int amcik_stats_summarize(const amcik_plan *plan, const amcik_solve_report *rep,
-                          amcik_constraint_summary *out, amcik_error *err)
+void amcik_stats_acc_release(amcik_stats_acc *a)
 {
-    double *errs = malloc((size_t)(rep->n_rows > 0 ? rep->n_rows : 1) * sizeof *errs);
-    if (!errs)
+    if (!a)
+        return;
+    for (int i = 0; a->errs && i < a->n_eff; i++)
+        free(a->errs[i]);
+    free(a->errs);
+    free(a->cap);
+    free(a->mean);
+    free(a->iters);
+    memset(a, 0, sizeof *a);
+}
+
+int amcik_stats_acc_init(amcik_stats_acc *a, const amcik_plan *plan, amcik_constraint_summary *out,
+                         amcik_error *err)
+{
+    size_t n = (size_t)(plan->n_eff > 0 ? plan->n_eff : 1);
+    memset(a, 0, sizeof *a);
+    a->n_eff = plan->n_eff;
+    a->sum = out;
+    a->errs = calloc(n, sizeof *a->errs);
+    a->cap = calloc(n, sizeof *a->cap);
+    a->mean = calloc(n, sizeof *a->mean);
+    a->iters = calloc(n, sizeof *a->iters);
+    if (!a->errs || !a->cap || !a->mean || !a->iters) {
+        amcik_stats_acc_release(a);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
     for (int i = 0; i < plan->n_eff; i++) {
-        amcik_constraint_summary *s = &out[i];
-        memset(s, 0, sizeof *s);
-        snprintf(s->name, sizeof s->name, "%s", plan->eff[i].name);
-        double mean = 0, iters = 0;
-        long n = 0;
-        for (long r = 0; r < rep->n_rows; r++) {
-            const amcik_solve_row *row = &rep->rows[r];
-            if (row->eff != i)
-                continue;
-            errs[n++] = row->error_after;
-            mean += (row->error_after - mean) / (double)n;
-            s->rot_error_mean_deg += (row->rot_error_after_deg - s->rot_error_mean_deg) / (double)n;
-            if (row->rot_error_after_deg > s->rot_error_max_deg)
-                s->rot_error_max_deg = row->rot_error_after_deg;
-            iters += row->iterations;
-            if (row->iterations > s->iterations_max)
-                s->iterations_max = row->iterations;
-            if (n == 1 || row->error_after > s->error_max) {
-                s->error_max = row->error_after;
-                s->worst_frame = row->frame;
-            }
-            switch (row->status) {
-            case AMCIK_IK_CONVERGED:
-                s->converged++;
-                break;
-            case AMCIK_IK_UNREACHABLE:
-                s->unreachable++;
-                break;
-            case AMCIK_IK_MAX_ITERATIONS:
-                s->max_iterations++;
-                break;
-            default:
-                s->singular++;
-                break;
-            }
+        memset(&out[i], 0, sizeof out[i]);
+        snprintf(out[i].name, sizeof out[i].name, "%s", plan->eff[i].name);
+    }
+    return AMCIK_OK;
+}
+
+int amcik_stats_acc_rows(amcik_stats_acc *a, const amcik_solve_row *rows, long n_rows,
+                         amcik_error *err)
+{
+    for (long r = 0; r < n_rows; r++) {
+        const amcik_solve_row *row = &rows[r];
+        int i = row->eff;
+        amcik_constraint_summary *s = &a->sum[i];
+        if (s->frames == a->cap[i]) {
+            long cap = a->cap[i] ? 2 * a->cap[i] : 256;
+            double *e = realloc(a->errs[i], (size_t)cap * sizeof *e);
+            if (!e)
+                return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+            a->errs[i] = e;
+            a->cap[i] = cap;
         }
-        s->frames = n;
+        long n = ++s->frames;
+        a->errs[i][n - 1] = row->error_after;
+        a->mean[i] += (row->error_after - a->mean[i]) / (double)n;
+        s->rot_error_mean_deg += (row->rot_error_after_deg - s->rot_error_mean_deg) / (double)n;
+        if (row->rot_error_after_deg > s->rot_error_max_deg)
+            s->rot_error_max_deg = row->rot_error_after_deg;
+        a->iters[i] += row->iterations;
+        if (row->iterations > s->iterations_max)
+            s->iterations_max = row->iterations;
+        if (n == 1 || row->error_after > s->error_max) {
+            s->error_max = row->error_after;
+            s->worst_frame = row->frame;
+        }
+        switch (row->status) {
+        case AMCIK_IK_CONVERGED:
+            s->converged++;
+            break;
+        case AMCIK_IK_UNREACHABLE:
+            s->unreachable++;
+            break;
+        case AMCIK_IK_MAX_ITERATIONS:
+            s->max_iterations++;
+            break;
+        default:
+            s->singular++;
+            break;
+        }
+    }
+    return AMCIK_OK;
+}
+
+void amcik_stats_acc_finish(amcik_stats_acc *a)
+{
+    for (int i = 0; i < a->n_eff; i++) {
+        amcik_constraint_summary *s = &a->sum[i];
+        long n = s->frames;
         if (n == 0)
             continue;
-        s->error_mean = mean;
+        double *errs = a->errs[i];
+        s->error_mean = a->mean[i];
         double ms = 0;
         if (s->error_max > 0) {
             for (long k = 0; k < n; k++) {
@@ -77,13 +120,24 @@ int amcik_stats_summarize(const amcik_plan *plan, const amcik_solve_report *rep,
             }
             s->error_rms = s->error_max * sqrt(ms / (double)n);
         }
-        s->iterations_mean = iters / (double)n;
+        s->iterations_mean = a->iters[i] / (double)n;
         qsort(errs, (size_t)n, sizeof *errs, cmp_double);
         long rank = (long)ceil(0.95 * (double)n);
         s->error_p95 = errs[rank > 0 ? rank - 1 : 0];
     }
-    free(errs);
-    return AMCIK_OK;
+    amcik_stats_acc_release(a);
+}
+
+int amcik_stats_summarize(const amcik_plan *plan, const amcik_solve_report *rep,
+                          amcik_constraint_summary *out, amcik_error *err)
+{
+    amcik_stats_acc a;
+    int rc = amcik_stats_acc_init(&a, plan, out, err);
+    if (rc == AMCIK_OK && (rc = amcik_stats_acc_rows(&a, rep->rows, rep->n_rows, err)) != AMCIK_OK)
+        amcik_stats_acc_release(&a);
+    if (rc == AMCIK_OK)
+        amcik_stats_acc_finish(&a);
+    return rc;
 }
 
 static int check(FILE *fp, amcik_error *err)
@@ -114,14 +168,18 @@ void amcik_csv_number(FILE *fp, double x)
         fprintf(fp, "%.10g", x + 0.0);   /* + 0.0: a negative zero is written 0 */
 }
 
-int amcik_stats_write_csv(FILE *fp, const amcik_plan *plan, const amcik_solve_report *rep,
-                          amcik_error *err)
+void amcik_stats_write_csv_header(FILE *fp)
 {
     fputs("frame,constraint,target_x,target_y,target_z,achieved_x,achieved_y,achieved_z,"
           "error_before,error_after,iterations,status,at_limits,max_delta_deg,"
           "orientation_error_before_deg,orientation_error_after_deg\n", fp);
-    for (long r = 0; r < rep->n_rows; r++) {
-        const amcik_solve_row *row = &rep->rows[r];
+}
+
+void amcik_stats_write_csv_rows(FILE *fp, const amcik_plan *plan, const amcik_solve_row *rows,
+                                long n_rows)
+{
+    for (long r = 0; r < n_rows; r++) {
+        const amcik_solve_row *row = &rows[r];
         const double *v[8] = {&row->target[0],   &row->target[1],   &row->target[2],
                               &row->achieved[0], &row->achieved[1], &row->achieved[2],
                               &row->error_before, &row->error_after};
@@ -142,6 +200,13 @@ int amcik_stats_write_csv(FILE *fp, const amcik_plan *plan, const amcik_solve_re
             amcik_csv_number(fp, row->rot_error_after_deg);
         fputc('\n', fp);
     }
+}
+
+int amcik_stats_write_csv(FILE *fp, const amcik_plan *plan, const amcik_solve_report *rep,
+                          amcik_error *err)
+{
+    amcik_stats_write_csv_header(fp);
+    amcik_stats_write_csv_rows(fp, plan, rep->rows, rep->n_rows);
     return check(fp, err);
 }
 

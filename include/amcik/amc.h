@@ -79,6 +79,9 @@ typedef struct amcik_motion {
      * (amcik_motion_set_bone_written), so the file says exactly what it
      * measured. */
     unsigned char *digits;
+    /* How text is owned: 0 for malloc() memory, else the size of the
+     * buffer amcik_read_file_big() gave (io.h: amcik_read_free). */
+    size_t text_map;
 } amcik_motion;
 
 enum { AMCIK_MOTION_AMC = 0, AMCIK_MOTION_BVH = 1 };
@@ -123,6 +126,52 @@ int amcik_amc_load_with(amcik_motion *m, const amcik_skeleton *sk, const char *p
                         const amcik_amc_read_options *opt, amcik_error *err);
 int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path,
                    amcik_error *err);
+
+/* ---- Reading a clip a window at a time -------------------------------------
+ * A clip held whole costs its text plus 1 to 1.2 times more for the values
+ * and the line tables (above: Memory).  A pipeline that solves and writes
+ * a few blocks at a time (stream.h) keeps the text and an index instead:
+ * amcik_amc_index_with() reads and checks the whole file exactly as
+ * amcik_amc_parse_with() does (the same errors, warnings and truncation
+ * rule) but keeps only the header, the frame numbers and the frame offsets
+ * (values, line_off, line_bone and dirty stay NULL: 16 bytes a frame), and
+ * amcik_amc_read_window() parses any run of its frames again into a motion
+ * of those frames, whose text is the index's (not owned). */
+int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                         size_t text_map, const char *path, const amcik_amc_read_options *opt,
+                         amcik_error *err);
+/* Reads path (amcik_read_file_big) and indexes it. */
+int amcik_amc_load_index(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                         const amcik_amc_read_options *opt, amcik_error *err);
+/* Turns an index into the complete motion amcik_amc_load_with() gives
+ * (opt: the same allow_truncated; no warning is sent again).  On failure m
+ * is released. */
+int amcik_amc_index_complete(amcik_motion *m, const amcik_skeleton *sk,
+                             const amcik_amc_read_options *opt, amcik_error *err);
+
+/* What re-parsing windows of an index needs, one per thread. */
+typedef struct amcik_amc_window_reader {
+    const amcik_motion *index;
+    const amcik_skeleton *sk;
+    unsigned char *name_len;
+    int *hash;
+    size_t mask;
+    int *dof_bones;
+    long *seen_frame, *seen_line;
+} amcik_amc_window_reader;
+
+int amcik_amc_window_reader_init(amcik_amc_window_reader *r, const amcik_motion *index,
+                                 const amcik_skeleton *sk, amcik_error *err);
+void amcik_amc_window_reader_release(amcik_amc_window_reader *r);
+
+/* Frames first .. first + count - 1 of the index into w, whose values,
+ * frame_number, frame_off (count + 1), line_off and line_bone the caller
+ * has sized for count frames (they are filled; the other members are set:
+ * w->text points into the index's text at frame first, header empty, dirty
+ * and digits left as they are).  amcik_amc_write() of w writes those
+ * frames' bytes.  Returns AMCIK_E_DATA only if the text changed since it
+ * was indexed. */
+int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, amcik_motion *w);
 
 /* A motion of n_frames frames numbered first, first+1, ..., every value 0,
  * with the given header text (copied; may be NULL for ":FULLY-SPECIFIED" and

@@ -24,6 +24,12 @@
  * bytes (AMCIK_E_DATA).  On failure *data is NULL. */
 int amcik_read_file(const char *path, char **data, size_t *len, amcik_error *err);
 
+/* The same into memory that a large regular file gets in huge pages
+ * (bigmem.h): *map is what amcik_read_free() needs (0 for malloc()
+ * memory, which free() also releases). */
+int amcik_read_file_big(const char *path, char **data, size_t *len, size_t *map, amcik_error *err);
+void amcik_read_free(char *data, size_t map);
+
 /* The same with another limit than AMCIK_READ_MAX (for tests). */
 int amcik_read_file_max(const char *path, size_t max, char **data, size_t *len, amcik_error *err);
 

@@ -37,8 +37,31 @@ typedef struct amcik_constraint_summary {
 int amcik_stats_summarize(const amcik_plan *plan, const amcik_solve_report *rep,
                           amcik_constraint_summary *out, amcik_error *err);
 
+/* The same figures from rows given a few at a time (stream.h): every row
+ * of the run, in the report's order, through amcik_stats_acc_rows(), then
+ * amcik_stats_acc_finish() fills out[] and releases the accumulator.
+ * Memory: 8 bytes a row (the 95th percentile needs every error). */
+typedef struct amcik_stats_acc {
+    int n_eff;
+    amcik_constraint_summary *sum;   /* the caller's n_eff summaries, filled as rows come */
+    double **errs;                   /* n_eff: each constraint's error_after so far */
+    long *cap;
+    double *mean, *iters;
+} amcik_stats_acc;
+int amcik_stats_acc_init(amcik_stats_acc *a, const amcik_plan *plan, amcik_constraint_summary *out,
+                         amcik_error *err);
+int amcik_stats_acc_rows(amcik_stats_acc *a, const amcik_solve_row *rows, long n_rows,
+                         amcik_error *err);
+void amcik_stats_acc_finish(amcik_stats_acc *a);
+void amcik_stats_acc_release(amcik_stats_acc *a);   /* without finishing (an error) */
+
 int amcik_stats_write_csv(FILE *fp, const amcik_plan *plan, const amcik_solve_report *rep,
                           amcik_error *err);
+/* Its header line, and rows (amcik_stats_write_csv is the header and
+ * every row of rep, then the check of fp). */
+void amcik_stats_write_csv_header(FILE *fp);
+void amcik_stats_write_csv_rows(FILE *fp, const amcik_plan *plan, const amcik_solve_row *rows,
+                                long n_rows);
 
 /* The summary JSON; extra, when not NULL, is inserted as further members of
  * the top-level object (text such as "\"retarget\": {...}"). */

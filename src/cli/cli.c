@@ -226,6 +226,17 @@ int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
     return 0;
 }
 
+int cli_index_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                     int allow_truncated)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_amc_load_index(m, sk, path, &o, &err) != AMCIK_OK)
+        return motion_failed(&err);
+    return 0;
+}
+
 int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                      const char *path, int allow_truncated)
 {

@@ -106,6 +106,11 @@ int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
                     int allow_truncated);
 int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                      const char *path, int allow_truncated);
+/* The same into an index (amc.h: the text, frame numbers and offsets, for
+ * a solve that reads its windows again: stream.h), with the same checks,
+ * warnings and messages. */
+int cli_index_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                     int allow_truncated);
 
 /* Parses a comma-separated list of bone names given to option opt into
  * bones[0 .. *n), in the order written; an unknown name (with a "did you

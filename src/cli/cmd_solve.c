@@ -10,6 +10,11 @@
  * pin and floor targets, the script's constraints on top), the output is
  * the target skeleton's AMC and the summary gains a "retarget" object;
  * --contacts writes the contacts found.  The script is then optional.
+ *
+ * A plain solve (no retarget, no report, no coherence passes) streams
+ * (stream.h): the motion is indexed, not held, and the AMC and the
+ * statistics are written block by block while the solve runs, in the same
+ * bytes; everything else reads the whole clip.
  */
 #include "cli.h"
 #include "report_inputs.h"
@@ -17,6 +22,7 @@
 #include "amcik/script.h"
 #include "amcik/solve.h"
 #include "amcik/stats.h"
+#include "amcik/stream.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -112,17 +118,18 @@ static int open_outputs(solve_outputs *o, const solve_args *a)
     return rc;
 }
 
-/* Writes every output and commits them together: all or nothing. */
+/* Writes every output (but the AMC and the statistics a stream wrote
+ * already) and commits them together: all or nothing. */
 static int write_outputs(solve_outputs *o, const amcik_skeleton *sk, const amcik_plan *plan,
                          const amcik_motion *out_m, const amcik_solve_report *rep,
                          const amcik_constraint_summary *sum, int precision,
-                         const retarget_out *ro, const cli_solve_run *run)
+                         const retarget_out *ro, const cli_solve_run *run, int streamed)
 {
     amcik_error err;
     amcik_error_clear(&err);
     int rc = 0;
-    if (amcik_amc_write(out_m, sk, o->amc, precision, &err) != AMCIK_OK ||
-        (o->stats && amcik_stats_write_csv(o->stats, plan, rep, &err) != AMCIK_OK) ||
+    if ((!streamed && amcik_amc_write(out_m, sk, o->amc, precision, &err) != AMCIK_OK) ||
+        (!streamed && o->stats && amcik_stats_write_csv(o->stats, plan, rep, &err) != AMCIK_OK) ||
         (o->summary &&
          amcik_stats_write_json(o->summary, sk, plan, rep, sum, ro->json, &err) != AMCIK_OK) ||
         (o->contacts &&
@@ -215,7 +222,7 @@ static int run(int argc, char **argv)
     memset(&rep, 0, sizeof rep);
     rc = cli_load_skeleton(&sk, a.skel);
     if (!rc)
-        rc = cli_load_motion(&src, &sk, a.motion, a.allow_truncated);
+        rc = cli_index_motion(&src, &sk, a.motion, a.allow_truncated);
     if (!rc && a.frames)
         rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
@@ -232,6 +239,13 @@ static int run(int argc, char **argv)
     if (!rc && !retarget && a.contacts)
         rc = cli_usage_error(&cli_cmd_solve, "--contacts needs a retarget (--to or a retarget: "
                                              "section)");
+    /* A plain solve streams; the rest needs the whole clip. */
+    int streamed = !retarget && !a.report && amcik_stream_supports(&sc);
+    if (!rc && !streamed) {
+        amcik_amc_read_options ro_opt = {NULL, NULL, a.allow_truncated};
+        if (amcik_amc_index_complete(&src, &sk, &ro_opt, &err) != AMCIK_OK)
+            rc = cli_report(&err);
+    }
     if (!rc && retarget && !a.to)
         rc = cli_input(&cli_cmd_solve, &outs.set, "the script's retarget: to", to);
     if (!rc && retarget) {
@@ -246,7 +260,7 @@ static int run(int argc, char **argv)
             rc = cli_report(&err);
         solve_sk = &dst;
         solve_plan = &rt.plan;
-    } else if (!rc && amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK) {
+    } else if (!rc && !streamed && amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK) {
         rc = cli_report(&err);
     }
     progress pr = {now(), 0, 0};
@@ -254,17 +268,25 @@ static int run(int argc, char **argv)
                               .progress_ctx = &pr, .precision = (int)precision};
     if (!a.quiet && isatty(STDERR_FILENO))
         so.progress = show_progress;
-    if (!rc) {
+    if (!rc && streamed) {
+        sum = calloc((size_t)(sc.n_constraints > 0 ? sc.n_constraints : 1), sizeof *sum);
+        int solved = sum ? amcik_solve_stream(&sk, &sc, &src, &so, outs.amc, outs.stats, &plan, &rep,
+                                              sum, &err)
+                         : amcik_fail(&err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        clear_progress(&pr);
+        if (solved != AMCIK_OK)
+            rc = cli_write_failed(&outs.set, &err);
+    } else if (!rc) {
         int solved = retarget ? amcik_retarget_solve(&rt, &so, &out_m, &rep, &err)
                               : amcik_solve_run(&sk, &plan, &src, &out_m, &so, &rep, &err);
         clear_progress(&pr);
         if (solved != AMCIK_OK)
             rc = cli_report(&err);
-    }
-    if (!rc) {
-        sum = calloc((size_t)(solve_plan->n_eff > 0 ? solve_plan->n_eff : 1), sizeof *sum);
-        if (!sum || amcik_stats_summarize(solve_plan, &rep, sum, &err) != AMCIK_OK)
-            rc = cli_report(&err);
+        if (!rc) {
+            sum = calloc((size_t)(solve_plan->n_eff > 0 ? solve_plan->n_eff : 1), sizeof *sum);
+            if (!sum || amcik_stats_summarize(solve_plan, &rep, sum, &err) != AMCIK_OK)
+                rc = cli_report(&err);
+        }
     }
     if (!rc && retarget && (amcik_retarget_evaluate(&rt, &out_m, &rep, &rm, &err) != AMCIK_OK ||
                             amcik_retarget_summary_json(&rt, &rm, &extra, &err) != AMCIK_OK))
@@ -275,7 +297,7 @@ static int run(int argc, char **argv)
                                 solve_plan, &rep, sum, extra, retarget ? &rt : NULL};
     if (!rc)
         rc = write_outputs(&outs, solve_sk, solve_plan, &out_m, &rep, sum, (int)precision, &ro,
-                           &report_run);
+                           &report_run, streamed);
     else
         cli_outputs_end(&outs.set, rc);
     if (!rc && !a.quiet) {
