@@ -12,24 +12,36 @@
  * amcik_solve_run(); solve.c and ik.c do the solving.
  *
  * Decisions, step by step:
- *  - Matching: every source bone goes to the target bone of its name, or of
- *    the name retarget: map gives it; the root goes to the root.  The two
- *    trees must then be the same: same parents, no bone left over on either
- *    side.  Errors name the bones and the target file.
+ *  - Matching: every source bone goes to the target bone retarget: map
+ *    names for it, the root to the root, the others by the map's name.  By
+ *    names (the default) the target bone of its own name, and the two trees
+ *    must then be the same: same parents, no bone left over on either side.
+ *    By body part (map: auto, for rigs of other conventions: CMU against
+ *    Mixamo, LAFAN1, ...) amcik_anatomy_match() pairs the bones chain by
+ *    chain, so the trees may differ and a bone may have no counterpart;
+ *    only an order turned round (a counterpart above its ancestor's) is
+ *    refused, and the bones the retarget acts through (follow, feet, the
+ *    script's constraints) must have counterparts.  The bones with
+ *    channels that only one side has are warned about.  Errors name the
+ *    bones and the target file.
  *  - Root scale s: the number given, or (auto) hip_dst / hip_src with
  *    amcik_hip_height(): the rest-pose (all channels 0) height of the root
  *    above the lowest end of the feet bones.  Every source point p lands at
  *    s * p + offset, offset = position_dst - s * position_src (the :root
  *    position presets), exactly where the target's root goes when its
  *    translation channels are the source's times s.  The floor scales alike.
- *  - Naive copy: per target bone, per channel, the source bone's channel of
- *    the same kind (rx, ry, ...) whatever its place in the dof list, angles
- *    converted when the units differ, 0 for a kind the source lacks; the
- *    root's tx ty tz times s.  Values are copied as they are: the CMU
- *    subjects share their axis frames, and where two skeletons' `axis`
- *    differ the copy is what the issue calls naive.
- *  - Follow effectors (default lfoot rfoot lhand rhand): relative to the
- *    limb they end.  The limb hangs from the nearest bone with more than
+ *  - Naive copy (transfer.h): per target bone, per channel, the source
+ *    bone's channel of the same kind (rx, ry, ...) whatever its place in
+ *    the dof list, angles converted when the units differ, 0 for a kind the
+ *    source lacks; the root's tx ty tz times s - where the two bones share
+ *    their axis frame, as the CMU subjects do.  Where they do not, and on
+ *    every bone when rotations are asked for (a BVH rig, map: auto: other
+ *    conventions, rotation orders, rest poses), each target bone gets its
+ *    source bone's world rotation, aligned by the shortest rotation between
+ *    their rest directions, written into its own channels.
+ *  - Follow effectors (default the feet and hands by their names,
+ *    amcik_anatomy_follow(): lfoot rfoot lhand rhand on CMU's): relative
+ *    to the limb they end.  The limb hangs from the nearest bone with more than
  *    one child (thorax for an arm, the root for a leg: limb_root()) and
  *    starts at its first bone with channels there (lclavicle, lfemur); the
  *    source's vector from that bone's start to the follow point, times the
@@ -44,8 +56,9 @@
  *    moves the hands' targets, and two hands on one spine pulled it 44
  *    degrees over (shoot onto subject-131).  A follow bone without a moving
  *    limb above it is scaled as the root is.
- *  - Contacts: found on the source's feet points (contacts.h), thresholds
- *    from the script or auto with body = the source's hip height.  Each
+ *  - Contacts: found on the source's feet points (contacts.h; default the
+ *    toes by their names, amcik_anatomy_feet()), thresholds from the
+ *    script or auto with body = the source's hip height.  Each
  *    becomes a pin, held for the whole contact and eased in before and out
  *    after over `blend` frames with a smoothstep weight w: across (x, z) at
  *    the mean of the contact's scaled points, up (y) on the scaled source's
@@ -100,9 +113,11 @@
  * are solve.c's, sized once.
  */
 #include "amcik/retarget.h"
+#include "amcik/anatomy.h"
 #include "amcik/fk.h"
 #include "amcik/rot.h"
 #include "amcik/stats.h"
+#include "amcik/transfer.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -262,29 +277,123 @@ int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
 /* An error about the map entry e of r: at its place in the script. */
 #define AT_ENTRY(r, e) (r)->path, (r)->map_at[e].line, (r)->map_at[e].column
 
+/* The target bone of a source bone's map entry, checked as the names rule
+ * checks every bone: -1 (err filled) when the target lacks it. */
+static int entry_target(const amcik_skeleton *src, const amcik_skeleton *dst,
+                        const amcik_retarget *r, const char *path, int b, int e, amcik_error *err)
+{
+    const char *name = e >= 0 ? r->map_to[e] : src->bones[b].name;
+    int d = amcik_skeleton_find_bone(dst, name);
+    if (d > 0)
+        return d;
+    if (e >= 0) {
+        amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
+                   "retarget map sends bone '%s' to '%s', which is not in the target skeleton "
+                   "'%s'", src->bones[b].name, name, path);
+        return -1;
+    }
+    const char *near = amcik_nearest_name(name, dst->bones[0].name, (size_t)dst->n_bones,
+                                          sizeof dst->bones[0]);
+    if (near)
+        amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                   "source bone '%s' is not in the target skeleton (did you mean '%s'? map it "
+                   "under retarget: map)", name, near);
+    else
+        amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                   "source bone '%s' is not in the target skeleton (map it under retarget: map, "
+                   "or match the bones by body part with map: auto)", name);
+    return -1;
+}
+
+/* Pre-order numbers of dst's bones and the end of each subtree, by an
+ * explicit walk (the tree may be as deep as it has bones): d is below a
+ * when in[a] <= in[d] < out[a]. */
+static void subtree_spans(const amcik_skeleton *sk, int *in, int *out)
+{
+    int b = 0, k = 0;
+    while (b >= 0) {
+        in[b] = k++;
+        if (sk->bones[b].first_child >= 0) {
+            b = sk->bones[b].first_child;
+            continue;
+        }
+        while (b >= 0 && sk->bones[b].next_sibling < 0) {
+            out[b] = k;
+            b = sk->bones[b].parent;
+        }
+        if (b >= 0) {
+            out[b] = k;
+            b = sk->bones[b].next_sibling;
+        }
+    }
+}
+
+/* map: auto: the entries, then anatomy; the order along the body checked. */
+static int match_auto(const amcik_skeleton *src, const amcik_skeleton *dst, const amcik_retarget *r,
+                      const char *path, int *map, const int *entry, amcik_error *err)
+{
+    int rc = amcik_anatomy_match(src, dst, map, err);
+    if (rc)
+        return rc;
+    int n = 0;
+    for (int b = 1; b < src->n_bones; b++)
+        n += map[b] >= 0;
+    if (n == 0)
+        return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                          "retarget map auto: no bone of the source matches one of the target by "
+                          "body part");
+    int *in = malloc((size_t)dst->n_bones * sizeof *in), *out = malloc((size_t)dst->n_bones * sizeof *out);
+    int *up = malloc((size_t)src->n_bones * sizeof *up);
+    if (!in || !out || !up) {
+        free(in), free(out), free(up);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    subtree_spans(dst, in, out);
+    /* up[b]: b's nearest matched strict ancestor in the source. */
+    for (int i = 0; i < src->n_bones && !rc; i++) {
+        int b = src->topo[i], p = src->bones[b].parent;
+        up[b] = p < 0 ? -1 : map[p] >= 0 ? p : up[p];
+        if (b == 0 || map[b] < 0 || up[b] < 0)
+            continue;
+        /* Conventions hang some parts elsewhere (CMU's thumb from the wrist,
+         * Mixamo's from the hand), which the transfer of world rotations
+         * takes in stride; an order turned round is a wrong match. */
+        int a = up[b], da = map[a], db = map[b];
+        if (!(in[db] < in[da] && in[da] < out[db]))
+            continue;
+        int e = entry[b] >= 0 ? entry[b] : entry[a];
+        if (e >= 0)
+            rc = amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
+                            "retarget map sends '%s' to '%s' and '%s' to '%s', which is above "
+                            "it in the target skeleton '%s'", src->bones[a].name,
+                            dst->bones[da].name, src->bones[b].name, dst->bones[db].name, path);
+        else
+            rc = amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
+                            "retarget map auto: '%s' goes to '%s' and '%s' to '%s', which is "
+                            "above it in the target: the skeletons' bodies differ (map the bones "
+                            "under retarget: map)", src->bones[a].name,
+                            dst->bones[da].name, src->bones[b].name, dst->bones[db].name);
+    }
+    free(in), free(out), free(up);
+    return rc;
+}
+
 static int match(const amcik_skeleton *src, const amcik_skeleton *dst, const amcik_retarget *r,
                  const char *path, int *map, int *entry, amcik_error *err)
 {
+    int by_part = r && r->map_mode == AMCIK_MAP_AUTO;
     map[0] = 0;
     entry[0] = -1;
     for (int b = 1; b < src->n_bones; b++) {
-        const char *name = mapped_name(r, src->bones[b].name, &entry[b]);
-        int d = amcik_skeleton_find_bone(dst, name);
-        if (d <= 0) {
-            if (entry[b] >= 0)
-                return amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, entry[b]),
-                                  "retarget map sends bone '%s' to '%s', which is not in the "
-                                  "target skeleton '%s'", src->bones[b].name, name, path);
-            const char *near = amcik_nearest_name(name, dst->bones[0].name, (size_t)dst->n_bones,
-                                                  sizeof dst->bones[0]);
-            if (near)
-                return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
-                                  "source bone '%s' is not in the target skeleton (did you mean "
-                                  "'%s'? map it under retarget: map)", name, near);
-            return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
-                              "source bone '%s' is not in the target skeleton (map it under "
-                              "retarget: map)", name);
-        }
+        mapped_name(r, src->bones[b].name, &entry[b]);
+        map[b] = -1;
+    }
+    for (int b = 1; b < src->n_bones; b++) {
+        if (by_part && entry[b] < 0)
+            continue;
+        int d = entry_target(src, dst, r, path, b, entry[b], err);
+        if (d < 0)
+            return AMCIK_E_DATA;
         for (int a = 1; a < b; a++)
             if (map[a] == d) {
                 /* Two names meet only through the map: at the entry that does it. */
@@ -292,13 +401,15 @@ static int match(const amcik_skeleton *src, const amcik_skeleton *dst, const amc
                 if (e < 0)   /* a skeleton built with two bones of one name */
                     return amcik_fail(err, AMCIK_E_DATA, path, 0, 0,
                                       "source bones '%s' and '%s' both go to target bone '%s'",
-                                      src->bones[a].name, src->bones[b].name, name);
+                                      src->bones[a].name, src->bones[b].name, dst->bones[d].name);
                 return amcik_fail(err, AMCIK_E_DATA, AT_ENTRY(r, e),
                                   "source bones '%s' and '%s' both go to target bone '%s'",
-                                  src->bones[a].name, src->bones[b].name, name);
+                                  src->bones[a].name, src->bones[b].name, dst->bones[d].name);
             }
         map[b] = d;
     }
+    if (by_part)
+        return match_auto(src, dst, r, path, map, entry, err);
     for (int b = 1; b < src->n_bones; b++) {
         int p = src->bones[b].parent, dp = dst->bones[map[b]].parent;
         if (dp != map[p])
@@ -352,8 +463,8 @@ static void put_text(char *buf, size_t cap, size_t *len, const char *fmt, double
         *len += (size_t)n < cap - *len ? (size_t)n : cap - *len - 1;
 }
 
-static void make_header(const amcik_retargeting *rt, const amcik_retarget_options *o, char *buf,
-                        size_t cap)
+static void make_header(const amcik_retargeting *rt, const amcik_retarget_options *o, double rate,
+                        char *buf, size_t cap)
 {
     static const char *const label[] = {"\n# source motion: ", "\n# source skeleton: ",
                                         "\n# target skeleton: "};
@@ -362,7 +473,7 @@ static void make_header(const amcik_retargeting *rt, const amcik_retarget_option
     buf[0] = '\0';
     put_raw(buf, cap, &len, "# retargeted by ");
     put_clean(buf, cap, &len, o->producer ? o->producer : "amcik");
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < 3 && rt->provenance != AMCIK_PROVENANCE_NONE; i++) {
         put_raw(buf, cap, &len, label[i]);
         put_clean(buf, cap, &len, name[i][0] ? name[i] : "(unnamed)");
     }
@@ -373,10 +484,13 @@ static void make_header(const amcik_retargeting *rt, const amcik_retarget_option
     }
     put_raw(buf, cap, &len, rt->dst_sk->angle_rad ? "\n:FULLY-SPECIFIED\n:RADIANS\n"
                                                   : "\n:FULLY-SPECIFIED\n:DEGREES\n");
+    /* The source's own rate (a BVH clip's, an AMC's keyword), so the result plays as fast. */
+    if (rate > 0)
+        put_text(buf, cap, &len, ":SAMPLES-PER-SECOND %.17g\n", rate);
 }
 
 static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char *header,
-                      amcik_error *err)
+                      int rotations, amcik_error *err)
 {
     const amcik_skeleton *ss = rt->src_sk, *ds = rt->dst_sk;
     long n = src->n_frames;
@@ -392,39 +506,15 @@ static int naive_copy(amcik_retargeting *rt, const amcik_motion *src, const char
     rt->naive.dirty = calloc((size_t)(n > 0 ? n : 1) * (size_t)ds->n_bones, 1);
     if (!rt->naive.dirty)
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    int nc = ds->n_channels;
-    int *from = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *from);
-    double *mult = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mult);
-    if (!from || !mult) {
-        free(from);
-        free(mult);
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    }
-    double angle = src->angle_rad == ds->angle_rad ? 1.0
-                   : src->angle_rad                ? 180.0 / AMCIK_PI
-                                                   : AMCIK_PI / 180.0;
-    for (int c = 0; c < nc; c++)
-        from[c] = -1;
-    for (int b = 0; b < ss->n_bones; b++) {
-        const amcik_bone *sb = &ss->bones[b], *db = &ds->bones[rt->bone_map[b]];
-        for (int k = 0; k < db->n_dof; k++) {
-            int c = db->chan_offset + k, kind = db->dof[k];
-            for (int j = 0; j < sb->n_dof; j++)
-                if (sb->dof[j] == kind)
-                    from[c] = sb->chan_offset + j;
-            mult[c] = kind >= AMCIK_CH_RX && kind <= AMCIK_CH_RZ ? angle
-                      : b == 0 && kind <= AMCIK_CH_TZ        ? rt->root_scale
-                                                              : 1.0;
-        }
-    }
-    for (long f = 0; f < n; f++) {
-        const double *in = amcik_motion_frame(src, f);
-        double *out = amcik_motion_frame(&rt->naive, f);
-        for (int c = 0; c < nc; c++)
-            out[c] = from[c] >= 0 ? in[from[c]] * mult[c] : 0.0;
-    }
-    free(from);
-    free(mult);
+    amcik_transfer tr;
+    if ((rc = amcik_transfer_init(&tr, ss, src->angle_rad, ds, ds->angle_rad, rt->bone_map,
+                                  rt->root_scale, rotations, err)))
+        return rc;
+    for (long f = 0; f < n; f++)
+        amcik_transfer_frame(&tr, amcik_motion_frame(src, f),
+                             f > 0 ? amcik_motion_frame(&rt->naive, f - 1) : NULL,
+                             amcik_motion_frame(&rt->naive, f));
+    amcik_transfer_release(&tr);
     return AMCIK_OK;
 }
 
@@ -970,16 +1060,18 @@ static int follow_targets(amcik_retargeting *rt, const int *base_dst, double *re
     return AMCIK_OK;
 }
 
-static int pick_bones(const amcik_skeleton *sk, int present, const int *given, int n_given,
-                      const char *const *names, int n_names, int **out, int *n_out)
+/* The script's bones when it has a retarget: section, else the defaults
+ * (anatomy.h), each once. */
+static int pick_bones(int present, const int *given, int n_given, const int *dflt, int n_dflt,
+                      int **out, int *n_out)
 {
-    int n = present ? n_given : n_names;
+    int n = present ? n_given : n_dflt;
     *out = malloc((size_t)(n > 0 ? n : 1) * sizeof **out);
     if (!*out)
         return -1;
     *n_out = 0;
     for (int i = 0; i < n; i++) {
-        int b = present ? given[i] : amcik_skeleton_find_bone(sk, names[i]);
+        int b = present ? given[i] : dflt[i];
         int dup = 0;
         for (int k = 0; k < *n_out; k++)
             dup |= (*out)[k] == b;
@@ -989,9 +1081,124 @@ static int pick_bones(const amcik_skeleton *sk, int present, const int *given, i
     return 0;
 }
 
-static void copy_name(char *dst, size_t cap, const char *s)
+/* What a bone is, for messages: "lhand (left hand)". */
+static void describe_bone(const amcik_skeleton *sk, int b, char *buf, size_t cap)
 {
-    snprintf(dst, cap, "%s", s ? s : "");
+    amcik_bone_part bp = amcik_anatomy_classify(sk->bones[b].name);
+    if (bp.part == AMCIK_PART_NONE)
+        snprintf(buf, cap, "'%s'", sk->bones[b].name);
+    else
+        snprintf(buf, cap, "'%s' (%s%s)", sk->bones[b].name,
+                 bp.side == AMCIK_SIDE_LEFT ? "left " : bp.side == AMCIK_SIDE_RIGHT ? "right " : "",
+                 amcik_part_name(bp.part));
+}
+
+/* Every bone the retarget acts through must have a counterpart: the follow
+ * effectors, the feet, the script's constraints' effectors and chains. */
+static int check_counterparts(const amcik_retargeting *rt, const amcik_script *sc,
+                              const int *follow_src, const char *target_path, amcik_error *err)
+{
+    const amcik_retarget *r = &sc->retarget;
+    const char *path = target_path ? target_path : "";
+    char what[AMCIK_NAME_MAX + 32];
+    for (int i = 0; i < rt->n_follow; i++)
+        if (rt->bone_map[follow_src[i]] < 0) {
+            describe_bone(rt->src_sk, follow_src[i], what, sizeof what);
+            amcik_pos at = r->follow_at.line ? r->follow_at : r->at;
+            return amcik_fail(err, AMCIK_E_DATA, at.line ? r->path : path, at.line, at.column,
+                              "follow effector %s has no counterpart in the target skeleton '%s' "
+                              "(map it under retarget: map, or leave it out of follow)", what, path);
+        }
+    for (int j = 0; j < rt->n_feet; j++)
+        if (rt->bone_map[rt->feet_src[j]] < 0) {
+            describe_bone(rt->src_sk, rt->feet_src[j], what, sizeof what);
+            amcik_pos at = r->feet_at.line ? r->feet_at : r->at;
+            return amcik_fail(err, AMCIK_E_DATA, at.line ? r->path : path, at.line, at.column,
+                              "foot %s has no counterpart in the target skeleton '%s' (map it "
+                              "under retarget: map, or name others under contacts: feet)", what,
+                              path);
+        }
+    for (int i = 0; i < sc->n_constraints; i++) {
+        const amcik_constraint *c = &sc->constraints[i];
+        int bad = rt->bone_map[c->effector] < 0 ? c->effector : -1;
+        for (int k = 0; k < c->n_chain && bad < 0; k++)
+            if (rt->bone_map[c->chain[k]] < 0)
+                bad = c->chain[k];
+        if (bad >= 0) {
+            describe_bone(rt->src_sk, bad, what, sizeof what);
+            return amcik_fail(err, AMCIK_E_DATA, sc->path, c->line, c->column,
+                              "constraint '%s': bone %s has no counterpart in the target skeleton "
+                              "'%s' (map it under retarget: map)", c->name, what, path);
+        }
+    }
+    return AMCIK_OK;
+}
+
+/* Up to four names of the bones with channels that mark selects, end
+ * markers (HeadTop_End) left out, for a warning: "a, b, c, d and 4 more". */
+static int list_bones(const amcik_skeleton *sk, const unsigned char *mark, char *buf, size_t cap)
+{
+    int n = 0;
+    size_t len = 0;
+    buf[0] = '\0';
+    for (int b = 1; b < sk->n_bones; b++) {
+        if (!mark[b] || sk->bones[b].n_dof == 0 || amcik_anatomy_classify(sk->bones[b].name).end)
+            continue;
+        if (n < 4 && len + 1 < cap) {
+            int w = snprintf(buf + len, cap - len, "%s'%s'", n ? ", " : "", sk->bones[b].name);
+            len += w > 0 && (size_t)w < cap - len ? (size_t)w : 0;
+        }
+        n++;
+    }
+    if (n > 4 && len + 1 < cap)
+        snprintf(buf + len, cap - len, " and %d more", n - 4);
+    return n;
+}
+
+/* Says which bones with channels have no counterpart: the motion of a
+ * source bone reaches the target only through its descendants' world
+ * rotations, and a target bone keeps its rest pose under its parent. */
+static int warn_unmatched(const amcik_retargeting *rt, const amcik_retarget_options *o,
+                          amcik_error *err)
+{
+    const amcik_skeleton *ss = rt->src_sk, *ds = rt->dst_sk;
+    unsigned char *ms = calloc((size_t)ss->n_bones, 1), *md = malloc((size_t)ds->n_bones);
+    if (!ms || !md) {
+        free(ms), free(md);
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    memset(md, 1, (size_t)ds->n_bones);
+    for (int b = 0; b < ss->n_bones; b++) {
+        ms[b] = rt->bone_map[b] < 0;
+        if (rt->bone_map[b] >= 0)
+            md[rt->bone_map[b]] = 0;
+    }
+    char names[200];
+    amcik_error w;
+    amcik_error_clear(&w);
+    int n = list_bones(ss, ms, names, sizeof names);
+    if (n > 0) {
+        amcik_fail(&w, AMCIK_OK, o->target_skeleton, 0, 0,
+                   "%d source bone%s with channels match%s nothing in the target (%s motion "
+                   "reaches it through %s children's): %s", n, n == 1 ? "" : "s",
+                   n == 1 ? "es" : "", n == 1 ? "its" : "their", n == 1 ? "its" : "their", names);
+        o->warn(o->warn_ctx, &w);
+    }
+    n = list_bones(ds, md, names, sizeof names);
+    if (n > 0) {
+        amcik_fail(&w, AMCIK_OK, o->target_skeleton, 0, 0,
+                   "%d target bone%s with channels match%s nothing in the source and keep%s "
+                   "%s rest pose: %s", n, n == 1 ? "" : "s", n == 1 ? "es" : "",
+                   n == 1 ? "s" : "", n == 1 ? "its" : "their", names);
+        o->warn(o->warn_ctx, &w);
+    }
+    free(ms), free(md);
+    return AMCIK_OK;
+}
+
+static void copy_name(char *dst, size_t cap, const char *path, amcik_provenance mode)
+{
+    amcik_provenance_name(dst, cap, path, mode);
 }
 
 int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
@@ -999,8 +1206,6 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
                            const amcik_script *sc, const amcik_retarget_options *o,
                            amcik_error *err)
 {
-    static const char *const follow_names[] = {"lfoot", "rfoot", "lhand", "rhand"};
-    static const char *const feet_names[] = {"ltoes", "rtoes"};
     amcik_retarget_options dflt;
     if (!o) {
         amcik_retarget_options_default(&dflt);
@@ -1011,9 +1216,12 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
     rt->src_sk = src_sk;
     rt->dst_sk = dst_sk;
     rt->blend = o->blend >= 0 ? o->blend : AMCIK_RETARGET_BLEND;
-    copy_name(rt->source_motion, sizeof rt->source_motion, o->source_motion);
-    copy_name(rt->source_skeleton, sizeof rt->source_skeleton, o->source_skeleton);
-    copy_name(rt->target_skeleton, sizeof rt->target_skeleton, o->target_skeleton);
+    rt->provenance = o->provenance;
+    copy_name(rt->source_motion, sizeof rt->source_motion, o->source_motion, o->provenance);
+    copy_name(rt->source_skeleton, sizeof rt->source_skeleton, o->source_skeleton,
+              o->provenance);
+    copy_name(rt->target_skeleton, sizeof rt->target_skeleton, o->target_skeleton,
+              o->provenance);
     long n = src->n_frames;
     double *fol_pos = NULL, *feet_pos = NULL;
     char *header = NULL;
@@ -1024,16 +1232,22 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
-    if ((rc = amcik_retarget_match(src_sk, dst_sk, r->present ? r : NULL, o->target_skeleton,
-                                   rt->bone_map, err)))
+    if ((rc = amcik_retarget_match(src_sk, dst_sk, r->present || r->map_mode ? r : NULL,
+                                   o->target_skeleton, rt->bone_map, err)))
         goto done;
-    if (pick_bones(src_sk, r->present, r->follow, r->n_follow, follow_names, 4, &follow_src,
+    int dflt_follow[4], dflt_feet[2];
+    int n_dflt_follow = amcik_anatomy_follow(src_sk, dflt_follow, 4);
+    int n_dflt_feet = amcik_anatomy_feet(src_sk, dflt_feet, 2);
+    if (pick_bones(r->present, r->follow, r->n_follow, dflt_follow, n_dflt_follow, &follow_src,
                    &rt->n_follow) ||
-        pick_bones(src_sk, r->present, r->feet, r->n_feet, feet_names, 2, &rt->feet_src,
+        pick_bones(r->present, r->feet, r->n_feet, dflt_feet, n_dflt_feet, &rt->feet_src,
                    &rt->n_feet)) {
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
+    if ((rc = check_counterparts(rt, sc, follow_src, o->target_skeleton, err)) ||
+        (o->warn && (rc = warn_unmatched(rt, o, err))))
+        goto done;
     int nf = rt->n_follow, nt = rt->n_feet;
     rt->follow = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *rt->follow);
     rt->follow_scale = malloc((size_t)(nf > 0 ? nf : 1) * sizeof *rt->follow_scale);
@@ -1137,8 +1351,8 @@ int amcik_retarget_prepare(amcik_retargeting *rt, const amcik_skeleton *src_sk,
         memcpy(feet_pos + 3 * i, q, sizeof q);
     }
     pin_weights(rt);
-    make_header(rt, o, header, 4096);
-    if ((rc = naive_copy(rt, src, header, err)))
+    make_header(rt, o, src->frame_rate, header, 4096);
+    if ((rc = naive_copy(rt, src, header, o->rotations || r->map_mode == AMCIK_MAP_AUTO, err)))
         goto done;
     if ((rc = follow_targets(rt, base_dst, fol_pos, err)))
         goto done;
@@ -1465,30 +1679,44 @@ static void json_put(FILE *fp, const char *text, double x, int digits)
     amcik_json_number(fp, x, digits);
 }
 
+/* A provenance name, or null when the files are not named. */
+static void json_name(FILE *fp, const amcik_retargeting *rt, const char *name)
+{
+    if (rt->provenance == AMCIK_PROVENANCE_NONE)
+        fputs("null", fp);
+    else
+        amcik_json_string(fp, name);
+}
+
+/* A length of the target (T) or the source (S) skeleton in the reported unit. */
+#define T(x) amcik_unit_from_file((x), rt->units, rt->dst_sk->length_unit)
+#define S(x) amcik_unit_from_file((x), rt->units, rt->src_sk->length_unit)
+
 static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_metrics *m)
 {
     const amcik_skeleton *ds = rt->dst_sk;
     const long *num = rt->naive.frame_number;
     fputs("\"retarget\": {\n    \"source_motion\": ", fp);
-    amcik_json_string(fp, rt->source_motion);
+    json_name(fp, rt, rt->source_motion);
     fputs(",\n    \"source_skeleton\": ", fp);
-    amcik_json_string(fp, rt->source_skeleton);
+    json_name(fp, rt, rt->source_skeleton);
     fputs(",\n    \"target_skeleton\": ", fp);
-    amcik_json_string(fp, rt->target_skeleton);
+    json_name(fp, rt, rt->target_skeleton);
+    fprintf(fp, ",\n    \"units\": \"%s\"", amcik_unit_name(rt->units));
     json_put(fp, ",\n    \"root_scale\": ", rt->root_scale, 10);
     fprintf(fp, ", \"root_scale_auto\": %s", rt->root_scale_auto ? "true" : "false");
-    json_put(fp, ", \"hip_height\": {\"source\": ", rt->hip_src, 10);
-    json_put(fp, ", \"target\": ", rt->hip_dst, 10);
+    json_put(fp, ", \"hip_height\": {\"source\": ", S(rt->hip_src), 10);
+    json_put(fp, ", \"target\": ", T(rt->hip_dst), 10);
     fprintf(fp, "},\n    \"blend_frames\": %d, \"min_frames\": %d, \"reach_tolerance\": %g,\n",
-            rt->blend, rt->contact_params.min_frames, AMCIK_RETARGET_REACH_TOL);
+            rt->blend, rt->contact_params.min_frames, T(AMCIK_RETARGET_REACH_TOL));
     fprintf(fp, "    \"frames_pass2\": %ld", rt->frames_pass2);
-    json_put(fp, ", \"lift_max\": ", rt->lift_max, 6);
-    json_put(fp, ", \"root_shift_max\": ", rt->root_shift_max, 6);
-    json_put(fp, ",\n    \"skate\": {\"naive\": ", m->skate_total_naive, 6);
-    json_put(fp, ", \"result\": ", m->skate_total_result, 6);
+    json_put(fp, ", \"lift_max\": ", T(rt->lift_max), 6);
+    json_put(fp, ", \"root_shift_max\": ", T(rt->root_shift_max), 6);
+    json_put(fp, ",\n    \"skate\": {\"naive\": ", T(m->skate_total_naive), 6);
+    json_put(fp, ", \"result\": ", T(m->skate_total_result), 6);
     json_put(fp, ", \"cut\": ", m->skate_cut, 6);
-    json_put(fp, "},\n    \"penetration\": {\"naive\": ", m->penetration_max_naive, 6);
-    json_put(fp, ", \"result\": ", m->penetration_max_result, 6);
+    json_put(fp, "},\n    \"penetration\": {\"naive\": ", T(m->penetration_max_naive), 6);
+    json_put(fp, ", \"result\": ", T(m->penetration_max_result), 6);
     json_put(fp, "},\n    \"within_tolerance_min\": ", m->within_min, 6);
     json_put(fp, ",\n    \"max_extra_jump_deg\": ", m->max_extra_jump_deg, 6);
     fputs(",\n    \"feet\": [", fp);
@@ -1500,15 +1728,15 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         fputs(j ? ",\n      {\"foot\": " : "\n      {\"foot\": ", fp);
         amcik_json_string(fp, ds->bones[rt->feet_dst[j]].name);
         fprintf(fp, ", \"contacts\": %ld, \"contact_frames\": %ld", count, ft->frames);
-        json_put(fp, ", \"source_floor\": ", ft->floor, 10);
-        json_put(fp, ", \"height\": ", ft->height, 10);
-        json_put(fp, ", \"speed\": ", ft->speed, 10);
-        json_put(fp, ", \"floor\": ", rt->floor[j], 10);
-        json_put(fp, ",\n       \"skate_naive\": ", m->skate_naive[j], 6);
-        json_put(fp, ", \"skate_result\": ", m->skate_result[j], 6);
+        json_put(fp, ", \"source_floor\": ", S(ft->floor), 10);
+        json_put(fp, ", \"height\": ", S(ft->height), 10);
+        json_put(fp, ", \"speed\": ", S(ft->speed), 10);
+        json_put(fp, ", \"floor\": ", T(rt->floor[j]), 10);
+        json_put(fp, ",\n       \"skate_naive\": ", T(m->skate_naive[j]), 6);
+        json_put(fp, ", \"skate_result\": ", T(m->skate_result[j]), 6);
         json_put(fp, ", \"skate_cut\": ", cut(m->skate_naive[j], m->skate_result[j]), 6);
-        json_put(fp, ", \"penetration_naive\": ", m->penetration_naive[j], 6);
-        json_put(fp, ", \"penetration_result\": ", m->penetration_result[j], 6);
+        json_put(fp, ", \"penetration_naive\": ", T(m->penetration_naive[j]), 6);
+        json_put(fp, ", \"penetration_result\": ", T(m->penetration_result[j]), 6);
         fputc('}', fp);
     }
     fputs(rt->n_feet ? "\n    ],\n" : "],\n", fp);
@@ -1521,20 +1749,22 @@ static void summary(FILE *fp, const amcik_retargeting *rt, const amcik_retarget_
         if (e < rt->n_follow)
             json_put(fp, ", \"limb_scale\": ", rt->follow_scale[e], 10);
         json_put(fp, ", \"fraction\": ", a->frames ? (double)a->within / (double)a->frames : 1.0, 6);
-        json_put(fp, ", \"error_max\": ", a->error_max, 6);
+        json_put(fp, ", \"error_max\": ", T(a->error_max), 6);
         fputc('}', fp);
     }
     fputs(m->n_reach ? "\n    ],\n" : "],\n", fp);
     fputs("    \"contacts\": [", fp);
     for (int k = 0; k < rt->contacts.n; k++) {
         const amcik_contact *c = &rt->contacts.c[k];
+        const double *pin = rt->pins + 3 * k;
+        const double p[3] = {T(pin[0]), T(pin[1]), T(pin[2])};
         fputs(k ? ",\n      {\"foot\": " : "\n      {\"foot\": ", fp);
         amcik_json_string(fp, ds->bones[rt->feet_dst[c->foot]].name);
         fprintf(fp, ", \"first\": %ld, \"last\": %ld, \"frames\": %ld, \"pin\": ",
                 num[c->first], num[c->last], c->last - c->first + 1);
-        json_vec(fp, rt->pins + 3 * k);
-        json_put(fp, ", \"skate_naive\": ", m->contact_skate_naive[k], 6);
-        json_put(fp, ", \"skate_result\": ", m->contact_skate_result[k], 6);
+        json_vec(fp, p);
+        json_put(fp, ", \"skate_naive\": ", T(m->contact_skate_naive[k]), 6);
+        json_put(fp, ", \"skate_result\": ", T(m->contact_skate_result[k]), 6);
         fputc('}', fp);
     }
     fputs(rt->contacts.n ? "\n    ]\n  }" : "]\n  }", fp);
@@ -1566,8 +1796,8 @@ int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
     for (int k = 0; k < rt->contacts.n; k++) {
         const amcik_contact *c = &rt->contacts.c[k];
         const double *pin = rt->pins + 3 * k;
-        const double v[5] = {pin[0], pin[1], pin[2], m->contact_skate_naive[k],
-                             m->contact_skate_result[k]};
+        const double v[5] = {T(pin[0]), T(pin[1]), T(pin[2]), T(m->contact_skate_naive[k]),
+                             T(m->contact_skate_result[k])};
         amcik_csv_field(fp, rt->dst_sk->bones[rt->feet_dst[c->foot]].name);
         fprintf(fp, ",%ld,%ld,%ld", num[c->first], num[c->last], c->last - c->first + 1);
         for (int i = 0; i < 5; i++) {
@@ -1580,3 +1810,6 @@ int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
         return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "error writing the contacts");
     return AMCIK_OK;
 }
+
+#undef T
+#undef S

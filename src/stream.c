@@ -115,7 +115,12 @@ static double now_seconds(void)
 
 int amcik_stream_supports(const amcik_script *sc)
 {
-    return sc->solver.coherence == 0;
+    if (sc->solver.coherence)
+        return 0;
+    for (int i = 0; i < sc->n_constraints; i++)
+        if (sc->constraints[i].frames_contacts)
+            return 0;
+    return 1;
 }
 
 /* ---- Buffers ----------------------------------------------------------------- */

@@ -82,6 +82,9 @@ typedef struct amcik_motion {
     /* How text is owned: 0 for malloc() memory, else the size of the
      * buffer amcik_read_file_big() gave (io.h: amcik_read_free). */
     size_t text_map;
+    /* 1 for an index (amcik_amc_index_with below): the text, the frame
+     * numbers and offsets only. */
+    int index;
 } amcik_motion;
 
 enum { AMCIK_MOTION_AMC = 0, AMCIK_MOTION_BVH = 1 };
@@ -143,6 +146,8 @@ int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
 /* Reads path (amcik_read_file_big) and indexes it. */
 int amcik_amc_load_index(amcik_motion *m, const amcik_skeleton *sk, const char *path,
                          const amcik_amc_read_options *opt, amcik_error *err);
+/* Whether m is an index (m->index), not a complete motion. */
+int amcik_motion_is_index(const amcik_motion *m);
 /* Turns an index into the complete motion amcik_amc_load_with() gives
  * (opt: the same allow_truncated; no warning is sent again).  On failure m
  * is released. */

@@ -1,8 +1,9 @@
 /*
- * retarget.h - a clip recorded on one skeleton made to play on another of
- * the same topology (bone names through an optional map, different lengths
- * and directions), feet planted where the source planted them and hands
- * reaching where the source reached, scaled.  The classic recipe: copy the
+ * retarget.h - a clip recorded on one skeleton made to play on another (of
+ * the same topology with bone names through an optional map, or of another
+ * naming convention and topology matched by body part), feet planted where
+ * the source planted them and hands reaching where the source reached,
+ * scaled.  The classic recipe: copy the
  * joint angles, scale the root's path, then enforce end-effector
  * constraints frame by frame with IK (Choi & Ko, "Online motion
  * retargetting", J. Visualization and Computer Animation 11(5), 2000;
@@ -26,6 +27,7 @@
 #include <stdio.h>
 #include "amcik/amc.h"
 #include "amcik/contacts.h"
+#include "amcik/provenance.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
 
@@ -37,11 +39,20 @@
                                              foot tilts as its leg lifts it, 10% covers that */
 
 typedef struct amcik_retarget_options {
-    const char *source_motion;     /* names for the AMC header and the summary; may be NULL */
+    const char *source_motion;     /* paths of the inputs, named in the AMC header and the
+                                      summary as provenance says; may be NULL */
     const char *source_skeleton;
-    const char *target_skeleton;   /* also the path in skeleton-matching errors */
+    const char *target_skeleton;   /* also the path, as given, in skeleton-matching errors */
     const char *producer;          /* e.g. "amcik 0.1.0"; NULL for "amcik" */
     int blend;                     /* frames of easing; < 0 for AMCIK_RETARGET_BLEND */
+    int rotations;                 /* the naive copy transfers world rotations on every bone
+                                      (transfer.h), not channels by kind where the axis frames
+                                      agree: for skeletons of other conventions (a BVH rig);
+                                      map: auto implies it */
+    amcik_warn_fn warn;            /* warnings (bones without counterparts); may be NULL */
+    void *warn_ctx;
+    amcik_provenance provenance;   /* how the header and the summary name the three files:
+                                      file names (default), full paths, or not at all */
 } amcik_retarget_options;
 
 void amcik_retarget_options_default(amcik_retarget_options *o);
@@ -82,7 +93,12 @@ typedef struct amcik_retargeting {
     long frames_pass2;
     int solved;                /* amcik_retarget_solve() was called */
     int eff_follow, eff_pin, eff_floor, eff_script;   /* first effector of each group, both plans */
-    char source_motion[256], source_skeleton[256], target_skeleton[256];
+    char source_motion[256], source_skeleton[256], target_skeleton[256];   /* as provenance
+                                                                              names them */
+    amcik_provenance provenance;
+    amcik_unit units;          /* the unit of the lengths the summary and the contacts CSV
+                                  report: file (each skeleton's own) after prepare; a caller
+                                  may set it before those calls */
 } amcik_retargeting;
 
 void amcik_retarget_init(amcik_retargeting *rt);
@@ -108,10 +124,16 @@ void amcik_skeleton_legs(const amcik_skeleton *sk, unsigned char *mark);
 int amcik_skeleton_scale(amcik_skeleton *sk, const double *factor, amcik_error *err);
 
 /* Fills map[b] (src->n_bones entries) with the target bone of every source
- * bone: its name through r's map (r may be NULL), the root to the root.
- * Fails with AMCIK_E_DATA, naming the bones and dst_path, when a name is
- * missing from the target, two bones land on one, a bone hangs from a
- * different parent, or the target has bones the source lacks. */
+ * bone: its name through r's map entries (r may be NULL), the root to the
+ * root, the others by r->map_mode.  By names (the default): the bone's own
+ * name; fails with AMCIK_E_DATA, naming the bones and dst_path, when a
+ * name is missing from the target, two bones land on one, a bone hangs
+ * from a different parent, or the target has bones the source lacks.  By
+ * body part (AMCIK_MAP_AUTO): amcik_anatomy_match() after the entries, so
+ * the trees may differ and map[b] is -1 for a bone with no counterpart;
+ * fails when nothing but the root matches, or when a bone's counterpart
+ * does not hang below the counterpart of its nearest matched ancestor (the
+ * order along the body must hold). */
 int amcik_retarget_match(const amcik_skeleton *src, const amcik_skeleton *dst,
                          const amcik_retarget *r, const char *dst_path, int *map,
                          amcik_error *err);
@@ -178,12 +200,16 @@ int amcik_retarget_evaluate(const amcik_retargeting *rt, const amcik_motion *out
                             amcik_error *err);
 
 /* The summary's "retarget" member, "\"retarget\": {...}", as a new string
- * (the caller frees it), for amcik_stats_write_json()'s extra. */
+ * (the caller frees it), for amcik_stats_write_json()'s extra.  Lengths
+ * are in rt->units: the source's (its floor, thresholds and hip height)
+ * through the source skeleton's length unit, the others through the
+ * target's; the member "units" names the unit. */
 int amcik_retarget_summary_json(const amcik_retargeting *rt, const amcik_retarget_metrics *m,
                                 char **json, amcik_error *err);
 
 /* CSV: foot,first,last,frames,pin_x,pin_y,pin_z,skate_naive,skate_result,
- * one row per contact, AMC frame numbers, 10 significant digits. */
+ * one row per contact, AMC frame numbers, 10 significant digits, lengths
+ * in rt->units. */
 int amcik_retarget_write_contacts_csv(FILE *fp, const amcik_retargeting *rt,
                                       const amcik_retarget_metrics *m, amcik_error *err);
 

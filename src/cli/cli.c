@@ -5,6 +5,9 @@
  */
 #include "cli.h"
 #include "amcik/asf.h"
+#include "amcik/bvh.h"
+#include "amcik/clip.h"
+#include "amcik/io.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -198,6 +201,40 @@ int cli_double(const cli_cmd *cmd, const char *opt, const char *text, double *ou
     return 0;
 }
 
+int cli_units(const cli_cmd *cmd, const char *opt, const char *text, amcik_unit *u)
+{
+    if (amcik_unit_find(text, strlen(text), u))
+        return 0;
+    const char *near = amcik_nearest_of(text, amcik_unit_names, AMCIK_UNIT_COUNT);
+    if (near)
+        return cli_usage_error(cmd, "%s must be file, m, cm, mm or in, not '%s' (did you mean "
+                                    "'%s'?)", opt, text, near);
+    return cli_usage_error(cmd, "%s must be file, m, cm, mm or in, not '%s'", opt, text);
+}
+
+int cli_units_known(const cli_cmd *cmd, const char *opt, amcik_unit u, const amcik_skeleton *sk,
+                    const char *path)
+{
+    if (u == AMCIK_UNIT_FILE || !sk->length_unit_unknown)
+        return 0;
+    return cli_usage_error(cmd, "%s %s needs the skeleton's length unit, and '%s' (BVH) does not "
+                                "give it", opt, amcik_unit_name(u), path);
+}
+
+int cli_provenance(const cli_cmd *cmd, const char *text, amcik_provenance *p)
+{
+    for (int i = 0; i < 3; i++)
+        if (strcmp(text, amcik_provenance_names[i]) == 0) {
+            *p = (amcik_provenance)i;
+            return 0;
+        }
+    const char *near = amcik_nearest_of(text, amcik_provenance_names, 3);
+    if (near)
+        return cli_usage_error(cmd, "--provenance must be name, full or none, not '%s' (did you "
+                                    "mean '%s'?)", text, near);
+    return cli_usage_error(cmd, "--provenance must be name, full or none, not '%s'", text);
+}
+
 int cli_load_skeleton(amcik_skeleton *sk, const char *path)
 {
     amcik_error err;
@@ -215,28 +252,6 @@ static int motion_failed(const amcik_error *err)
     return rc;
 }
 
-int cli_load_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
-                    int allow_truncated)
-{
-    amcik_error err;
-    amcik_error_clear(&err);
-    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
-    if (amcik_amc_load_with(m, sk, path, &o, &err) != AMCIK_OK)
-        return motion_failed(&err);
-    return 0;
-}
-
-int cli_index_motion(amcik_motion *m, const amcik_skeleton *sk, const char *path,
-                     int allow_truncated)
-{
-    amcik_error err;
-    amcik_error_clear(&err);
-    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
-    if (amcik_amc_load_index(m, sk, path, &o, &err) != AMCIK_OK)
-        return motion_failed(&err);
-    return 0;
-}
-
 int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                      const char *path, int allow_truncated)
 {
@@ -246,6 +261,90 @@ int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size
     if (amcik_amc_parse_with(m, sk, text, len, path, &o, &err) != AMCIK_OK)
         return motion_failed(&err);
     return 0;
+}
+
+int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *text, size_t len,
+                   const char *motion, int allow_truncated, int *format)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_clip_parse_with(sk, m, skel, text, len, motion, format, &o, &err) != AMCIK_OK)
+        return motion_failed(&err);
+    return 0;
+}
+
+int cli_load_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
+                  int allow_truncated, int *format)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_clip_load_with(sk, m, skel, motion, format, &o, &err) != AMCIK_OK)
+        return motion_failed(&err);
+    return 0;
+}
+
+int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
+                   int allow_truncated, int *format)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_skeleton_init(sk);
+    amcik_motion_init(m);
+    char *text;
+    size_t len, map;
+    if (amcik_read_file_big(motion, &text, &len, &map, &err) != AMCIK_OK)
+        return motion_failed(&err);
+    if (!skel || amcik_text_is_bvh(text, len) || amcik_format_of_path(motion) == AMCIK_FORMAT_BVH) {
+        /* Not an AMC to index: read whole, as cli_load_clip() does. */
+        char *own = map ? malloc(len + 1) : text;
+        if (!own) {
+            amcik_read_free(text, map);
+            return cli_report(&(amcik_error){.code = AMCIK_E_NOMEM, .msg = "out of memory"});
+        }
+        if (map) {
+            memcpy(own, text, len + 1);
+            amcik_read_free(text, map);
+        }
+        return cli_parse_clip(sk, m, skel, own, len, motion, allow_truncated, format);
+    }
+    if (format)
+        *format = AMCIK_FORMAT_AMC;
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_asf_load(sk, skel, cli_warn, NULL, &err) != AMCIK_OK) {
+        amcik_read_free(text, map);
+        return motion_failed(&err);
+    }
+    if (amcik_amc_index_with(m, sk, text, len, map, motion, &o, &err) != AMCIK_OK) {
+        amcik_skeleton_release(sk);
+        return motion_failed(&err);
+    }
+    return 0;
+}
+
+int cli_load_rig(amcik_skeleton *sk, amcik_motion *layout, const char *path, int *format)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_skeleton_init(sk);
+    amcik_motion_init(layout);
+    char *text;
+    size_t len;
+    if (amcik_read_file(path, &text, &len, &err) != AMCIK_OK)
+        return cli_report(&err);
+    int bvh = amcik_text_is_bvh(text, len) || amcik_format_of_path(path) == AMCIK_FORMAT_BVH;
+    if (format)
+        *format = bvh ? AMCIK_FORMAT_BVH : AMCIK_FORMAT_ASF;
+    int rc;
+    if (bvh) {
+        amcik_amc_read_options o = {cli_warn, NULL, 0};
+        rc = amcik_bvh_parse_with(sk, layout, text, len, path, &o, &err);
+    } else {
+        rc = amcik_asf_parse(sk, text, len, path, cli_warn, NULL, &err);
+        free(text);
+    }
+    return rc != AMCIK_OK ? cli_report(&err) : 0;
 }
 
 int cli_frames(const cli_cmd *cmd, amcik_frameset *fs, const char *text)
