@@ -67,7 +67,7 @@ void amcik_motion_release(amcik_motion *m)
         return;
     free(m->header);
     free(m->frame_number);
-    free(m->values);
+    amcik_big_free(m->values, m->values_map);
     amcik_read_free(m->text, m->text_map);
     free(m->frame_off);
     free(m->line_off);
@@ -128,11 +128,12 @@ typedef struct amc_parser {
     int unterminated;         /* ... of a last line without its newline */
     size_t data_end;          /* end of the frames kept: the file, or where a cut frame starts */
     long rate_line;           /* line of :SAMPLES-PER-SECOND, 0 when none */
-    int index;                /* values and line tables of two frames only (an index) */
+    int index;                /* line tables of two frames only (an index) */
+    int values_known;         /* lines checked and values kept already (a window of an index) */
 } amc_parser;
 
-/* The row of frame f in the values and line tables: f, or in an index
- * one of two rows (the previous frame's line order is the next one's guess). */
+/* The row of frame f in the line tables: f, or in an index one of two
+ * rows (the previous frame's line order is the next one's guess). */
 static size_t row_of(const amc_parser *P, long f)
 {
     return P->index ? (size_t)(f & 1) : (size_t)f;
@@ -270,6 +271,27 @@ static int setup(amc_parser *P)
     return AMCIK_OK;
 }
 
+/* An index's values, which live as long as the run: in huge pages
+ * (bigmem.h), since touching a clip's worth of fresh 4 KiB pages costs more
+ * than parsing them on a virtual machine.  Replaces (and copies) any
+ * values m has. */
+static int alloc_big_values(amcik_motion *m, size_t frames)
+{
+    size_t nc = (size_t)m->n_channels;
+    if (nc && frames > SIZE_MAX / nc / sizeof(double))
+        return -1;
+    size_t size = frames * nc * sizeof(double);
+    double *v = amcik_big_alloc(size);
+    if (!v)
+        return -1;
+    if (m->values)
+        memcpy(v, m->values, m->values_map < size ? m->values_map : size);
+    amcik_big_free(m->values, m->values_map);
+    m->values = v;
+    m->values_map = size;
+    return 0;
+}
+
 static int alloc_frames(amc_parser *P, long cap)
 {
     amcik_motion *m = P->m;
@@ -279,7 +301,7 @@ static int alloc_frames(amc_parser *P, long cap)
         alloc_array((void **)&m->frame_off, c + 1, 1, sizeof *m->frame_off, 0) ||
         alloc_array((void **)&m->line_off, rows, nl, sizeof *m->line_off, 0) ||
         alloc_array((void **)&m->line_bone, rows, nl, sizeof *m->line_bone, 0) ||
-        alloc_array((void **)&m->values, rows, nc, sizeof *m->values, 0))
+        (P->index ? alloc_big_values(m, c) : alloc_array((void **)&m->values, c, nc, sizeof *m->values, 0)))
         return nomem(P);
     P->cap = cap;
     return AMCIK_OK;
@@ -308,7 +330,7 @@ static int grow_frames(amc_parser *P)
         grow((void **)&m->frame_off, c + 1, sizeof *m->frame_off) ||
         grow((void **)&m->line_off, rows * nl, sizeof *m->line_off) ||
         grow((void **)&m->line_bone, rows * nl, sizeof *m->line_bone) ||
-        grow((void **)&m->values, rows * nc, sizeof *m->values))
+        (P->index ? alloc_big_values(m, c) : grow((void **)&m->values, c * nc, sizeof *m->values)))
         return nomem(P);
     P->cap = (long)c;
     return AMCIK_OK;
@@ -546,7 +568,12 @@ static int parse_lines(amc_parser *P)
         size_t idx = row_of(P, f) * (size_t)nl + (size_t)k++;
         m->line_off[idx] = (uint32_t)(p - frame_start);
         m->line_bone[idx] = (uint16_t)b;
-        double *v = m->values + row_of(P, f) * (size_t)nc + (size_t)bone->chan_offset;
+        if (P->values_known) {
+            P->in_bone_line = 0;
+            p = next;
+            continue;
+        }
+        double *v = m->values + (size_t)f * (size_t)nc + (size_t)bone->chan_offset;
         const char *s = t;
         for (int i = 0; i < bone->n_dof; i++) {
             while (s < ce && is_ws(*s))
@@ -697,15 +724,14 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
                 m->index = 1;
                 free(m->line_off);
                 free(m->line_bone);
-                free(m->values);
                 m->line_off = NULL;
                 m->line_bone = NULL;
-                m->values = NULL;
             } else {
                 m->line_off = shrink(m->line_off, nf * nl * sizeof *m->line_off);
                 m->line_bone = shrink(m->line_bone, nf * nl * sizeof *m->line_bone);
-                m->values = shrink(m->values, nf * (size_t)m->n_channels * sizeof *m->values);
             }
+            if (!index)
+                m->values = shrink(m->values, nf * (size_t)m->n_channels * sizeof *m->values);
         }
     }
     free(P.name_len);
@@ -827,6 +853,7 @@ int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, am
     P.dof_bones = r->dof_bones;
     P.seen_frame = r->seen_frame;
     P.seen_line = r->seen_line;
+    P.values_known = 1;
     for (int b = 0; b < sk->n_bones; b++)
         r->seen_frame[b] = -1;
     w->header = NULL;
@@ -845,6 +872,8 @@ int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, am
         rc = AMCIK_E_DATA;
     if (rc == AMCIK_OK)
         w->frame_off[count] = w->text_len;
+    w->values = ix->values + (size_t)first * (size_t)ix->n_channels;
+    w->values_map = 0;
     w->angle_rad = ix->angle_rad;
     return rc;
 }
@@ -943,6 +972,7 @@ int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *e
     dst->file_chan = NULL;
     dst->digits = NULL;
     dst->text_map = 0;
+    dst->values_map = 0;
     size_t nf = (size_t)src->n_frames, nl = (size_t)src->n_lines;
     int bad = dup_array((void **)&dst->header, src->header, src->header_len + 1, 1, 1) ||
               dup_array((void **)&dst->frame_number, src->frame_number, nf, 1, sizeof(long)) ||

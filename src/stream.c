@@ -171,7 +171,6 @@ static size_t layout(stream *st, char *arena, size_t amc_bytes, size_t csv_bytes
     size_t nv = (size_t)(st->g.n_var > 0 ? st->g.n_var : 1);
     for (int k = 0; k < st->n_slots; k++) {
         slot *s = &st->slots[k];
-        s->src.values = carve(arena, &at, cap * nc * sizeof(double));
         s->src.frame_number = carve(arena, &at, cap * sizeof(long));
         s->src.frame_off = carve(arena, &at, (cap + 1) * sizeof(size_t));
         s->src.line_off = carve(arena, &at, cap * nl * sizeof(uint32_t));

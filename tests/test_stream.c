@@ -235,7 +235,7 @@ static void test_index_windows(void **state)
     snprintf(amc, sizeof amc, "%s", top_path("motions/walk.amc"));
     assert_int_equal(amcik_amc_load(&m, &sk, amc, &err), AMCIK_OK);
     assert_int_equal(amcik_amc_load_index(&ix, &sk, amc, NULL, &err), AMCIK_OK);
-    assert_null(ix.values);
+    assert_memory_equal(ix.values, m.values, (size_t)m.n_frames * (size_t)sk.n_channels * sizeof(double));
     assert_int_equal(ix.header_len, m.header_len);
     assert_memory_equal(ix.frame_number, m.frame_number, (size_t)m.n_frames * sizeof(long));
     assert_memory_equal(ix.frame_off, m.frame_off, (size_t)(m.n_frames + 1) * sizeof(size_t));
@@ -245,7 +245,6 @@ static void test_index_windows(void **state)
     size_t nc = (size_t)sk.n_channels, nl = (size_t)m.n_lines;
     amcik_motion w;
     amcik_motion_init(&w);
-    w.values = malloc((size_t)cap * nc * sizeof *w.values);
     w.frame_number = malloc((size_t)cap * sizeof *w.frame_number);
     w.frame_off = malloc((size_t)(cap + 1) * sizeof *w.frame_off);
     w.line_off = malloc((size_t)cap * nl * sizeof *w.line_off);
@@ -259,7 +258,6 @@ static void test_index_windows(void **state)
         assert_memory_equal(w.line_bone, m.line_bone + (size_t)first * nl, (size_t)n * nl * sizeof(uint16_t));
         assert_int_equal(w.frame_off[n], m.frame_off[first + n] - m.frame_off[first]);
     }
-    free(w.values);
     free(w.frame_number);
     free(w.frame_off);
     free(w.line_off);

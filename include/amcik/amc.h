@@ -85,6 +85,9 @@ typedef struct amcik_motion {
     /* 1 for an index (amcik_amc_index_with below): the text, the frame
      * numbers and offsets only. */
     int index;
+    /* How values is owned: 0 for malloc() memory, else the size given to
+     * amcik_big_alloc() (an index's). */
+    size_t values_map;
 } amcik_motion;
 
 enum { AMCIK_MOTION_AMC = 0, AMCIK_MOTION_BVH = 1 };
@@ -133,13 +136,15 @@ int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path,
 /* ---- Reading a clip a window at a time -------------------------------------
  * A clip held whole costs its text plus 1 to 1.2 times more for the values
  * and the line tables (above: Memory).  A pipeline that solves and writes
- * a few blocks at a time (stream.h) keeps the text and an index instead:
- * amcik_amc_index_with() reads and checks the whole file exactly as
- * amcik_amc_parse_with() does (the same errors, warnings and truncation
- * rule) but keeps only the header, the frame numbers and the frame offsets
- * (values, line_off, line_bone and dirty stay NULL: 16 bytes a frame), and
- * amcik_amc_read_window() parses any run of its frames again into a motion
- * of those frames, whose text is the index's (not owned). */
+ * a few blocks at a time (stream.h) keeps the text, the values and an
+ * index instead: amcik_amc_index_with() reads and checks the whole file
+ * exactly as amcik_amc_parse_with() does (the same errors, warnings and
+ * truncation rule) but keeps only the header, the values, the frame
+ * numbers and the frame offsets (line_off, line_bone and dirty stay NULL:
+ * 16 bytes a frame besides the values), and amcik_amc_read_window() finds
+ * the lines of any run of its frames again, without reading their numbers
+ * twice, into a motion of those frames whose text and values are the
+ * index's (not owned). */
 int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                          size_t text_map, const char *path, const amcik_amc_read_options *opt,
                          amcik_error *err);
@@ -169,11 +174,11 @@ int amcik_amc_window_reader_init(amcik_amc_window_reader *r, const amcik_motion 
                                  const amcik_skeleton *sk, amcik_error *err);
 void amcik_amc_window_reader_release(amcik_amc_window_reader *r);
 
-/* Frames first .. first + count - 1 of the index into w, whose values,
+/* Frames first .. first + count - 1 of the index into w, whose
  * frame_number, frame_off (count + 1), line_off and line_bone the caller
  * has sized for count frames (they are filled; the other members are set:
- * w->text points into the index's text at frame first, header empty, dirty
- * and digits left as they are).  amcik_amc_write() of w writes those
+ * w->text points into the index's text at frame first, w->values into its
+ * values, header empty, dirty and digits left as they are).  amcik_amc_write() of w writes those
  * frames' bytes.  Returns AMCIK_E_DATA only if the text changed since it
  * was indexed. */
 int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, amcik_motion *w);
