@@ -11,15 +11,44 @@
  * quoted with its quotes doubled (RFC 4180).
  */
 #include "amcik/stats.h"
+#include "amcik/num.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-static int cmp_double(const void *a, const void *b)
+/* The k-th smallest of v[0 .. n) (k from 0), v reordered: Hoare's
+ * selection with the median of three as pivot, linear on average where a
+ * sort for one rank costs n log n (2% of a whole solve, with callgrind).
+ * The errors are finite, so the order is total. */
+static double select_kth(double *v, long n, long k)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    long lo = 0, hi = n - 1;
+    while (lo < hi) {
+        long mid = lo + (hi - lo) / 2;
+        double a = v[lo], b = v[mid], c = v[hi];
+        double pivot = a < b ? (b < c ? b : (a < c ? c : a)) : (a < c ? a : (b < c ? c : b));
+        long i = lo, j = hi;
+        while (i <= j) {
+            while (v[i] < pivot)
+                i++;
+            while (v[j] > pivot)
+                j--;
+            if (i <= j) {
+                double t = v[i];
+                v[i++] = v[j];
+                v[j--] = t;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            break;
+    }
+    return v[k];
 }
 
 void amcik_stats_acc_release(amcik_stats_acc *a)
@@ -121,9 +150,8 @@ void amcik_stats_acc_finish(amcik_stats_acc *a)
             s->error_rms = s->error_max * sqrt(ms / (double)n);
         }
         s->iterations_mean = a->iters[i] / (double)n;
-        qsort(errs, (size_t)n, sizeof *errs, cmp_double);
         long rank = (long)ceil(0.95 * (double)n);
-        s->error_p95 = errs[rank > 0 ? rank - 1 : 0];
+        s->error_p95 = select_kth(errs, n, rank > 0 ? rank - 1 : 0);
     }
     amcik_stats_acc_release(a);
 }
@@ -175,30 +203,73 @@ void amcik_stats_write_csv_header(FILE *fp)
           "orientation_error_before_deg,orientation_error_after_deg\n", fp);
 }
 
+/* A CSV number at p ("%.10g", nothing when not finite) with num.h's exact
+ * formatter: a row of fprintf() calls cost more than the solve of its
+ * frame.  The few values within 1e-10 of DBL_MAX keep snprintf's spelling. */
+static char *put_number(char *p, double x)
+{
+    if (!isfinite(x))
+        return p;
+    if (fabs(x) < 1e308)
+        return p + amcik_format_g(p, x, 10);
+    return p + snprintf(p, AMCIK_NUM_BUF, "%.10g", x);
+}
+
+static char *put_long(char *p, long v)
+{
+    char tmp[24];
+    int n = 0;
+    unsigned long u = v < 0 ? 0UL - (unsigned long)v : (unsigned long)v;
+    do
+        tmp[n++] = (char)('0' + u % 10);
+    while ((u /= 10) != 0);
+    if (v < 0)
+        *p++ = '-';
+    while (n)
+        *p++ = tmp[--n];
+    return p;
+}
+
 void amcik_stats_write_csv_rows(FILE *fp, const amcik_plan *plan, const amcik_solve_row *rows,
                                 long n_rows)
 {
+    /* A row: 11 numbers, 3 integers, a status name and the separators. */
+    char buf[16 * AMCIK_NUM_BUF + 64];
     for (long r = 0; r < n_rows; r++) {
         const amcik_solve_row *row = &rows[r];
+        const amcik_plan_effector *e = &plan->eff[row->eff];
         const double *v[8] = {&row->target[0],   &row->target[1],   &row->target[2],
                               &row->achieved[0], &row->achieved[1], &row->achieved[2],
                               &row->error_before, &row->error_after};
-        fprintf(fp, "%ld,", row->frame);
-        amcik_csv_field(fp, plan->eff[row->eff].name);
+        char *p = put_long(buf, row->frame);
+        *p++ = ',';
+        fwrite(buf, 1, (size_t)(p - buf), fp);
+        amcik_csv_field(fp, e->name);
+        p = buf;
         for (int k = 0; k < 8; k++) {
-            fputc(',', fp);
-            amcik_csv_number(fp, *v[k]);
+            *p++ = ',';
+            p = put_number(p, *v[k]);
         }
-        fprintf(fp, ",%d,%s,%d,", row->iterations, amcik_ik_status_name(row->status), row->at_limits);
-        amcik_csv_number(fp, row->max_delta_deg);
+        *p++ = ',';
+        p = put_long(p, row->iterations);
+        *p++ = ',';
+        const char *status = amcik_ik_status_name(row->status);
+        size_t sl = strlen(status);
+        memcpy(p, status, sl);
+        p += sl;
+        *p++ = ',';
+        p = put_long(p, row->at_limits);
+        *p++ = ',';
+        p = put_number(p, row->max_delta_deg);
         /* Empty for a constraint without orientation: there is none to err. */
-        fputc(',', fp);
-        if (plan->eff[row->eff].orientation)
-            amcik_csv_number(fp, row->rot_error_before_deg);
-        fputc(',', fp);
-        if (plan->eff[row->eff].orientation)
-            amcik_csv_number(fp, row->rot_error_after_deg);
-        fputc('\n', fp);
+        *p++ = ',';
+        if (e->orientation)
+            p = put_number(p, row->rot_error_before_deg);
+        *p++ = ',';
+        if (e->orientation)
+            p = put_number(p, row->rot_error_after_deg);
+        *p++ = '\n';
+        fwrite(buf, 1, (size_t)(p - buf), fp);
     }
 }
 

@@ -18,6 +18,7 @@
 #include "amcik/stats.h"
 #include "amcik/stream.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -293,6 +294,59 @@ static void test_index_errors(void **state)
     amcik_skeleton_release(&sk);
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The summary from rows given a few at a time is the summary of them all;
+ * its 95th percentile (selected, not sorted) the nearest rank of a sort. */
+static void test_summary_rows(void **state)
+{
+    (void)state;
+    uint64_t seed = 0x9e3779b97f4a7c15u;
+    static const long sizes[] = {1, 2, 3, 19, 20, 21, 100, 257, 4001};
+    for (size_t z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
+        long n = sizes[z];
+        amcik_plan plan;
+        amcik_error err;
+        assert_int_equal(amcik_plan_alloc(&plan, 2, 1, 1, &err), AMCIK_OK);
+        snprintf(plan.eff[0].name, sizeof plan.eff[0].name, "a");
+        snprintf(plan.eff[1].name, sizeof plan.eff[1].name, "b");
+        amcik_solve_row *rows = calloc((size_t)(2 * n), sizeof *rows);
+        double *e0 = malloc((size_t)n * sizeof *e0);
+        for (long r = 0; r < 2 * n; r++) {
+            rows[r].frame = r / 2 + 1;
+            rows[r].eff = (int)(r % 2);
+            /* Few distinct values on one effector: ties for the selection. */
+            rows[r].error_after = r % 2 ? amcik_test_uniform(&seed, 0, 1)
+                                        : (double)(long)amcik_test_uniform(&seed, 0, 4);
+            rows[r].iterations = (int)(r % 7);
+            rows[r].status = (amcik_ik_status)(r % 4);
+            if (r % 2 == 0)
+                e0[r / 2] = rows[r].error_after;
+        }
+        amcik_solve_report rep = {.n_rows = 2 * n, .rows = rows};
+        amcik_constraint_summary whole[2], part[2];
+        assert_int_equal(amcik_stats_summarize(&plan, &rep, whole, &err), AMCIK_OK);
+        amcik_stats_acc acc;
+        assert_int_equal(amcik_stats_acc_init(&acc, &plan, part, &err), AMCIK_OK);
+        for (long r = 0; r < 2 * n; r += 5)
+            assert_int_equal(amcik_stats_acc_rows(&acc, rows + r, 2 * n - r < 5 ? 2 * n - r : 5, &err),
+                             AMCIK_OK);
+        amcik_stats_acc_finish(&acc);
+        assert_memory_equal(whole, part, sizeof whole);
+        qsort(e0, (size_t)n, sizeof *e0, cmp_double);
+        long rank = (long)ceil(0.95 * (double)n);
+        assert_true(whole[0].error_p95 == e0[rank - 1]);
+        assert_int_equal(whole[0].frames, n);
+        free(e0);
+        free(rows);
+        amcik_plan_release(&plan);
+    }
+}
+
 /* What the stream does not run, it refuses, and says so. */
 static void test_supports(void **state)
 {
@@ -330,7 +384,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_index_windows), cmocka_unit_test(test_index_errors),
-        cmocka_unit_test(test_supports),      cmocka_unit_test(test_sample_four),
+        cmocka_unit_test(test_supports),      cmocka_unit_test(test_summary_rows),
+        cmocka_unit_test(test_sample_four),
         cmocka_unit_test(test_demo_walk),     cmocka_unit_test(test_floor_keys_pins),
         cmocka_unit_test(test_acrobatics),
     };
