@@ -24,6 +24,17 @@ const char *bench_data(const char *real, const char *sample, char *buf, size_t s
 void bench_table_add(const char *figure, const char *floor, const char *measured,
                      const char *anchor, int met);
 
+/* The retarget bench's 8-effector script (offsets, pins over the clip's
+ * contacts, floors) for clip m on sk into buf; 0, or -1 when it does not
+ * fit or the skeleton has no toes. */
+struct amcik_skeleton;
+struct amcik_motion;
+int bench_retarget_script(const struct amcik_skeleton *sk, const struct amcik_motion *m, char *buf,
+                          size_t size);
+/* Peak RSS (KiB) of a child process run to its end, -1 on failure
+ * (bench_io.c). */
+long bench_child_rss(char *const argv[]);
+
 void amcik_bench_io_memory(void);     /* peak RSS of amcik cat (first: see bench_io.c) */
 void amcik_bench_solve_memory(void);  /* peak RSS of amcik solve */
 void amcik_bench_io(void);      /* AMC parse, FK, AMC write, peak RSS */

@@ -30,7 +30,7 @@
 #define RUNS 5
 
 /* The 8-effector script on the clip's own contacts. */
-static int script_for(const amcik_skeleton *sk, const amcik_motion *m, char *buf, size_t size)
+int bench_retarget_script(const amcik_skeleton *sk, const amcik_motion *m, char *buf, size_t size)
 {
     int feet[2] = {amcik_skeleton_find_bone(sk, "ltoes"), amcik_skeleton_find_bone(sk, "rtoes")};
     if (feet[0] < 0 || feet[1] < 0)
@@ -92,7 +92,7 @@ static void one_clip(const char *asf, const char *amc, const char *dst_asf, doub
     char text[8192];
     amcik_script sc, empty;
     amcik_script_init(&empty);
-    if (script_for(&a, &m, text, sizeof text) != 0 ||
+    if (bench_retarget_script(&a, &m, text, sizeof text) != 0 ||
         amcik_script_parse(&sc, text, strlen(text), "bench.yaml", &a, &err) != AMCIK_OK) {
         printf("  cannot set up the script: %s\n", err.msg);
         return;
@@ -273,7 +273,7 @@ void amcik_bench_matrix(void)
             snprintf(path, sizeof path, "../shared/mocap/cmu/%s/%s.amc", subjects[s].dir,
                      subjects[s].clips[c]);
             int loaded = amcik_amc_load(&m, &a, path, &err) == AMCIK_OK;
-            if (!loaded || script_for(&a, &m, text, sizeof text) != 0 ||
+            if (!loaded || bench_retarget_script(&a, &m, text, sizeof text) != 0 ||
                 amcik_script_parse(&sc, text, strlen(text), "bench.yaml", &a, &err) != AMCIK_OK) {
                 printf("  cannot set up %s: %s\n", path, err.msg);
                 if (loaded)

@@ -667,9 +667,9 @@ static int setup(stream *st, amcik_error *err)
         if ((rc = amcik_amc_window_reader_init(&st->readers[t], st->ix, sk, err)) != AMCIK_OK ||
             (rc = amcik_pose_init(&st->poses[t], sk, err)) != AMCIK_OK)
             return rc;
-    /* A changed line is rarely longer than the source's: room for twice the
-     * largest block, more only if it grows past that. */
-    size_t amc_bytes = 2 * largest_block_text(st) + 4096;
+    /* A changed line is rarely much longer than the source's: room for the
+     * largest block and a quarter, more only if it grows past that. */
+    size_t amc_bytes = largest_block_text(st) * 5 / 4 + 4096;
     size_t csv_bytes = st->stats ? (size_t)st->g.block * (size_t)st->ne * 256 : 0;
     st->arena_size = layout(st, NULL, amc_bytes, csv_bytes);
     if (!(st->arena = amcik_big_alloc(st->arena_size)))
