@@ -282,7 +282,8 @@ static void format(stream *st, long b, slot *s)
     view.dirty += k * nb;
     view.digits += k * nb;
     view.n_frames = f1 - f0;
-    view.header = NULL;
+    static char no_header[1];   /* the header went out first: a block has none */
+    view.header = no_header;
     view.header_len = 0;
     s->write_rc = amcik_amc_write(&view, sk, s->amc_fp, st->precision, &s->write_err);
     s->solved = s->more_digits = s->n_rows = 0;

@@ -94,6 +94,63 @@ x.amc
 x.csv"
 same_file "$T/d/x.amc" "$T/dw.amc"
 
+# A signal while a streamed solve writes its blocks: 128 + N, nothing
+# committed, the existing files as they were, no temporary file left.
+D=$T/sig
+BIG=$T/big.amc
+awk '/^[0-9]+\r?$/ { in_frames = 1 }
+     !in_frames { print; next }
+     { line[++n] = $0 }
+     END { f = 0; for (k = 0; k < 100; k++) for (i = 1; i <= n; i++)
+               if (line[i] ~ /^[0-9]+\r?$/) print ++f; else print line[i] }' $WALK >"$BIG"
+if ! env --default-signal=INT true 2>/dev/null; then
+    echo "cli-pipe: signal tests skipped: env has no --default-signal (coreutils >= 8.31)"
+elif [ ! -d /proc/self/fd ]; then
+    echo "cli-pipe: signal tests skipped: no /proc"
+else
+    # The staged AMC (an O_TMPFILE file of $D, "#INODE (deleted)") has bytes:
+    # the stream writes while it solves.
+    writing() {
+        for w_fd in /proc/"$1"/fd/*; do
+            case $(readlink "$w_fd" 2>/dev/null) in
+            "$D/#"*)
+                w_pos=$(sed -n 's/^pos:[[:space:]]*//p' "/proc/$1/fdinfo/${w_fd##*/}" 2>/dev/null)
+                [ "${w_pos:-0}" -gt 0 ] && return 0 ;;
+            esac
+        done
+        return 1
+    }
+    for sig in INT TERM; do
+        case $sig in INT) n=2 ;; TERM) n=15 ;; esac
+        rm -rf "$D"
+        mkdir "$D"
+        echo keep >"$D/keep.amc"
+        echo keep >"$D/keep.csv"
+        env --default-signal=INT "$AMCIK" solve -s $SAMPLE -m "$BIG" -c configs/demo-walk.yaml -j 2 -q \
+            -o "$D/keep.amc" --stats "$D/keep.csv" --summary "$D/s.json" 2>"$T/err" &
+        pid=$!
+        w_i=0
+        while [ $w_i -lt 6000 ] && kill -0 $pid 2>/dev/null && ! writing $pid; do
+            sleep 0.005
+            w_i=$((w_i + 1))
+        done
+        if kill -0 $pid 2>/dev/null; then
+            kill -$sig $pid
+        else
+            bad "SIG$sig: the solve ended before it was seen writing"
+        fi
+        wait $pid 2>/dev/null
+        code=$?
+        [ "$code" -eq $((128 + n)) ] && ok || bad "SIG$sig while streaming: exit $code, expected $((128 + n))"
+        empty "$T/err"
+        ls -A "$D" >"$T/ls"
+        same_text "$T/ls" "keep.amc
+keep.csv"
+        same_text "$D/keep.amc" keep
+        same_text "$D/keep.csv" keep
+    done
+fi
+
 if [ -d "$DATA" ]; then
     A=$DATA/subject-a
     compare $A/skeleton.asf $A/acrobatics.amc "$T/four.yaml"
