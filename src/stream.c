@@ -2,7 +2,7 @@
  * stream.c - the solve of an AMC clip as a pipeline of blocks (stream.h).
  *
  * Every block of the temporal scheme (solve.h) goes through five steps in
- * a slot of its own: sweep (its window of frames read from the text again,
+ * a slot of its own: sweep (its window's lines found in the text again,
  * its targets planned, its frames solved), join (to the block before, in
  * block order), format (its AMC bytes and statistics rows into the slot's
  * buffers, its counts and extra-jump terms), emit (those bytes written, its
@@ -20,9 +20,10 @@
  * are amcik_extra_jump() and amcik_extra_accel() of the whole.
  *
  * Memory: the slots (window arrays, seams, output buffers) are one
- * allocation in huge pages, sized once from the block geometry and the
+ * allocation (bigmem.h), sized once from the block geometry and the
  * largest block's text; nothing is allocated per block but the summary's
- * growing error lists.
+ * growing error lists, the writer's buffer, and a block's output where it
+ * outgrows its room.
  */
 #define _GNU_SOURCE
 #include "amcik/stream.h"

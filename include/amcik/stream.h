@@ -6,19 +6,22 @@
  * output, the targets and rows of every frame: about 5 KB a frame for a
  * CMU clip with four effectors, 6.8 times the file).  A command-line solve
  * needs none of that at once: its output goes to a file.  The stream keeps
- * the clip's text and its index (amc.h: 16 bytes a frame), 8 bytes per
- * statistics row for the summary's percentile, and a few slots of one block
- * each (solve.h: the temporal scheme's blocks); every block is read from the
- * text again, planned (plan targets of its frames), swept, joined to the
- * block before, formatted and written in turn, on every thread, so that
- * reading, planning and writing run in parallel with the solve too.  The
- * slots are sized once and live in huge pages (bigmem.h).
+ * the clip's text and values (its index, amc.h: 0.65 times the text more
+ * for a CMU clip), 8 bytes per statistics row for the summary's percentile,
+ * and a few slots of one block each (solve.h: the temporal scheme's
+ * blocks); every block's lines are found in the text again, its targets
+ * planned, its frames swept, joined to the block before, formatted and
+ * written in turn, on every thread, so that planning and writing run in
+ * parallel with the solve too.  The slots are sized once (bigmem.h).
  *
  * The bytes are amcik_solve_run()'s: the same AMC, the same statistics
  * rows, the same summary figures, for any thread count; what amcik-script(5)
  * and solve.h say holds unchanged.  The stream runs what a plain solve's
  * script asks (amcik_stream_supports): not the coherence passes, which
- * read the whole output of the pass before.
+ * read the whole output of the pass before, nor frames: contacts, found on
+ * the whole clip first.  The CLI leaves to amcik_solve_run() those, a
+ * retarget, a BVH clip, --report (which reads the whole result back) and
+ * --units (the rows converted before they are written).
  *
  * Errors are amcik_solve_run()'s and amcik_plan_from_script()'s, the same
  * messages: a target that is not a finite point (the first in script and
