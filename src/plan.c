@@ -296,15 +296,57 @@ static long first_range(const amcik_plan_ranges *r, int i, long f)
     return lo;
 }
 
+/* The bones a script's source points need: those from the root to every
+ * constraint's effector, parents first (into order, n_bones room; returns
+ * how many).  Posed alone with amcik_fk_bone() they get the bits amcik_fk()
+ * gives them, for a third fewer bones on a CMU skeleton with four limbs'
+ * effectors. */
+static int source_bones(const amcik_skeleton *sk, const amcik_script *sc, const int *bone_map,
+                        int *order)
+{
+    unsigned char mbuf[256], *mark = sk->n_bones <= 256 ? mbuf : calloc((size_t)sk->n_bones, 1);
+    if (!mark) {
+        for (int k = 0; k < sk->n_bones; k++)
+            order[k] = sk->topo[k];
+        return sk->n_bones;
+    }
+    memset(mark, 0, (size_t)sk->n_bones);
+    for (int i = 0; i < sc->n_constraints; i++)
+        for (int b = bone_map ? bone_map[sc->constraints[i].effector] : sc->constraints[i].effector;
+             b >= 0 && !mark[b]; b = sk->bones[b].parent)
+            mark[b] = 1;
+    int n = 0;
+    for (int k = 0; k < sk->n_bones; k++)
+        if (mark[sk->topo[k]])
+            order[n++] = sk->topo[k];
+    if (mark != mbuf)
+        free(mark);
+    return n;
+}
+
+static void pose_source(const amcik_skeleton *sk, const int *order, int n, const double *chan,
+                        double scale, amcik_pose *pose)
+{
+    for (int k = 0; k < n; k++)
+        amcik_fk_bone(sk, order[k], chan, scale, pose, NULL);
+}
+
 void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
                               const amcik_script *sc, const int *bone_map, const amcik_motion *win,
                               long base, long a, long b, amcik_pose *pose)
 {
     double scale = amcik_motion_angle_scale(win);
     long *k = NULL, kbuf[64];
+    int obuf[256], *order = sk->n_bones <= 256 ? obuf : malloc((size_t)sk->n_bones * sizeof *order);
     k = r->n <= 64 ? kbuf : malloc((size_t)r->n * sizeof *k);
-    if (!k)
+    if (!k || !order) {
+        if (k != kbuf)
+            free(k);
+        if (order != obuf)
+            free(order);
         return;
+    }
+    int n_order = source_bones(sk, sc, bone_map, order);
     for (int i = 0; i < r->n; i++)
         k[i] = first_range(r, i, a);
     for (long f = a; f < b; f++) {
@@ -316,7 +358,7 @@ void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
                 (!c->pin_mean && f != r->f0[q]))
                 continue;
             if (!posed)
-                amcik_fk(sk, amcik_motion_frame(win, f - base), scale, pose);
+                pose_source(sk, order, n_order, amcik_motion_frame(win, f - base), scale, pose);
             posed = 1;
             double p[3];
             source_point(pose, c, bone_map ? bone_map[c->effector] : c->effector, p);
@@ -326,6 +368,8 @@ void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
     }
     if (k != kbuf)
         free(k);
+    if (order != obuf)
+        free(order);
 }
 
 void amcik_plan_ranges_finish(amcik_plan_ranges *r, const amcik_script *sc)
@@ -349,15 +393,21 @@ void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amc
     long *k = NULL, kbuf[64];
     *bad_eff = -1;
     *bad_frame = -1;
+    int obuf[256], *order = sk->n_bones <= 256 ? obuf : malloc((size_t)sk->n_bones * sizeof *order);
     k = r->n <= 64 ? kbuf : malloc((size_t)r->n * sizeof *k);
-    if (!k) {
+    if (!k || !order) {
+        if (k != kbuf)
+            free(k);
+        if (order != obuf)
+            free(order);
         *bad_eff = -2;
         return;
     }
+    int n_order = source_bones(sk, sc, bone_map, order);
     for (int i = 0; i < r->n; i++)
         k[i] = first_range(r, i, a);
     for (long f = a; f < b; f++) {
-        amcik_fk(sk, amcik_motion_frame(win, f - base), scale, pose);
+        pose_source(sk, order, n_order, amcik_motion_frame(win, f - base), scale, pose);
         long num = win->frame_number[f - base];
         for (int i = 0; i < r->n; i++) {
             const amcik_constraint *c = &sc->constraints[i];
@@ -380,6 +430,8 @@ void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amc
     }
     if (k != kbuf)
         free(k);
+    if (order != obuf)
+        free(order);
 }
 
 int amcik_plan_target_error(const amcik_script *sc, const amcik_motion *clip, int eff, long frame,
