@@ -152,6 +152,54 @@ int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
 /* Lifts every target that lies below a floor ("above") of the same
  * effector point active in the same frame onto that floor. */
 void amcik_plan_floor_targets(amcik_plan *p);
+/* The same for n_frames frames of targets t (n_frames * p->n_eff) of p. */
+void amcik_plan_floor_frames(const amcik_plan *p, amcik_plan_target *t, long n_frames);
+
+/* ---- A script's targets, any frames at a time ---------------------------
+ * What amcik_plan_add_script() computes, in pieces, for a caller that holds
+ * a clip a window at a time (stream.h): what the targets need of the whole
+ * clip (each constraint's ranges of consecutive selected frames and, for
+ * pins, the point each range holds), then the targets of any frames from
+ * those frames of the source alone.  The same numbers either way. */
+typedef struct amcik_plan_ranges {
+    int n;                    /* constraints */
+    long n_frames;            /* of the clip */
+    long *first;              /* n + 1: constraint i's ranges are first[i] .. first[i + 1] - 1 */
+    long *f0, *f1;            /* each range's first and last frame index */
+    double *pin;              /* 3 per range: the point a pin holds there */
+} amcik_plan_ranges;
+
+/* The ranges of sc's constraints over the frame numbers of clip (only its
+ * frame numbers and count are read). */
+int amcik_plan_ranges_init(amcik_plan_ranges *r, const amcik_script *sc, const amcik_motion *clip,
+                           amcik_error *err);
+void amcik_plan_ranges_release(amcik_plan_ranges *r);
+/* Whether some range is a pin's: then every frame of the clip must be
+ * gathered, in order, before any target is computed. */
+int amcik_plan_ranges_pins(const amcik_plan_ranges *r, const amcik_script *sc);
+/* Gathers frames a .. b - 1 of the clip for the pins: win holds them (clip
+ * frame f is its frame f - base); pose is scratch FK of sk.  Call over the
+ * clip in frame order, each frame once, then amcik_plan_ranges_finish. */
+void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
+                              const amcik_script *sc, const int *bone_map, const amcik_motion *win,
+                              long base, long a, long b, amcik_pose *pose);
+void amcik_plan_ranges_finish(amcik_plan_ranges *r, const amcik_script *sc);
+/* The targets of frames a .. b - 1 into t (frame a's targets first, ne a
+ * frame, the script's at first .. first + sc->n_constraints - 1), from win
+ * as above.  *bad_eff is the first constraint (in script order) with an
+ * active target that is not a finite point, *bad_frame its first such frame
+ * (clip index); -1 when none, -2 for out of memory. */
+void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amcik_skeleton *sk,
+                        const amcik_script *sc, const int *bone_map, const amcik_motion *win,
+                        long base, long a, long b, amcik_plan_target *t, amcik_pose *pose,
+                        int *bad_eff, long *bad_frame);
+/* The error amcik_plan_add_script() gives for that target. */
+int amcik_plan_target_error(const amcik_script *sc, const amcik_motion *clip, int eff, long frame,
+                            amcik_error *err);
+/* Plan effectors first .. of sc's constraints, and sc's root: section in
+ * p->root_mask: amcik_plan_add_script() without the targets. */
+void amcik_plan_script_effectors(amcik_plan *p, int first, const amcik_skeleton *sk,
+                                 const amcik_script *sc, const int *bone_map);
 
 /* One row of the statistics. */
 typedef struct amcik_solve_row {
@@ -220,6 +268,102 @@ void amcik_solve_report_release(amcik_solve_report *r);
 int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amcik_motion *src,
                     amcik_motion *out, const amcik_solve_options *o, amcik_solve_report *rep,
                     amcik_error *err);
+
+/* ---- The temporal scheme in pieces ---------------------------------------
+ * amcik_solve_run() holds every frame at once.  A caller that holds a clip
+ * a few blocks at a time (stream.h: read, planned, solved and written in
+ * windows) drives the same scheme through an engine, block by block, and
+ * gets the same bytes: amcik_solve_run() is these calls over one window of
+ * every frame.  What a block needs:
+ *   - a window from lo to hi (amcik_solve_block_frames): the block's frames
+ *     f0 .. f1 - 1, its lead-in before and its overlap after;
+ *   - its sweep (amcik_solve_engine_sweep), on any worker, in any order
+ *     with the other blocks' sweeps;
+ *   - for b > 0 (when the geometry has an overlap), its join
+ *     (amcik_solve_engine_join), after its own sweep and after block b - 1's
+ *     join (or sweep, for block 0): joins go in block order.
+ * After its join a block's output frames, rows and statuses are final.
+ * Different workers may run at the same time on different blocks. */
+
+/* Frames [base, base + n) of the clip with what the solve reads and writes
+ * there; frame i of each array is clip frame base + i. */
+typedef struct amcik_solve_window {
+    long base, n;
+    const amcik_motion *src;          /* the source's frames */
+    amcik_motion *out;                /* the output's: the source's values as written, dirty
+                                         and digits 0, before the sweep */
+    const amcik_plan_target *t;       /* n * plan->n_eff targets */
+    amcik_solve_row *rows;            /* n * n_eff row slots (zeroed: rows compare with memcmp) */
+    unsigned char *row_used;          /* n * n_eff, 0 before the sweep */
+    signed char *frame_status;        /* n, -1 before the sweep: unsolved, else amcik_ik_status */
+    double *src_pos;                  /* n * n_eff * 3, scratch */
+    double *src_rot;                  /* n * n_eff, scratch */
+    unsigned char *src_pos_known;     /* n, 0 before the sweep */
+} amcik_solve_window;
+
+/* What the join after a block reads of it (raw IK solutions). */
+typedef struct amcik_solve_seam {
+    double *head;                     /* head_len * n_channels: its first frames */
+    unsigned char *head_ok;           /* head_len, 0 before the sweep */
+    double *tail;                     /* (overlap + 1) * n_channels: its last frame and those after */
+    unsigned char *tail_ok;           /* overlap + 1, 0 before the sweep */
+    unsigned char *tail_on;           /* (overlap + 1) * n_var: the variables each moved */
+} amcik_solve_seam;
+
+typedef struct amcik_solve_geometry {
+    long n_frames;                    /* of the clip */
+    long block, lead_in, overlap, head_len, n_blocks;
+    int n_channels, n_var;
+} amcik_solve_geometry;
+
+typedef struct amcik_solve_engine amcik_solve_engine;
+
+/* An engine for plan (whose effectors, chains, options and weights it
+ * reads; not its targets) over a clip of n_frames frames in unit angle_rad,
+ * with workers IK problems, one per thread that calls it.  o's threads is
+ * not used; its frames, precision, block and progress are. */
+int amcik_solve_engine_new(amcik_solve_engine **e, const amcik_skeleton *sk, const amcik_plan *plan,
+                           long n_frames, int angle_rad, const amcik_solve_options *o, int workers,
+                           amcik_error *err);
+void amcik_solve_engine_free(amcik_solve_engine *e);   /* accepts NULL */
+void amcik_solve_engine_geometry(const amcik_solve_engine *e, amcik_solve_geometry *g);
+
+/* Block b's frames: the window it needs [*lo, *hi) and its own [*f0, *f1). */
+void amcik_solve_block_frames(const amcik_solve_geometry *g, long b, long *lo, long *f0, long *f1,
+                              long *hi);
+
+/* Solves block b in w (which holds at least its window) on worker
+ * `worker`, keeping in s what its join and the next block's join read (s
+ * may be NULL when the geometry has no overlap).  Returns the block's
+ * frames with something to solve (progress). */
+long amcik_solve_engine_sweep(amcik_solve_engine *e, int worker, long b, amcik_solve_window *w,
+                              amcik_solve_seam *s);
+
+/* Joins block b > 0 (solve.h, top) to block b - 1 on worker `worker`: w and
+ * s are block b's, prev block b - 1's seam as its own join left it. */
+void amcik_solve_engine_join(amcik_solve_engine *e, int worker, long b, amcik_solve_window *w,
+                             amcik_solve_seam *s, const amcik_solve_seam *prev);
+
+/* The extra jump and acceleration (amcik_extra_jump, amcik_extra_accel)
+ * taken term by term: the jump term of frame f compares the steps f - 1 ->
+ * f, the acceleration term of f the steps around it (a0..a2 the source's
+ * frames f - 1, f, f + 1, b0..b2 the output's; to_deg the motion's unit to
+ * degrees).  Each keeps the first largest term in the order fed; runs
+ * measured apart (blocks, in parallel) merge in frame order
+ * (amcik_extra_merge) into what one pass over the clip finds. */
+typedef struct amcik_extra {
+    double jump, accel;
+    long jump_frame, accel_frame;     /* AMC frame numbers, 0 when none */
+    int jump_bone, jump_dof, accel_bone, accel_dof;
+} amcik_extra;
+void amcik_extra_init(amcik_extra *x);
+void amcik_extra_jump_at(amcik_extra *x, const amcik_skeleton *sk, double to_deg, const double *a0,
+                         const double *a1, const double *b0, const double *b1, long frame);
+void amcik_extra_accel_at(amcik_extra *x, const amcik_skeleton *sk, double to_deg,
+                          const double *a0, const double *a1, const double *a2, const double *b0,
+                          const double *b1, const double *b2, long frame);
+/* x followed by y: as if y's terms had been fed after x's. */
+void amcik_extra_merge(amcik_extra *x, const amcik_extra *y);
 
 /* The largest amount by which a rotation channel's change between
  * consecutive frames of b exceeds its change in a (degrees), with where.

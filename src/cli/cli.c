@@ -7,6 +7,7 @@
 #include "amcik/asf.h"
 #include "amcik/bvh.h"
 #include "amcik/clip.h"
+#include "amcik/io.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -281,6 +282,44 @@ int cli_load_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const c
     amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
     if (amcik_clip_load_with(sk, m, skel, motion, format, &o, &err) != AMCIK_OK)
         return motion_failed(&err);
+    return 0;
+}
+
+int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
+                   int allow_truncated, int *format)
+{
+    amcik_error err;
+    amcik_error_clear(&err);
+    amcik_skeleton_init(sk);
+    amcik_motion_init(m);
+    char *text;
+    size_t len, map;
+    if (amcik_read_file_big(motion, &text, &len, &map, &err) != AMCIK_OK)
+        return motion_failed(&err);
+    if (!skel || amcik_text_is_bvh(text, len) || amcik_format_of_path(motion) == AMCIK_FORMAT_BVH) {
+        /* Not an AMC to index: read whole, as cli_load_clip() does. */
+        char *own = map ? malloc(len + 1) : text;
+        if (!own) {
+            amcik_read_free(text, map);
+            return cli_report(&(amcik_error){.code = AMCIK_E_NOMEM, .msg = "out of memory"});
+        }
+        if (map) {
+            memcpy(own, text, len + 1);
+            amcik_read_free(text, map);
+        }
+        return cli_parse_clip(sk, m, skel, own, len, motion, allow_truncated, format);
+    }
+    if (format)
+        *format = AMCIK_FORMAT_AMC;
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated};
+    if (amcik_asf_load(sk, skel, cli_warn, NULL, &err) != AMCIK_OK) {
+        amcik_read_free(text, map);
+        return motion_failed(&err);
+    }
+    if (amcik_amc_index_with(m, sk, text, len, map, motion, &o, &err) != AMCIK_OK) {
+        amcik_skeleton_release(sk);
+        return motion_failed(&err);
+    }
     return 0;
 }
 

@@ -22,6 +22,12 @@
  * summary's "units" names the unit); the HTML report, which reads the
  * figures back with the motions, gets them in file units.  --provenance
  * says how the retarget's header and summary name the input files.
+ *
+ * A plain solve of an AMC clip (no retarget, no report, no --units, no
+ * coherence passes, no frames: contacts) streams (stream.h): the motion is
+ * indexed, not held, and the AMC and the statistics are written block by
+ * block while the solve runs, in the same bytes; everything else reads the
+ * whole clip and solves it with amcik_solve_run().
  */
 #include "cli.h"
 #include "report_inputs.h"
@@ -31,6 +37,7 @@
 #include "amcik/solve.h"
 #include "amcik/stats.h"
 #include "amcik/contacts.h"
+#include "amcik/stream.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -126,17 +133,18 @@ static int open_outputs(solve_outputs *o, const solve_args *a)
     return rc;
 }
 
-/* Writes every output and commits them together: all or nothing. */
+/* Writes every output (but the AMC and the statistics a stream wrote
+ * already) and commits them together: all or nothing. */
 static int write_outputs(solve_outputs *o, const amcik_skeleton *sk, const amcik_plan *plan,
                          const amcik_motion *out_m, const amcik_solve_report *rep,
                          const amcik_constraint_summary *sum, int precision,
-                         const retarget_out *ro, const cli_solve_run *run)
+                         const retarget_out *ro, const cli_solve_run *run, int streamed)
 {
     amcik_error err;
     amcik_error_clear(&err);
     int rc = 0;
-    if (amcik_clip_write(out_m, sk, o->amc, precision, &err) != AMCIK_OK ||
-        (o->stats && amcik_stats_write_csv(o->stats, plan, rep, &err) != AMCIK_OK) ||
+    if ((!streamed && amcik_clip_write(out_m, sk, o->amc, precision, &err) != AMCIK_OK) ||
+        (!streamed && o->stats && amcik_stats_write_csv(o->stats, plan, rep, &err) != AMCIK_OK) ||
         (o->summary &&
          amcik_stats_write_json(o->summary, sk, plan, rep, sum, ro->json, &err) != AMCIK_OK) ||
         (o->contacts &&
@@ -287,7 +295,7 @@ static int run(int argc, char **argv)
     memset(&rep, 0, sizeof rep);
     memset(&rep_u, 0, sizeof rep_u);
     int src_format = 0, dst_format = 0;
-    rc = cli_load_clip(&sk, &src, a.skel, a.motion, a.allow_truncated, &src_format);
+    rc = cli_index_clip(&sk, &src, a.skel, a.motion, a.allow_truncated, &src_format);
     if (!rc && a.frames)
         rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
@@ -295,6 +303,15 @@ static int run(int argc, char **argv)
         rc = cli_report(&err);
     if (!rc && a.map)
         sc.retarget.map_mode = strcmp(a.map, "auto") == 0 ? AMCIK_MAP_AUTO : AMCIK_MAP_NAMES;
+    /* A plain solve of an AMC clip streams; the rest needs the whole clip. */
+    int retarget = a.to || sc.retarget.present;
+    int streamed = !rc && amcik_motion_is_index(&src) && !retarget && !a.report &&
+                   units == AMCIK_UNIT_FILE && amcik_stream_supports(&sc);
+    if (!rc && amcik_motion_is_index(&src) && !streamed) {
+        amcik_amc_read_options ro_opt = {NULL, NULL, a.allow_truncated};
+        if (amcik_amc_index_complete(&src, &sk, &ro_opt, &err) != AMCIK_OK)
+            rc = cli_report(&err);
+    }
     /* frames: contacts, found on the source as amcik contacts finds them
      * (and before a retarget maps the constraints onto its target). */
     if (!rc && amcik_script_resolve_contacts(&sc, &sk, &src, cli_warn, NULL, &err) != AMCIK_OK)
@@ -302,7 +319,6 @@ static int run(int argc, char **argv)
     /* Which skeleton, plan and starting motion the solve works on. */
     const amcik_skeleton *solve_sk = &sk;
     const amcik_plan *solve_plan = &plan;
-    int retarget = a.to || sc.retarget.present;
     const char *to = a.to ? a.to : sc.retarget.to;
     if (!rc && retarget && !to[0])
         rc = cli_usage_error(&cli_cmd_solve, "the script's retarget: section has no 'to'; "
@@ -340,7 +356,7 @@ static int run(int argc, char **argv)
             rc = cli_report(&err);
         solve_sk = &dst;
         solve_plan = &rt.plan;
-    } else if (!rc && amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK) {
+    } else if (!rc && !streamed && amcik_plan_from_script(&plan, &sk, &sc, &src, &err) != AMCIK_OK) {
         rc = cli_report(&err);
     }
     if (!rc)
@@ -350,7 +366,15 @@ static int run(int argc, char **argv)
                               .progress_ctx = &pr, .precision = (int)precision};
     if (!a.quiet && isatty(STDERR_FILENO))
         so.progress = show_progress;
-    if (!rc) {
+    if (!rc && streamed) {
+        sum = calloc((size_t)(sc.n_constraints > 0 ? sc.n_constraints : 1), sizeof *sum);
+        int solved = sum ? amcik_solve_stream(&sk, &sc, &src, &so, outs.amc, outs.stats, &plan, &rep,
+                                              sum, &err)
+                         : amcik_fail(&err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        clear_progress(&pr);
+        if (solved != AMCIK_OK)
+            rc = cli_write_failed(&outs.set, &err);
+    } else if (!rc) {
         int solved = retarget ? amcik_retarget_solve(&rt, &so, &out_m, &rep, &err)
                               : amcik_solve_run(&sk, &plan, &src, &out_m, &so, &rep, &err);
         clear_progress(&pr);
@@ -359,11 +383,11 @@ static int run(int argc, char **argv)
             solved = amcik_bvh_adopt_layout(&out_m, &layout, &err);
         if (solved != AMCIK_OK)
             rc = cli_report(&err);
-    }
-    if (!rc) {
-        sum = calloc((size_t)(solve_plan->n_eff > 0 ? solve_plan->n_eff : 1), sizeof *sum);
-        if (!sum || amcik_stats_summarize(solve_plan, &rep, sum, &err) != AMCIK_OK)
-            rc = cli_report(&err);
+        if (!rc) {
+            sum = calloc((size_t)(solve_plan->n_eff > 0 ? solve_plan->n_eff : 1), sizeof *sum);
+            if (!sum || amcik_stats_summarize(solve_plan, &rep, sum, &err) != AMCIK_OK)
+                rc = cli_report(&err);
+        }
     }
     if (!rc && retarget && (amcik_retarget_evaluate(&rt, &out_m, &rep, &rm, &err) != AMCIK_OK ||
                             amcik_retarget_summary_json(&rt, &rm, &rjson, &err) != AMCIK_OK))
@@ -393,7 +417,7 @@ static int run(int argc, char **argv)
                                 solve_plan, &rep, sum, extra, retarget ? &rt : NULL};
     if (!rc)
         rc = write_outputs(&outs, solve_sk, solve_plan, &out_m, rep_out, sum_out, (int)precision,
-                           &ro, &report_run);
+                           &ro, &report_run, streamed);
     else
         cli_outputs_end(&outs.set, rc);
     if (!rc && !a.quiet) {
