@@ -331,21 +331,42 @@ static void pose_source(const amcik_skeleton *sk, const int *order, int n, const
         amcik_fk_bone(sk, order[k], chan, scale, pose, NULL);
 }
 
-void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
-                              const amcik_script *sc, const int *bone_map, const amcik_motion *win,
-                              long base, long a, long b, amcik_pose *pose)
+/* The scratch of a pass over frames: each constraint's current range (k,
+ * r->n) and the source bones to pose (order, sk->n_bones), on the stack
+ * for the usual sizes; 0, or -1 when the heap has no room. */
+typedef struct scratch {
+    long *k, kbuf[64];
+    int *order, obuf[256];
+} scratch;
+
+static void scratch_put(scratch *w)
+{
+    if (w->k != w->kbuf)
+        free(w->k);
+    if (w->order != w->obuf)
+        free(w->order);
+}
+
+static int scratch_get(scratch *w, const amcik_plan_ranges *r, const amcik_skeleton *sk)
+{
+    w->k = r->n <= 64 ? w->kbuf : malloc((size_t)r->n * sizeof *w->k);
+    w->order = sk->n_bones <= 256 ? w->obuf : malloc((size_t)sk->n_bones * sizeof *w->order);
+    if (w->k && w->order)
+        return 0;
+    scratch_put(w);
+    return -1;
+}
+
+int amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
+                             const amcik_script *sc, const int *bone_map, const amcik_motion *win,
+                             long base, long a, long b, amcik_pose *pose, amcik_error *err)
 {
     double scale = amcik_motion_angle_scale(win);
-    long *k = NULL, kbuf[64];
-    int obuf[256], *order = sk->n_bones <= 256 ? obuf : malloc((size_t)sk->n_bones * sizeof *order);
-    k = r->n <= 64 ? kbuf : malloc((size_t)r->n * sizeof *k);
-    if (!k || !order) {
-        if (k != kbuf)
-            free(k);
-        if (order != obuf)
-            free(order);
-        return;
-    }
+    scratch w;
+    if (scratch_get(&w, r, sk))
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    long *k = w.k;
+    int *order = w.order;
     int n_order = source_bones(sk, sc, bone_map, order);
     for (int i = 0; i < r->n; i++)
         k[i] = first_range(r, i, a);
@@ -366,10 +387,8 @@ void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
                 r->pin[3 * q + d] = c->pin_mean ? r->pin[3 * q + d] + p[d] : p[d];
         }
     }
-    if (k != kbuf)
-        free(k);
-    if (order != obuf)
-        free(order);
+    scratch_put(&w);
+    return AMCIK_OK;
 }
 
 void amcik_plan_ranges_finish(amcik_plan_ranges *r, const amcik_script *sc)
@@ -390,19 +409,15 @@ void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amc
                         int *bad_eff, long *bad_frame)
 {
     double scale = amcik_motion_angle_scale(win);
-    long *k = NULL, kbuf[64];
     *bad_eff = -1;
     *bad_frame = -1;
-    int obuf[256], *order = sk->n_bones <= 256 ? obuf : malloc((size_t)sk->n_bones * sizeof *order);
-    k = r->n <= 64 ? kbuf : malloc((size_t)r->n * sizeof *k);
-    if (!k || !order) {
-        if (k != kbuf)
-            free(k);
-        if (order != obuf)
-            free(order);
+    scratch w;
+    if (scratch_get(&w, r, sk)) {
         *bad_eff = -2;
         return;
     }
+    long *k = w.k;
+    int *order = w.order;
     int n_order = source_bones(sk, sc, bone_map, order);
     for (int i = 0; i < r->n; i++)
         k[i] = first_range(r, i, a);
@@ -428,10 +443,7 @@ void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amc
             }
         }
     }
-    if (k != kbuf)
-        free(k);
-    if (order != obuf)
-        free(order);
+    scratch_put(&w);
 }
 
 int amcik_plan_target_error(const amcik_script *sc, const amcik_motion *clip, int eff, long frame,
@@ -531,7 +543,13 @@ int amcik_plan_add_script(amcik_plan *p, int first, const amcik_skeleton *sk,
         return rc;
     }
     if (amcik_plan_ranges_pins(&r, sc)) {
-        amcik_plan_ranges_gather(&r, sk, sc, bone_map, src, 0, 0, src->n_frames, &pose);
+        if ((rc = amcik_plan_ranges_gather(&r, sk, sc, bone_map, src, 0, 0, src->n_frames, &pose,
+                                           err)) != AMCIK_OK) {
+            amcik_pose_release(&pose);
+            amcik_plan_ranges_release(&r);
+            amcik_plan_release(p);
+            return rc;
+        }
         amcik_plan_ranges_finish(&r, sc);
     }
     int bad;

@@ -574,7 +574,10 @@ static int gather_pins(stream *st, amcik_error *err)
         amcik_solve_block_frames(&st->g, b, &lo, &f0, &f1, &hi);
         if (amcik_amc_read_window(&st->readers[0], f0, f1 - f0, &s->src) != AMCIK_OK)
             return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0, "the motion changed while it was read");
-        amcik_plan_ranges_gather(&st->ranges, st->sk, st->sc, NULL, &s->src, f0, f0, f1, &st->poses[0]);
+        int rc = amcik_plan_ranges_gather(&st->ranges, st->sk, st->sc, NULL, &s->src, f0, f0, f1,
+                                          &st->poses[0], err);
+        if (rc)
+            return rc;
     }
     amcik_plan_ranges_finish(&st->ranges, st->sc);
     return AMCIK_OK;

@@ -179,10 +179,12 @@ void amcik_plan_ranges_release(amcik_plan_ranges *r);
 int amcik_plan_ranges_pins(const amcik_plan_ranges *r, const amcik_script *sc);
 /* Gathers frames a .. b - 1 of the clip for the pins: win holds them (clip
  * frame f is its frame f - base); pose is scratch FK of sk.  Call over the
- * clip in frame order, each frame once, then amcik_plan_ranges_finish. */
-void amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
-                              const amcik_script *sc, const int *bone_map, const amcik_motion *win,
-                              long base, long a, long b, amcik_pose *pose);
+ * clip in frame order, each frame once, then amcik_plan_ranges_finish.
+ * AMCIK_E_NOMEM when its scratch cannot be had (skeletons over 256 bones,
+ * scripts over 64 constraints). */
+int amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
+                             const amcik_script *sc, const int *bone_map, const amcik_motion *win,
+                             long base, long a, long b, amcik_pose *pose, amcik_error *err);
 void amcik_plan_ranges_finish(amcik_plan_ranges *r, const amcik_script *sc);
 /* The targets of frames a .. b - 1 into t (frame a's targets first, ne a
  * frame, the script's at first .. first + sc->n_constraints - 1), from win
