@@ -757,8 +757,9 @@ int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
     return parse_text(m, sk, text, len, text_map, path, opt, 1, err);
 }
 
-int amcik_amc_load_index(amcik_motion *m, const amcik_skeleton *sk, const char *path,
-                         const amcik_amc_read_options *opt, amcik_error *err)
+/* The file at path read whole and parsed, as an index or not. */
+static int load_file(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                     const amcik_amc_read_options *opt, int index, amcik_error *err)
 {
     char *text;
     size_t len, map;
@@ -766,7 +767,13 @@ int amcik_amc_load_index(amcik_motion *m, const amcik_skeleton *sk, const char *
     int rc = amcik_read_file_big(path, &text, &len, &map, err);
     if (rc)
         return rc;
-    return parse_text(m, sk, text, len, map, path, opt, 1, err);
+    return parse_text(m, sk, text, len, map, path, opt, index, err);
+}
+
+int amcik_amc_load_index(amcik_motion *m, const amcik_skeleton *sk, const char *path,
+                         const amcik_amc_read_options *opt, amcik_error *err)
+{
+    return load_file(m, sk, path, opt, 1, err);
 }
 
 int amcik_motion_is_index(const amcik_motion *m)
@@ -886,13 +893,7 @@ int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path, 
 int amcik_amc_load_with(amcik_motion *m, const amcik_skeleton *sk, const char *path,
                         const amcik_amc_read_options *opt, amcik_error *err)
 {
-    char *text;
-    size_t len, map;
-    amcik_motion_init(m);
-    int rc = amcik_read_file_big(path, &text, &len, &map, err);
-    if (rc)
-        return rc;
-    return parse_text(m, sk, text, len, map, path, opt, 0, err);
+    return load_file(m, sk, path, opt, 0, err);
 }
 
 /* ------------------------------------------------------------------------ */

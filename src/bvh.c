@@ -1039,6 +1039,24 @@ static int check_finite(const amcik_motion *m, const amcik_skeleton *sk, int all
     return AMCIK_OK;
 }
 
+/* The start of the exact and layout writers: the bone of every channel
+ * (*chan_bone, the caller frees it), the header h (m->header_len bytes)
+ * written, then t opened for the frames. */
+static int begin_frames(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, const char *h,
+                        int **chan_bone, amcik_textout *t, amcik_error *err)
+{
+    if (!(*chan_bone = channel_bones(sk)))
+        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    int rc = write_header(out, h, m->header_len, m->n_frames, amcik_motion_frame_rate(m))
+                 ? amcik_textout_open(t, out, err)
+                 : amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
+    if (rc) {
+        free(*chan_bone);
+        *chan_bone = NULL;
+    }
+    return rc;
+}
+
 /* The end of the value at s: the reader checked the line (blank-separated
  * numbers, all ASCII), so it is the first byte at or below ' '.  Eight
  * bytes at a time: with every byte below 0x80, (x - 0x21...) & ~x & 0x80...
@@ -1095,19 +1113,11 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
                        amcik_error *err)
 {
     const size_t nb = (size_t)m->n_bones;
-    int *chan_bone = channel_bones(sk);
-    if (!chan_bone)
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    if (!write_header(out, m->text, m->header_len, m->n_frames, amcik_motion_frame_rate(m))) {
-        free(chan_bone);
-        return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
-    }
+    int *chan_bone;
     amcik_textout t;
-    int rc = amcik_textout_open(&t, out, err);
-    if (rc) {
-        free(chan_bone);
+    int rc = begin_frames(m, sk, out, m->text, &chan_bone, &t, err);
+    if (rc)
         return rc;
-    }
     size_t run = m->header_len;   /* start of unchanged bytes not yet written */
     for (long f = 0; f < m->n_frames && !t.failed; f++) {
         const unsigned char *d = m->dirty + (size_t)f * nb;
@@ -1158,21 +1168,13 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
 static int write_layout(const amcik_motion *m, const amcik_skeleton *sk, FILE *out, int prec,
                         amcik_error *err)
 {
-    int *chan_bone = channel_bones(sk);
-    if (!chan_bone)
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     const char *nl = memchr(m->header, '\n', m->header_len);
     int crlf = nl && nl > m->header && nl[-1] == '\r';
-    if (!write_header(out, m->header, m->header_len, m->n_frames, amcik_motion_frame_rate(m))) {
-        free(chan_bone);
-        return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "write error: %s", strerror(errno));
-    }
+    int *chan_bone;
     amcik_textout t;
-    int rc = amcik_textout_open(&t, out, err);
-    if (rc) {
-        free(chan_bone);
+    int rc = begin_frames(m, sk, out, m->header, &chan_bone, &t, err);
+    if (rc)
         return rc;
-    }
     if (m->header_len > 0 && m->header[m->header_len - 1] != '\n' && m->n_frames > 0)
         amcik_textout_put(&t, crlf ? "\r\n" : "\n", crlf ? 2 : 1);
     for (long f = 0; f < m->n_frames && !t.failed; f++) {
