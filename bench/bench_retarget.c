@@ -178,11 +178,14 @@ void amcik_bench_retarget(void)
 /* ---- The matrix of the hard-frames issue ----------------------------------
  * Every real clip onto every other real skeleton: the retarget against the
  * 8-effector script on the source clip (one_clip's "script"), medians of
- * MATRIX_RUNS runs on one thread, with the retarget's figures.  Only pairs
- * whose "clip:skeleton" contains $AMCIK_BENCH_MATRIX run when it is set
- * (e.g. "acrobatics:md"), so one pair can be run under callgrind. */
+ * MATRIX_RUNS runs on one thread (MATRIX_RUNS_SHORT for a clip under 100
+ * frames, whose runs take microseconds and scatter), with the retarget's
+ * figures.  Only pairs whose "clip:skeleton" contains $AMCIK_BENCH_MATRIX
+ * run when it is set (e.g. "acrobatics:md"), so one pair can be run under
+ * callgrind. */
 
 #define MATRIX_RUNS 3
+#define MATRIX_RUNS_SHORT 31
 
 typedef struct subject {
     const char *dir, *asf, *clips[8];
@@ -204,8 +207,9 @@ static double matrix_pair(const amcik_skeleton *a, const amcik_motion *m, const 
     amcik_script_init(&empty);
     amcik_solve_options so = {.threads = 1};
     amcik_error err;
-    double t_rt[MATRIX_RUNS], t_sc[MATRIX_RUNS];
-    for (int r = 0; r < MATRIX_RUNS; r++) {
+    double t_rt[MATRIX_RUNS_SHORT], t_sc[MATRIX_RUNS_SHORT];
+    int runs = m->n_frames < 100 ? MATRIX_RUNS_SHORT : MATRIX_RUNS;
+    for (int r = 0; r < runs; r++) {
         amcik_retargeting rt;
         amcik_motion out;
         amcik_solve_report rep;
@@ -241,7 +245,7 @@ static double matrix_pair(const amcik_skeleton *a, const amcik_motion *m, const 
         amcik_solve_report_release(&rep);
         amcik_motion_release(&out);
     }
-    return bench_median(t_rt, MATRIX_RUNS) / bench_median(t_sc, MATRIX_RUNS);
+    return bench_median(t_rt, runs) / bench_median(t_sc, runs);
 }
 
 void amcik_bench_matrix(void)

@@ -99,8 +99,9 @@ double amcik_anatomy_stiffness(const char *name)
 
 static amcik_part lookup(const char *key)
 {
+    /* The first letters before the call: most spellings differ there. */
     for (size_t i = 0; i < sizeof spellings / sizeof spellings[0]; i++)
-        if (strcmp(spellings[i].key, key) == 0)
+        if (spellings[i].key[0] == key[0] && strcmp(spellings[i].key, key) == 0)
             return spellings[i].part;
     return AMCIK_PART_NONE;
 }
@@ -312,36 +313,48 @@ int amcik_anatomy_counterpart(const amcik_skeleton *sk, const amcik_bone_part *p
     return -1;
 }
 
+/* first[k][s - AMCIK_SIDE_LEFT]: the first bone nearest the root (topo
+ * order) of part want[k] on side s, not an end marker and not the root;
+ * -1 for none.  Each name is classified once. */
+static void first_parts(const amcik_skeleton *sk, const amcik_part *want, int n_want,
+                        int (*first)[2])
+{
+    for (int k = 0; k < n_want; k++)
+        first[k][0] = first[k][1] = -1;
+    for (int i = 0; i < sk->n_bones; i++) {
+        int b = sk->topo ? sk->topo[i] : i;
+        if (b == 0)
+            continue;
+        amcik_bone_part bp = amcik_anatomy_classify(sk->bones[b].name);
+        if (bp.end || (bp.side != AMCIK_SIDE_LEFT && bp.side != AMCIK_SIDE_RIGHT))
+            continue;
+        for (int k = 0; k < n_want; k++)
+            if (bp.part == want[k] && first[k][bp.side - AMCIK_SIDE_LEFT] < 0)
+                first[k][bp.side - AMCIK_SIDE_LEFT] = b;
+    }
+}
+
 int amcik_anatomy_feet(const amcik_skeleton *sk, int *feet, int max)
 {
-    int n = 0;
-    for (int want = AMCIK_PART_TOES; want >= AMCIK_PART_FOOT && n == 0; want--)
-        for (int s = AMCIK_SIDE_LEFT; s <= AMCIK_SIDE_RIGHT && n < max; s++)
-            for (int i = 0; i < sk->n_bones; i++) {
-                int b = sk->topo ? sk->topo[i] : i;
-                amcik_bone_part bp = amcik_anatomy_classify(sk->bones[b].name);
-                if (b != 0 && bp.part == (amcik_part)want && bp.side == (amcik_side)s && !bp.end) {
-                    feet[n++] = b;
-                    break;
-                }
-            }
+    static const amcik_part want[2] = {AMCIK_PART_TOES, AMCIK_PART_FOOT};
+    int first[2][2], n = 0;
+    first_parts(sk, want, 2, first);
+    for (int k = 0; k < 2 && n == 0; k++)
+        for (int s = 0; s < 2 && n < max; s++)
+            if (first[k][s] >= 0)
+                feet[n++] = first[k][s];
     return n;
 }
 
 int amcik_anatomy_follow(const amcik_skeleton *sk, int *bones, int max)
 {
     static const amcik_part want[2] = {AMCIK_PART_FOOT, AMCIK_PART_HAND};
-    int n = 0;
-    for (int p = 0; p < 2; p++)
-        for (int s = AMCIK_SIDE_LEFT; s <= AMCIK_SIDE_RIGHT && n < max; s++)
-            for (int i = 0; i < sk->n_bones; i++) {
-                int b = sk->topo ? sk->topo[i] : i;
-                amcik_bone_part bp = amcik_anatomy_classify(sk->bones[b].name);
-                if (b != 0 && bp.part == want[p] && bp.side == (amcik_side)s && !bp.end) {
-                    bones[n++] = b;
-                    break;
-                }
-            }
+    int first[2][2], n = 0;
+    first_parts(sk, want, 2, first);
+    for (int k = 0; k < 2; k++)
+        for (int s = 0; s < 2 && n < max; s++)
+            if (first[k][s] >= 0)
+                bones[n++] = first[k][s];
     return n;
 }
 
