@@ -39,7 +39,6 @@ YAML_LIBS   = $(shell pkg-config --libs yaml-0.1 2>/dev/null)
 CMOCKA_CFLAGS = $(shell pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS   = $(shell pkg-config --libs cmocka 2>/dev/null)
 CAIRO_CFLAGS = $(shell pkg-config --cflags cairo 2>/dev/null)
-CAIRO_LIBS   = $(shell pkg-config --libs cairo 2>/dev/null)
 
 CPPFLAGS += -Iinclude -D_POSIX_C_SOURCE=200809L
 CFLAGS   ?=
@@ -125,10 +124,10 @@ $(BUILD)/pic/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
 shared: $(SHLIB)
 $(SHLIB): $(PIC_OBJ)
 	$(CC) $(CFLAGS) $(LDFLAGS) -shared -Wl,-soname,libamcik.so.$(SOMAJOR) -o $@ $(PIC_OBJ) \
-	    $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
+	    $(YAML_LIBS) $(LDLIBS)
 
 $(BIN): $(CLI_OBJ) $(LIB)
-	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIB) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
+	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIB) $(YAML_LIBS) $(LDLIBS)
 
 $(BUILD)/tests/helpers.o: tests/helpers.c tests/helpers.h $(wildcard include/amcik/*.h) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
@@ -136,7 +135,7 @@ $(BUILD)/tests/helpers.o: tests/helpers.c tests/helpers.h $(wildcard include/amc
 
 $(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(TEST_HELPER_OBJ) $(LIB) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(TEST_HELPER_OBJ) $(LIB) $(CMOCKA_LIBS) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) $(CAIRO_CFLAGS) -o $@ $< $(TEST_HELPER_OBJ) $(LIB) $(CMOCKA_LIBS) $(YAML_LIBS) $(LDLIBS)
 
 # The SVD bench's anchors, GSL's Golub-Reinsch and LAPACK's dgesvj, timed
 # in the same run when they are installed (test-only: libgsl-dev and
@@ -154,11 +153,11 @@ BENCH_LIBS = $(if $(BENCH_GSL),$(shell pkg-config --libs gsl)) $(BENCH_LAPACK_LI
 $(BENCH_BIN): $(wildcard bench/*.c bench/*.h) $(LIB) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(BENCH_FLAGS) -o $@ $(wildcard bench/*.c) $(LIB) \
-	    $(YAML_LIBS) $(CAIRO_LIBS) $(BENCH_LIBS) $(LDLIBS)
+	    $(YAML_LIBS) $(BENCH_LIBS) $(LDLIBS)
 
 $(GEN_BIN): tools/gen-sample.c $(LIB) | $(DEPS_OK)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LIB) $(YAML_LIBS) $(CAIRO_LIBS) $(LDLIBS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LIB) $(YAML_LIBS) $(LDLIBS)
 
 # Regenerates the bundled sample in motions/ (the files are committed).
 sample: $(GEN_BIN)
@@ -211,7 +210,7 @@ $(FUZZ_BUILD)/libamcik.a: $(FUZZ_LIB_OBJ)
 
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FUZZ_BUILD)/libamcik.a
 	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_FLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_BUILD)/libamcik.a \
-	    $(YAML_LIBS) $(CAIRO_LIBS) -lm
+	    $(YAML_LIBS) -lm
 
 fuzz-build: $(FUZZ_BIN)
 
@@ -245,7 +244,7 @@ install: $(BIN) $(LIB) $(SHLIB)
 	printf '%s\n' 'prefix=$(PREFIX)' 'libdir=$(LIBDIR)' 'includedir=$(INCLUDEDIR)' '' \
 	    'Name: amcik' \
 	    'Description: Acclaim ASF/AMC and BVH motion capture: readers, writers, FK, IK, editing' \
-	    'Version: $(VERSION)' 'Requires.private: yaml-0.1 cairo' \
+	    'Version: $(VERSION)' 'Requires.private: yaml-0.1' \
 	    'Cflags: -I$${includedir}' 'Libs: -L$${libdir} -lamcik' 'Libs.private: -lm -pthread' \
 	    >$(DESTDIR)$(PKGCONFIGDIR)/amcik.pc
 	chmod 644 $(DESTDIR)$(PKGCONFIGDIR)/amcik.pc

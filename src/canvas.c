@@ -7,12 +7,82 @@
  * surface with cairo_surface_write_to_png_stream() needs nothing else.
  * Drawing through one interface keeps the PNG the same picture as the SVG
  * without rasterising the SVG text a second time.
+ *
+ * Why cairo is loaded on demand (dlopen), not linked: only PNG pictures
+ * need it, and linking it made every process map cairo and the 20 shared
+ * libraries behind it (fontconfig, freetype, X11, png, ...), about 4.5 ms
+ * of start-up on every command, a twentieth of a whole `amcik solve` of a
+ * 2,400-frame clip.  Each PNG canvas opens the library and looks up the
+ * calls it uses (RTLD_NODELETE: the second picture finds it mapped and
+ * fontconfig's state kept); <cairo.h> still gives every call its type.
  */
 #include "amcik/canvas.h"
 
 #include <cairo.h>
+#include <dlfcn.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
+
+#ifndef AMCIK_CAIRO_LIB
+#ifdef __APPLE__
+#define AMCIK_CAIRO_LIB "libcairo.2.dylib"
+#else
+#define AMCIK_CAIRO_LIB "libcairo.so.2"
+#endif
+#endif
+
+/* The cairo calls of the PNG back end, without their cairo_ prefix. */
+#define CAIRO_CALLS(X) \
+    X(image_surface_create) X(surface_status) X(surface_destroy) X(surface_flush) \
+    X(surface_write_to_png_stream) X(create) X(destroy) X(status) X(scale) X(paint) \
+    X(set_line_join) X(set_line_cap) X(select_font_face) X(set_font_size) X(text_extents) \
+    X(show_text) X(set_source_rgba) X(fill) X(fill_preserve) X(stroke) X(set_line_width) \
+    X(set_dash) X(new_path) X(new_sub_path) X(move_to) X(line_to) X(close_path) X(rectangle) \
+    X(arc)
+
+typedef struct cairo_lib {
+    void *handle;
+#define CAIRO_FIELD(name) __typeof__(cairo_##name) *name;
+    CAIRO_CALLS(CAIRO_FIELD)
+#undef CAIRO_FIELD
+} cairo_lib;
+
+static void cairo_close(cairo_lib *K)
+{
+    if (K && K->handle)
+        dlclose(K->handle);
+    free(K);
+}
+
+/* The library and its calls, or NULL with err set. */
+static cairo_lib *cairo_open(amcik_error *err)
+{
+    cairo_lib *K = calloc(1, sizeof *K);
+    if (!K) {
+        amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        return NULL;
+    }
+    K->handle = dlopen(AMCIK_CAIRO_LIB, RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
+    const char *missing = NULL;
+#define CAIRO_LOOKUP(name) \
+    if (K->handle && !missing && !(K->name = (__typeof__(K->name))dlsym(K->handle, "cairo_" #name))) \
+        missing = "cairo_" #name;
+    CAIRO_CALLS(CAIRO_LOOKUP)
+#undef CAIRO_LOOKUP
+    if (K->handle && !missing)
+        return K;
+    if (!K->handle) {
+        const char *why = dlerror();
+        amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "PNG pictures need the cairo library: %s",
+                   why ? why : AMCIK_CAIRO_LIB);
+    } else {
+        amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "PNG pictures need the cairo library: %s has no %s",
+                   AMCIK_CAIRO_LIB, missing);
+    }
+    cairo_close(K);
+    return NULL;
+}
 
 void amcik_xml_escape(FILE *fp, const char *s)
 {
@@ -63,34 +133,39 @@ static void svg_style(FILE *fp, const amcik_style *s)
     }
 }
 
-static void rgb(cairo_t *cr, long colour, double opacity)
+static void rgb(const cairo_lib *K, cairo_t *cr, long colour, double opacity)
 {
-    cairo_set_source_rgba(cr, (double)((colour >> 16) & 255) / 255, (double)((colour >> 8) & 255) / 255,
+    K->set_source_rgba(cr, (double)((colour >> 16) & 255) / 255, (double)((colour >> 8) & 255) / 255,
                           (double)(colour & 255) / 255, opacity > 0 ? opacity : 1);
 }
 
+static const cairo_lib *lib(const amcik_canvas *c)
+{
+    return c->cairo;
+}
+
 /* Fills and strokes the current cairo path as s says. */
-static void cairo_paint_path(cairo_t *cr, const amcik_style *s)
+static void paint_path(const cairo_lib *K, cairo_t *cr, const amcik_style *s)
 {
     if (s->fill >= 0) {
-        rgb(cr, s->fill, s->opacity);
+        rgb(K, cr, s->fill, s->opacity);
         if (s->stroke >= 0)
-            cairo_fill_preserve(cr);
+            K->fill_preserve(cr);
         else
-            cairo_fill(cr);
+            K->fill(cr);
     }
     if (s->stroke >= 0) {
-        rgb(cr, s->stroke, s->opacity);
-        cairo_set_line_width(cr, s->width);
+        rgb(K, cr, s->stroke, s->opacity);
+        K->set_line_width(cr, s->width);
         if (s->dash) {
             double d = s->dash;
-            cairo_set_dash(cr, &d, 1, 0);
+            K->set_dash(cr, &d, 1, 0);
         } else {
-            cairo_set_dash(cr, NULL, 0, 0);
+            K->set_dash(cr, NULL, 0, 0);
         }
-        cairo_stroke(cr);
+        K->stroke(cr);
     }
-    cairo_new_path(cr);
+    K->new_path(cr);
 }
 
 int amcik_canvas_begin(amcik_canvas *c, amcik_canvas_kind kind, FILE *fp, double width,
@@ -125,22 +200,27 @@ int amcik_canvas_begin(amcik_canvas *c, amcik_canvas_kind kind, FILE *fp, double
     }
     if (scale <= 0)
         scale = 1;
-    cairo_surface_t *sf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, (int)ceil(width * scale),
-                                                     (int)ceil(height * scale));
-    if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(sf);
+    cairo_lib *K = cairo_open(err);
+    if (!K)
+        return err->code;
+    cairo_surface_t *sf = K->image_surface_create(CAIRO_FORMAT_ARGB32, (int)ceil(width * scale),
+                                                  (int)ceil(height * scale));
+    if (K->surface_status(sf) != CAIRO_STATUS_SUCCESS) {
+        K->surface_destroy(sf);
+        cairo_close(K);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "cannot make a %.0fx%.0f image",
                           width * scale, height * scale);
     }
-    cairo_t *cr = cairo_create(sf);
-    cairo_scale(cr, scale, scale);
-    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-    cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
-    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_t *cr = K->create(sf);
+    K->scale(cr, scale, scale);
+    K->set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    K->set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+    K->select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     if (background >= 0) {
-        rgb(cr, background, 1);
-        cairo_paint(cr);
+        rgb(K, cr, background, 1);
+        K->paint(cr);
     }
+    c->cairo = K;
     c->cr = cr;
     c->surface = sf;
     return AMCIK_OK;
@@ -156,16 +236,18 @@ int amcik_canvas_end(amcik_canvas *c, amcik_error *err)
     if (c->kind == AMCIK_CANVAS_SVG) {
         fputs("</svg>\n", c->fp);
     } else if (c->cr) {
+        cairo_lib *K = c->cairo;
         cairo_t *cr = c->cr;
         cairo_surface_t *sf = c->surface;
-        if (cairo_status(cr) != CAIRO_STATUS_SUCCESS)
+        if (K->status(cr) != CAIRO_STATUS_SUCCESS)
             c->failed = 1;
-        cairo_destroy(cr);
-        cairo_surface_flush(sf);
-        if (!c->failed && cairo_surface_write_to_png_stream(sf, png_write, c->fp) != CAIRO_STATUS_SUCCESS)
+        K->destroy(cr);
+        K->surface_flush(sf);
+        if (!c->failed && K->surface_write_to_png_stream(sf, png_write, c->fp) != CAIRO_STATUS_SUCCESS)
             c->failed = 1;
-        cairo_surface_destroy(sf);
-        c->cr = c->surface = NULL;
+        K->surface_destroy(sf);
+        cairo_close(K);
+        c->cairo = c->cr = c->surface = NULL;
     }
     if (c->failed || ferror(c->fp))
         return amcik_fail(err, AMCIK_E_IO, NULL, 0, 0, "error writing the picture");
@@ -206,9 +288,9 @@ void amcik_canvas_line(amcik_canvas *c, double x1, double y1, double x2, double 
         fputs("/>\n", fp);
         return;
     }
-    cairo_move_to(c->cr, x1, y1);
-    cairo_line_to(c->cr, x2, y2);
-    cairo_paint_path(c->cr, s);
+    lib(c)->move_to(c->cr, x1, y1);
+    lib(c)->line_to(c->cr, x2, y2);
+    paint_path(c->cairo, c->cr, s);
 }
 
 static void svg_points(FILE *fp, const double *xy, long n)
@@ -236,12 +318,12 @@ static void path(amcik_canvas *c, const double *xy, long n, int closed, const am
         fputs("/>\n", c->fp);
         return;
     }
-    cairo_move_to(c->cr, xy[0], xy[1]);
+    lib(c)->move_to(c->cr, xy[0], xy[1]);
     for (long i = 1; i < n; i++)
-        cairo_line_to(c->cr, xy[2 * i], xy[2 * i + 1]);
+        lib(c)->line_to(c->cr, xy[2 * i], xy[2 * i + 1]);
     if (closed)
-        cairo_close_path(c->cr);
-    cairo_paint_path(c->cr, s);
+        lib(c)->close_path(c->cr);
+    paint_path(c->cairo, c->cr, s);
 }
 
 void amcik_canvas_polyline(amcik_canvas *c, const double *xy, long n, const amcik_style *s)
@@ -274,8 +356,8 @@ void amcik_canvas_rect(amcik_canvas *c, double x, double y, double w, double h,
         fputs("/>\n", fp);
         return;
     }
-    cairo_rectangle(c->cr, x, y, w, h);
-    cairo_paint_path(c->cr, s);
+    lib(c)->rectangle(c->cr, x, y, w, h);
+    paint_path(c->cairo, c->cr, s);
 }
 
 void amcik_canvas_circle(amcik_canvas *c, double cx, double cy, double r, const amcik_style *s)
@@ -293,9 +375,9 @@ void amcik_canvas_circle(amcik_canvas *c, double cx, double cy, double r, const 
         fputs("/>\n", fp);
         return;
     }
-    cairo_new_sub_path(c->cr);
-    cairo_arc(c->cr, cx, cy, r, 0, 6.283185307179586);
-    cairo_paint_path(c->cr, s);
+    lib(c)->new_sub_path(c->cr);
+    lib(c)->arc(c->cr, cx, cy, r, 0, 6.283185307179586);
+    paint_path(c->cairo, c->cr, s);
 }
 
 void amcik_canvas_text(amcik_canvas *c, double x, double y, double size, long colour,
@@ -318,13 +400,14 @@ void amcik_canvas_text(amcik_canvas *c, double x, double y, double size, long co
         fputs("</text>\n", fp);
         return;
     }
+    const cairo_lib *K = c->cairo;
     cairo_t *cr = c->cr;
-    cairo_set_font_size(cr, size);
+    K->set_font_size(cr, size);
     cairo_text_extents_t ext;
-    cairo_text_extents(cr, text, &ext);
+    K->text_extents(cr, text, &ext);
     double dx = anchor == AMCIK_ANCHOR_MIDDLE ? ext.x_advance / 2 : anchor == AMCIK_ANCHOR_END ? ext.x_advance : 0;
-    rgb(cr, colour, 1);
-    cairo_move_to(cr, x - dx, y);
-    cairo_show_text(cr, text);
-    cairo_new_path(cr);
+    rgb(K, cr, colour, 1);
+    K->move_to(cr, x - dx, y);
+    K->show_text(cr, text);
+    K->new_path(cr);
 }

@@ -183,6 +183,22 @@ expect 0 "$AMCIK" plot -s $SAMPLE -m $WALK -o "$T/png" --format png --scale 1 -q
 if [ "$(ls "$T/png" | tr '\n' ' ')" = "feet-height.png feet-speed.png sheet.png " ]; then ok; else bad "png plots: $(ls "$T/png")"; fi
 if $PIX near "$T/png/feet-height.png" 1f77b4 1.6 60 $(cat "$T/toes.px"); then ok; else bad "cairo feet-height: the curve misses the toes' heights"; fi
 $PIX blank "$T/png/sheet.png" && ok || bad "cairo sheet.png is blank"
+# cairo is opened on demand (canvas.c): no command maps it at start-up, and
+# where it cannot be loaded a PNG picture fails with the reason (exit 4,
+# nothing written) while SVG goes on.  The library is hidden by binding
+# /dev/null over it in a mount namespace of this test's own (needs root).
+case "$(ldd "$AMCIK" 2>/dev/null)" in *libcairo*) bad "amcik links cairo at start-up" ;; *) ok ;; esac
+CAIRO_SO=$(ldconfig -p 2>/dev/null | awk '/libcairo\.so\.2 /{print $NF; exit}')
+if [ -n "$CAIRO_SO" ] && unshare --mount true 2>/dev/null; then
+    hide_cairo() { unshare --mount sh -c 'mount --bind /dev/null "$0" && exec "$@"' "$CAIRO_SO" "$@"; }
+    expect 4 hide_cairo "$AMCIK" plot -s $SAMPLE -m $WALK -o "$T/nocairo" --format png -q
+    has "$T/err" "^amcik: PNG pictures need the cairo library: $CAIRO_SO: "
+    [ ! -e "$T/nocairo" ] && ok || bad "a failed PNG plot left $T/nocairo"
+    expect 0 hide_cairo "$AMCIK" plot -s $SAMPLE -m $WALK -o "$T/nocairo" --format svg -q
+    [ -s "$T/nocairo/sheet.svg" ] && ok || bad "an SVG plot without cairo wrote no sheet.svg"
+else
+    skip "cairo missing at run time: needs libcairo.so.2 and unshare --mount (root)"
+fi
 
 # --- the player in headless Chromium ------------------------------------------
 CHROME=

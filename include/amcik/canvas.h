@@ -35,6 +35,7 @@ typedef struct amcik_canvas {
     FILE *fp;            /* where the SVG text or the PNG bytes go */
     double width, height;
     int standalone;      /* SVG: with the XML declaration (a file), not inline in HTML */
+    void *cairo;         /* PNG: the cairo library, opened by amcik_canvas_begin() */
     void *cr;            /* PNG: the cairo context */
     void *surface;       /* PNG: the cairo image surface */
     int failed;
@@ -44,7 +45,8 @@ typedef struct amcik_canvas {
  * none).  SVG: attrs, when not NULL, is inserted verbatim into the <svg>
  * element (e.g. "class=\"plot\"").  PNG: the image is scale times larger
  * (device pixels per canvas pixel) and written to fp by amcik_canvas_end().
- * AMCIK_E_NOMEM when cairo cannot make the surface. */
+ * AMCIK_E_NOMEM when cairo cannot make the surface, AMCIK_E_IO when the
+ * cairo library cannot be loaded (canvas.c: it is opened on demand). */
 int amcik_canvas_begin(amcik_canvas *c, amcik_canvas_kind kind, FILE *fp, double width,
                        double height, long background, double scale, int standalone,
                        const char *attrs, amcik_error *err);

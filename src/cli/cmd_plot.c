@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 static int run(int argc, char **argv)
 {
@@ -49,8 +50,9 @@ static int run(int argc, char **argv)
     if (!rc)
         rc = cli_report_load(cmd, &a, &d);
     struct stat st;
+    int made = 0;   /* the folder is this run's: removed again when the run fails */
     if (!rc && stat(dir, &st) != 0) {
-        if (errno != ENOENT || mkdir(dir, 0777) != 0) {
+        if (errno != ENOENT || !(made = mkdir(dir, 0777) == 0)) {
             fprintf(stderr, "amcik: %s: cannot make the folder: %s\n", dir, strerror(errno));
             rc = EXIT_IO;
         }
@@ -75,6 +77,8 @@ static int run(int argc, char **argv)
                                         out[p], 1, (double)scale, &err) != AMCIK_OK)
             rc = cli_write_failed(&set, &err);
     rc = cli_outputs_end(&set, rc);
+    if (rc && made)
+        rmdir(dir);
     for (int p = 0; p < AMCIK_PIC_COUNT && !rc && !cli_quiet; p++)
         if (out[p])
             printf("%s\n", path[p]);
