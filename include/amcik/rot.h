@@ -78,7 +78,16 @@ static inline void amcik_sincos(double x, double *s, double *c)
         amcik_sincos_slow(x, s, c);
         return;
     }
-    double k = __builtin_round(x * 0.63661977236758134308);   /* 2/pi */
+    /* k = round(t), halves away from zero, without libm's round() (x86-64's
+     * baseline has no instruction for it, so gcc calls it: a twentieth of a
+     * pose).  Adding and taking away 1.5 * 2^52 rounds |t| < 2^51 to the
+     * nearest integer, halves to even; an exact half (t - k is exact
+     * here) is then taken away from zero, as round() takes it. */
+    double t = x * 0.63661977236758134308;   /* 2/pi */
+    const double big = 6755399441055744.0;   /* 1.5 * 2^52 */
+    double k = (t + big) - big;
+    if (__builtin_fabs(t - k) == 0.5)
+        k = t + __builtin_copysign(0.5, t);
     double r = x - k * 1.57079632673412561417e+00;
     r -= k * 6.07710050630396597660e-11;
     r -= k * 2.02226624879595063154e-21;
