@@ -49,8 +49,63 @@ static const double exact_pow10[23] = {
 #define FAST_PATH 0
 #endif
 
+/* The spelling of nearly every value of a motion file: a sign, at most 15
+ * digits around an optional point, an optional exponent of at most three
+ * digits, the power of ten they make together within 10^-22..10^22.  The
+ * digits then make an exact double m (< 10^15 < 2^53) and the power an
+ * exact double, so one multiplication or division is Clinger's correctly
+ * rounded result, the one the general scan below gives; anything else
+ * returns 0 and is scanned there. */
+static inline int scan_short(const char *p, const char *end, const char **stop, double *out)
+{
+    const char *s = p;
+    int neg = 0;
+    if (s < end && (*s == '+' || *s == '-')) {
+        neg = *s == '-';
+        s++;
+    }
+    uint64_t m = 0;
+    const char *d0 = s;
+    while (s < end && (unsigned)(*s - '0') < 10u)
+        m = m * 10 + (unsigned)(*s++ - '0');
+    long n = s - d0, frac = 0;
+    if (s < end && *s == '.') {
+        const char *f0 = ++s;
+        while (s < end && (unsigned)(*s - '0') < 10u)
+            m = m * 10 + (unsigned)(*s++ - '0');
+        frac = s - f0;
+    }
+    if (n + frac == 0 || n + frac > 15)
+        return 0;
+    long e10 = -frac;
+    if (s < end && (*s == 'e' || *s == 'E')) {
+        const char *t = s + 1, *x0;
+        int eneg = t < end && *t == '-';
+        if (t < end && (*t == '+' || *t == '-'))
+            t++;
+        long x = 0;
+        for (x0 = t; t < end && t - x0 < 4 && (unsigned)(*t - '0') < 10u; t++)
+            x = x * 10 + (*t - '0');
+        if (t == x0 || t - x0 > 3)
+            return 0;   /* "1e" (the number 1 and garbage), or a long exponent */
+        e10 += eneg ? -x : x;
+        s = t;
+    }
+    if (e10 < -22 || e10 > 22)
+        return 0;
+    double v = (double)m;
+    v = e10 < 0 ? v / exact_pow10[-e10] : v * exact_pow10[e10];
+    *stop = s;
+    *out = neg ? -v : v;
+    return 1;
+}
+
 int amcik_scan_double(const char *p, const char *end, const char **stop, double *out)
 {
+#if FAST_PATH
+    if (scan_short(p, end, stop, out))
+        return AMCIK_NUM_OK;
+#endif
     const char *s = p;
     int neg = 0;
     *stop = p;

@@ -901,6 +901,41 @@ static void test_scan_random(void **state)
     assert_int_equal(n_compared, 100007);
 }
 
+/* The short spellings' path (num.c scan_short) and where it hands over:
+ * each agrees with strtod, the prefix cases stopping where strtod stops. */
+static void test_scan_short_edges(void **state)
+{
+    (void)state;
+    static const char *const whole[] = {
+        ".5", "5.", "-0", "+0", "-0.000", "0e5", "-0e-30", "1e22", "1e23", "1e-22", "1e-23",
+        "123456789012345", "1234567890123456", "123456789012345e7", "0.000000000000001",
+        "000000000000001.5", "1.5e0022", "1.5e022", "-2.04748e-014", "9.99999999999999e22",
+        "4.5e+000", "1E5", "7.e3", ".0e1",
+    };
+    n_compared = 0;
+    for (size_t i = 0; i < sizeof whole / sizeof whole[0]; i++)
+        compare_strtod(whole[i], strlen(whole[i]));
+    assert_int_equal(n_compared, (long)(sizeof whole / sizeof whole[0]));
+    /* "1e" and "1e+" are the number 1 followed by garbage. */
+    static const char *const prefix[] = {"1e", "1e+", "2.5E-", "-3e x"};
+    static const double value[] = {1, 1, 2.5, -3};
+    static const int used[] = {1, 1, 3, 2};
+    for (size_t i = 0; i < sizeof prefix / sizeof prefix[0]; i++) {
+        const char *stop;
+        double v = 0;
+        assert_int_equal(amcik_scan_double(prefix[i], prefix[i] + strlen(prefix[i]), &stop, &v),
+                         AMCIK_NUM_OK);
+        assert_true(v == value[i]);
+        assert_int_equal(stop - prefix[i], used[i]);
+    }
+    /* The end bound is kept: digits past it are not read. */
+    const char *stop;
+    double v = 0;
+    assert_int_equal(amcik_scan_double("12.5e3", "12.5e3" + 3, &stop, &v), AMCIK_NUM_OK);
+    assert_true(v == 12.0);
+    assert_int_equal(amcik_scan_double("-.", "-." + 2, &stop, &v), AMCIK_NUM_SYNTAX);
+}
+
 /* '#' after the values of a line is a comment, kept in the bytes. */
 static void test_comments_after_values(void **state)
 {
@@ -1097,6 +1132,7 @@ int main(void)
         cmocka_unit_test(test_real_ik),
         cmocka_unit_test(test_scan_real_values),
         cmocka_unit_test(test_scan_random),
+        cmocka_unit_test(test_scan_short_edges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
