@@ -128,7 +128,7 @@ typedef struct amc_parser {
     int unterminated;         /* ... of a last line without its newline */
     size_t data_end;          /* end of the frames kept: the file, or where a cut frame starts */
     long rate_line;           /* line of :SAMPLES-PER-SECOND, 0 when none */
-    int index;                /* line tables of two frames only (an index) */
+    int index;                /* line tables of two frames only (an index); 2: values too */
     int values_known;         /* lines checked and values kept already (a window of an index) */
 } amc_parser;
 
@@ -137,6 +137,18 @@ typedef struct amc_parser {
 static size_t row_of(const amc_parser *P, long f)
 {
     return P->index ? (size_t)(f & 1) : (size_t)f;
+}
+
+/* An index that keeps no values checks each frame's in one of two scratch
+ * rows. */
+static int scratch_values(const amc_parser *P)
+{
+    return P->index == 2;
+}
+
+static size_t values_row(const amc_parser *P, long f)
+{
+    return scratch_values(P) ? (size_t)(f & 1) : (size_t)f;
 }
 
 static int PRINTF(3, 4) fail_at(amc_parser *P, const char *at, const char *fmt, ...)
@@ -296,12 +308,13 @@ static int alloc_frames(amc_parser *P, long cap)
 {
     amcik_motion *m = P->m;
     size_t c = (size_t)cap, nl = (size_t)m->n_lines, nc = (size_t)m->n_channels;
-    size_t rows = P->index ? 2 : c;
+    size_t rows = P->index ? 2 : c, value_rows = scratch_values(P) ? 2 : c;
     if (alloc_array((void **)&m->frame_number, c, 1, sizeof *m->frame_number, 0) ||
         alloc_array((void **)&m->frame_off, c + 1, 1, sizeof *m->frame_off, 0) ||
         alloc_array((void **)&m->line_off, rows, nl, sizeof *m->line_off, 0) ||
         alloc_array((void **)&m->line_bone, rows, nl, sizeof *m->line_bone, 0) ||
-        (P->index ? alloc_big_values(m, c) : alloc_array((void **)&m->values, c, nc, sizeof *m->values, 0)))
+        (P->index && !scratch_values(P) ? alloc_big_values(m, c)
+                                        : alloc_array((void **)&m->values, value_rows, nc, sizeof *m->values, 0)))
         return nomem(P);
     P->cap = cap;
     return AMCIK_OK;
@@ -324,13 +337,14 @@ static int grow_frames(amc_parser *P)
 {
     amcik_motion *m = P->m;
     size_t c = 2 * (size_t)P->cap + 16, nl = (size_t)m->n_lines, nc = (size_t)m->n_channels;
-    size_t rows = P->index ? 2 : c;
+    size_t rows = P->index ? 2 : c, value_rows = scratch_values(P) ? 2 : c;
     if ((nl && c > SIZE_MAX / nl / sizeof(uint32_t)) || (nc && c > SIZE_MAX / nc / sizeof(double)) ||
         grow((void **)&m->frame_number, c, sizeof *m->frame_number) ||
         grow((void **)&m->frame_off, c + 1, sizeof *m->frame_off) ||
         grow((void **)&m->line_off, rows * nl, sizeof *m->line_off) ||
         grow((void **)&m->line_bone, rows * nl, sizeof *m->line_bone) ||
-        (P->index ? alloc_big_values(m, c) : grow((void **)&m->values, c * nc, sizeof *m->values)))
+        (P->index && !scratch_values(P) ? alloc_big_values(m, c)
+                                        : grow((void **)&m->values, value_rows * nc, sizeof *m->values)))
         return nomem(P);
     P->cap = (long)c;
     return AMCIK_OK;
@@ -573,7 +587,7 @@ static int parse_lines(amc_parser *P)
             p = next;
             continue;
         }
-        double *v = m->values + (size_t)f * (size_t)nc + (size_t)bone->chan_offset;
+        double *v = m->values + values_row(P, f) * (size_t)nc + (size_t)bone->chan_offset;
         const char *s = t;
         for (int i = 0; i < bone->n_dof; i++) {
             while (s < ce && is_ws(*s))
@@ -666,7 +680,8 @@ int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_
 }
 
 /* The reader (above), into a complete motion or, with index set, an index
- * (amc.h).  text_map: how text is owned (amcik_motion.text_map). */
+ * (amc.h; 2: one that keeps no values).  text_map: how text is owned
+ * (amcik_motion.text_map). */
 static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                       size_t text_map, const char *path, const amcik_amc_read_options *opt,
                       int index, amcik_error *err)
@@ -726,6 +741,10 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
                 free(m->line_bone);
                 m->line_off = NULL;
                 m->line_bone = NULL;
+                if (index == 2) {
+                    free(m->values);
+                    m->values = NULL;
+                }
             } else {
                 m->line_off = shrink(m->line_off, nf * nl * sizeof *m->line_off);
                 m->line_bone = shrink(m->line_bone, nf * nl * sizeof *m->line_bone);
@@ -755,6 +774,13 @@ int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
                          amcik_error *err)
 {
     return parse_text(m, sk, text, len, text_map, path, opt, 1, err);
+}
+
+int amcik_amc_index_values_unkept(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                                  size_t text_map, const char *path,
+                                  const amcik_amc_read_options *opt, amcik_error *err)
+{
+    return parse_text(m, sk, text, len, text_map, path, opt, 2, err);
 }
 
 /* The file at path read whole and parsed, as an index or not. */
@@ -860,7 +886,7 @@ int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, am
     P.dof_bones = r->dof_bones;
     P.seen_frame = r->seen_frame;
     P.seen_line = r->seen_line;
-    P.values_known = 1;
+    P.values_known = ix->values != NULL;
     for (int b = 0; b < sk->n_bones; b++)
         r->seen_frame[b] = -1;
     w->header = NULL;
@@ -879,7 +905,8 @@ int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, am
         rc = AMCIK_E_DATA;
     if (rc == AMCIK_OK)
         w->frame_off[count] = w->text_len;
-    w->values = ix->values + (size_t)first * (size_t)ix->n_channels;
+    if (ix->values)
+        w->values = ix->values + (size_t)first * (size_t)ix->n_channels;
     w->values_map = 0;
     w->angle_rad = ix->angle_rad;
     return rc;

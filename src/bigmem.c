@@ -1,9 +1,8 @@
 /*
  * bigmem.c - large buffers in huge pages (bigmem.h).
  *
- * A huge buffer: a mapping of the size rounded up to 2 MiB plus 2 MiB,
- * trimmed to the aligned part, so that every 2 MiB of it can be one huge
- * page.  A large one: a mapping populated at once (MAP_POPULATE).
+ * A buffer: a mapping of the size rounded up to 2 MiB plus 2 MiB, trimmed
+ * to the aligned part, so that every 2 MiB of it can be one huge page.
  */
 #define _GNU_SOURCE
 #include "amcik/bigmem.h"
@@ -23,13 +22,6 @@ void *amcik_big_alloc(size_t n)
 {
     if (n < AMCIK_BIG_MIN)
         return calloc(n ? n : 1, 1);
-    if (n < AMCIK_BIG_HUGE) {
-        /* Faulted in by the kernel in one call, 4 KiB pages: no rounding. */
-        size_t size = (n + 4095) & ~(size_t)4095;
-        void *p = mmap(NULL, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE,
-                       -1, 0);
-        return p == MAP_FAILED ? NULL : p;
-    }
     size_t size = mapped_size(n);
     if (size < n || size + HUGE_PAGE < size)
         return NULL;
@@ -53,8 +45,6 @@ void amcik_big_free(void *p, size_t n)
         return;
     if (n < AMCIK_BIG_MIN)
         free(p);
-    else if (n < AMCIK_BIG_HUGE)
-        munmap(p, (n + 4095) & ~(size_t)4095);
     else
         munmap(p, mapped_size(n));
 }

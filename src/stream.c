@@ -176,6 +176,9 @@ static size_t layout(stream *st, char *arena, size_t amc_bytes, size_t csv_bytes
         s->src.frame_off = carve(arena, &at, (cap + 1) * sizeof(size_t));
         s->src.line_off = carve(arena, &at, cap * nl * sizeof(uint32_t));
         s->src.line_bone = carve(arena, &at, cap * nl * sizeof(uint16_t));
+        /* An index without values (amcik_amc_index_values_unkept) has each
+         * window's parsed into the slot. */
+        s->src.values = st->ix->values ? NULL : carve(arena, &at, cap * nc * sizeof(double));
         s->out_values = carve(arena, &at, cap * nc * sizeof(double));
         s->out_dirty = carve(arena, &at, cap * nb);
         s->out_digits = carve(arena, &at, cap * nb);

@@ -13,6 +13,7 @@
 #include "amcik/amc.h"
 #include "amcik/asf.h"
 #include "amcik/frames.h"
+#include "amcik/io.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
 #include "amcik/stats.h"
@@ -127,6 +128,14 @@ static void compare(const char *asf, const char *amc, const char *script_text,
     assert_true(amcik_motion_is_index(&ix));
     assert_false(amcik_motion_is_index(&m));
     assert_int_equal(ix.n_frames, m.n_frames);
+    /* The index the command line reads, without values: the odd thread
+     * counts stream from it, the even ones from ix. */
+    amcik_motion lean;
+    char *text;
+    size_t len, map;
+    assert_int_equal(amcik_read_file_big(amc, &text, &len, &map, &err), AMCIK_OK);
+    assert_int_equal(amcik_amc_index_values_unkept(&lean, &sk, text, len, map, amc, NULL, &err), AMCIK_OK);
+    assert_null(lean.values);
     int rc = script_text ? amcik_script_parse(&sc, script_text, strlen(script_text), "t.yaml", &sk, &err)
                          : amcik_script_load(&sc, script_path, &sk, &err);
     if (rc != AMCIK_OK)
@@ -145,7 +154,7 @@ static void compare(const char *asf, const char *amc, const char *script_text,
         so.threads = t;
         outputs got;
         memset(&got, 0, sizeof got);
-        by_stream(&got, &sk, &sc, &ix, &so);
+        by_stream(&got, &sk, &sc, t % 2 ? &lean : &ix, &so);
         assert_same_bytes("AMC", ref.amc, ref.amc_n, got.amc, got.amc_n);
         assert_same_bytes("CSV", ref.csv, ref.csv_n, got.csv, got.csv_n);
         assert_same_bytes("JSON", ref.json, ref.json_n, got.json, got.json_n);
@@ -164,6 +173,7 @@ static void compare(const char *asf, const char *amc, const char *script_text,
     amcik_frameset_release(&fs);
     amcik_script_release(&sc);
     amcik_motion_release(&ix);
+    amcik_motion_release(&lean);
     amcik_motion_release(&m);
     amcik_skeleton_release(&sk);
 }
@@ -259,11 +269,34 @@ static void test_index_windows(void **state)
         assert_memory_equal(w.line_bone, m.line_bone + (size_t)first * nl, (size_t)n * nl * sizeof(uint16_t));
         assert_int_equal(w.frame_off[n], m.frame_off[first + n] - m.frame_off[first]);
     }
+    amcik_amc_window_reader_release(&r);
+    /* Without values kept, each window parses its own into the caller's
+     * buffer, the same doubles. */
+    amcik_motion lean;
+    char *text;
+    size_t len, map;
+    assert_int_equal(amcik_read_file_big(amc, &text, &len, &map, &err), AMCIK_OK);
+    assert_int_equal(amcik_amc_index_values_unkept(&lean, &sk, text, len, map, amc, NULL, &err), AMCIK_OK);
+    assert_null(lean.values);
+    assert_memory_equal(lean.frame_off, m.frame_off, (size_t)(m.n_frames + 1) * sizeof(size_t));
+    assert_int_equal(amcik_amc_window_reader_init(&r, &lean, &sk, &err), AMCIK_OK);
+    double *values = malloc((size_t)cap * nc * sizeof *values);
+    assert_non_null(values);
+    for (long first = 0; first < m.n_frames; first += cap) {
+        long n = m.n_frames - first < cap ? m.n_frames - first : cap;
+        w.values = values;
+        assert_int_equal(amcik_amc_read_window(&r, first, n, &w), AMCIK_OK);
+        assert_ptr_equal(w.values, values);
+        assert_memory_equal(w.values, m.values + (size_t)first * nc, (size_t)n * nc * sizeof(double));
+        assert_memory_equal(w.line_bone, m.line_bone + (size_t)first * nl, (size_t)n * nl * sizeof(uint16_t));
+    }
+    free(values);
+    amcik_amc_window_reader_release(&r);
+    amcik_motion_release(&lean);
     free(w.frame_number);
     free(w.frame_off);
     free(w.line_off);
     free(w.line_bone);
-    amcik_amc_window_reader_release(&r);
     /* Completed, the index is the motion. */
     assert_int_equal(amcik_amc_index_complete(&ix, &sk, NULL, &err), AMCIK_OK);
     assert_false(amcik_motion_is_index(&ix));
@@ -291,6 +324,35 @@ static void test_index_errors(void **state)
     assert_string_equal(e1.msg, e2.msg);
     assert_int_equal(e1.line, e2.line);
     assert_int_equal(e1.column, e2.column);
+    /* Without values kept, every value is still checked: walk.amc's first
+     * two frames with the last value of the second made bad, an overflow
+     * and a syntax error, each with the parser's message and place. */
+    size_t wn;
+    char *walk = amcik_test_slurp(top_path("motions/walk.amc"), &wn);
+    char *third = strstr(walk, "\n3\n");
+    assert_non_null(third);
+    char *last = third;
+    while (last[-1] != ' ')
+        last--;
+    static const char *const spoilt[] = {"1e999", "7x"};
+    static const char *const message[] = {"value '1e999' is out of range",
+                                          "expected a number for bone 'ltoes', found '7x'"};
+    for (size_t i = 0; i < sizeof spoilt / sizeof spoilt[0]; i++) {
+        char text[8192];
+        int n = snprintf(text, sizeof text, "%.*s%s\n", (int)(last - walk), walk, spoilt[i]);
+        assert_true(n > 0 && (size_t)n < sizeof text);
+        amcik_error e3, e4;
+        char *t3 = strdup(text), *t4 = strdup(text);
+        int r3 = amcik_amc_parse(&m, &sk, t3, (size_t)n, "b.amc", &e3);
+        int r4 = amcik_amc_index_values_unkept(&ix, &sk, t4, (size_t)n, 0, "b.amc", NULL, &e4);
+        assert_int_equal(r3, AMCIK_E_DATA);
+        assert_int_equal(r4, AMCIK_E_DATA);
+        assert_string_equal(e3.msg, message[i]);
+        assert_string_equal(e4.msg, message[i]);
+        assert_int_equal(e3.line, e4.line);
+        assert_int_equal(e3.column, e4.column);
+    }
+    free(walk);
     amcik_skeleton_release(&sk);
 }
 

@@ -83,7 +83,8 @@ typedef struct amcik_motion {
      * buffer amcik_read_file_big() gave (io.h: amcik_read_free). */
     size_t text_map;
     /* 1 for an index (amcik_amc_index_with below): the text, the frame
-     * numbers and offsets only. */
+     * numbers and offsets only (and values, but for
+     * amcik_amc_index_values_unkept). */
     int index;
     /* How values is owned: 0 for malloc() memory, else the size given to
      * amcik_big_alloc() (an index's). */
@@ -148,6 +149,13 @@ int amcik_amc_load(amcik_motion *m, const amcik_skeleton *sk, const char *path,
 int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                          size_t text_map, const char *path, const amcik_amc_read_options *opt,
                          amcik_error *err);
+/* The same index, every value checked but none kept (m->values NULL): its
+ * windows parse their own (amcik_amc_read_window).  A clip's values are
+ * two thirds of its text again; a pipeline that reads each window once
+ * needs them only there. */
+int amcik_amc_index_values_unkept(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                                  size_t text_map, const char *path,
+                                  const amcik_amc_read_options *opt, amcik_error *err);
 /* Reads path (amcik_read_file_big) and indexes it. */
 int amcik_amc_load_index(amcik_motion *m, const amcik_skeleton *sk, const char *path,
                          const amcik_amc_read_options *opt, amcik_error *err);
@@ -178,9 +186,11 @@ void amcik_amc_window_reader_release(amcik_amc_window_reader *r);
  * frame_number, frame_off (count + 1), line_off and line_bone the caller
  * has sized for count frames (they are filled; the other members are set:
  * w->text points into the index's text at frame first, w->values into its
- * values, header empty, dirty and digits left as they are).  amcik_amc_write() of w writes those
- * frames' bytes.  Returns AMCIK_E_DATA only if the text changed since it
- * was indexed. */
+ * values, header empty, dirty and digits left as they are).  An index that
+ * kept no values (amcik_amc_index_values_unkept) has them parsed into w->values,
+ * which the caller then gives, count * n_channels doubles.
+ * amcik_amc_write() of w writes those frames' bytes.  Returns AMCIK_E_DATA
+ * only if the text changed since it was indexed. */
 int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, amcik_motion *w);
 
 /* A motion of n_frames frames numbered first, first+1, ..., every value 0,

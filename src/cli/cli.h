@@ -139,9 +139,10 @@ int cli_load_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const c
 int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *text, size_t len,
                    const char *motion, int allow_truncated, int *format);
 /* The same, but an AMC motion into an index (amc.h: the text, frame
- * numbers and offsets, for a solve that reads its windows again:
- * stream.h) with the same checks, warnings and messages; a BVH clip is
- * read whole (amcik_motion_is_index() tells them apart). */
+ * numbers and offsets, every value checked but none kept, for a solve that
+ * reads its windows again: stream.h) with the same checks, warnings and
+ * messages; a BVH clip is read whole (amcik_motion_is_index() tells them
+ * apart). */
 int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
                    int allow_truncated, int *format);
 
