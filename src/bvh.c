@@ -1019,15 +1019,32 @@ static int *channel_bones(const amcik_skeleton *sk)
 }
 
 /* The first value the writer re-formats that is not finite: no file amcik
- * writes holds one, and no reader would take it back. */
+ * writes holds one, and no reader would take it back.  A frame whose
+ * values are all finite (every frame of a file that reads back) is passed
+ * by one test a value, without looking at its bones. */
 static int check_finite(const amcik_motion *m, const amcik_skeleton *sk, int all, amcik_error *err)
 {
-    for (long f = 0; f < m->n_frames; f++)
+    const size_t nb = (size_t)m->n_bones;
+    for (long f = 0; f < m->n_frames; f++) {
+        if (!all && !memchr(m->dirty + (size_t)f * nb, 1, nb))
+            continue;   /* exact mode (m->dirty exists): a clean line is copied */
+        const double *fv = amcik_motion_frame(m, f);
+        /* the exponent field plus one carries into the sign bit exactly
+         * when it is all ones (inf or NaN): integer operations a compiler
+         * vectorises */
+        uint64_t odd = 0;
+        for (int c = 0; c < m->n_channels; c++) {
+            uint64_t u;
+            memcpy(&u, fv + c, sizeof u);
+            odd |= (u & UINT64_C(0x7ff0000000000000)) + (UINT64_C(1) << 52);
+        }
+        if (!(odd >> 63))
+            continue;
         for (int b = 0; b < sk->n_bones; b++) {
             const amcik_bone *bone = &sk->bones[b];
             if (!all && !amcik_motion_line_formatted(m, f, b))
                 continue;
-            const double *v = amcik_motion_frame(m, f) + bone->chan_offset;
+            const double *v = fv + bone->chan_offset;
             for (int k = 0; k < bone->n_dof; k++)
                 if (!isfinite(v[k]))
                     return amcik_fail(err, AMCIK_E_DATA, NULL, 0, 0,
@@ -1036,7 +1053,82 @@ static int check_finite(const amcik_motion *m, const amcik_skeleton *sk, int all
                                       amcik_channel_name(bone->dof[k]),
                                       isnan(v[k]) ? "NaN" : "infinite");
         }
+    }
     return AMCIK_OK;
+}
+
+/* The digits of every value of frame f when the writer re-formats them all
+ * at the same digits (the usual case: a clip re-formatted, or built in
+ * memory), so that the frame's values are one amcik_format_g_row(); else
+ * 0. */
+static int row_digits(const amcik_motion *m, const amcik_skeleton *sk, long f, int prec)
+{
+    const size_t at = (size_t)f * (size_t)m->n_bones;
+    if (m->text) {   /* exact mode: every bone with channels dirty */
+        if (!m->dirty)
+            return 0;
+        int all = 1;
+        for (int b = 0; b < sk->n_bones; b++)
+            all &= m->dirty[at + (size_t)b] | !sk->bones[b].n_dof;
+        if (!all)
+            return 0;
+    }
+    if (m->n_channels * (AMCIK_NUM_BUF + 1) > (int)AMCIK_TEXTOUT_CAP || m->n_channels == 0)
+        return 0;
+    if (!m->digits)
+        return prec;
+    int dg = 0;
+    for (int b = 0; b < sk->n_bones; b++) {
+        if (!sk->bones[b].n_dof)
+            continue;
+        int d = m->digits[at + (size_t)b] ? m->digits[at + (size_t)b] : prec;
+        if (dg && d != dg)
+            return 0;
+        dg = d;
+    }
+    return dg;
+}
+
+/* The end of the n values of a frame's line s..e (its values as the reader
+ * took them, then its end and any blank lines) when they are one blank
+ * apart from its first byte, as amcik writes them; else NULL.  Then a
+ * re-formatted line is one row.  Eight bytes at a time: with every byte of
+ * the values below 0x80 (the reader checked them), ~((x | 0x80...) -
+ * 0x21...) & 0x80... marks exactly the bytes below 0x21, the same with
+ * 0x20 those below ' ' (the high bit set in every byte, no borrow crosses
+ * one), so the values are single-spaced when n - 1 bytes are marked, none
+ * below ' ', and the line starts with a value. */
+static const char *single_spaced(const char *s, const char *e, int n)
+{
+    const uint64_t ones = UINT64_C(0x0101010101010101), high = UINT64_C(0x8080808080808080);
+    while (e > s && (unsigned char)e[-1] <= ' ')
+        e--;
+    if (e == s || (unsigned char)*s <= ' ')
+        return NULL;
+    const char *p = s;
+    uint64_t below = 0, x;
+    long count = 0;
+    while (e - p >= 8) {
+        /* lanes of at most 255 marks, summed in 16-bit lanes */
+        uint64_t lanes = 0;
+        long nw = (e - p) / 8 < 255 ? (e - p) / 8 : 255;
+        for (long w = 0; w < nw; w++) {
+            memcpy(&x, p + 8 * w, 8);
+            x |= high;
+            lanes += (~(x - 0x21 * ones) & high) >> 7;
+            below |= ~(x - 0x20 * ones) & high;
+        }
+        p += 8 * nw;
+        uint64_t pairs = (lanes & UINT64_C(0x00ff00ff00ff00ff)) + (lanes >> 8 & UINT64_C(0x00ff00ff00ff00ff));
+        count += (long)((pairs * UINT64_C(0x0001000100010001)) >> 48);
+    }
+    x = UINT64_C(0x4141414141414141);   /* 'A' past the end */
+    memcpy(&x, p, (size_t)(e - p));
+    x |= high;
+    uint64_t last = (~(x - 0x21 * ones) & high) >> 7;
+    count += (long)((last * ones) >> 56);
+    below |= ~(x - 0x20 * ones) & high;
+    return !below && count == n - 1 ? e : NULL;
 }
 
 /* The start of the exact and layout writers: the bone of every channel
@@ -1127,6 +1219,15 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
         amcik_textout_put(&t, m->text + run, start - run);
         const char *s = m->text + start, *e = m->text + stop;
         const double *v = amcik_motion_frame(m, f);
+        int dg = row_digits(m, sk, f, prec);
+        const char *ve = dg ? single_spaced(s, e, m->n_channels) : NULL;
+        if (ve) {
+            char *p = amcik_textout_room(&t, (size_t)m->n_channels * (AMCIK_NUM_BUF + 1));
+            amcik_textout_wrote(&t, amcik_format_g_row(p, v, m->file_chan, m->n_channels, dg));
+            amcik_textout_put(&t, ve, (size_t)(e - ve));
+            run = stop;
+            continue;
+        }
         size_t most = (stop - start) + (size_t)m->n_channels * AMCIK_NUM_BUF;
         if (most <= AMCIK_TEXTOUT_CAP) {
             amcik_textout_wrote(&t, exact_line(m, chan_bone, f, d, prec, s, e,
@@ -1179,7 +1280,12 @@ static int write_layout(const amcik_motion *m, const amcik_skeleton *sk, FILE *o
         amcik_textout_put(&t, crlf ? "\r\n" : "\n", crlf ? 2 : 1);
     for (long f = 0; f < m->n_frames && !t.failed; f++) {
         const double *v = amcik_motion_frame(m, f);
-        for (int i = 0; i < m->n_channels; i++) {
+        int dg = row_digits(m, sk, f, prec);
+        if (dg) {
+            char *p = amcik_textout_room(&t, (size_t)m->n_channels * (AMCIK_NUM_BUF + 1));
+            amcik_textout_wrote(&t, amcik_format_g_row(p, v, m->file_chan, m->n_channels, dg));
+        }
+        for (int i = 0; i < m->n_channels && !dg; i++) {
             int c = m->file_chan[i];
             char *p = amcik_textout_room(&t, AMCIK_NUM_BUF + 1);
             size_t n = 0;

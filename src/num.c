@@ -262,6 +262,44 @@ static inline __attribute__((always_inline)) int digits_of(double x, int prec, u
      * a 50-digit log10(2)); >> of a negative value floors with gcc and
      * clang, the compilers of __int128 */
     int ex = (int)(((int64_t)lg * 646456993) >> 31);
+#if FAST_PATH
+    /* First in doubles: y = |x| 10^k by one correctly rounded operation on
+     * an exact power of ten is within half an ulp of the exact scaled
+     * value (and on the same side of 10^prec, an exact double), and below
+     * 10^15 < 2^50 y and y - trunc(y) are exact, so unless that fraction
+     * is within y 2^-52 (an ulp or more) of one half, rounding y rounds
+     * the exact value the same way.  Nearly every value is decided here;
+     * ties and near-ties go on to the exact integers below. */
+    if (prec <= 15 && be != 0) {
+        const double a = fabs(x);
+        int k = prec - 1 - ex;
+        if (k >= -21 && k <= 22) {
+            double y, y1;
+            if (k >= 1) {   /* both products, one chosen: no branch on the data */
+                y = a * exact_pow10[k];
+                y1 = a * exact_pow10[k - 1];
+            } else {
+                y = k >= 0 ? a * exact_pow10[k] : a / exact_pow10[-k];
+                y1 = a / exact_pow10[1 - k];
+            }
+            int up10 = y >= exact_pow10[prec];   /* the exponent is ex + 1 */
+            int ey = ex + up10;
+            y = up10 ? y1 : y;
+            uint64_t fl = (uint64_t)y;
+            double d = y - (double)fl;
+            if (fabs(d - 0.5) > y * 0x1p-52) {
+                fl += d > 0.5;
+                if (fl == pow10_u64[prec]) {
+                    fl = pow10_u64[prec - 1];
+                    ey++;
+                }
+                *r = fl;
+                *e = ey;
+                return 1;
+            }
+        }
+    }
+#endif
     for (int tries = 0; tries < 2; tries++, ex++) {
         int k = prec - 1 - ex;
         uint64_t fl;
@@ -306,7 +344,7 @@ static const char two_digits[201] =
  * multiplication per pair and no division (the method of James Anhalt's
  * and Junekey Jeon's integer printers).  Longer ones, two digits at a time
  * from the right. */
-static inline void put_digits(char *p, uint64_t r, int n)
+static inline __attribute__((always_inline)) void put_digits(char *p, uint64_t r, int n)
 {
     if (n <= 9) {
         static const uint64_t mul[5] = {
@@ -345,7 +383,7 @@ static inline void put_digits(char *p, uint64_t r, int n)
  * left out.  The digits are put where they end up, the point made room
  * for by moving what follows it (a fixed 16-byte move where it fits in
  * buf: one load and one store). */
-static inline size_t spell_digits(char *buf, int neg, uint64_t r, int prec, int e)
+static inline __attribute__((always_inline)) size_t spell_digits(char *buf, int neg, uint64_t r, int prec, int e)
 {
     char *p = buf + neg;
     buf[0] = '-';
@@ -414,35 +452,72 @@ static size_t spell(char *buf, double x, int prec, double *back)
     return (size_t)n;
 }
 
-size_t amcik_format_g(char *buf, double x, int prec)
+/* The general route of amcik_format_g() (prec in 1..17, x finite and
+ * nonzero) where the exact shortcut does not go: snprintf(), and near
+ * DBL_MAX the digits that read back.  Out of line, so that the shortcut
+ * inlined into amcik_format_g_row() stays small. */
+static __attribute__((noinline)) size_t format_general(char *buf, double x, int prec)
 {
-    double back;
-    if (x == 0)
-        x = 0.0;   /* a negative zero is written "0" */
-    if (prec < 1)
-        prec = 1;
-    if (prec > 17)
-        prec = 17;
     if (!(fabs(x) >= 1e308)) {
-        uint64_t r;
-        int e;
-        if (x == 0) {
-            buf[0] = '0';
-            buf[1] = '\0';
-            return 1;
-        }
-        if (digits_of(x, prec, &r, &e))
-            return spell_digits(buf, x < 0, r, prec, e);
         int n = snprintf(buf, AMCIK_NUM_BUF, "%.*g", prec, x);
         return n > 0 ? (size_t)n : 0;
     }
     /* Near DBL_MAX few digits may round up past it ("1.8e+308" at 2), which
      * no reader accepts: such a value gets the digits it needs (17 always
      * suffice: they give x back exactly). */
+    double back;
     size_t n;
     while ((n = spell(buf, x, prec, &back)) == 0 && prec < 17)
         prec++;
     return n;
+}
+
+/* amcik_format_g() of x for prec already in 1..17. */
+static inline __attribute__((always_inline)) size_t format_one(char *buf, double x, int prec)
+{
+    uint64_t r;
+    int e;
+    if (x == 0) {   /* a negative zero too */
+        buf[0] = '0';
+        buf[1] = '\0';
+        return 1;
+    }
+    if (!(fabs(x) >= 1e308) && digits_of(x, prec, &r, &e))
+        return spell_digits(buf, x < 0, r, prec, e);
+    return format_general(buf, x, prec);
+}
+
+static int clamp_prec(int prec)
+{
+    return prec < 1 ? 1 : prec > 17 ? 17 : prec;
+}
+
+/* The row loop, inlined with its precision a constant where it is the
+ * usual one (AMCIK_AMC_PRECISION, 6: every writer's default), so that the
+ * digits of that case come out of straight-line code. */
+static inline __attribute__((always_inline)) size_t row(char *p, const double *v, const int *at,
+                                                        int n, int prec)
+{
+    char *p0 = p;
+    for (int i = 0; i < n; i++) {
+        p += format_one(p, v[at ? at[i] : i], prec);
+        *p++ = ' ';
+    }
+    return (size_t)(p - p0) - (n > 0);
+}
+
+size_t amcik_format_g(char *buf, double x, int prec)
+{
+    if (prec == 6)
+        return format_one(buf, x, 6);
+    return format_one(buf, x, clamp_prec(prec));
+}
+
+size_t amcik_format_g_row(char *p, const double *v, const int *at, int n, int prec)
+{
+    if (prec == 6)
+        return row(p, v, at, n, 6);
+    return row(p, v, at, n, clamp_prec(prec));
 }
 
 double amcik_round_g(double x, int prec)

@@ -523,6 +523,80 @@ static void test_exact_edit(void **state)
     amcik_skeleton_release(&sk);
 }
 
+/* Every value re-formatted (amcik_motion_touch_all, then a precision):
+ * each line is its tokens re-spelled with its blanks and ending as they
+ * were, whether the line is one row of single blanks (the writer's
+ * shortcut) or spaced otherwise: leading blanks, tabs, double blanks, a
+ * trailing blank, a CR inside, CRLF, a blank line after it. */
+static void test_reformat_all(void **state)
+{
+    (void)state;
+    size_t len;
+    char *orig = amcik_test_slurp("tests/data/bvh/orders.bvh", &len);
+    const char *mo = strstr(orig, "Frame Time:");
+    assert_non_null(mo);
+    const char *body = strchr(mo, '\n') + 1;
+    static const char *const seps[8] = {" ", " ", "  ", "\t", " ", " \r ", " ", " "};
+    static const char *const heads[8] = {"", "", "", "  ", "", "", "\t", ""};
+    static const char *const tails[8] = {"\n", "\r\n", "\n", "\n", " \n", "\n", "\n", "\n \n\n"};
+    size_t cap = 4 * len + 4096, n = (size_t)(body - orig);
+    char *text = malloc(cap);
+    memcpy(text, orig, n);
+    int line = 0;
+    for (const char *s = body; *s; line++) {
+        const char *nl = strchr(s, '\n');
+        const char *le = nl ? nl : s + strlen(s);
+        n += (size_t)sprintf(text + n, "%s", heads[line % 8]);
+        for (const char *t = s; t < le;) {
+            const char *te = t;
+            while (te < le && *te != ' ')
+                te++;
+            memcpy(text + n, t, (size_t)(te - t));
+            n += (size_t)(te - t);
+            t = te < le ? te + 1 : le;
+            if (t < le)
+                n += (size_t)sprintf(text + n, "%s", seps[(line + (int)(t - s)) % 8 == 5 ? 5 : line % 8]);
+        }
+        n += (size_t)sprintf(text + n, "%s", tails[line % 8]);
+        s = nl ? nl + 1 : le;
+    }
+    text[n] = '\0';
+    for (int p = 3; p <= 17; p += 3) {
+        char *copy = strdup(text);
+        amcik_skeleton sk;
+        amcik_motion m;
+        amcik_error err;
+        assert_int_equal(amcik_bvh_parse(&sk, &m, copy, n, "o.bvh", NULL, NULL, &err), AMCIK_OK);
+        amcik_motion_touch_all(&m, &sk);
+        amcik_bvh_options o = {NULL, p, 0, 0};
+        size_t outlen;
+        char *out = write_to_memory(1, &m, &sk, &o, 0, &outlen);
+        /* the expected bytes: every token of the frames re-spelled */
+        char *want = malloc(cap + (size_t)m.n_frames * (size_t)m.n_channels * AMCIK_NUM_BUF);
+        size_t wl = (size_t)(strstr(text, "Frame Time:") - text);
+        wl += (size_t)(strchr(text + wl, '\n') + 1 - (text + wl));
+        memcpy(want, text, wl);
+        for (const char *t = text + wl; *t;) {
+            if ((unsigned char)*t <= ' ') {
+                want[wl++] = *t++;
+                continue;
+            }
+            char *te;
+            double v = strtod(t, &te);
+            wl += amcik_format_g(want + wl, v, p);
+            t = te;
+        }
+        assert_int_equal(outlen, wl);
+        assert_memory_equal(out, want, wl);
+        free(want);
+        free(out);
+        amcik_motion_release(&m);
+        amcik_skeleton_release(&sk);
+    }
+    free(text);
+    free(orig);
+}
+
 static void test_bad_corpus(void **state)
 {
     (void)state;
@@ -664,6 +738,7 @@ int main(void)
         cmocka_unit_test(test_round_trip_sample),
         cmocka_unit_test(test_round_trip_real),
         cmocka_unit_test(test_exact_edit),
+        cmocka_unit_test(test_reformat_all),
         cmocka_unit_test(test_count_spellings),
         cmocka_unit_test(test_bad_corpus),
         cmocka_unit_test(test_mutations),

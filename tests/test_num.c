@@ -234,6 +234,57 @@ static void test_format_hard_cases(void **state)
     assert_string_equal(buf, "1.23457e+06");
 }
 
+/* A row is the values' amcik_format_g() spellings one blank apart, at
+ * every precision (the usual one, 6, has its own inlined loop), in the
+ * order the index gives, zeros, ties and the largest doubles included. */
+static void test_format_row(void **state)
+{
+    (void)state;
+    enum { N = 40 };
+    uint64_t seed = 99;
+    double v[N];
+    int at[N];
+    char row[N * (AMCIK_NUM_BUF + 1)], want[N * (AMCIK_NUM_BUF + 1)], one[AMCIK_NUM_BUF];
+    long bad = 0;
+    for (int t = 0; t < 6000; t++) {
+        int n = t % N + (t % 7 == 0 ? 0 : 1);
+        if (n > N)
+            n = N;
+        for (int i = 0; i < n; i++) {
+            v[i] = random_double(&seed, (t + i) % 4);
+            if ((t + i) % 13 == 0)
+                v[i] = (t + i) % 2 ? -0.0 : 0.0;
+            if ((t + i) % 17 == 0)
+                v[i] = (double)(next_bits(&seed) % 2000 + 1) / 8;   /* halves and eighths: ties */
+            if ((t + i) % 97 == 0)
+                v[i] = (t % 2 ? -1 : 1) * 1.7976931348623157e308;
+            at[i] = (int)((i * 7 + t) % n);
+        }
+        for (int p = 0; p <= 18; p++) {
+            const int *idx = t % 2 ? at : NULL;
+            size_t len = amcik_format_g_row(row, v, idx, n, p), wl = 0;
+            for (int i = 0; i < n; i++) {
+                size_t k = amcik_format_g(one, v[idx ? idx[i] : i], p);
+                if (i)
+                    want[wl++] = ' ';
+                memcpy(want + wl, one, k);
+                wl += k;
+            }
+            if (len != wl || memcmp(row, want, wl) != 0) {
+                if (bad++ < 5)
+                    print_error("row of %d at %d: '%.*s', want '%.*s'\n", n, p, (int)len, row,
+                                (int)wl, want);
+            }
+        }
+    }
+    assert_int_equal(bad, 0);
+    double xs[3] = {1.5, -0.0, 2.5e-7};
+    size_t len = amcik_format_g_row(row, xs, NULL, 3, 6);
+    assert_int_equal(len, 13);
+    assert_memory_equal(row, "1.5 0 2.5e-07", 13);
+    assert_int_equal(amcik_format_g_row(row, xs, NULL, 0, 6), 0);
+}
+
 static void test_round_special(void **state)
 {
     (void)state;
@@ -255,6 +306,7 @@ int main(void)
         cmocka_unit_test(test_round_special),
         cmocka_unit_test(test_format_random),
         cmocka_unit_test(test_format_hard_cases),
+        cmocka_unit_test(test_format_row),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

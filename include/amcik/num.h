@@ -43,6 +43,14 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
  * everything amcik writes, amcik reads. */
 size_t amcik_format_g(char *buf, double x, int prec);
 
+/* A row of values as a writer's line holds them: v[at[0]], ..., v[at[n-1]]
+ * (at NULL: v[0], ..., v[n-1]), each as amcik_format_g(.., prec) spells
+ * it, one blank between two, at p, which has room for n * (AMCIK_NUM_BUF +
+ * 1) bytes (those past the returned length are scratch; no NUL).  The
+ * same bytes as a call of amcik_format_g() a value, without a call, the
+ * precision's check and a buffer each: a BVH frame line is one row. */
+size_t amcik_format_g_row(char *p, const double *v, const int *at, int n, int prec);
+
 /* The double that amcik_scan_double() reads from amcik_format_g(x, prec):
  * x rounded to prec significant digits, as written.  Finite for finite x
  * (see above); idempotent (rounding a rounded value again changes
