@@ -44,6 +44,7 @@
 #include "amcik/textout.h"
 
 #include <limits.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -130,6 +131,8 @@ typedef struct amc_parser {
     long rate_line;           /* line of :SAMPLES-PER-SECOND, 0 when none */
     int index;                /* line tables of two frames only (an index); 2: values too */
     int values_known;         /* lines checked and values kept already (a window of an index) */
+    const char *start;        /* where the lines read begin: text, or a split's second part */
+    const char *more;         /* a first part's: the end of the text its frame line at end leads on to */
 } amc_parser;
 
 /* The row of frame f in the line tables: f, or in an index one of two
@@ -470,12 +473,12 @@ static int parse_lines(amc_parser *P)
 {
     const amcik_skeleton *sk = P->sk;
     amcik_motion *m = P->m;
-    const char *text = P->text, *end = P->end, *p = text;
+    const char *text = P->text, *end = P->end, *p = P->start;
     const int nl = m->n_lines, nc = m->n_channels;
     int unit = -1, any = 0;
     long unit_line = 0, f = -1;
     int k = 0;   /* bone lines so far in frame f */
-    const char *frame_start = text;
+    const char *frame_start = p;
 
     while (p < end) {
         P->lineno++;
@@ -622,6 +625,19 @@ static int parse_lines(amc_parser *P)
         return fail_at(P, P->line, "file is empty (expected an AMC header and frames)");
     }
     m->angle_rad = unit >= 0 ? unit : sk->angle_rad;
+    if (f >= 0 && k < nl && P->more) {
+        /* The frame number line that follows finds this frame incomplete,
+         * as it would reading on. */
+        const char *nlp = memchr(end, '\n', (size_t)(P->more - end)), *q = end;
+        P->lineno++;
+        P->line = end;
+        P->ce = nlp ? nlp : P->more;
+        if (P->ce > end && P->ce[-1] == '\r')
+            P->ce--;
+        while (q < P->ce && is_ws(*q))
+            q++;
+        return missing_bone(P, f, q);
+    }
     if (f >= 0 && k < nl) {
         at_eof(P);
         P->in_bone_line = P->unterminated = 1;   /* the cut is at the end */
@@ -679,12 +695,202 @@ int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_
     return amcik_amc_parse_with(m, sk, text, len, path, NULL, err);
 }
 
+/* The newlines in [p, end): a byte compare the compiler runs 32 bytes at a
+ * time, where a memchr() a line costs a call per 25 bytes. */
+static long count_lines(const char *p, const char *end)
+{
+    long n = 0;
+    for (; p < end; p++)
+        n += *p == '\n';
+    return n;
+}
+
+/* ---- Two parts at once -------------------------------------------------------
+ * An index read for a solve on several threads (amcik_amc_index_values_unkept)
+ * is parsed in two parts side by side: the text is cut at a frame number
+ * line near its middle, after the header, and the second part is read on a
+ * thread of its own, its line numbers counted on from the cut.  What the
+ * one pass would report at the cut is then put back: the first part's last
+ * frame incomplete (parse_lines() with P->more), an error on the cut line
+ * itself, then the cut's frame number not increasing, then the second
+ * part's first error, so that every message, place and warning is the one
+ * reading on would give. */
+
+#define SPLIT_MIN ((size_t)256 << 10)   /* a text worth a thread: about 300 frames */
+
+/* Whether [p, ce) is a frame number line and nothing else. */
+static int frame_line_only(const char *p, const char *ce)
+{
+    while (p < ce && is_ws(*p))
+        p++;
+    const char *d = p;
+    while (p < ce && (unsigned)(*p - '0') < 10u)
+        p++;
+    if (p == d)
+        return 0;
+    while (p < ce && is_ws(*p))
+        p++;
+    return p == ce;
+}
+
+/* The start of the line [p, ...) ends at, its content's end into *ce. */
+static const char *line_end(const char *p, const char *end, const char **ce)
+{
+    const char *nlp = memchr(p, '\n', (size_t)(end - p));
+    *ce = nlp ? nlp : end;
+    if (*ce > p && (*ce)[-1] == '\r')
+        (*ce)--;
+    return nlp ? nlp + 1 : end;
+}
+
+/* Where to cut: the first frame number line from the middle of the text on,
+ * past the first frame's, or NULL. */
+static const char *split_point(const amc_parser *P)
+{
+    const char *text = P->text, *end = P->end, *p = text, *ce, *next;
+    if ((size_t)(end - text) < SPLIT_MIN)
+        return NULL;
+    for (;; p = next) {   /* the first frame number line: the header ends there */
+        if (p == end)
+            return NULL;
+        next = line_end(p, end, &ce);
+        if (frame_line_only(p == text && ce - p >= 3 && memcmp(p, "\xEF\xBB\xBF", 3) == 0 ? p + 3 : p, ce))
+            break;
+        if ((size_t)(p - text) > (size_t)(end - text) / 2)
+            return NULL;
+    }
+    const char *mid = text + (end - text) / 2;
+    if (next <= mid) {
+        const char *nlp = memchr(mid, '\n', (size_t)(end - mid));
+        if (!nlp)
+            return NULL;
+        next = nlp + 1;
+    }
+    for (p = next; p < end; p = next) {
+        next = line_end(p, end, &ce);
+        if (frame_line_only(p, ce))
+            return p;
+    }
+    return NULL;
+}
+
+typedef struct second_part {
+    amc_parser P;
+    amcik_motion m;
+    amcik_error err;
+    long lines_before;   /* lines of the first part */
+    int rc;
+} second_part;
+
+static void *parse_second(void *arg)
+{
+    second_part *b = arg;
+    b->rc = parse_lines(&b->P);
+    return NULL;
+}
+
+static void second_release(second_part *b)
+{
+    free(b->P.seen_frame);
+    free(b->P.seen_line);
+    amcik_motion_release(&b->m);
+    free(b);
+}
+
+/* The second part's parser over [cut, end): the first's tables, arrays of
+ * its own. */
+static second_part *second_new(const amc_parser *P, const char *cut, long lines_before)
+{
+    second_part *b = calloc(1, sizeof *b);
+    if (!b)
+        return NULL;
+    size_t nb = (size_t)P->sk->n_bones;
+    b->P = *P;
+    b->P.m = &b->m;
+    b->P.err = &b->err;
+    b->P.start = b->P.line = b->P.ce = cut;
+    b->P.more = NULL;
+    b->P.lineno = b->lines_before = lines_before;
+    b->P.seen_frame = malloc(nb * sizeof *b->P.seen_frame);
+    b->P.seen_line = malloc(nb * sizeof *b->P.seen_line);
+    amcik_motion_init(&b->m);
+    b->m.n_bones = P->m->n_bones;
+    b->m.n_channels = P->m->n_channels;
+    b->m.n_lines = P->m->n_lines;
+    amcik_error_clear(&b->err);
+    if (!b->P.seen_frame || !b->P.seen_line || alloc_frames(&b->P, P->cap) != AMCIK_OK) {
+        second_release(b);
+        return NULL;
+    }
+    for (size_t i = 0; i < nb; i++)
+        b->P.seen_frame[i] = -1;
+    return b;
+}
+
+/* The two parts parsed, the first on this thread; the result as one pass
+ * gives it (above). */
+static int parse_split(amc_parser *P, const char *cut, long lines_before)
+{
+    second_part *b = second_new(P, cut, lines_before);
+    pthread_t thread;
+    if (!b || pthread_create(&thread, NULL, parse_second, b) != 0) {
+        if (b)
+            second_release(b);
+        return parse_lines(P);   /* one pass, then */
+    }
+    const char *end = P->end;
+    P->end = cut;
+    P->more = end;
+    int rc = parse_lines(P);
+    P->end = end;
+    P->more = NULL;
+    pthread_join(thread, NULL);
+    amcik_motion *m = P->m;
+    long fa = m->n_frames, first = b->lines_before + 1;
+    /* An error on the cut line comes first: the second part then never
+     * read its first frame number (b->P.frame < 0). */
+    if (rc == AMCIK_OK && b->P.frame >= 0 && b->m.frame_number[0] <= m->frame_number[fa - 1]) {
+        const char *q = cut;
+        P->lineno = first;
+        P->line = cut;
+        line_end(cut, end, &P->ce);
+        while (q < P->ce && is_ws(*q))
+            q++;
+        rc = fail_at(P, q, "frame number %ld does not increase (the previous frame is %ld)",
+                     b->m.frame_number[0], m->frame_number[fa - 1]);
+    }
+    if (rc == AMCIK_OK) {
+        /* The second part's frames after the first's, the frame an error
+         * cut short among them (truncated() may keep the ones before it). */
+        long fb = b->rc ? b->P.frame + 1 : b->m.n_frames;
+        while (rc == AMCIK_OK && fa + fb > P->cap)
+            rc = grow_frames(P);
+        if (rc == AMCIK_OK) {
+            memcpy(m->frame_number + fa, b->m.frame_number, (size_t)fb * sizeof *m->frame_number);
+            for (long f = 0; f < fb; f++)
+                m->frame_off[fa + f] = b->m.frame_off[f];
+            m->n_frames = fa + fb;
+            P->frame = fa + b->P.frame;
+            P->data_end = b->P.data_end;
+            P->in_bone_line = b->P.in_bone_line;
+            P->unterminated = b->P.unterminated;
+            P->lineno = b->P.lineno;
+            if (b->rc) {
+                *P->err = b->err;
+                rc = b->rc;
+            }
+        }
+    }
+    second_release(b);
+    return rc;
+}
+
 /* The reader (above), into a complete motion or, with index set, an index
  * (amc.h; 2: one that keeps no values).  text_map: how text is owned
  * (amcik_motion.text_map). */
 static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                       size_t text_map, const char *path, const amcik_amc_read_options *opt,
-                      int index, amcik_error *err)
+                      int index, int threads, amcik_error *err)
 {
     static const amcik_amc_read_options none = {0};
     amcik_motion_init(m);
@@ -709,17 +915,20 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
     P.frame = -1;
     P.data_end = len;
     P.index = index;
+    P.start = text;
     m->n_bones = sk->n_bones;
     m->n_channels = sk->n_channels;
     rc = setup(&P);
+    const char *split = NULL;
+    long before = 0;
     if (!rc) {
-        size_t lines = 1;
-        for (const char *s = text; (s = memchr(s, '\n', (size_t)(P.end - s))) != NULL; s++)
-            lines++;
+        split = index == 2 && threads > 1 ? split_point(&P) : NULL;
+        before = split ? count_lines(text, split) : 0;
+        size_t lines = (size_t)before + count_lines(split ? split : text, P.end) + 1;
         rc = alloc_frames(&P, (long)(lines / (size_t)(m->n_lines + 1) + 1));
     }
     if (!rc) {
-        rc = parse_lines(&P);
+        rc = split ? parse_split(&P, split, before) : parse_lines(&P);
         if (rc == AMCIK_E_DATA && P.in_bone_line && P.unterminated)
             rc = truncated(&P);
     }
@@ -766,21 +975,21 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
 int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                          const char *path, const amcik_amc_read_options *opt, amcik_error *err)
 {
-    return parse_text(m, sk, text, len, 0, path, opt, 0, err);
+    return parse_text(m, sk, text, len, 0, path, opt, 0, 1, err);
 }
 
 int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                          size_t text_map, const char *path, const amcik_amc_read_options *opt,
                          amcik_error *err)
 {
-    return parse_text(m, sk, text, len, text_map, path, opt, 1, err);
+    return parse_text(m, sk, text, len, text_map, path, opt, 1, 1, err);
 }
 
 int amcik_amc_index_values_unkept(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                                   size_t text_map, const char *path,
-                                  const amcik_amc_read_options *opt, amcik_error *err)
+                                  const amcik_amc_read_options *opt, int threads, amcik_error *err)
 {
-    return parse_text(m, sk, text, len, text_map, path, opt, 2, err);
+    return parse_text(m, sk, text, len, text_map, path, opt, 2, threads, err);
 }
 
 /* The file at path read whole and parsed, as an index or not. */
@@ -793,7 +1002,7 @@ static int load_file(amcik_motion *m, const amcik_skeleton *sk, const char *path
     int rc = amcik_read_file_big(path, &text, &len, &map, err);
     if (rc)
         return rc;
-    return parse_text(m, sk, text, len, map, path, opt, index, err);
+    return parse_text(m, sk, text, len, map, path, opt, index, 1, err);
 }
 
 int amcik_amc_load_index(amcik_motion *m, const amcik_skeleton *sk, const char *path,
@@ -818,7 +1027,7 @@ int amcik_amc_index_complete(amcik_motion *m, const amcik_skeleton *sk,
     size_t len = m->text_len, map = m->text_map;
     m->text = NULL;
     amcik_motion_release(m);
-    return parse_text(m, sk, text, len, map, "", &quiet, 0, err);
+    return parse_text(m, sk, text, len, map, "", &quiet, 0, 1, err);
 }
 
 int amcik_amc_window_reader_init(amcik_amc_window_reader *r, const amcik_motion *index,
@@ -871,7 +1080,7 @@ int amcik_amc_read_window(amcik_amc_window_reader *r, long first, long count, am
     memset(&P, 0, sizeof P);
     P.sk = sk;
     P.m = w;
-    P.text = ix->text + ix->frame_off[first];
+    P.text = P.start = ix->text + ix->frame_off[first];
     P.end = ix->text + ix->frame_off[first + count];
     P.path = "";
     P.err = &err;

@@ -134,7 +134,7 @@ static void compare(const char *asf, const char *amc, const char *script_text,
     char *text;
     size_t len, map;
     assert_int_equal(amcik_read_file_big(amc, &text, &len, &map, &err), AMCIK_OK);
-    assert_int_equal(amcik_amc_index_values_unkept(&lean, &sk, text, len, map, amc, NULL, &err), AMCIK_OK);
+    assert_int_equal(amcik_amc_index_values_unkept(&lean, &sk, text, len, map, amc, NULL, 2, &err), AMCIK_OK);
     assert_null(lean.values);
     int rc = script_text ? amcik_script_parse(&sc, script_text, strlen(script_text), "t.yaml", &sk, &err)
                          : amcik_script_load(&sc, script_path, &sk, &err);
@@ -276,7 +276,7 @@ static void test_index_windows(void **state)
     char *text;
     size_t len, map;
     assert_int_equal(amcik_read_file_big(amc, &text, &len, &map, &err), AMCIK_OK);
-    assert_int_equal(amcik_amc_index_values_unkept(&lean, &sk, text, len, map, amc, NULL, &err), AMCIK_OK);
+    assert_int_equal(amcik_amc_index_values_unkept(&lean, &sk, text, len, map, amc, NULL, 2, &err), AMCIK_OK);
     assert_null(lean.values);
     assert_memory_equal(lean.frame_off, m.frame_off, (size_t)(m.n_frames + 1) * sizeof(size_t));
     assert_int_equal(amcik_amc_window_reader_init(&r, &lean, &sk, &err), AMCIK_OK);
@@ -344,7 +344,7 @@ static void test_index_errors(void **state)
         amcik_error e3, e4;
         char *t3 = strdup(text), *t4 = strdup(text);
         int r3 = amcik_amc_parse(&m, &sk, t3, (size_t)n, "b.amc", &e3);
-        int r4 = amcik_amc_index_values_unkept(&ix, &sk, t4, (size_t)n, 0, "b.amc", NULL, &e4);
+        int r4 = amcik_amc_index_values_unkept(&ix, &sk, t4, (size_t)n, 0, "b.amc", NULL, 2, &e4);
         assert_int_equal(r3, AMCIK_E_DATA);
         assert_int_equal(r4, AMCIK_E_DATA);
         assert_string_equal(e3.msg, message[i]);
@@ -353,6 +353,246 @@ static void test_index_errors(void **state)
         assert_int_equal(e3.column, e4.column);
     }
     free(walk);
+    amcik_skeleton_release(&sk);
+}
+
+/* ---- The index in two parts (amc.c) ------------------------------------- */
+
+typedef struct seen_warnings {
+    int n;
+    amcik_error last;
+} seen_warnings;
+
+static void note_warning(void *ctx, const amcik_error *w)
+{
+    seen_warnings *ws = ctx;
+    ws->n++;
+    ws->last = *w;
+}
+
+typedef struct index_result {
+    int rc, n_warnings;
+    amcik_error err, warning;
+    long n_frames;
+    long *frame_number;
+    size_t *frame_off;
+} index_result;
+
+static index_result index_of(const amcik_skeleton *sk, const char *text, size_t len, int threads,
+                             int allow_truncated)
+{
+    index_result r;
+    memset(&r, 0, sizeof r);
+    seen_warnings ws = {0};
+    amcik_amc_read_options o = {note_warning, &ws, allow_truncated};
+    char *copy = malloc(len + 1);
+    assert_non_null(copy);
+    memcpy(copy, text, len);
+    copy[len] = '\0';
+    amcik_motion m;
+    amcik_error_clear(&r.err);
+    r.rc = amcik_amc_index_values_unkept(&m, sk, copy, len, 0, "two.amc", &o, threads, &r.err);
+    r.n_warnings = ws.n;
+    r.warning = ws.last;
+    if (r.rc == AMCIK_OK) {
+        r.n_frames = m.n_frames;
+        r.frame_number = malloc((size_t)m.n_frames * sizeof *r.frame_number);
+        r.frame_off = malloc((size_t)(m.n_frames + 1) * sizeof *r.frame_off);
+        assert_non_null(r.frame_number);
+        assert_non_null(r.frame_off);
+        memcpy(r.frame_number, m.frame_number, (size_t)m.n_frames * sizeof *r.frame_number);
+        memcpy(r.frame_off, m.frame_off, (size_t)(m.n_frames + 1) * sizeof *r.frame_off);
+        amcik_motion_release(&m);
+    }
+    return r;
+}
+
+/* One pass and two parts give the same: status, message, place, warning,
+ * frames.  Returns the status. */
+static int same_index(const amcik_skeleton *sk, const char *what, const char *text, size_t len,
+                      int allow_truncated)
+{
+    index_result a = index_of(sk, text, len, 1, allow_truncated);
+    index_result b = index_of(sk, text, len, 2, allow_truncated);
+    if (a.rc != b.rc || strcmp(a.err.msg, b.err.msg) != 0 || a.err.line != b.err.line ||
+        a.err.column != b.err.column)
+        fail_msg("%s: one pass %d %ld:%ld '%s', two parts %d %ld:%ld '%s'", what, a.rc, a.err.line,
+                 a.err.column, a.err.msg, b.rc, b.err.line, b.err.column, b.err.msg);
+    assert_int_equal(a.n_warnings, b.n_warnings);
+    if (a.n_warnings) {
+        assert_string_equal(a.warning.msg, b.warning.msg);
+        assert_int_equal(a.warning.line, b.warning.line);
+    }
+    assert_int_equal(a.n_frames, b.n_frames);
+    if (a.rc == AMCIK_OK) {
+        assert_memory_equal(a.frame_number, b.frame_number, (size_t)a.n_frames * sizeof(long));
+        assert_memory_equal(a.frame_off, b.frame_off, (size_t)(a.n_frames + 1) * sizeof(size_t));
+    }
+    free(a.frame_number);
+    free(a.frame_off);
+    free(b.frame_number);
+    free(b.frame_off);
+    return a.rc;
+}
+
+/* walk.amc's frames twice (numbered on, each number 23 digits wide, so
+ * that a number can be spoilt in place), 410 KB: worth a second part. */
+static char *double_walk(size_t *len)
+{
+    size_t n;
+    char *walk = amcik_test_slurp(top_path("motions/walk.amc"), &n);
+    char *first = strstr(walk, "\n1\n") + 1;
+    size_t cap = 2 * n + 360 * 2 * 24 + 4096, at = (size_t)(first - walk);
+    char *t = malloc(cap);
+    assert_non_null(t);
+    memcpy(t, walk, at);
+    for (int copy = 0; copy < 2; copy++)
+        for (const char *p = first; p < walk + n;) {
+            const char *nl = strchr(p, '\n');
+            size_t l = (size_t)(nl - p);
+            char *end;
+            long f = strtol(p, &end, 10);
+            if (end == nl) {
+                at += (size_t)sprintf(t + at, "%023ld\n", f + 360 * copy);
+            } else {
+                memcpy(t + at, p, l + 1);
+                at += l + 1;
+            }
+            p = nl + 1;
+        }
+    t[at] = '\0';
+    free(walk);
+    *len = at;
+    return t;
+}
+
+/* The cut the index makes: the first frame number line from the middle. */
+static size_t cut_of(const char *t, size_t len)
+{
+    const char *p = strchr(t + len / 2, '\n') + 1;
+    for (;;) {
+        const char *nl = strchr(p, '\n');
+        size_t k = 0;
+        while (p + k < nl && p[k] >= '0' && p[k] <= '9')
+            k++;
+        if (k > 0 && p + k == nl)
+            return (size_t)(p - t);
+        p = nl + 1;
+    }
+}
+
+static size_t line_len(const char *p)
+{
+    return (size_t)(strchr(p, '\n') - p);
+}
+
+static long line_number(const char *t, size_t at)
+{
+    long n = 1;
+    for (size_t i = 0; i < at; i++)
+        n += t[i] == '\n';
+    return n;
+}
+
+/* The start of the line before the one at p. */
+static size_t line_before(const char *t, size_t p)
+{
+    size_t b = p - 1;
+    while (b > 0 && t[b - 1] != '\n')
+        b--;
+    return b;
+}
+
+/* The start of the frame number line at or after at (a line start). */
+static size_t frame_line_from(const char *t, size_t at)
+{
+    while (line_len(t + at) != 23 || t[at] < '0' || t[at] > '9')
+        at += line_len(t + at) + 1;
+    return at;
+}
+
+/* The start of the last frame number line before at. */
+static size_t frame_line_before(const char *t, size_t at)
+{
+    do
+        at = line_before(t, at);
+    while (line_len(t + at) != 23 || t[at] < '0' || t[at] > '9');
+    return at;
+}
+
+/* A bone line near at: the first line from there that is not a frame's number. */
+static size_t bone_line(const char *t, size_t at)
+{
+    while (t[at] != '\n')
+        at++;
+    at++;
+    if (t[at] >= '0' && t[at] <= '9')
+        at += line_len(t + at) + 1;
+    return at;
+}
+
+static void test_index_two_parts(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    amcik_error err;
+    assert_int_equal(amcik_asf_load(&sk, top_path("motions/sample.asf"), NULL, NULL, &err), AMCIK_OK);
+    size_t len;
+    char *t = double_walk(&len);
+    assert_true(len > 300000);
+    assert_int_equal(same_index(&sk, "valid", t, len, 0), AMCIK_OK);
+    /* Every spoiling below keeps the length, so the cut stays where it is:
+     * the errors at the cut line are those the two parts must put back. */
+    size_t cut = cut_of(t, len), before = line_before(t, cut), after = cut + line_len(t + cut) + 1;
+    size_t early = bone_line(t, cut / 2), late = bone_line(t, cut + (len - cut) / 2);
+    size_t last_a = frame_line_before(t, cut), later = frame_line_from(t, late);
+    long cut_line = line_number(t, cut);
+    char comment[256];
+    memset(comment, ' ', sizeof comment);
+    comment[0] = '#';
+    char root_twice[256];
+    snprintf(root_twice, sizeof root_twice, "root%*s", (int)line_len(t + after + line_len(t + after) + 1) - 4, "");
+    struct {
+        const char *what;
+        size_t at;
+        const char *put;
+        size_t n;      /* bytes of put, 0: strlen */
+        long line;     /* where the error must be, 0: anywhere */
+    } cases[] = {
+        {"frame number out of range on the cut line", cut, "99999999999999999999999", 0, cut_line},
+        {"cut line's frame number not increasing", cut, "00000000000000000000005", 0, cut_line},
+        {"first part's last frame incomplete", before, comment, line_len(t + before), cut_line},
+        {"a keyword right after the cut", after, ":DEGREES", 0, cut_line + 1},
+        {"a bone twice right after the cut", after + line_len(t + after) + 1, root_twice, 0, cut_line + 2},
+        {"garbage after the first part's last frame number", last_a + 19, "36 x", 0, cut_line - 30},
+        {"bad value in the first part", early + line_len(t + early) - 1, "x", 0, 0},
+        {"bad value in the second part", late + line_len(t + late) - 5, "1e999", 0, 0},
+        {"bad value on the line after the cut", after + line_len(t + after) - 1, "q", 0, cut_line + 1},
+        {"frame number not increasing in the second part", later, "00000000000000000000003", 0, 0},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char *e = malloc(len + 1);
+        assert_non_null(e);
+        memcpy(e, t, len + 1);
+        size_t n = cases[i].n ? cases[i].n : strlen(cases[i].put);
+        memcpy(e + cases[i].at, cases[i].put, n);
+        assert_int_equal(cut_of(e, len), cut);
+        if (same_index(&sk, cases[i].what, e, len, 0) != AMCIK_E_DATA)
+            fail_msg("%s: no error", cases[i].what);
+        if (cases[i].line) {
+            index_result r = index_of(&sk, e, len, 2, 0);
+            if (r.err.line != cases[i].line)
+                fail_msg("%s: the error is on line %ld, not %ld: %s", cases[i].what, r.err.line,
+                         cases[i].line, r.err.msg);
+        }
+        free(e);
+    }
+    /* Cut inside a line of the second part: the error, or with
+     * allow_truncated the frames before it and the warning. */
+    size_t n = late + 5;
+    assert_int_equal(same_index(&sk, "truncated", t, n, 0), AMCIK_E_DATA);
+    assert_int_equal(same_index(&sk, "truncated, allowed", t, n, 1), AMCIK_OK);
+    free(t);
     amcik_skeleton_release(&sk);
 }
 
@@ -446,6 +686,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_index_windows), cmocka_unit_test(test_index_errors),
+        cmocka_unit_test(test_index_two_parts),
         cmocka_unit_test(test_supports),      cmocka_unit_test(test_summary_rows),
         cmocka_unit_test(test_sample_four),
         cmocka_unit_test(test_demo_walk),     cmocka_unit_test(test_floor_keys_pins),

@@ -286,7 +286,7 @@ int cli_load_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const c
 }
 
 int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
-                   int allow_truncated, int *format)
+                   int allow_truncated, int threads, int *format)
 {
     amcik_error err;
     amcik_error_clear(&err);
@@ -316,7 +316,7 @@ int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const 
         amcik_read_free(text, map);
         return motion_failed(&err);
     }
-    if (amcik_amc_index_values_unkept(m, sk, text, len, map, motion, &o, &err) != AMCIK_OK) {
+    if (amcik_amc_index_values_unkept(m, sk, text, len, map, motion, &o, threads, &err) != AMCIK_OK) {
         amcik_skeleton_release(sk);
         return motion_failed(&err);
     }

@@ -140,11 +140,11 @@ int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *
                    const char *motion, int allow_truncated, int *format);
 /* The same, but an AMC motion into an index (amc.h: the text, frame
  * numbers and offsets, every value checked but none kept, for a solve that
- * reads its windows again: stream.h) with the same checks, warnings and
- * messages; a BVH clip is read whole (amcik_motion_is_index() tells them
- * apart). */
+ * reads its windows again: stream.h; on threads > 1 in two parts at once)
+ * with the same checks, warnings and messages; a BVH clip is read whole
+ * (amcik_motion_is_index() tells them apart). */
 int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
-                   int allow_truncated, int *format);
+                   int allow_truncated, int threads, int *format);
 
 /* Loads the skeleton of a rig for a retarget or a result: an ASF file, or
  * a BVH file (its skeleton; its motion into layout, whose hierarchy and

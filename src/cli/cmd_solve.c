@@ -295,7 +295,7 @@ static int run(int argc, char **argv)
     memset(&rep, 0, sizeof rep);
     memset(&rep_u, 0, sizeof rep_u);
     int src_format = 0, dst_format = 0;
-    rc = cli_index_clip(&sk, &src, a.skel, a.motion, a.allow_truncated, &src_format);
+    rc = cli_index_clip(&sk, &src, a.skel, a.motion, a.allow_truncated, (int)threads, &src_format);
     if (!rc && a.frames)
         rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
