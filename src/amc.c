@@ -695,11 +695,24 @@ int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_
     return amcik_amc_parse_with(m, sk, text, len, path, NULL, err);
 }
 
-/* The newlines in [p, end): a byte compare the compiler runs 32 bytes at a
- * time, where a memchr() a line costs a call per 25 bytes. */
+/* The newlines in [p, end), eight bytes at a time (a memchr() a line costs
+ * a call per 25 bytes): a byte of x = word ^ "\n\n..." is zero exactly where
+ * ((x & 0x7f..) + 0x7f..) | x has its top bit clear; those bits, shifted to
+ * the bottom of each byte, add up bytewise for up to 255 words. */
 static long count_lines(const char *p, const char *end)
 {
+    const uint64_t lo7 = 0x7f7f7f7f7f7f7f7fULL, nl = 0x0a0a0a0a0a0a0a0aULL;
     long n = 0;
+    while (end - p >= 8) {
+        uint64_t acc = 0;
+        for (int k = 0; k < 255 && end - p >= 8; k++, p += 8) {
+            uint64_t x;
+            memcpy(&x, p, 8);
+            x ^= nl;
+            acc += (~(((x & lo7) + lo7) | x) >> 7) & 0x0101010101010101ULL;
+        }
+        n += (long)((acc * 0x0101010101010101ULL) >> 56);
+    }
     for (; p < end; p++)
         n += *p == '\n';
     return n;

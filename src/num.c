@@ -56,14 +56,17 @@ static const double exact_pow10[23] = {
  * exact double, so one multiplication or division is Clinger's correctly
  * rounded result, the one the general scan below gives; anything else
  * returns 0 and is scanned there. */
+/* Past an optional sign at s; *neg for a minus. */
+static inline const char *skip_sign(const char *s, const char *end, int *neg)
+{
+    *neg = s < end && *s == '-';
+    return s < end && (*s == '+' || *s == '-') ? s + 1 : s;
+}
+
 static inline int scan_short(const char *p, const char *end, const char **stop, double *out)
 {
-    const char *s = p;
-    int neg = 0;
-    if (s < end && (*s == '+' || *s == '-')) {
-        neg = *s == '-';
-        s++;
-    }
+    int neg;
+    const char *s = skip_sign(p, end, &neg);
     uint64_t m = 0;
     const char *d0 = s;
     while (s < end && (unsigned)(*s - '0') < 10u)
@@ -106,13 +109,9 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
     if (scan_short(p, end, stop, out))
         return AMCIK_NUM_OK;
 #endif
-    const char *s = p;
-    int neg = 0;
+    int neg;
+    const char *s = skip_sign(p, end, &neg);
     *stop = p;
-    if (s < end && (*s == '+' || *s == '-')) {
-        neg = *s == '-';
-        s++;
-    }
     uint64_t m = 0;
     int nd = 0;      /* significant digits in m */
     int inexact = 0; /* more than 19 significant digits: m lost some */

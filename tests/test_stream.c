@@ -113,6 +113,18 @@ static void assert_same_bytes(const char *what, const char *a, size_t an, const 
         fail_msg("%s: %zu and %zu bytes, first difference at byte %zu", what, an, bn, k);
 }
 
+/* The index the command line reads (values checked, none kept), on two
+ * threads. */
+static void load_lean(amcik_motion *lean, const amcik_skeleton *sk, const char *amc)
+{
+    char *text;
+    size_t len, map;
+    amcik_error err;
+    assert_int_equal(amcik_read_file_big(amc, &text, &len, &map, &err), AMCIK_OK);
+    assert_int_equal(amcik_amc_index_values_unkept(lean, sk, text, len, map, amc, NULL, 2, &err), AMCIK_OK);
+    assert_null(lean->values);
+}
+
 /* The stream gives what the whole-clip path gives, whatever the threads. */
 static void compare(const char *asf, const char *amc, const char *script_text,
                     const char *script_path, long block, const char *frames, int precision)
@@ -131,11 +143,7 @@ static void compare(const char *asf, const char *amc, const char *script_text,
     /* The index the command line reads, without values: the odd thread
      * counts stream from it, the even ones from ix. */
     amcik_motion lean;
-    char *text;
-    size_t len, map;
-    assert_int_equal(amcik_read_file_big(amc, &text, &len, &map, &err), AMCIK_OK);
-    assert_int_equal(amcik_amc_index_values_unkept(&lean, &sk, text, len, map, amc, NULL, 2, &err), AMCIK_OK);
-    assert_null(lean.values);
+    load_lean(&lean, &sk, amc);
     int rc = script_text ? amcik_script_parse(&sc, script_text, strlen(script_text), "t.yaml", &sk, &err)
                          : amcik_script_load(&sc, script_path, &sk, &err);
     if (rc != AMCIK_OK)
@@ -273,11 +281,7 @@ static void test_index_windows(void **state)
     /* Without values kept, each window parses its own into the caller's
      * buffer, the same doubles. */
     amcik_motion lean;
-    char *text;
-    size_t len, map;
-    assert_int_equal(amcik_read_file_big(amc, &text, &len, &map, &err), AMCIK_OK);
-    assert_int_equal(amcik_amc_index_values_unkept(&lean, &sk, text, len, map, amc, NULL, 2, &err), AMCIK_OK);
-    assert_null(lean.values);
+    load_lean(&lean, &sk, amc);
     assert_memory_equal(lean.frame_off, m.frame_off, (size_t)(m.n_frames + 1) * sizeof(size_t));
     assert_int_equal(amcik_amc_window_reader_init(&r, &lean, &sk, &err), AMCIK_OK);
     double *values = malloc((size_t)cap * nc * sizeof *values);
