@@ -788,8 +788,12 @@ static void clamp_max_abs(int len, double *w, double d)
 }
 
 /* Euclidean norm of x (len), safe from overflow and underflow of the
- * squares (the blocks are short, so two passes are cheap). */
-static double block_norm(int len, const double *x)
+ * squares (the blocks are short, so two passes are cheap).  Inlined: SDLS
+ * takes one per effector block of every column and every direction.  A
+ * NaN or infinite entry makes the plain sum NaN or infinite and so always
+ * comes to the scaled pass, which sets *bad for it: that is the whole
+ * finiteness check of a. */
+INLINE static double block_norm(int len, const double *x, int *bad)
 {
     /* The plain sum of squares when it can neither overflow nor lose the
      * small entries to underflow; scaled by the largest entry otherwise. */
@@ -798,6 +802,8 @@ static double block_norm(int len, const double *x)
         ss += x[i] * x[i];
     if (ss > 1e-280 && ss < 1e280)
         return sqrt(ss);
+    for (int i = 0; i < len; i++)
+        *bad |= !(fabs(x[i]) <= DBL_MAX);
     double mx = max_abs(len, x);
     if (mx == 0.0)
         return 0.0;
@@ -806,6 +812,20 @@ static double block_norm(int len, const double *x)
     for (int i = 0; i < len; i++)
         ss += (x[i] * r) * (x[i] * r);
     return mx * sqrt(ss);
+}
+
+/* The sum of the norms of the nb blocks of br entries of x, first to last;
+ * the blocks of the IK (3 rows) get a copy with the length fixed. */
+INLINE static double block_norms(int nb, int br, const double *x, int *bad)
+{
+    double t = 0.0;
+    if (br == 3)
+        for (int l = 0; l < nb; l++)
+            t += block_norm(3, x + (size_t)l * 3, bad);
+    else
+        for (int l = 0; l < nb; l++)
+            t += block_norm(br, x + (size_t)l * br, bad);
+    return t;
 }
 
 /* s / (s^2 + lambda^2) without forming squares that could overflow. */
@@ -851,8 +871,8 @@ size_t amcik_lsq_work_size(int m, int n)
         return 0;
     size_t r = (size_t)(m < n ? m : n);
     /* s, u, v of the decomposition, then the larger of the SVD's work and
-     * the apply step's coefficients (r), rho and phi (n each) */
-    size_t apply = r + 2 * (size_t)n;
+     * the apply step's coefficients (r) and rho (n) */
+    size_t apply = r + (size_t)n;
     return r + (size_t)m * r + (size_t)n * r + (svd > apply ? svd : apply);
 }
 
@@ -864,39 +884,47 @@ size_t amcik_lsq_work_size(int m, int n)
  * (rho_j: how far joint j moves all effectors); gamma_i = min(1, N_i / M_i)
  * gamma_max damps exactly the directions where M_i >> N_i, near
  * singularities, where a plain pseudo-inverse step blows up. */
-static void sdls(int m, int n, int r, const double *a, int lda, const double *s,
-                 const double *u, int ldu, const double *v, int ldv, const double *coef,
-                 double cut, const amcik_lsq_params *p, double *x, double *rho, double *phi)
+static int sdls(int m, int n, int r, const double *a, int lda, const double *s,
+                const double *u, int ldu, const double *v, int ldv, const double *coef,
+                double cut, const amcik_lsq_params *p, double *x, double *rho)
 {
-    int nb = m / p->block_rows, br = p->block_rows;
-    for (int j = 0; j < n; j++) {
-        double t = 0.0;
-        for (int l = 0; l < nb; l++)
-            t += block_norm(br, a + (size_t)l * br + (size_t)j * lda);
-        rho[j] = t;
-    }
+    int nb = m / p->block_rows, br = p->block_rows, bad = 0;
+    for (int j = 0; j < n; j++)
+        rho[j] = block_norms(nb, br, a + (size_t)j * lda, &bad);
+    if (bad)
+        return AMCIK_SVD_ENONFINITE;
     for (int j = 0; j < n; j++)
         x[j] = 0.0;
     for (int i = 0; i < r; i++) {
         if (!(s[i] > cut))
             break;
         const double *ui = u + (size_t)i * ldu, *vi = v + (size_t)i * ldv;
-        double ni = 0.0, mi = 0.0;
-        for (int l = 0; l < nb; l++)
-            ni += block_norm(br, ui + (size_t)l * br);
+        double ni = block_norms(nb, br, ui, &bad), mi = 0.0;
         for (int j = 0; j < n; j++)
             mi += fabs(vi[j]) * rho[j];
         /* min(1, N_i / M_i) with M_i = mi / s_i, never dividing by zero */
         double ratio = ni * s[i] < mi ? ni * s[i] / mi : 1.0;
         double g = ratio * p->gamma_max;
         double f = coef[i] / s[i];
-        for (int j = 0; j < n; j++)
-            phi[j] = f * vi[j];
-        clamp_max_abs(n, phi, g);
-        for (int j = 0; j < n; j++)
-            x[j] += phi[j];
+        /* phi = f v_i, ClampMaxAbs(phi, g), x += phi, with phi never
+         * stored: f v_ij is formed again where it is added (the same
+         * product, so the same bits). */
+        double mx = 0.0;
+        for (int j = 0; j < n; j++) {
+            double t = fabs(f * vi[j]);
+            mx = t > mx ? t : mx;
+        }
+        if (mx > g) {
+            double h = g / mx;
+            for (int j = 0; j < n; j++)
+                x[j] += (f * vi[j]) * h;
+        } else {
+            for (int j = 0; j < n; j++)
+                x[j] += f * vi[j];
+        }
     }
     clamp_max_abs(n, x, p->gamma_max);
+    return AMCIK_SVD_OK;
 }
 
 int amcik_lsq_apply(int m, int n, const double *a, int lda, const double *s,
@@ -913,20 +941,17 @@ int amcik_lsq_apply(int m, int n, const double *a, int lda, const double *s,
         return AMCIK_SVD_EARG;
     if (!all_finite(m, 1, b, m))
         return AMCIK_SVD_ENONFINITE;
-    if (p->method == AMCIK_LSQ_SDLS && !all_finite(m, n, a, lda))
-        return AMCIK_SVD_ENONFINITE;
 
     int r = m < n ? m : n;
-    double *coef = work, *rho = coef + r, *phi = rho + n;
+    double *coef = work, *rho = coef + r;
     /* s is descending, so s[0] is the largest; the cut also drops s == 0 */
     double cut = p->rcond * s[0];
     for (int i = 0; i < r; i++)
         coef[i] = dot(m, u + (size_t)i * ldu, b);
 
-    if (p->method == AMCIK_LSQ_SDLS) {
-        sdls(m, n, r, a, lda, s, u, ldu, v, ldv, coef, cut, p, x, rho, phi);
-        return AMCIK_SVD_OK;
-    }
+    if (p->method == AMCIK_LSQ_SDLS)
+        /* a's entries are checked there, before x is touched */
+        return sdls(m, n, r, a, lda, s, u, ldu, v, ldv, coef, cut, p, x, rho);
     for (int j = 0; j < n; j++)
         x[j] = 0.0;
     for (int i = 0; i < r; i++) {
