@@ -147,6 +147,15 @@ void amcik_fk_channel_angles(const amcik_bone *bone, const double M[9], double a
         v[idx[r]] = a[axes[r]] / angle_scale;
 }
 
+/* G = F * C^-1 of a posed bone. */
+static inline void bone_global(const amcik_bone *b, const double F[9], double G[9])
+{
+    if (b->c_identity)
+        memcpy(G, F, 9 * sizeof *G);
+    else
+        amcik_mat3_mul(F, b->Cinv, G);
+}
+
 /* Translation and length channels: rare, so kept off the common path. */
 static void bone_offset(const amcik_bone *b, const double *v, double off[3], int is_root)
 {
@@ -204,7 +213,7 @@ static void start_offset(const amcik_skeleton *sk, const amcik_bone *b, const do
 }
 
 static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan, double scale,
-                             amcik_pose *pose, double (*axes)[3])
+                             amcik_pose *pose, double (*axes)[3], int with_g)
 {
     static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     const amcik_bone *b = &sk->bones[i];
@@ -219,10 +228,8 @@ static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan
         for (int k = 0; k < b->n_dof; k++)
             axes[k][0] = axes[k][1] = axes[k][2] = 0.0;
     apply_channels(b, v, scale, F, axes);
-    if (pose->G && b->c_identity)
-        memcpy(pose->G + 9 * i, F, 9 * sizeof *F);
-    else if (pose->G)
-        amcik_mat3_mul(F, b->Cinv, pose->G + 9 * i);
+    if (pose->G && with_g)
+        bone_global(b, F, pose->G + 9 * i);
     double *start = pose->start + 3 * i, *end = pose->end + 3 * i;
     if (b->parent < 0) {
         double t[3];
@@ -257,11 +264,23 @@ static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan
 void amcik_fk_bone(const amcik_skeleton *sk, int b, const double *chan, double angle_scale,
                    amcik_pose *pose, double (*axes)[3])
 {
-    pose_bone(sk, b, chan, angle_scale, pose, axes);
+    pose_bone(sk, b, chan, angle_scale, pose, axes, 1);
+}
+
+void amcik_fk_bone_local(const amcik_skeleton *sk, int b, const double *chan, double angle_scale,
+                         amcik_pose *pose, double (*axes)[3])
+{
+    pose_bone(sk, b, chan, angle_scale, pose, axes, 0);
+}
+
+void amcik_fk_bone_global(const amcik_skeleton *sk, int b, amcik_pose *pose)
+{
+    if (pose->G)
+        bone_global(&sk->bones[b], pose->F + 9 * b, pose->G + 9 * b);
 }
 
 void amcik_fk(const amcik_skeleton *sk, const double *chan, double angle_scale, amcik_pose *pose)
 {
     for (int k = 0; k < sk->n_bones; k++)
-        pose_bone(sk, sk->topo[k], chan, angle_scale, pose, NULL);
+        pose_bone(sk, sk->topo[k], chan, angle_scale, pose, NULL, 1);
 }

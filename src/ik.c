@@ -322,6 +322,7 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
     p->flags = calloc(2 * (size_t)(n_var > 0 ? n_var : 1), 1);
     p->idx = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->idx);
     p->bone_var0 = calloc((size_t)sk->n_bones + 1, sizeof *p->bone_var0);
+    p->eff_bone = calloc((size_t)sk->n_bones, 1);
     size_t ne1 = (size_t)(n_eff > 0 ? n_eff : 1), nv1 = (size_t)(n_var > 0 ? n_var : 1);
     p->rel = calloc((size_t)sk->n_bones, sizeof *p->rel);
     p->comp_eff0 = calloc(ne1 + 1, sizeof(int));
@@ -341,7 +342,7 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
     p->result.eff_beyond = calloc((size_t)(n_eff > 0 ? n_eff : 1), 1);
     if (!p->eff || !p->var_chan || !p->var_bone || !p->var_kind || !p->lo || !p->hi || !p->axes ||
         !p->var_weight || !p->result.eff_rot_error_before || !p->result.eff_beyond ||
-        !p->affects || !p->var_on || !p->flags || !p->idx || !p->bone_var0 ||
+        !p->affects || !p->var_on || !p->flags || !p->idx || !p->bone_var0 || !p->eff_bone ||
         !p->rel || !p->comp_eff0 || !p->comp_var0 || !p->comp_dyn0 ||
         !p->comp_eff || !p->comp_var || !p->comp_dyn || !p->all_eff || !p->all_var ||
         !p->result.eff_status || !p->result.eff_iterations || !p->result.eff_error_before ||
@@ -349,6 +350,8 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
         return fail_init(p, err, AMCIK_E_NOMEM, "out of memory");
     if (n_eff > 0)
         memcpy(p->eff, eff, (size_t)n_eff * sizeof *eff);
+    for (int i = 0; i < n_eff; i++)
+        p->eff_bone[eff[i].bone] = 1;
     double unit = angle_rad == sk->angle_rad ? 1.0 : (angle_rad ? AMCIK_PI / 180.0 : 180.0 / AMCIK_PI);
     int j = 0;
     for (int b = 0; b < sk->n_bones; b++) {
@@ -404,6 +407,7 @@ void amcik_ik_problem_release(amcik_ik_problem *p)
     free(p->flags);
     free(p->idx);
     free(p->bone_var0);
+    free(p->eff_bone);
     free(p->rel);
     free(p->comp_eff0);
     free(p->comp_var0);
@@ -444,7 +448,8 @@ static void put_vars(const amcik_ik_problem *p, const ik_comp *c, const ik_ws *w
     }
 }
 
-/* Re-poses the bones in list, recording the world axes of the variables. */
+/* Re-poses the bones in list, recording the world axes of the variables;
+ * G only where an effector reads it. */
 static void pose_bones(amcik_ik_problem *p, const int *list, int n, const double *chan)
 {
     const amcik_skeleton *sk = p->sk;
@@ -452,7 +457,10 @@ static void pose_bones(amcik_ik_problem *p, const int *list, int n, const double
         int b = list[k];
         double axes[AMCIK_MAX_DOF][3];
         int j0 = p->bone_var0[b], j1 = p->bone_var0[b + 1];
-        amcik_fk_bone(sk, b, chan, p->angle_scale, &p->pose, j1 > j0 ? axes : NULL);
+        if (p->eff_bone[b])
+            amcik_fk_bone(sk, b, chan, p->angle_scale, &p->pose, j1 > j0 ? axes : NULL);
+        else
+            amcik_fk_bone_local(sk, b, chan, p->angle_scale, &p->pose, j1 > j0 ? axes : NULL);
         for (int j = j0; j < j1; j++)
             memcpy(p->axes + 3 * j, axes[p->var_chan[j] - sk->bones[b].chan_offset],
                    3 * sizeof(double));

@@ -324,11 +324,17 @@ static int source_bones(const amcik_skeleton *sk, const amcik_script *sc, const 
     return n;
 }
 
-static void pose_source(const amcik_skeleton *sk, const int *order, int n, const double *chan,
-                        double scale, amcik_pose *pose)
+/* Poses the source bones; G only at the constraints' effectors, the one
+ * place source_point() reads it. */
+static void pose_source(const amcik_skeleton *sk, const amcik_script *sc, const int *bone_map,
+                        const int *order, int n, const double *chan, double scale,
+                        amcik_pose *pose)
 {
     for (int k = 0; k < n; k++)
-        amcik_fk_bone(sk, order[k], chan, scale, pose, NULL);
+        amcik_fk_bone_local(sk, order[k], chan, scale, pose, NULL);
+    for (int i = 0; i < sc->n_constraints; i++)
+        amcik_fk_bone_global(sk, bone_map ? bone_map[sc->constraints[i].effector]
+                                          : sc->constraints[i].effector, pose);
 }
 
 /* The scratch of a pass over frames: each constraint's current range (k,
@@ -379,7 +385,8 @@ int amcik_plan_ranges_gather(amcik_plan_ranges *r, const amcik_skeleton *sk,
                 (!c->pin_mean && f != r->f0[q]))
                 continue;
             if (!posed)
-                pose_source(sk, order, n_order, amcik_motion_frame(win, f - base), scale, pose);
+                pose_source(sk, sc, bone_map, order, n_order, amcik_motion_frame(win, f - base),
+                            scale, pose);
             posed = 1;
             double p[3];
             source_point(pose, c, bone_map ? bone_map[c->effector] : c->effector, p);
@@ -422,7 +429,8 @@ void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amc
     for (int i = 0; i < r->n; i++)
         k[i] = first_range(r, i, a);
     for (long f = a; f < b; f++) {
-        pose_source(sk, order, n_order, amcik_motion_frame(win, f - base), scale, pose);
+        pose_source(sk, sc, bone_map, order, n_order, amcik_motion_frame(win, f - base), scale,
+                    pose);
         long num = win->frame_number[f - base];
         for (int i = 0; i < r->n; i++) {
             const amcik_constraint *c = &sc->constraints[i];

@@ -51,6 +51,15 @@ void amcik_fk(const amcik_skeleton *sk, const double *chan, double angle_scale,
 void amcik_fk_bone(const amcik_skeleton *sk, int b, const double *chan, double angle_scale,
                    amcik_pose *pose, double (*axes)[3]);
 
+/* amcik_fk_bone() without G_b: F_b, start, end (and axes) only, for the
+ * bones whose global rotation the caller never reads (FK and IK read it
+ * only at effectors; it is a fifth of a bone's cost).  G_b is left as it
+ * was; amcik_fk_bone_global() computes it later from F_b, to the bits
+ * amcik_fk_bone() gives it. */
+void amcik_fk_bone_local(const amcik_skeleton *sk, int b, const double *chan, double angle_scale,
+                         amcik_pose *pose, double (*axes)[3]);
+void amcik_fk_bone_global(const amcik_skeleton *sk, int b, amcik_pose *pose);
+
 /* The rotation M of bone b built from its channels (radians after scaling),
  * row-major; translation and length channels are ignored. */
 void amcik_fk_channel_rotation(const amcik_bone *bone, const double *chan,

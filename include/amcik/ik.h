@@ -112,7 +112,9 @@ typedef struct amcik_ik_problem {
     int *comp_var0, *comp_var; /* its variables */
     int *comp_dyn0, *comp_dyn; /* the bones its variables move, parents first */
     int *all_eff, *all_var;    /* 0, 1, 2, ... */
-    amcik_pose pose;           /* full-size pose; only rel bones are kept current */
+    amcik_pose pose;           /* full-size pose; only rel bones are kept current, and their
+                                  G only at effector bones (eff_bone) */
+    unsigned char *eff_bone;   /* n_bones: some effector is the end of bone b */
     double *axes;              /* n_var * 3: world axis of each variable */
     int *bone_var0;            /* n_bones + 1: variables of bone b are bone_var0[b] .. [b+1]-1 */
     unsigned char *flags;      /* 2 * n_var: held, free */
