@@ -316,7 +316,7 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
     p->lo = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->lo);
     p->hi = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->hi);
     p->var_weight = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->var_weight);
-    p->axes = calloc((size_t)(n_var > 0 ? n_var : 1) * 3, sizeof *p->axes);
+    p->axes = calloc((size_t)(sk->n_channels > 0 ? sk->n_channels : 1) * 3, sizeof *p->axes);
     p->affects = calloc((size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_var > 0 ? n_var : 1), 1);
     p->var_on = malloc((size_t)(n_var > 0 ? n_var : 1));
     p->flags = calloc(2 * (size_t)(n_var > 0 ? n_var : 1), 1);
@@ -448,22 +448,21 @@ static void put_vars(const amcik_ik_problem *p, const ik_comp *c, const ik_ws *w
     }
 }
 
-/* Re-poses the bones in list, recording the world axes of the variables;
+/* Re-poses the bones in list, recording the world axes of the channels of
+ * the bones with variables (straight into p->axes, channel by channel);
  * G only where an effector reads it. */
 static void pose_bones(amcik_ik_problem *p, const int *list, int n, const double *chan)
 {
     const amcik_skeleton *sk = p->sk;
     for (int k = 0; k < n; k++) {
         int b = list[k];
-        double axes[AMCIK_MAX_DOF][3];
-        int j0 = p->bone_var0[b], j1 = p->bone_var0[b + 1];
+        double (*axes)[3] = p->bone_var0[b + 1] > p->bone_var0[b]
+                                ? (double (*)[3])(p->axes + 3 * (size_t)sk->bones[b].chan_offset)
+                                : NULL;
         if (p->eff_bone[b])
-            amcik_fk_bone(sk, b, chan, p->angle_scale, &p->pose, j1 > j0 ? axes : NULL);
+            amcik_fk_bone(sk, b, chan, p->angle_scale, &p->pose, axes);
         else
-            amcik_fk_bone_local(sk, b, chan, p->angle_scale, &p->pose, j1 > j0 ? axes : NULL);
-        for (int j = j0; j < j1; j++)
-            memcpy(p->axes + 3 * j, axes[p->var_chan[j] - sk->bones[b].chan_offset],
-                   3 * sizeof(double));
+            amcik_fk_bone_local(sk, b, chan, p->angle_scale, &p->pose, axes);
     }
 }
 
@@ -536,7 +535,7 @@ static int build_jacobian(const amcik_ik_problem *p, const ik_comp *cp, double *
                 col[c] = 0.0;
             if (!p->affects[(size_t)i * p->n_var + j])
                 continue;
-            const double *a = p->axes + 3 * j;
+            const double *a = p->axes + 3 * (size_t)p->var_chan[j];
             if (!is_rot(p->var_kind[j])) {
                 for (int c = 0; c < 3; c++)
                     col[c] = sw * a[c];

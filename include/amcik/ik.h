@@ -115,7 +115,8 @@ typedef struct amcik_ik_problem {
     amcik_pose pose;           /* full-size pose; only rel bones are kept current, and their
                                   G only at effector bones (eff_bone) */
     unsigned char *eff_bone;   /* n_bones: some effector is the end of bone b */
-    double *axes;              /* n_var * 3: world axis of each variable */
+    double *axes;              /* n_channels * 3: world axis of each channel of a bone with
+                                  variables (var j's at 3 * var_chan[j]) */
     int *bone_var0;            /* n_bones + 1: variables of bone b are bone_var0[b] .. [b+1]-1 */
     unsigned char *flags;      /* 2 * n_var: held, free */
     int *idx;                  /* n_var: free variable indices */
