@@ -47,18 +47,33 @@ void amcik_pose_release(amcik_pose *pose)
  * axes is given, axes[k] gets the world axis of rotation channel k: column
  * `axis` of A just after R_k is applied (a rotation leaves its own axis
  * column unchanged), i.e. the axis rotated by every channel applied after it
- * (conventions.md, "Jacobian of a rotational channel"). */
+ * (conventions.md, "Jacobian of a rotational channel"), and the other
+ * channels' axes[k] are zeroed. */
 static inline void apply_channels(const amcik_bone *b, const double *v, double scale, double A[9],
                                   double (*axes)[3])
 {
     for (int k = b->n_dof - 1; k >= 0; k--) {
         int ch = b->dof[k];
-        if (ch < AMCIK_CH_RX || ch > AMCIK_CH_RZ)
+        if (ch < AMCIK_CH_RX || ch > AMCIK_CH_RZ) {
+            if (axes)
+                axes[k][0] = axes[k][1] = axes[k][2] = 0.0;
             continue;
+        }
         int ax = ch - AMCIK_CH_RX;
         double sn, cs;
         amcik_sincos(v[k] * scale, &sn, &cs);
-        amcik_mat3_rotate_cols(A, ax, cs, sn);
+        /* one inlined copy per axis, its columns known at compile time */
+        switch (ax) {
+        case 0:
+            amcik_mat3_rotate_cols(A, 0, cs, sn);
+            break;
+        case 1:
+            amcik_mat3_rotate_cols(A, 1, cs, sn);
+            break;
+        default:
+            amcik_mat3_rotate_cols(A, 2, cs, sn);
+            break;
+        }
         if (axes) {
             axes[k][0] = A[ax];
             axes[k][1] = A[3 + ax];
@@ -224,9 +239,6 @@ static inline void pose_bone(const amcik_skeleton *sk, int i, const double *chan
         memcpy(F, Fp, 9 * sizeof *F);
     else
         amcik_mat3_mul(Fp, b->Cpinv_C, F);
-    if (axes)
-        for (int k = 0; k < b->n_dof; k++)
-            axes[k][0] = axes[k][1] = axes[k][2] = 0.0;
     apply_channels(b, v, scale, F, axes);
     if (pose->G && with_g)
         bone_global(b, F, pose->G + 9 * i);
