@@ -721,7 +721,10 @@ static void update_held(const amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, 
             w->held[j] = 1;
         double weight = p->var_weight[j], width = w->hi[j] - w->lo[j];
         if (o->joint_limits && isfinite(width)) {
-            double margin = fmin(is_rot(p->var_kind[j]) ? SOFT_LIMIT_MARGIN : 0.1 * width, 0.25 * width);
+            /* the smaller of the two, as fmin (width is finite and >= 0:
+             * neither is NaN, and no zero has a sign to choose) */
+            double m0 = is_rot(p->var_kind[j]) ? SOFT_LIMIT_MARGIN : 0.1 * width, m1 = 0.25 * width;
+            double margin = m1 < m0 ? m1 : m0;
             double room = g >= 0 ? w->hi[j] - w->x[j] : w->x[j] - w->lo[j];
             if (margin > 0 && room < margin)
                 weight *= smoothstep(room / margin);
@@ -914,9 +917,12 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
          * solve near a singular pose does not halve from 1 every time. */
         double alpha = alpha0, E_new = E;
         int accepted = 0;
+        /* Each trial writes its errors into the results: the accepted one's
+         * are then the errors of the new x, and when none is accepted x is
+         * evaluated again below. */
         for (int h = 0; h <= LINE_SEARCH_HALVINGS; h++, alpha *= 0.5) {
             trial_point(cp, w, alpha, o);
-            E_new = evaluate(p, cp, w, w->trial, NULL, NULL);
+            E_new = evaluate(p, cp, w, w->trial, r->eff_error_after, r->eff_rot_error_after);
             if (E_new < E) {
                 accepted = 1;
                 break;
@@ -931,7 +937,6 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
         alpha0 = alpha * 2 < 1 ? alpha * 2 : 1;
         for (int k = 0; k < cp->n_var; k++)
             w->x[cp->var[k]] = w->trial[cp->var[k]];
-        E_new = error_vector(p, cp, w->goal, w->e, r->eff_error_after, r->eff_rot_error_after);
         /* Stagnation: the error norm falling by less than STAGNATION_REL a
          * step, several steps running, at a near-stationary point, is the
          * slow crawl toward a pose that cannot reach (the least-squares
