@@ -484,16 +484,20 @@ INLINE static int sweep_cyclic(jacobi_state *js)
  * column sitting out each round) of disjoint pairs, so that the rotations
  * of a round are independent: their dot products, their long chains of
  * square roots and divisions and their updates each run as a batch that
- * the CPU overlaps.  pos (p rounded up to even) is the seating, advanced
- * round by round with pos[0] fixed; returns the number of rotations. */
-INLINE static int sweep_tournament(jacobi_state *js, int *pos)
+ * the CPU overlaps.  The seating (p rounded up to even seats np, seat 0
+ * fixed) starts as the identity and turns the other seats by one a round,
+ * so that a sweep turns it full circle: in round r seat t >= 1 holds
+ * ring[np - 1 - r + t - 1], ring (2 (np - 1)) being 1 .. np - 1 twice,
+ * read in place rather than moved; returns the number of rotations. */
+INLINE static int sweep_tournament(jacobi_state *js, const int *ring)
 {
     int np = js->p + (js->p & 1), half = np / 2, rotated = 0;
     int pi[AMCIK_SVD_MAX_DIM / 2], pj[AMCIK_SVD_MAX_DIM / 2];
     for (int round = 0; round + 1 < np; round++) {
+        const int *seat = ring + (np - 2 - round);   /* seat[t] for t >= 1 */
         int cnt = 0;
         for (int t = 0; t < half; t++) {
-            int i = pos[t], j = pos[np - 1 - t];
+            int i = t == 0 ? 0 : seat[t], j = seat[np - 1 - t];
             /* np - 1 is the empty seat of an odd p */
             if (i < js->p && j < js->p && needs_rotation(js, i, j, &js->prm[3 * cnt])) {
                 pi[cnt] = i;
@@ -506,10 +510,6 @@ INLINE static int sweep_tournament(jacobi_state *js, int *pos)
         for (int t = 0; t < cnt; t++)
             apply_rotation(js, pi[t], pj[t], js->prm + 3 * t);
         rotated += cnt;
-        int last = pos[np - 1];
-        for (int i = np - 1; i > 1; i--)
-            pos[i] = pos[i - 1];
-        pos[1] = last;
     }
     return rotated;
 }
@@ -517,15 +517,16 @@ INLINE static int sweep_tournament(jacobi_state *js, int *pos)
 /* One-sided Jacobi until a sweep rotates nothing or SWEEP_CAP sweeps. */
 INLINE static void jacobi(jacobi_state *js)
 {
-    int pos[AMCIK_SVD_MAX_DIM + 1];
+    int ring[2 * AMCIK_SVD_MAX_DIM];
+    int np = js->p + (js->p & 1);
     for (int j = 0; j < js->p; j++) {
         js->nrm[j] = js->ref[j] = sumsq(js->len, js->xa + j * js->ld);
         js->rt[j] = sqrt(js->nrm[j]);
     }
-    for (int i = 0; i <= js->p; i++)
-        pos[i] = i;
+    for (int q = 0; q + 1 < np; q++)
+        ring[q] = ring[q + np - 1] = q + 1;
     for (int sweep = 0; sweep < SWEEP_CAP; sweep++)
-        if ((js->p <= 3 ? sweep_cyclic(js) : sweep_tournament(js, pos)) == 0)
+        if ((js->p <= 3 ? sweep_cyclic(js) : sweep_tournament(js, ring)) == 0)
             break;
 }
 
