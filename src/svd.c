@@ -207,44 +207,47 @@ INLINE static void swap_cols(int len, double *x, double *y)
 
 /* Copies n entries of stride inc from x to the contiguous out, keeping
  * the largest magnitude in mx[0..1] (two chains: the loop is bound by
- * their latency) and in *bad whether any is NaN or infinite. */
-static void copy_scan(int n, const double *x, size_t inc, double *out, double *mx, int *bad)
+ * their latency) and in pz[0..1] the sums of the entries times 0, which
+ * stay 0 unless an entry is NaN or infinite (then NaN: two operations a
+ * pair, in one vector, where comparing each entry took seven). */
+static void copy_scan(int n, const double *x, size_t inc, double *out, double *mx, double *pz)
 {
-    double m0 = mx[0], m1 = mx[1];
-    int b = *bad, j = 0;
+    double m0 = mx[0], m1 = mx[1], z0 = pz[0], z1 = pz[1];
+    int j = 0;
     for (; j + 1 < n; j += 2) {
         double t0 = x[j * inc], t1 = x[(j + 1) * inc], f0 = fabs(t0), f1 = fabs(t1);
         out[j] = t0;
         out[j + 1] = t1;
         m0 = f0 > m0 ? f0 : m0;
         m1 = f1 > m1 ? f1 : m1;
-        b |= !(f0 <= DBL_MAX) | !(f1 <= DBL_MAX);
+        z0 += t0 * 0.0;
+        z1 += t1 * 0.0;
     }
     if (j < n) {
         double t = x[j * inc], f = fabs(t);
         out[j] = t;
         m0 = f > m0 ? f : m0;
-        b |= !(f <= DBL_MAX);
+        z0 += t * 0.0;
     }
     mx[0] = m0;
     mx[1] = m1;
-    *bad = b;
+    pz[0] = z0;
+    pz[1] = z1;
 }
 
 /* Copies a (m x n) into b (k x p, leading dimension ldb), transposed when
  * wide, and returns max |a_ij|, or -1 when an entry is NaN or infinite. */
 static double load(int m, int n, const double *a, int lda, int wide, double *b, size_t ldb)
 {
-    double mx[2] = {0.0, 0.0};
-    int bad = 0;
+    double mx[2] = {0.0, 0.0}, pz[2] = {0.0, 0.0};
     if (wide)
         /* row i of a is column i of b */
         for (int i = 0; i < m; i++)
-            copy_scan(n, a + i, (size_t)lda, b + i * ldb, mx, &bad);
+            copy_scan(n, a + i, (size_t)lda, b + i * ldb, mx, pz);
     else
         for (int j = 0; j < n; j++)
-            copy_scan(m, a + (size_t)j * lda, 1, b + j * ldb, mx, &bad);
-    return bad ? -1.0 : mx[0] > mx[1] ? mx[0] : mx[1];
+            copy_scan(m, a + (size_t)j * lda, 1, b + j * ldb, mx, pz);
+    return !(pz[0] + pz[1] == 0.0) ? -1.0 : mx[0] > mx[1] ? mx[0] : mx[1];
 }
 
 /* The k x p block b (leading dimension ldb) := 2^e b.  2^e may lie outside
