@@ -531,8 +531,9 @@ static int build_jacobian(const amcik_ik_problem *p, const ik_comp *cp, double *
         for (int k = 0; k < cp->n_var; k++) {
             int j = cp->var[k];
             double *col = J + (size_t)k * ld + row;
-            for (int c = 0; c < rows; c++)
-                col[c] = 0.0;
+            col[0] = col[1] = col[2] = 0.0;
+            if (ef->orientation)
+                col[3] = col[4] = col[5] = 0.0;
             if (!p->affects[(size_t)i * p->n_var + j])
                 continue;
             const double *a = p->axes + 3 * (size_t)p->var_chan[j];
@@ -624,15 +625,15 @@ static double clamp(double v, double lo, double hi)
 }
 
 /* The secondary objective (the top of the file, 4): q = stay_close times
- * the pull toward the source, on the free variables, taken as S P S q with
+ * the pull toward the source, on the nf free variables of the last solve
+ * (w->free_idx), taken as S P S q with
  * P the projector on the null space of the scaled J_free (the first `rank`
  * right singular vectors span its row space), and added to the step.
  * J S P = 0, so the step's effect on the effectors is unchanged to first
  * order; |S P S q| <= |q|, and it descends |x - source|^2, slower for stiff
  * joints and those near a bound. */
-static void secondary(const ik_comp *cp, ik_ws *w, int rank, const amcik_ik_options *o)
+static void secondary(const ik_comp *cp, ik_ws *w, int nf, int rank, const amcik_ik_options *o)
 {
-    int nf = list_free(cp, w);
     for (int k = 0; k < nf; k++) {
         int j = cp->var[w->free_idx[k]];
         w->z[k] = w->scale[j] * o->stay_close * (w->x_src[j] - w->x[j]);
@@ -664,8 +665,12 @@ static int compute_step(const ik_comp *cp, ik_ws *w, int m, const amcik_ik_optio
         w->dx[j] = 0;
         w->freev[j] = !w->held[j];
     }
+    /* Every pass that crosses a bound frees fewer variables, so the loop
+     * ends in a pass that crosses none (or with none free): w->free_idx
+     * then lists the nf free variables of the last solve. */
+    int nf = 0;
     for (int pass = 0; pass <= cp->n_var; pass++) {
-        int nf = list_free(cp, w);
+        nf = list_free(cp, w);
         if (nf == 0)
             return rank;
         rank = solve_free(cp, w, m, nf, w->e2, &lp);
@@ -692,7 +697,7 @@ static int compute_step(const ik_comp *cp, ik_ws *w, int m, const amcik_ik_optio
         }
     }
     if (o->stay_close > 0 && rank > 0)
-        secondary(cp, w, rank, o);
+        secondary(cp, w, nf, rank, o);
     return rank;
 }
 
@@ -708,24 +713,26 @@ static double smoothstep(double x)
 static void update_held(const amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, int m,
                         const amcik_ik_options *o)
 {
+    /* Locals: the byte stores to held could alias anything the loop reads. */
+    const double *e = w->e, *J = w->J;
+    size_t ld = (size_t)w->m_max;
+    int limits = o->joint_limits;
     for (int k = 0; k < cp->n_var; k++) {
         int j = cp->var[k];
-        const double *col = w->J + (size_t)k * w->m_max;
+        const double *col = J + (size_t)k * ld;
         double g = 0;   /* -dE/dx_j / 2 = J_j . e */
         for (int r = 0; r < m; r++)
-            g += col[r] * w->e[r];
+            g += col[r] * e[r];
+        double x = w->x[j], lo = w->lo[j], hi = w->hi[j];
+        double weight = p->var_weight[j], width = hi - lo;
         w->grad[j] = g;
-        w->held[j] = !p->var_on[j];
-        if (!w->held[j] && o->joint_limits &&
-            ((w->x[j] <= w->lo[j] && g < 0) || (w->x[j] >= w->hi[j] && g > 0)))
-            w->held[j] = 1;
-        double weight = p->var_weight[j], width = w->hi[j] - w->lo[j];
-        if (o->joint_limits && isfinite(width)) {
+        w->held[j] = !p->var_on[j] || (limits && ((x <= lo && g < 0) || (x >= hi && g > 0)));
+        if (limits && isfinite(width)) {
             /* the smaller of the two, as fmin (width is finite and >= 0:
              * neither is NaN, and no zero has a sign to choose) */
             double m0 = is_rot(p->var_kind[j]) ? SOFT_LIMIT_MARGIN : 0.1 * width, m1 = 0.25 * width;
             double margin = m1 < m0 ? m1 : m0;
-            double room = g >= 0 ? w->hi[j] - w->x[j] : w->x[j] - w->lo[j];
+            double room = g >= 0 ? hi - x : x - lo;
             if (margin > 0 && room < margin)
                 weight *= smoothstep(room / margin);
         }
