@@ -806,6 +806,11 @@ INLINE static double block_norm(int len, const double *x, int *bad)
         ss += x[i] * x[i];
     if (ss > 1e-280 && ss < 1e280)
         return sqrt(ss);
+    int zero = 1;   /* a block of zeros (an effector a column does not move) is common */
+    for (int i = 0; i < len; i++)
+        zero &= x[i] == 0.0;
+    if (zero)
+        return 0.0;
     for (int i = 0; i < len; i++)
         *bad |= !(fabs(x[i]) <= DBL_MAX);
     double mx = max_abs(len, x);
@@ -913,11 +918,20 @@ static int sdls(int m, int n, int r, const double *a, int lda, const double *s,
         /* phi = f v_i, ClampMaxAbs(phi, g), x += phi, with phi never
          * stored: f v_ij is formed again where it is added (the same
          * product, so the same bits). */
-        double mx = 0.0;
-        for (int j = 0; j < n; j++) {
-            double t = fabs(f * vi[j]);
-            mx = t > mx ? t : mx;
+        /* max_j |f v_ij| in two chains (the entries are >= 0 or NaN, which
+         * no comparison takes, so any order gives the same maximum) */
+        double m0 = 0.0, m1 = 0.0;
+        int q = 0;
+        for (; q + 1 < n; q += 2) {
+            double t0 = fabs(f * vi[q]), t1 = fabs(f * vi[q + 1]);
+            m0 = t0 > m0 ? t0 : m0;
+            m1 = t1 > m1 ? t1 : m1;
         }
+        if (q < n) {
+            double t = fabs(f * vi[q]);
+            m0 = t > m0 ? t : m0;
+        }
+        double mx = m1 > m0 ? m1 : m0;
         if (mx > g) {
             double h = g / mx;
             for (int j = 0; j < n; j++)
