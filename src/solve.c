@@ -819,9 +819,14 @@ void amcik_extra_jump_at(amcik_extra *x, const amcik_skeleton *sk, double to_deg
     for (int bi = 0; bi < sk->n_bones; bi++) {
         const amcik_bone *bn = &sk->bones[bi];
         for (int k = 0; k < bn->n_dof; k++) {
-            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
+            int c = bn->chan_offset + k;
+            /* Equal values take equal steps: no extra (the commonest case,
+             * a channel the solve left alone; NaNs compare unequal and are
+             * stepped as before). */
+            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ ||
+                (a0[c] == b0[c] && a1[c] == b1[c]))
                 continue;
-            double extra = extra_step(a0, a1, b0, b1, bn->chan_offset + k, to_deg);
+            double extra = extra_step(a0, a1, b0, b1, c, to_deg);
             if (extra > x->jump) {
                 x->jump = extra;
                 x->jump_frame = frame;
@@ -839,9 +844,10 @@ void amcik_extra_accel_at(amcik_extra *x, const amcik_skeleton *sk, double to_de
     for (int bi = 0; bi < sk->n_bones; bi++) {
         const amcik_bone *bn = &sk->bones[bi];
         for (int k = 0; k < bn->n_dof; k++) {
-            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
-                continue;
             int c = bn->chan_offset + k;
+            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ ||
+                (a0[c] == b0[c] && a1[c] == b1[c] && a2[c] == b2[c]))   /* as in jump_at */
+                continue;
             double db = signed_step(b1[c] * to_deg, b2[c] * to_deg) -
                         signed_step(b0[c] * to_deg, b1[c] * to_deg);
             double da = signed_step(a1[c] * to_deg, a2[c] * to_deg) -
