@@ -46,6 +46,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -97,6 +98,8 @@ typedef struct worker {
     double *prev;              /* n_channels: the previous frame's IK solution ... */
     long prev_frame;           /* ... of this frame index, -1 when none */
     unsigned char *prev_on;    /* n_var: the variables it moved */
+    uint64_t *var_effs;        /* n_var, with at most 64 effectors (else NULL): bit i set where
+                                  effector i's chain frees the variable */
     pthread_t thread;
 } worker;
 
@@ -143,10 +146,17 @@ static void set_targets(worker *w, const window *W, long f, const unsigned char 
         memcpy(e->target_R, t->R, sizeof e->target_R);
     }
     /* A variable may move when an active effector's chain, or the root mask, frees it. */
+    uint64_t act = 0;
+    if (w->var_effs)
+        for (int i = 0; i < plan->n_eff; i++)
+            act |= (uint64_t)(ik->eff[i].active != 0) << i;
     for (int j = 0; j < ik->n_var; j++) {
         int c = ik->var_chan[j], on = plan->root_mask[c];
-        for (int i = 0; i < plan->n_eff && !on; i++)
-            on = ik->eff[i].active && plan->eff[i].chain[c];
+        if (w->var_effs)
+            on = on ? on : (w->var_effs[j] & act) != 0;
+        else
+            for (int i = 0; i < plan->n_eff && !on; i++)
+                on = ik->eff[i].active && plan->eff[i].chain[c];
         ik->var_on[j] = (unsigned char)on;
     }
 }
@@ -594,6 +604,7 @@ static void worker_release(worker *w)
     free(w->start);
     free(w->prev);
     free(w->prev_on);
+    free(w->var_effs);
     memset(w, 0, sizeof *w);
 }
 
@@ -643,6 +654,14 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     free(eff);
     if (rc == AMCIK_OK && !(w->prev_on = malloc((size_t)(w->ik.n_var > 0 ? w->ik.n_var : 1))))
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    if (rc == AMCIK_OK && plan->n_eff <= 64) {
+        w->var_effs = calloc((size_t)(w->ik.n_var > 0 ? w->ik.n_var : 1), sizeof *w->var_effs);
+        if (!w->var_effs)
+            rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        for (int j = 0; w->var_effs && j < w->ik.n_var; j++)
+            for (int i = 0; i < plan->n_eff; i++)
+                w->var_effs[j] |= (uint64_t)(plan->eff[i].chain[w->ik.var_chan[j]] != 0) << i;
+    }
     if (rc)
         worker_release(w);
     else if (plan->weight)
