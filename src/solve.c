@@ -245,6 +245,19 @@ static int solve_frame(worker *w, const window *W, long f, const amcik_ik_result
     return 1;
 }
 
+/* fmin and fmax for the hot loops below, without the call: NaN is the
+ * missing value as there (which zero a mixed pair of signed zeros gives
+ * does not matter to the comparisons they feed). */
+static double min_num(double a, double b)
+{
+    return b < a || a != a ? b : a;
+}
+
+static double max_num(double a, double b)
+{
+    return b > a || a != a ? b : a;
+}
+
 /* The IK's solution w->sol rounded to digits, into w->chan, line by line
  * (amcik_motion_round_line: the source's line where rounding both gives
  * the same, changed[b] = 0).  Returns 0 when a rounded channel the solver
@@ -267,7 +280,7 @@ static int round_pose(worker *w, const window *W, long f, int digits)
         int ch = ik->var_chan[j];
         if (!ik->var_on[j] || !w->changed[ik->var_bone[j]] || w->chan[ch] == w->sol[ch])
             continue;
-        if (w->chan[ch] < fmin(ik->lo[j], src[ch]) || w->chan[ch] > fmax(ik->hi[j], src[ch]))
+        if (w->chan[ch] < min_num(ik->lo[j], src[ch]) || w->chan[ch] > max_num(ik->hi[j], src[ch]))
             return 0;
     }
     return 1;
@@ -356,14 +369,14 @@ static void written_change(const worker *w, const window *W, long f, double *max
         for (int k = 0; k < bone->n_dof; k++) {
             int c = bone->chan_offset + k;
             if (bone->dof[k] >= AMCIK_CH_RX && bone->dof[k] <= AMCIK_CH_RZ)
-                *max_delta_deg = fmax(*max_delta_deg, fabs(w->chan[c] - w->wsrc[c]) * to_deg);
+                *max_delta_deg = max_num(*max_delta_deg, fabs(w->chan[c] - w->wsrc[c]) * to_deg);
         }
     }
     if (!job->plan->opts.joint_limits)
         return;
     for (int j = 0; j < ik->n_var; j++) {
         int c = ik->var_chan[j];
-        double v = w->chan[c], lo = fmin(ik->lo[j], src[c]), hi = fmax(ik->hi[j], src[c]);
+        double v = w->chan[c], lo = min_num(ik->lo[j], src[c]), hi = max_num(ik->hi[j], src[c]);
         *at_limits += v != src[c] && isfinite(v) && (v == lo || v == hi);
     }
 }
