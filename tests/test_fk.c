@@ -306,6 +306,56 @@ static void test_random_against_reference(void **state)
     amcik_skeleton_release(&sk);
 }
 
+/* amcik_fk_bone_local() gives amcik_fk()'s F, start and end and the axes of
+ * amcik_fk_bone(), bit for bit, and leaves G alone; amcik_fk_bone_global()
+ * then gives amcik_fk()'s G. */
+static void test_local_then_global(void **state)
+{
+    (void)state;
+    const char *orders[] = {"XYZ", "ZYX", "YXZ", "XZY"};
+    const char *dofs[] = {"rx ry rz", "rz rx", "ry", "rz ry rx"};
+    amcik_test_bone s[4];
+    const char *names[] = {"b1", "b2", "b3", "b4"};
+    for (int i = 0; i < 4; i++)
+        s[i] = (amcik_test_bone){names[i], i, {uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)},
+                                 uniform(0.5, 3), {uniform(-90, 90), uniform(-90, 90), uniform(-90, 90)},
+                                 orders[i], dofs[i]};
+    s[3].parent = 1;
+    double orient[3] = {-15, 25, 5}, pos[3] = {1, 0.5, -2};
+    amcik_skeleton sk;
+    amcik_test_build(&sk, s, 4, "tx ty tz rz rx ry", orient, "ZXY", pos, 0);
+    amcik_pose whole, part;
+    amcik_error err;
+    assert_int_equal(amcik_pose_init(&whole, &sk, &err), AMCIK_OK);
+    assert_int_equal(amcik_pose_init(&part, &sk, &err), AMCIK_OK);
+    size_t nb = (size_t)sk.n_bones;
+    double chan[32];
+    for (int trial = 0; trial < 50; trial++) {
+        for (int c = 0; c < sk.n_channels; c++)
+            chan[c] = uniform(-180, 180);
+        amcik_fk(&sk, chan, PI / 180, &whole);
+        for (size_t k = 0; k < 9 * nb; k++)
+            part.G[k] = NAN;
+        for (int k = 0; k < sk.n_bones; k++) {
+            int b = sk.topo[k];
+            double ax_full[AMCIK_MAX_DOF][3], ax_local[AMCIK_MAX_DOF][3];
+            amcik_fk_bone(&sk, b, chan, PI / 180, &whole, ax_full);   /* the same pose again */
+            amcik_fk_bone_local(&sk, b, chan, PI / 180, &part, ax_local);
+            assert_memory_equal(ax_full, ax_local, (size_t)sk.bones[b].n_dof * sizeof ax_full[0]);
+            assert_true(isnan(part.G[9 * b]));
+        }
+        assert_memory_equal(part.F, whole.F, 9 * nb * sizeof(double));
+        assert_memory_equal(part.start, whole.start, 3 * nb * sizeof(double));
+        assert_memory_equal(part.end, whole.end, 3 * nb * sizeof(double));
+        for (int b = 0; b < sk.n_bones; b++)
+            amcik_fk_bone_global(&sk, b, &part);
+        assert_memory_equal(part.G, whole.G, 9 * nb * sizeof(double));
+    }
+    amcik_pose_release(&part);
+    amcik_pose_release(&whole);
+    amcik_skeleton_release(&sk);
+}
+
 /* Every frame of every real clip: the reference to 1e-9 and bone lengths. */
 static void test_real_clips(void **state)
 {
@@ -373,6 +423,7 @@ int main(void)
         cmocka_unit_test(test_root_presets),
         cmocka_unit_test(test_chain),
         cmocka_unit_test(test_random_against_reference),
+        cmocka_unit_test(test_local_then_global),
         cmocka_unit_test(test_real_clips),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -744,6 +744,39 @@ static void test_many_constraints(void **state)
     }
 }
 
+/* A frame's free variables come from a mask of effectors up to 64 and from
+ * a loop over them beyond: 64 constraints, and the same with a 65th that
+ * never acts (a floor far below), give the same motion, bit for bit. */
+static void test_effector_mask_matches_loop(void **state)
+{
+    fixture *fx = *state;
+    static const char *const eff[4][2] = {{"lhand", "lclavicle"}, {"rhand", "rclavicle"},
+                                          {"lfoot", "lfemur"},    {"rfoot", "rfemur"}};
+    size_t cap = 200 + 65 * 160, used;
+    char *text = malloc(cap);
+    used = (size_t)snprintf(text, cap, "version: 1\nconstraints:\n");
+    for (int i = 0; i < 64; i++)
+        used += (size_t)snprintf(text + used, cap - used,
+                                 "  - {name: c%d, effector: %s, chain: %s, frames: \"%d-%d\", "
+                                 "offset: [0, 0.%d, 0]}\n",
+                                 i, eff[i % 4][0], eff[i % 4][1], 2 * i + 1, 2 * i + 4, 1 + i % 3);
+    run a = {0}, b = {0};
+    solve_text(&fx->sk, &fx->src, text, 1, &a);
+    snprintf(text + used, cap - used,
+             "  - {name: deep, effector: ltoes, chain: lfemur, above: -1000}\n");
+    solve_text(&fx->sk, &fx->src, text, 1, &b);
+    assert_int_equal(a.plan.n_eff, 64);
+    assert_int_equal(b.plan.n_eff, 65);
+    assert_true(a.rep.n_rows > 0);
+    assert_int_equal(b.out.n_frames, a.out.n_frames);
+    for (long f = 0; f < a.out.n_frames; f++)
+        assert_memory_equal(amcik_motion_frame(&a.out, f), amcik_motion_frame(&b.out, f),
+                            (size_t)fx->sk.n_channels * sizeof(double));
+    run_release(&a);
+    run_release(&b);
+    free(text);
+}
+
 /* The progress callback counts frames with something to solve, once each,
  * however many coherence passes run. */
 typedef struct progress_log {
@@ -1022,6 +1055,7 @@ int main(void)
         cmocka_unit_test(test_written_truth),
         cmocka_unit_test(test_below_precision_keeps_bytes),
         cmocka_unit_test(test_many_constraints),
+        cmocka_unit_test(test_effector_mask_matches_loop),
         cmocka_unit_test(test_progress),
         cmocka_unit_test(test_real_pins_and_lifts),
     };
