@@ -586,6 +586,38 @@ static void lsq_params(const amcik_ik_options *o, amcik_lsq_params *lp)
     lp->block_rows = 3;
 }
 
+/* col . e over m rows, first to last; the common 3 and 6 rows (one
+ * effector, or two, or one with orientation) get copies with m fixed. */
+static inline double rows_dot_m(int m, const double *col, const double *e)
+{
+    double g = 0;
+    for (int r = 0; r < m; r++)
+        g += col[r] * e[r];
+    return g;
+}
+
+static double rows_dot(int m, const double *col, const double *e)
+{
+    return m == 3 ? rows_dot_m(3, col, e) : m == 6 ? rows_dot_m(6, col, e) : rows_dot_m(m, col, e);
+}
+
+/* dst = col * sc over m rows, likewise. */
+static inline void rows_scale_m(int m, double *dst, const double *col, double sc)
+{
+    for (int r = 0; r < m; r++)
+        dst[r] = col[r] * sc;
+}
+
+static void rows_scale(int m, double *dst, const double *col, double sc)
+{
+    if (m == 3)
+        rows_scale_m(3, dst, col, sc);
+    else if (m == 6)
+        rows_scale_m(6, dst, col, sc);
+    else
+        rows_scale_m(m, dst, col, sc);
+}
+
 /* Solves the free columns of J, each scaled by its weight, for rhs into
  * dfree (in the scaled coordinates); returns the numerical rank of the
  * scaled J_free (singular values above the relative threshold). */
@@ -595,8 +627,7 @@ static int solve_free(const ik_comp *cp, ik_ws *w, int m, int nf, const double *
     for (int k = 0; k < nf; k++) {
         const double *col = w->J + (size_t)w->free_idx[k] * w->m_max;
         double *dst = w->Jf + (size_t)k * m, sc = w->scale[cp->var[w->free_idx[k]]];
-        for (int r = 0; r < m; r++)
-            dst[r] = col[r] * sc;
+        rows_scale(m, dst, col, sc);
     }
     if (amcik_svd(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, w->svd_work) != AMCIK_SVD_OK) {
         memset(w->dfree, 0, (size_t)nf * sizeof(double));
@@ -720,9 +751,7 @@ static void update_held(const amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, 
     for (int k = 0; k < cp->n_var; k++) {
         int j = cp->var[k];
         const double *col = J + (size_t)k * ld;
-        double g = 0;   /* -dE/dx_j / 2 = J_j . e */
-        for (int r = 0; r < m; r++)
-            g += col[r] * e[r];
+        double g = rows_dot(m, col, e);   /* -dE/dx_j / 2 = J_j . e */
         double x = w->x[j], lo = w->lo[j], hi = w->hi[j];
         double weight = p->var_weight[j], width = hi - lo;
         w->grad[j] = g;
@@ -801,39 +830,45 @@ static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const 
                         const double *near, const amcik_ik_options *o)
 {
     memcpy(w->cur, src, (size_t)p->sk->n_channels * sizeof(double));
+    int limits = o->joint_limits;
+    /* In locals, stored once: the byte store to held could alias them all. */
     for (int j = 0; j < p->n_var; j++) {
-        double v = src[p->var_chan[j]];
+        int c = p->var_chan[j], on = p->var_on[j];
+        double v = src[c];
         double lo = p->lo[j], hi = p->hi[j];
         if (v < lo)
             lo = v;
         if (v > hi)
             hi = v;
         int rot = is_rot(p->var_kind[j]);
-        double to_x = rot ? p->angle_scale : 1.0;
-        w->x_src[j] = w->x[j] = w->trial[j] = v * to_x;
-        w->lo[j] = o->joint_limits ? lo * to_x : -HUGE_VAL;
-        w->hi[j] = o->joint_limits ? hi * to_x : HUGE_VAL;
-        w->lo_f[j] = o->joint_limits ? lo : -HUGE_VAL;
-        w->hi_f[j] = o->joint_limits ? hi : HUGE_VAL;
-        if (near && rot && o->max_step > 0 && p->var_on[j] && !isnan(near[p->var_chan[j]])) {
+        double to_x = rot ? p->angle_scale : 1.0, x = v * to_x;
+        double lo_x = limits ? lo * to_x : -HUGE_VAL, hi_x = limits ? hi * to_x : HUGE_VAL;
+        double lo_f = limits ? lo : -HUGE_VAL, hi_f = limits ? hi : HUGE_VAL;
+        if (near && rot && o->max_step > 0 && on && !isnan(near[c])) {
             /* The rate box, inside the allowed interval (a point on its
              * bound when the box lies outside it). */
-            double step = o->max_step / p->angle_scale, c = near[p->var_chan[j]];
-            double blo = clamp(c - step, w->lo_f[j], w->hi_f[j]);
-            double bhi = clamp(c + step, w->lo_f[j], w->hi_f[j]);
-            w->lo_f[j] = blo;
-            w->hi_f[j] = bhi;
-            w->lo[j] = blo * to_x;
-            w->hi[j] = bhi * to_x;
+            double step = o->max_step / p->angle_scale, cn = near[c];
+            double blo = clamp(cn - step, lo_f, hi_f);
+            double bhi = clamp(cn + step, lo_f, hi_f);
+            lo_f = blo;
+            hi_f = bhi;
+            lo_x = blo * to_x;
+            hi_x = bhi * to_x;
         }
-        if (!p->var_on[j]) {
-            w->lo[j] = w->hi[j] = w->x[j];
-            w->lo_f[j] = w->hi_f[j] = v;
+        w->x_src[j] = x;
+        if (!on) {
+            lo_x = hi_x = x;
+            lo_f = hi_f = v;
         } else if (start) {
-            double s = clamp(start[p->var_chan[j]], w->lo_f[j], w->hi_f[j]);
-            w->cur[p->var_chan[j]] = s;
-            w->x[j] = w->trial[j] = s * to_x;
+            double st = clamp(start[c], lo_f, hi_f);
+            w->cur[c] = st;
+            x = st * to_x;
         }
+        w->x[j] = w->trial[j] = x;
+        w->lo[j] = lo_x;
+        w->hi[j] = hi_x;
+        w->lo_f[j] = lo_f;
+        w->hi_f[j] = hi_f;
         w->held[j] = 0;
     }
     pose_bones(p, p->rel, p->n_rel, w->cur);
@@ -860,14 +895,13 @@ static int held_at_bound(const ik_comp *cp, const ik_ws *w)
  * error stays. */
 static double optimality(const ik_comp *cp, ik_ws *w, int m, int rank)
 {
-    double g2 = 0, e2 = 0;
+    double g2 = 0;
     for (int k = 0; k < cp->n_var; k++) {
         int j = cp->var[k];
         if (!w->held[j])
             g2 += w->grad[j] * w->grad[j] * w->scale[j] * w->scale[j];
     }
-    for (int r = 0; r < m; r++)
-        e2 += w->e[r] * w->e[r];
+    double e2 = rows_dot(m, w->e, w->e);
     if (rank == 0 || !(w->s[0] > 0) || !(e2 > 0))
         return 0;
     return sqrt(g2 / e2) / w->s[0];
