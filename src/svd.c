@@ -908,29 +908,30 @@ static int sdls(int m, int n, int r, const double *a, int lda, const double *s,
         if (!(s[i] > cut))
             break;
         const double *ui = u + (size_t)i * ldu, *vi = v + (size_t)i * ldv;
-        double ni = block_norms(nb, br, ui, &bad), mi = 0.0;
-        for (int j = 0; j < n; j++)
-            mi += fabs(vi[j]) * rho[j];
-        /* min(1, N_i / M_i) with M_i = mi / s_i, never dividing by zero */
-        double ratio = ni * s[i] < mi ? ni * s[i] / mi : 1.0;
-        double g = ratio * p->gamma_max;
-        double f = coef[i] / s[i];
-        /* phi = f v_i, ClampMaxAbs(phi, g), x += phi, with phi never
-         * stored: f v_ij is formed again where it is added (the same
-         * product, so the same bits). */
-        /* max_j |f v_ij| in two chains (the entries are >= 0 or NaN, which
-         * no comparison takes, so any order gives the same maximum) */
-        double m0 = 0.0, m1 = 0.0;
+        double ni = block_norms(nb, br, ui, &bad), f = coef[i] / s[i];
+        /* In one pass: M_i's sum, first to last, and max_j |f v_ij| (for
+         * phi = f v_i, ClampMaxAbs(phi, g), x += phi, with phi never
+         * stored: f v_ij is formed again where it is added, the same
+         * product, so the same bits), in two chains (the entries are >= 0
+         * or NaN, which no comparison takes, so any order gives the same
+         * maximum). */
+        double mi = 0.0, m0 = 0.0, m1 = 0.0;
         int q = 0;
         for (; q + 1 < n; q += 2) {
+            mi += fabs(vi[q]) * rho[q];
+            mi += fabs(vi[q + 1]) * rho[q + 1];
             double t0 = fabs(f * vi[q]), t1 = fabs(f * vi[q + 1]);
             m0 = t0 > m0 ? t0 : m0;
             m1 = t1 > m1 ? t1 : m1;
         }
         if (q < n) {
+            mi += fabs(vi[q]) * rho[q];
             double t = fabs(f * vi[q]);
             m0 = t > m0 ? t : m0;
         }
+        /* min(1, N_i / M_i) with M_i = mi / s_i, never dividing by zero */
+        double ratio = ni * s[i] < mi ? ni * s[i] / mi : 1.0;
+        double g = ratio * p->gamma_max;
         double mx = m1 > m0 ? m1 : m0;
         if (mx > g) {
             double h = g / mx;
