@@ -52,10 +52,10 @@ void amcik_fk_bone(const amcik_skeleton *sk, int b, const double *chan, double a
                    amcik_pose *pose, double (*axes)[3]);
 
 /* amcik_fk_bone() without G_b: F_b, start, end (and axes) only, for the
- * bones whose global rotation the caller never reads (FK and IK read it
- * only at effectors; it is a fifth of a bone's cost).  G_b is left as it
- * was; amcik_fk_bone_global() computes it later from F_b, to the bits
- * amcik_fk_bone() gives it. */
+ * bones whose global rotation the caller never reads (the plan and the IK
+ * read it only at effector bones; it costs a 3x3 product a bone).  G_b is
+ * left as it was; amcik_fk_bone_global() computes it later from F_b, to
+ * the bits amcik_fk_bone() gives it. */
 void amcik_fk_bone_local(const amcik_skeleton *sk, int b, const double *chan, double angle_scale,
                          amcik_pose *pose, double (*axes)[3]);
 void amcik_fk_bone_global(const amcik_skeleton *sk, int b, amcik_pose *pose);
