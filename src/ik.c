@@ -316,12 +316,13 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
     p->lo = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->lo);
     p->hi = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->hi);
     p->var_weight = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->var_weight);
-    p->axes = calloc((size_t)(n_var > 0 ? n_var : 1) * 3, sizeof *p->axes);
+    p->axes = calloc((size_t)(sk->n_channels > 0 ? sk->n_channels : 1) * 3, sizeof *p->axes);
     p->affects = calloc((size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_var > 0 ? n_var : 1), 1);
     p->var_on = malloc((size_t)(n_var > 0 ? n_var : 1));
     p->flags = calloc(2 * (size_t)(n_var > 0 ? n_var : 1), 1);
     p->idx = calloc((size_t)(n_var > 0 ? n_var : 1), sizeof *p->idx);
     p->bone_var0 = calloc((size_t)sk->n_bones + 1, sizeof *p->bone_var0);
+    p->eff_bone = calloc((size_t)sk->n_bones, 1);
     size_t ne1 = (size_t)(n_eff > 0 ? n_eff : 1), nv1 = (size_t)(n_var > 0 ? n_var : 1);
     p->rel = calloc((size_t)sk->n_bones, sizeof *p->rel);
     p->comp_eff0 = calloc(ne1 + 1, sizeof(int));
@@ -341,7 +342,7 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
     p->result.eff_beyond = calloc((size_t)(n_eff > 0 ? n_eff : 1), 1);
     if (!p->eff || !p->var_chan || !p->var_bone || !p->var_kind || !p->lo || !p->hi || !p->axes ||
         !p->var_weight || !p->result.eff_rot_error_before || !p->result.eff_beyond ||
-        !p->affects || !p->var_on || !p->flags || !p->idx || !p->bone_var0 ||
+        !p->affects || !p->var_on || !p->flags || !p->idx || !p->bone_var0 || !p->eff_bone ||
         !p->rel || !p->comp_eff0 || !p->comp_var0 || !p->comp_dyn0 ||
         !p->comp_eff || !p->comp_var || !p->comp_dyn || !p->all_eff || !p->all_var ||
         !p->result.eff_status || !p->result.eff_iterations || !p->result.eff_error_before ||
@@ -349,6 +350,8 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
         return fail_init(p, err, AMCIK_E_NOMEM, "out of memory");
     if (n_eff > 0)
         memcpy(p->eff, eff, (size_t)n_eff * sizeof *eff);
+    for (int i = 0; i < n_eff; i++)
+        p->eff_bone[eff[i].bone] = 1;
     double unit = angle_rad == sk->angle_rad ? 1.0 : (angle_rad ? AMCIK_PI / 180.0 : 180.0 / AMCIK_PI);
     int j = 0;
     for (int b = 0; b < sk->n_bones; b++) {
@@ -404,6 +407,7 @@ void amcik_ik_problem_release(amcik_ik_problem *p)
     free(p->flags);
     free(p->idx);
     free(p->bone_var0);
+    free(p->eff_bone);
     free(p->rel);
     free(p->comp_eff0);
     free(p->comp_var0);
@@ -444,18 +448,21 @@ static void put_vars(const amcik_ik_problem *p, const ik_comp *c, const ik_ws *w
     }
 }
 
-/* Re-poses the bones in list, recording the world axes of the variables. */
+/* Re-poses the bones in list, recording the world axes of the channels of
+ * the bones with variables (straight into p->axes, channel by channel);
+ * G only where an effector reads it. */
 static void pose_bones(amcik_ik_problem *p, const int *list, int n, const double *chan)
 {
     const amcik_skeleton *sk = p->sk;
     for (int k = 0; k < n; k++) {
         int b = list[k];
-        double axes[AMCIK_MAX_DOF][3];
-        int j0 = p->bone_var0[b], j1 = p->bone_var0[b + 1];
-        amcik_fk_bone(sk, b, chan, p->angle_scale, &p->pose, j1 > j0 ? axes : NULL);
-        for (int j = j0; j < j1; j++)
-            memcpy(p->axes + 3 * j, axes[p->var_chan[j] - sk->bones[b].chan_offset],
-                   3 * sizeof(double));
+        double (*axes)[3] = p->bone_var0[b + 1] > p->bone_var0[b]
+                                ? (double (*)[3])(p->axes + 3 * (size_t)sk->bones[b].chan_offset)
+                                : NULL;
+        if (p->eff_bone[b])
+            amcik_fk_bone(sk, b, chan, p->angle_scale, &p->pose, axes);
+        else
+            amcik_fk_bone_local(sk, b, chan, p->angle_scale, &p->pose, axes);
     }
 }
 
@@ -524,11 +531,12 @@ static int build_jacobian(const amcik_ik_problem *p, const ik_comp *cp, double *
         for (int k = 0; k < cp->n_var; k++) {
             int j = cp->var[k];
             double *col = J + (size_t)k * ld + row;
-            for (int c = 0; c < rows; c++)
-                col[c] = 0.0;
+            col[0] = col[1] = col[2] = 0.0;
+            if (ef->orientation)
+                col[3] = col[4] = col[5] = 0.0;
             if (!p->affects[(size_t)i * p->n_var + j])
                 continue;
-            const double *a = p->axes + 3 * j;
+            const double *a = p->axes + 3 * (size_t)p->var_chan[j];
             if (!is_rot(p->var_kind[j])) {
                 for (int c = 0; c < 3; c++)
                     col[c] = sw * a[c];
@@ -578,6 +586,38 @@ static void lsq_params(const amcik_ik_options *o, amcik_lsq_params *lp)
     lp->block_rows = 3;
 }
 
+/* col . e over m rows, first to last; the common 3 and 6 rows (one
+ * effector, or two, or one with orientation) get copies with m fixed. */
+static inline double rows_dot_m(int m, const double *col, const double *e)
+{
+    double g = 0;
+    for (int r = 0; r < m; r++)
+        g += col[r] * e[r];
+    return g;
+}
+
+static double rows_dot(int m, const double *col, const double *e)
+{
+    return m == 3 ? rows_dot_m(3, col, e) : m == 6 ? rows_dot_m(6, col, e) : rows_dot_m(m, col, e);
+}
+
+/* dst = col * sc over m rows, likewise. */
+static inline void rows_scale_m(int m, double *dst, const double *col, double sc)
+{
+    for (int r = 0; r < m; r++)
+        dst[r] = col[r] * sc;
+}
+
+static void rows_scale(int m, double *dst, const double *col, double sc)
+{
+    if (m == 3)
+        rows_scale_m(3, dst, col, sc);
+    else if (m == 6)
+        rows_scale_m(6, dst, col, sc);
+    else
+        rows_scale_m(m, dst, col, sc);
+}
+
 /* Solves the free columns of J, each scaled by its weight, for rhs into
  * dfree (in the scaled coordinates); returns the numerical rank of the
  * scaled J_free (singular values above the relative threshold). */
@@ -587,8 +627,7 @@ static int solve_free(const ik_comp *cp, ik_ws *w, int m, int nf, const double *
     for (int k = 0; k < nf; k++) {
         const double *col = w->J + (size_t)w->free_idx[k] * w->m_max;
         double *dst = w->Jf + (size_t)k * m, sc = w->scale[cp->var[w->free_idx[k]]];
-        for (int r = 0; r < m; r++)
-            dst[r] = col[r] * sc;
+        rows_scale(m, dst, col, sc);
     }
     if (amcik_svd(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, w->svd_work) != AMCIK_SVD_OK) {
         memset(w->dfree, 0, (size_t)nf * sizeof(double));
@@ -617,15 +656,15 @@ static double clamp(double v, double lo, double hi)
 }
 
 /* The secondary objective (the top of the file, 4): q = stay_close times
- * the pull toward the source, on the free variables, taken as S P S q with
+ * the pull toward the source, on the nf free variables of the last solve
+ * (w->free_idx), taken as S P S q with
  * P the projector on the null space of the scaled J_free (the first `rank`
  * right singular vectors span its row space), and added to the step.
  * J S P = 0, so the step's effect on the effectors is unchanged to first
  * order; |S P S q| <= |q|, and it descends |x - source|^2, slower for stiff
  * joints and those near a bound. */
-static void secondary(const ik_comp *cp, ik_ws *w, int rank, const amcik_ik_options *o)
+static void secondary(const ik_comp *cp, ik_ws *w, int nf, int rank, const amcik_ik_options *o)
 {
-    int nf = list_free(cp, w);
     for (int k = 0; k < nf; k++) {
         int j = cp->var[w->free_idx[k]];
         w->z[k] = w->scale[j] * o->stay_close * (w->x_src[j] - w->x[j]);
@@ -657,8 +696,12 @@ static int compute_step(const ik_comp *cp, ik_ws *w, int m, const amcik_ik_optio
         w->dx[j] = 0;
         w->freev[j] = !w->held[j];
     }
+    /* Every pass that crosses a bound frees fewer variables, so the loop
+     * ends in a pass that crosses none (or with none free): w->free_idx
+     * then lists the nf free variables of the last solve. */
+    int nf = 0;
     for (int pass = 0; pass <= cp->n_var; pass++) {
-        int nf = list_free(cp, w);
+        nf = list_free(cp, w);
         if (nf == 0)
             return rank;
         rank = solve_free(cp, w, m, nf, w->e2, &lp);
@@ -685,7 +728,7 @@ static int compute_step(const ik_comp *cp, ik_ws *w, int m, const amcik_ik_optio
         }
     }
     if (o->stay_close > 0 && rank > 0)
-        secondary(cp, w, rank, o);
+        secondary(cp, w, nf, rank, o);
     return rank;
 }
 
@@ -701,21 +744,24 @@ static double smoothstep(double x)
 static void update_held(const amcik_ik_problem *p, const ik_comp *cp, ik_ws *w, int m,
                         const amcik_ik_options *o)
 {
+    /* Locals: the byte stores to held could alias anything the loop reads. */
+    const double *e = w->e, *J = w->J;
+    size_t ld = (size_t)w->m_max;
+    int limits = o->joint_limits;
     for (int k = 0; k < cp->n_var; k++) {
         int j = cp->var[k];
-        const double *col = w->J + (size_t)k * w->m_max;
-        double g = 0;   /* -dE/dx_j / 2 = J_j . e */
-        for (int r = 0; r < m; r++)
-            g += col[r] * w->e[r];
+        const double *col = J + (size_t)k * ld;
+        double g = rows_dot(m, col, e);   /* -dE/dx_j / 2 = J_j . e */
+        double x = w->x[j], lo = w->lo[j], hi = w->hi[j];
+        double weight = p->var_weight[j], width = hi - lo;
         w->grad[j] = g;
-        w->held[j] = !p->var_on[j];
-        if (!w->held[j] && o->joint_limits &&
-            ((w->x[j] <= w->lo[j] && g < 0) || (w->x[j] >= w->hi[j] && g > 0)))
-            w->held[j] = 1;
-        double weight = p->var_weight[j], width = w->hi[j] - w->lo[j];
-        if (o->joint_limits && isfinite(width)) {
-            double margin = fmin(is_rot(p->var_kind[j]) ? SOFT_LIMIT_MARGIN : 0.1 * width, 0.25 * width);
-            double room = g >= 0 ? w->hi[j] - w->x[j] : w->x[j] - w->lo[j];
+        w->held[j] = !p->var_on[j] || (limits && ((x <= lo && g < 0) || (x >= hi && g > 0)));
+        if (limits && isfinite(width)) {
+            /* the smaller of the two, as fmin (width is finite and >= 0:
+             * neither is NaN, and no zero has a sign to choose) */
+            double m0 = is_rot(p->var_kind[j]) ? SOFT_LIMIT_MARGIN : 0.1 * width, m1 = 0.25 * width;
+            double margin = m1 < m0 ? m1 : m0;
+            double room = g >= 0 ? hi - x : x - lo;
             if (margin > 0 && room < margin)
                 weight *= smoothstep(room / margin);
         }
@@ -784,39 +830,45 @@ static void frame_setup(amcik_ik_problem *p, ik_ws *w, const double *src, const 
                         const double *near, const amcik_ik_options *o)
 {
     memcpy(w->cur, src, (size_t)p->sk->n_channels * sizeof(double));
+    int limits = o->joint_limits;
+    /* In locals, stored once: the byte store to held could alias them all. */
     for (int j = 0; j < p->n_var; j++) {
-        double v = src[p->var_chan[j]];
+        int c = p->var_chan[j], on = p->var_on[j];
+        double v = src[c];
         double lo = p->lo[j], hi = p->hi[j];
         if (v < lo)
             lo = v;
         if (v > hi)
             hi = v;
         int rot = is_rot(p->var_kind[j]);
-        double to_x = rot ? p->angle_scale : 1.0;
-        w->x_src[j] = w->x[j] = w->trial[j] = v * to_x;
-        w->lo[j] = o->joint_limits ? lo * to_x : -HUGE_VAL;
-        w->hi[j] = o->joint_limits ? hi * to_x : HUGE_VAL;
-        w->lo_f[j] = o->joint_limits ? lo : -HUGE_VAL;
-        w->hi_f[j] = o->joint_limits ? hi : HUGE_VAL;
-        if (near && rot && o->max_step > 0 && p->var_on[j] && !isnan(near[p->var_chan[j]])) {
+        double to_x = rot ? p->angle_scale : 1.0, x = v * to_x;
+        double lo_x = limits ? lo * to_x : -HUGE_VAL, hi_x = limits ? hi * to_x : HUGE_VAL;
+        double lo_f = limits ? lo : -HUGE_VAL, hi_f = limits ? hi : HUGE_VAL;
+        if (near && rot && o->max_step > 0 && on && !isnan(near[c])) {
             /* The rate box, inside the allowed interval (a point on its
              * bound when the box lies outside it). */
-            double step = o->max_step / p->angle_scale, c = near[p->var_chan[j]];
-            double blo = clamp(c - step, w->lo_f[j], w->hi_f[j]);
-            double bhi = clamp(c + step, w->lo_f[j], w->hi_f[j]);
-            w->lo_f[j] = blo;
-            w->hi_f[j] = bhi;
-            w->lo[j] = blo * to_x;
-            w->hi[j] = bhi * to_x;
+            double step = o->max_step / p->angle_scale, cn = near[c];
+            double blo = clamp(cn - step, lo_f, hi_f);
+            double bhi = clamp(cn + step, lo_f, hi_f);
+            lo_f = blo;
+            hi_f = bhi;
+            lo_x = blo * to_x;
+            hi_x = bhi * to_x;
         }
-        if (!p->var_on[j]) {
-            w->lo[j] = w->hi[j] = w->x[j];
-            w->lo_f[j] = w->hi_f[j] = v;
+        w->x_src[j] = x;
+        if (!on) {
+            lo_x = hi_x = x;
+            lo_f = hi_f = v;
         } else if (start) {
-            double s = clamp(start[p->var_chan[j]], w->lo_f[j], w->hi_f[j]);
-            w->cur[p->var_chan[j]] = s;
-            w->x[j] = w->trial[j] = s * to_x;
+            double st = clamp(start[c], lo_f, hi_f);
+            w->cur[c] = st;
+            x = st * to_x;
         }
+        w->x[j] = w->trial[j] = x;
+        w->lo[j] = lo_x;
+        w->hi[j] = hi_x;
+        w->lo_f[j] = lo_f;
+        w->hi_f[j] = hi_f;
         w->held[j] = 0;
     }
     pose_bones(p, p->rel, p->n_rel, w->cur);
@@ -843,14 +895,13 @@ static int held_at_bound(const ik_comp *cp, const ik_ws *w)
  * error stays. */
 static double optimality(const ik_comp *cp, ik_ws *w, int m, int rank)
 {
-    double g2 = 0, e2 = 0;
+    double g2 = 0;
     for (int k = 0; k < cp->n_var; k++) {
         int j = cp->var[k];
         if (!w->held[j])
             g2 += w->grad[j] * w->grad[j] * w->scale[j] * w->scale[j];
     }
-    for (int r = 0; r < m; r++)
-        e2 += w->e[r] * w->e[r];
+    double e2 = rows_dot(m, w->e, w->e);
     if (rank == 0 || !(w->s[0] > 0) || !(e2 > 0))
         return 0;
     return sqrt(g2 / e2) / w->s[0];
@@ -907,9 +958,12 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
          * solve near a singular pose does not halve from 1 every time. */
         double alpha = alpha0, E_new = E;
         int accepted = 0;
+        /* Each trial writes its errors into the results: the accepted one's
+         * are then the errors of the new x, and when none is accepted x is
+         * evaluated again below. */
         for (int h = 0; h <= LINE_SEARCH_HALVINGS; h++, alpha *= 0.5) {
             trial_point(cp, w, alpha, o);
-            E_new = evaluate(p, cp, w, w->trial, NULL, NULL);
+            E_new = evaluate(p, cp, w, w->trial, r->eff_error_after, r->eff_rot_error_after);
             if (E_new < E) {
                 accepted = 1;
                 break;
@@ -924,7 +978,6 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
         alpha0 = alpha * 2 < 1 ? alpha * 2 : 1;
         for (int k = 0; k < cp->n_var; k++)
             w->x[cp->var[k]] = w->trial[cp->var[k]];
-        E_new = error_vector(p, cp, w->goal, w->e, r->eff_error_after, r->eff_rot_error_after);
         /* Stagnation: the error norm falling by less than STAGNATION_REL a
          * step, several steps running, at a near-stationary point, is the
          * slow crawl toward a pose that cannot reach (the least-squares

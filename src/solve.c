@@ -46,6 +46,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -97,6 +98,8 @@ typedef struct worker {
     double *prev;              /* n_channels: the previous frame's IK solution ... */
     long prev_frame;           /* ... of this frame index, -1 when none */
     unsigned char *prev_on;    /* n_var: the variables it moved */
+    uint64_t *var_effs;        /* n_var, with at most 64 effectors (else NULL): bit i set where
+                                  effector i's chain frees the variable */
     pthread_t thread;
 } worker;
 
@@ -143,10 +146,17 @@ static void set_targets(worker *w, const window *W, long f, const unsigned char 
         memcpy(e->target_R, t->R, sizeof e->target_R);
     }
     /* A variable may move when an active effector's chain, or the root mask, frees it. */
+    uint64_t act = 0;
+    if (w->var_effs)
+        for (int i = 0; i < plan->n_eff; i++)
+            act |= (uint64_t)(ik->eff[i].active != 0) << i;
     for (int j = 0; j < ik->n_var; j++) {
         int c = ik->var_chan[j], on = plan->root_mask[c];
-        for (int i = 0; i < plan->n_eff && !on; i++)
-            on = ik->eff[i].active && plan->eff[i].chain[c];
+        if (w->var_effs)
+            on = on ? on : (w->var_effs[j] & act) != 0;
+        else
+            for (int i = 0; i < plan->n_eff && !on; i++)
+                on = ik->eff[i].active && plan->eff[i].chain[c];
         ik->var_on[j] = (unsigned char)on;
     }
 }
@@ -235,6 +245,19 @@ static int solve_frame(worker *w, const window *W, long f, const amcik_ik_result
     return 1;
 }
 
+/* fmin and fmax for the hot loops below, without the call: NaN is the
+ * missing value as there (which zero a mixed pair of signed zeros gives
+ * does not matter to the comparisons they feed). */
+static double min_num(double a, double b)
+{
+    return b < a || a != a ? b : a;
+}
+
+static double max_num(double a, double b)
+{
+    return b > a || a != a ? b : a;
+}
+
 /* The IK's solution w->sol rounded to digits, into w->chan, line by line
  * (amcik_motion_round_line: the source's line where rounding both gives
  * the same, changed[b] = 0).  Returns 0 when a rounded channel the solver
@@ -257,7 +280,7 @@ static int round_pose(worker *w, const window *W, long f, int digits)
         int ch = ik->var_chan[j];
         if (!ik->var_on[j] || !w->changed[ik->var_bone[j]] || w->chan[ch] == w->sol[ch])
             continue;
-        if (w->chan[ch] < fmin(ik->lo[j], src[ch]) || w->chan[ch] > fmax(ik->hi[j], src[ch]))
+        if (w->chan[ch] < min_num(ik->lo[j], src[ch]) || w->chan[ch] > max_num(ik->hi[j], src[ch]))
             return 0;
     }
     return 1;
@@ -346,14 +369,14 @@ static void written_change(const worker *w, const window *W, long f, double *max
         for (int k = 0; k < bone->n_dof; k++) {
             int c = bone->chan_offset + k;
             if (bone->dof[k] >= AMCIK_CH_RX && bone->dof[k] <= AMCIK_CH_RZ)
-                *max_delta_deg = fmax(*max_delta_deg, fabs(w->chan[c] - w->wsrc[c]) * to_deg);
+                *max_delta_deg = max_num(*max_delta_deg, fabs(w->chan[c] - w->wsrc[c]) * to_deg);
         }
     }
     if (!job->plan->opts.joint_limits)
         return;
     for (int j = 0; j < ik->n_var; j++) {
         int c = ik->var_chan[j];
-        double v = w->chan[c], lo = fmin(ik->lo[j], src[c]), hi = fmax(ik->hi[j], src[c]);
+        double v = w->chan[c], lo = min_num(ik->lo[j], src[c]), hi = max_num(ik->hi[j], src[c]);
         *at_limits += v != src[c] && isfinite(v) && (v == lo || v == hi);
     }
 }
@@ -594,6 +617,7 @@ static void worker_release(worker *w)
     free(w->start);
     free(w->prev);
     free(w->prev_on);
+    free(w->var_effs);
     memset(w, 0, sizeof *w);
 }
 
@@ -643,6 +667,14 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     free(eff);
     if (rc == AMCIK_OK && !(w->prev_on = malloc((size_t)(w->ik.n_var > 0 ? w->ik.n_var : 1))))
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+    if (rc == AMCIK_OK && plan->n_eff <= 64) {
+        w->var_effs = calloc((size_t)(w->ik.n_var > 0 ? w->ik.n_var : 1), sizeof *w->var_effs);
+        if (!w->var_effs)
+            rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
+        for (int j = 0; w->var_effs && j < w->ik.n_var; j++)
+            for (int i = 0; i < plan->n_eff; i++)
+                w->var_effs[j] |= (uint64_t)(plan->eff[i].chain[w->ik.var_chan[j]] != 0) << i;
+    }
     if (rc)
         worker_release(w);
     else if (plan->weight)
@@ -819,9 +851,14 @@ void amcik_extra_jump_at(amcik_extra *x, const amcik_skeleton *sk, double to_deg
     for (int bi = 0; bi < sk->n_bones; bi++) {
         const amcik_bone *bn = &sk->bones[bi];
         for (int k = 0; k < bn->n_dof; k++) {
-            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
+            int c = bn->chan_offset + k;
+            /* Equal values take equal steps: no extra (the commonest case,
+             * a channel the solve left alone; NaNs compare unequal and are
+             * stepped as before). */
+            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ ||
+                (a0[c] == b0[c] && a1[c] == b1[c]))
                 continue;
-            double extra = extra_step(a0, a1, b0, b1, bn->chan_offset + k, to_deg);
+            double extra = extra_step(a0, a1, b0, b1, c, to_deg);
             if (extra > x->jump) {
                 x->jump = extra;
                 x->jump_frame = frame;
@@ -839,9 +876,10 @@ void amcik_extra_accel_at(amcik_extra *x, const amcik_skeleton *sk, double to_de
     for (int bi = 0; bi < sk->n_bones; bi++) {
         const amcik_bone *bn = &sk->bones[bi];
         for (int k = 0; k < bn->n_dof; k++) {
-            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ)
-                continue;
             int c = bn->chan_offset + k;
+            if (bn->dof[k] < AMCIK_CH_RX || bn->dof[k] > AMCIK_CH_RZ ||
+                (a0[c] == b0[c] && a1[c] == b1[c] && a2[c] == b2[c]))   /* as in jump_at */
+                continue;
             double db = signed_step(b1[c] * to_deg, b2[c] * to_deg) -
                         signed_step(b0[c] * to_deg, b1[c] * to_deg);
             double da = signed_step(a1[c] * to_deg, a2[c] * to_deg) -

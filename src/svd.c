@@ -207,44 +207,47 @@ INLINE static void swap_cols(int len, double *x, double *y)
 
 /* Copies n entries of stride inc from x to the contiguous out, keeping
  * the largest magnitude in mx[0..1] (two chains: the loop is bound by
- * their latency) and in *bad whether any is NaN or infinite. */
-static void copy_scan(int n, const double *x, size_t inc, double *out, double *mx, int *bad)
+ * their latency) and in pz[0..1] the sums of the entries times 0, which
+ * stay 0 unless an entry is NaN or infinite (then NaN: two operations a
+ * pair, in one vector, where comparing each entry took seven). */
+static void copy_scan(int n, const double *x, size_t inc, double *out, double *mx, double *pz)
 {
-    double m0 = mx[0], m1 = mx[1];
-    int b = *bad, j = 0;
+    double m0 = mx[0], m1 = mx[1], z0 = pz[0], z1 = pz[1];
+    int j = 0;
     for (; j + 1 < n; j += 2) {
         double t0 = x[j * inc], t1 = x[(j + 1) * inc], f0 = fabs(t0), f1 = fabs(t1);
         out[j] = t0;
         out[j + 1] = t1;
         m0 = f0 > m0 ? f0 : m0;
         m1 = f1 > m1 ? f1 : m1;
-        b |= !(f0 <= DBL_MAX) | !(f1 <= DBL_MAX);
+        z0 += t0 * 0.0;
+        z1 += t1 * 0.0;
     }
     if (j < n) {
         double t = x[j * inc], f = fabs(t);
         out[j] = t;
         m0 = f > m0 ? f : m0;
-        b |= !(f <= DBL_MAX);
+        z0 += t * 0.0;
     }
     mx[0] = m0;
     mx[1] = m1;
-    *bad = b;
+    pz[0] = z0;
+    pz[1] = z1;
 }
 
 /* Copies a (m x n) into b (k x p, leading dimension ldb), transposed when
  * wide, and returns max |a_ij|, or -1 when an entry is NaN or infinite. */
 static double load(int m, int n, const double *a, int lda, int wide, double *b, size_t ldb)
 {
-    double mx[2] = {0.0, 0.0};
-    int bad = 0;
+    double mx[2] = {0.0, 0.0}, pz[2] = {0.0, 0.0};
     if (wide)
         /* row i of a is column i of b */
         for (int i = 0; i < m; i++)
-            copy_scan(n, a + i, (size_t)lda, b + i * ldb, mx, &bad);
+            copy_scan(n, a + i, (size_t)lda, b + i * ldb, mx, pz);
     else
         for (int j = 0; j < n; j++)
-            copy_scan(m, a + (size_t)j * lda, 1, b + j * ldb, mx, &bad);
-    return bad ? -1.0 : mx[0] > mx[1] ? mx[0] : mx[1];
+            copy_scan(m, a + (size_t)j * lda, 1, b + j * ldb, mx, pz);
+    return !(pz[0] + pz[1] == 0.0) ? -1.0 : mx[0] > mx[1] ? mx[0] : mx[1];
 }
 
 /* The k x p block b (leading dimension ldb) := 2^e b.  2^e may lie outside
@@ -484,16 +487,20 @@ INLINE static int sweep_cyclic(jacobi_state *js)
  * column sitting out each round) of disjoint pairs, so that the rotations
  * of a round are independent: their dot products, their long chains of
  * square roots and divisions and their updates each run as a batch that
- * the CPU overlaps.  pos (p rounded up to even) is the seating, advanced
- * round by round with pos[0] fixed; returns the number of rotations. */
-INLINE static int sweep_tournament(jacobi_state *js, int *pos)
+ * the CPU overlaps.  The seating (p rounded up to even seats np, seat 0
+ * fixed) starts as the identity and turns the other seats by one a round,
+ * so that a sweep turns it full circle: in round r seat t >= 1 holds
+ * ring[np - 1 - r + t - 1], ring (2 (np - 1)) being 1 .. np - 1 twice,
+ * read in place rather than moved; returns the number of rotations. */
+INLINE static int sweep_tournament(jacobi_state *js, const int *ring)
 {
     int np = js->p + (js->p & 1), half = np / 2, rotated = 0;
     int pi[AMCIK_SVD_MAX_DIM / 2], pj[AMCIK_SVD_MAX_DIM / 2];
     for (int round = 0; round + 1 < np; round++) {
+        const int *seat = ring + (np - 2 - round);   /* seat[t] for t >= 1 */
         int cnt = 0;
         for (int t = 0; t < half; t++) {
-            int i = pos[t], j = pos[np - 1 - t];
+            int i = t == 0 ? 0 : seat[t], j = seat[np - 1 - t];
             /* np - 1 is the empty seat of an odd p */
             if (i < js->p && j < js->p && needs_rotation(js, i, j, &js->prm[3 * cnt])) {
                 pi[cnt] = i;
@@ -506,10 +513,6 @@ INLINE static int sweep_tournament(jacobi_state *js, int *pos)
         for (int t = 0; t < cnt; t++)
             apply_rotation(js, pi[t], pj[t], js->prm + 3 * t);
         rotated += cnt;
-        int last = pos[np - 1];
-        for (int i = np - 1; i > 1; i--)
-            pos[i] = pos[i - 1];
-        pos[1] = last;
     }
     return rotated;
 }
@@ -517,15 +520,16 @@ INLINE static int sweep_tournament(jacobi_state *js, int *pos)
 /* One-sided Jacobi until a sweep rotates nothing or SWEEP_CAP sweeps. */
 INLINE static void jacobi(jacobi_state *js)
 {
-    int pos[AMCIK_SVD_MAX_DIM + 1];
+    int ring[2 * AMCIK_SVD_MAX_DIM];
+    int np = js->p + (js->p & 1);
     for (int j = 0; j < js->p; j++) {
         js->nrm[j] = js->ref[j] = sumsq(js->len, js->xa + j * js->ld);
         js->rt[j] = sqrt(js->nrm[j]);
     }
-    for (int i = 0; i <= js->p; i++)
-        pos[i] = i;
+    for (int q = 0; q + 1 < np; q++)
+        ring[q] = ring[q + np - 1] = q + 1;
     for (int sweep = 0; sweep < SWEEP_CAP; sweep++)
-        if ((js->p <= 3 ? sweep_cyclic(js) : sweep_tournament(js, pos)) == 0)
+        if ((js->p <= 3 ? sweep_cyclic(js) : sweep_tournament(js, ring)) == 0)
             break;
 }
 
@@ -788,8 +792,12 @@ static void clamp_max_abs(int len, double *w, double d)
 }
 
 /* Euclidean norm of x (len), safe from overflow and underflow of the
- * squares (the blocks are short, so two passes are cheap). */
-static double block_norm(int len, const double *x)
+ * squares (the blocks are short, so two passes are cheap).  Inlined: SDLS
+ * takes one per effector block of every column and every direction.  A
+ * NaN or infinite entry makes the plain sum NaN or infinite and so always
+ * comes to the scaled pass, which sets *bad for it: that is the whole
+ * finiteness check of a. */
+INLINE static double block_norm(int len, const double *x, int *bad)
 {
     /* The plain sum of squares when it can neither overflow nor lose the
      * small entries to underflow; scaled by the largest entry otherwise. */
@@ -798,6 +806,13 @@ static double block_norm(int len, const double *x)
         ss += x[i] * x[i];
     if (ss > 1e-280 && ss < 1e280)
         return sqrt(ss);
+    int zero = 1;   /* a block of zeros (an effector a column does not move) is common */
+    for (int i = 0; i < len; i++)
+        zero &= x[i] == 0.0;
+    if (zero)
+        return 0.0;
+    for (int i = 0; i < len; i++)
+        *bad |= !(fabs(x[i]) <= DBL_MAX);
     double mx = max_abs(len, x);
     if (mx == 0.0)
         return 0.0;
@@ -806,6 +821,20 @@ static double block_norm(int len, const double *x)
     for (int i = 0; i < len; i++)
         ss += (x[i] * r) * (x[i] * r);
     return mx * sqrt(ss);
+}
+
+/* The sum of the norms of the nb blocks of br entries of x, first to last;
+ * the blocks of the IK (3 rows) get a copy with the length fixed. */
+INLINE static double block_norms(int nb, int br, const double *x, int *bad)
+{
+    double t = 0.0;
+    if (br == 3)
+        for (int l = 0; l < nb; l++)
+            t += block_norm(3, x + (size_t)l * 3, bad);
+    else
+        for (int l = 0; l < nb; l++)
+            t += block_norm(br, x + (size_t)l * br, bad);
+    return t;
 }
 
 /* s / (s^2 + lambda^2) without forming squares that could overflow. */
@@ -851,8 +880,8 @@ size_t amcik_lsq_work_size(int m, int n)
         return 0;
     size_t r = (size_t)(m < n ? m : n);
     /* s, u, v of the decomposition, then the larger of the SVD's work and
-     * the apply step's coefficients (r), rho and phi (n each) */
-    size_t apply = r + 2 * (size_t)n;
+     * the apply step's coefficients (r) and rho (n) */
+    size_t apply = r + (size_t)n;
     return r + (size_t)m * r + (size_t)n * r + (svd > apply ? svd : apply);
 }
 
@@ -864,39 +893,57 @@ size_t amcik_lsq_work_size(int m, int n)
  * (rho_j: how far joint j moves all effectors); gamma_i = min(1, N_i / M_i)
  * gamma_max damps exactly the directions where M_i >> N_i, near
  * singularities, where a plain pseudo-inverse step blows up. */
-static void sdls(int m, int n, int r, const double *a, int lda, const double *s,
-                 const double *u, int ldu, const double *v, int ldv, const double *coef,
-                 double cut, const amcik_lsq_params *p, double *x, double *rho, double *phi)
+static int sdls(int m, int n, int r, const double *a, int lda, const double *s,
+                const double *u, int ldu, const double *v, int ldv, const double *coef,
+                double cut, const amcik_lsq_params *p, double *x, double *rho)
 {
-    int nb = m / p->block_rows, br = p->block_rows;
-    for (int j = 0; j < n; j++) {
-        double t = 0.0;
-        for (int l = 0; l < nb; l++)
-            t += block_norm(br, a + (size_t)l * br + (size_t)j * lda);
-        rho[j] = t;
-    }
+    int nb = m / p->block_rows, br = p->block_rows, bad = 0;
+    for (int j = 0; j < n; j++)
+        rho[j] = block_norms(nb, br, a + (size_t)j * lda, &bad);
+    if (bad)
+        return AMCIK_SVD_ENONFINITE;
     for (int j = 0; j < n; j++)
         x[j] = 0.0;
     for (int i = 0; i < r; i++) {
         if (!(s[i] > cut))
             break;
         const double *ui = u + (size_t)i * ldu, *vi = v + (size_t)i * ldv;
-        double ni = 0.0, mi = 0.0;
-        for (int l = 0; l < nb; l++)
-            ni += block_norm(br, ui + (size_t)l * br);
-        for (int j = 0; j < n; j++)
-            mi += fabs(vi[j]) * rho[j];
+        double ni = block_norms(nb, br, ui, &bad), f = coef[i] / s[i];
+        /* In one pass: M_i's sum, first to last, and max_j |f v_ij| (for
+         * phi = f v_i, ClampMaxAbs(phi, g), x += phi, with phi never
+         * stored: f v_ij is formed again where it is added, the same
+         * product, so the same bits), in two chains (the entries are >= 0
+         * or NaN, which no comparison takes, so any order gives the same
+         * maximum). */
+        double mi = 0.0, m0 = 0.0, m1 = 0.0;
+        int q = 0;
+        for (; q + 1 < n; q += 2) {
+            mi += fabs(vi[q]) * rho[q];
+            mi += fabs(vi[q + 1]) * rho[q + 1];
+            double t0 = fabs(f * vi[q]), t1 = fabs(f * vi[q + 1]);
+            m0 = t0 > m0 ? t0 : m0;
+            m1 = t1 > m1 ? t1 : m1;
+        }
+        if (q < n) {
+            mi += fabs(vi[q]) * rho[q];
+            double t = fabs(f * vi[q]);
+            m0 = t > m0 ? t : m0;
+        }
         /* min(1, N_i / M_i) with M_i = mi / s_i, never dividing by zero */
         double ratio = ni * s[i] < mi ? ni * s[i] / mi : 1.0;
         double g = ratio * p->gamma_max;
-        double f = coef[i] / s[i];
-        for (int j = 0; j < n; j++)
-            phi[j] = f * vi[j];
-        clamp_max_abs(n, phi, g);
-        for (int j = 0; j < n; j++)
-            x[j] += phi[j];
+        double mx = m1 > m0 ? m1 : m0;
+        if (mx > g) {
+            double h = g / mx;
+            for (int j = 0; j < n; j++)
+                x[j] += (f * vi[j]) * h;
+        } else {
+            for (int j = 0; j < n; j++)
+                x[j] += f * vi[j];
+        }
     }
     clamp_max_abs(n, x, p->gamma_max);
+    return AMCIK_SVD_OK;
 }
 
 int amcik_lsq_apply(int m, int n, const double *a, int lda, const double *s,
@@ -913,20 +960,17 @@ int amcik_lsq_apply(int m, int n, const double *a, int lda, const double *s,
         return AMCIK_SVD_EARG;
     if (!all_finite(m, 1, b, m))
         return AMCIK_SVD_ENONFINITE;
-    if (p->method == AMCIK_LSQ_SDLS && !all_finite(m, n, a, lda))
-        return AMCIK_SVD_ENONFINITE;
 
     int r = m < n ? m : n;
-    double *coef = work, *rho = coef + r, *phi = rho + n;
+    double *coef = work, *rho = coef + r;
     /* s is descending, so s[0] is the largest; the cut also drops s == 0 */
     double cut = p->rcond * s[0];
     for (int i = 0; i < r; i++)
         coef[i] = dot(m, u + (size_t)i * ldu, b);
 
-    if (p->method == AMCIK_LSQ_SDLS) {
-        sdls(m, n, r, a, lda, s, u, ldu, v, ldv, coef, cut, p, x, rho, phi);
-        return AMCIK_SVD_OK;
-    }
+    if (p->method == AMCIK_LSQ_SDLS)
+        /* a's entries are checked there, before x is touched */
+        return sdls(m, n, r, a, lda, s, u, ldu, v, ldv, coef, cut, p, x, rho);
     for (int j = 0; j < n; j++)
         x[j] = 0.0;
     for (int i = 0; i < r; i++) {
