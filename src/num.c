@@ -568,11 +568,156 @@ size_t amcik_format_g(char *buf, double x, int prec)
     return format_one(buf, x, clamp_prec(prec));
 }
 
+#if FAST_PATH && defined(__SIZEOF_INT128__)
+/* A row in batches: first the digits of a batch of values together, then
+ * their spelling one by one.  The first half has no branch, so it runs
+ * eight values at once where the hardware has AVX-512 (x86-64-v4:
+ * 64-bit lanes with integer multiplication, conversion to and from
+ * doubles and compares into masks); the bytes are the same either way,
+ * every lane's operation the same IEEE operation on the same operands as
+ * the scalar loop's (no contraction in ISO C mode).  Measured on a
+ * re-formatted BVH write (bench_bvh.c) it takes a third of the row's
+ * time away: the scalar path spends most of it on the digits. */
+enum { BATCH = 32 };
+
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
+#define ROW_AVX512 1
+#include <immintrin.h>
+#else
+#define ROW_AVX512 0
+#endif
+
+/* digits_of()'s first, double, path on x[0..n) at once: the digits r[i]
+ * and exponent e[i]; bit i of the result 0 where it does not decide (zero,
+ * a subnormal, |x| 10^k out of the exact powers' reach, a near-tie; then
+ * format_one()). */
+static inline __attribute__((always_inline)) uint32_t batch_digits(const double *x, int n,
+                                                                   int prec, int64_t *r,
+                                                                   int64_t *e)
+{
+    uint32_t ok = 0;
+    for (int i = 0; i < n; i++) {
+        uint64_t bits;
+        memcpy(&bits, &x[i], sizeof bits);
+        const int64_t be = (int64_t)(bits >> 52 & 0x7ff);
+        const int64_t ex = ((be - 1023) * 646456993) >> 31;
+        const int64_t k = prec - 1 - ex;
+        int good = (be != 0) & ((uint64_t)(k - 1) < 22u);
+        const int64_t kc = good ? k : 1;
+        const double a = good ? fabs(x[i]) : 1.0;
+        const double y0 = a * exact_pow10[kc], y1 = a * exact_pow10[kc - 1];
+        const int up10 = y0 >= exact_pow10[prec];
+        const double y = up10 ? y1 : y0;
+        int64_t fl = (int64_t)y;
+        const double d = y - (double)fl;
+        good &= fabs(d - 0.5) > y * 0x1p-52;
+        fl += d > 0.5;
+        const int wrap = fl == (int64_t)pow10_u64[prec];
+        r[i] = wrap ? (int64_t)pow10_u64[prec - 1] : fl;
+        e[i] = ex + up10 + wrap;
+        ok |= (uint32_t)good << i;
+    }
+    return ok;
+}
+
+#if ROW_AVX512
+/* batch_digits() eight lanes at a time, n a multiple of 8. */
+static __attribute__((target("avx512f,avx512dq"))) uint32_t batch_digits_avx512(const double *x,
+                                                                                  int n, int prec,
+                                                                                  int64_t *r,
+                                                                                  int64_t *e)
+{
+    const __m512i one = _mm512_set1_epi64(1), p10 = _mm512_set1_epi64((int64_t)pow10_u64[prec]),
+                  p10lo = _mm512_set1_epi64((int64_t)pow10_u64[prec - 1]);
+    const __m512d top = _mm512_set1_pd(exact_pow10[prec]), half = _mm512_set1_pd(0.5);
+    uint32_t ok = 0;
+    for (int i = 0; i < n; i += 8) {
+        const __m512d xv = _mm512_loadu_pd(x + i);
+        const __m512i be = _mm512_and_si512(_mm512_srli_epi64(_mm512_castpd_si512(xv), 52),
+                                            _mm512_set1_epi64(0x7ff));
+        const __m512i ex = _mm512_srai_epi64(
+            _mm512_mullo_epi64(_mm512_sub_epi64(be, _mm512_set1_epi64(1023)),
+                               _mm512_set1_epi64(646456993)),
+            31);
+        const __m512i k = _mm512_sub_epi64(_mm512_set1_epi64(prec - 1), ex);
+        __mmask8 good = _mm512_test_epi64_mask(be, be) &
+                        _mm512_cmplt_epu64_mask(_mm512_sub_epi64(k, one), _mm512_set1_epi64(22));
+        const __m512i kc = _mm512_mask_blend_epi64(good, one, k);
+        const __m512d a = _mm512_mask_blend_pd(good, _mm512_set1_pd(1.0), _mm512_abs_pd(xv));
+        const __m512d y0 = _mm512_mul_pd(a, _mm512_i64gather_pd(kc, exact_pow10, 8));
+        const __m512d y1 =
+            _mm512_mul_pd(a, _mm512_i64gather_pd(_mm512_sub_epi64(kc, one), exact_pow10, 8));
+        const __mmask8 up10 = _mm512_cmp_pd_mask(y0, top, _CMP_GE_OQ);
+        const __m512d y = _mm512_mask_blend_pd(up10, y0, y1);
+        __m512i fl = _mm512_cvttpd_epi64(y);
+        const __m512d d = _mm512_sub_pd(y, _mm512_cvtepi64_pd(fl));
+        good &= _mm512_cmp_pd_mask(_mm512_abs_pd(_mm512_sub_pd(d, half)),
+                                   _mm512_mul_pd(y, _mm512_set1_pd(0x1p-52)), _CMP_GT_OQ);
+        fl = _mm512_mask_add_epi64(fl, _mm512_cmp_pd_mask(d, half, _CMP_GT_OQ), fl, one);
+        const __mmask8 wrap = _mm512_cmpeq_epi64_mask(fl, p10);
+        _mm512_storeu_si512(r + i, _mm512_mask_blend_epi64(wrap, fl, p10lo));
+        const __m512i ey = _mm512_mask_add_epi64(ex, up10, ex, one);
+        _mm512_storeu_si512(e + i, _mm512_mask_add_epi64(ey, wrap, ey, one));
+        ok |= (uint32_t)good << i;
+    }
+    return ok;
+}
+#endif
+
+static inline __attribute__((always_inline)) char *batch(char *p, const double *x, int n,
+                                                         int prec, int wide)
+{
+    int64_t r[BATCH], e[BATCH];
+#if ROW_AVX512
+    const uint32_t ok = wide ? batch_digits_avx512(x, (n + 7) & ~7, prec, r, e)
+                             : batch_digits(x, n, prec, r, e);
+#else
+    (void)wide;
+    const uint32_t ok = batch_digits(x, n, prec, r, e);
+#endif
+    for (int i = 0; i < n; i++) {
+        if (ok >> i & 1)
+            p += spell_digits(p, x[i] < 0, (uint64_t)r[i], prec, (int)e[i]);
+        else
+            p += format_one(p, x[i], prec);
+        *p++ = ' ';
+    }
+    return p;
+}
+
+/* The row for prec <= 15 (digits_of()'s double path), precision 6
+ * inlined as a constant. */
+static size_t row_batched(char *p, const double *v, const int *at, int n, int prec)
+{
+#if ROW_AVX512
+    const int wide = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+    const int wide = 0;
+#endif
+    char *p0 = p;
+    double x[BATCH];
+    for (int i0 = 0; i0 < n; i0 += BATCH) {
+        const int m = n - i0 < BATCH ? n - i0 : BATCH;
+        for (int i = 0; i < m; i++)
+            x[i] = v[at ? at[i0 + i] : i0 + i];
+        for (int i = m; i < ((m + 7) & ~7); i++)
+            x[i] = 0;
+        p = prec == 6 ? batch(p, x, m, 6, wide) : batch(p, x, m, prec, wide);
+    }
+    return (size_t)(p - p0) - (n > 0);
+}
+#endif
+
 size_t amcik_format_g_row(char *p, const double *v, const int *at, int n, int prec)
 {
+    prec = clamp_prec(prec);
+#if FAST_PATH && defined(__SIZEOF_INT128__)
+    if (prec <= 15)
+        return row_batched(p, v, at, n, prec);
+#endif
     if (prec == 6)
         return row(p, v, at, n, 6);
-    return row(p, v, at, n, clamp_prec(prec));
+    return row(p, v, at, n, prec);
 }
 
 double amcik_round_g(double x, int prec)

@@ -285,6 +285,123 @@ static void test_format_row(void **state)
     assert_int_equal(amcik_format_g_row(row, xs, NULL, 0, 6), 0);
 }
 
+/* A value of the kinds a row meets, and those at its digits' edges: a
+ * decimal of 1 to 17 digits (a motion file's values read back), a power
+ * of ten and its neighbours a few ulps away (the exponent's estimate, the
+ * 10^prec boundary, 9.99..95 rounding up), a tie at some digit, a
+ * subnormal, the extremes, a zero of either sign, any bit pattern. */
+static double row_value(uint64_t *seed)
+{
+    uint64_t b = next_bits(seed);
+    int kind = (int)(b % 9), sign = b >> 63 ? -1 : 1;
+    double x;
+    switch (kind) {
+    case 0:
+    case 1: {   /* a decimal: m 10^t, m of 1..17 digits */
+        int nd = (int)(next_bits(seed) % 17) + 1;
+        uint64_t m = next_bits(seed) % (uint64_t)pow(10, nd);
+        x = (double)m * pow(10, (double)(next_bits(seed) % 44) - 30);
+        break;
+    }
+    case 2: {   /* 10^t, nudged by -3..3 ulps */
+        x = pow(10, (double)(next_bits(seed) % 50) - 25);
+        for (int s = (int)(next_bits(seed) % 7) - 3; s != 0; s += s > 0 ? -1 : 1)
+            x = nextafter(x, s > 0 ? INFINITY : 0);
+        break;
+    }
+    case 3: {   /* 0.99..95 10^t and its neighbours: rounds up to the next power */
+        int nd = (int)(next_bits(seed) % 15) + 1;
+        x = (1 - 0.5 * pow(10, -nd)) * pow(10, (double)(next_bits(seed) % 40) - 20);
+        x = nextafter(x, next_bits(seed) % 2 ? INFINITY : 0);
+        break;
+    }
+    case 4: {   /* a tie at some digit: (2j + 1) / 2^s, an exact half */
+        int s = (int)(next_bits(seed) % 12) + 1;
+        x = (double)(2 * (next_bits(seed) % 100000) + 1) / ldexp(1, s);
+        break;
+    }
+    case 5:     /* a subnormal or the smallest normals */
+        x = ldexp((double)(next_bits(seed) >> 11), -1074 - 53 + (int)(next_bits(seed) % 60));
+        break;
+    case 6: {   /* angles and lengths as a clip holds them */
+        x = ((double)(next_bits(seed) >> 11) * 0x1p-53 - 0.5) * 720;
+        x = ldexp(x, -(int)(next_bits(seed) % 64));
+        break;
+    }
+    case 7:
+        x = next_bits(seed) % 2 ? 0.0 : DBL_MAX / (double)(next_bits(seed) % 1000 + 1);
+        break;
+    default: {
+        uint64_t bits = next_bits(seed);
+        memcpy(&x, &bits, sizeof x);
+        if (!isfinite(x))
+            x = 1;
+        break;
+    }
+    }
+    return sign * x;
+}
+
+/* Rows of every length around the batches' (8 and 32 values) at every
+ * precision, clamping included: each value as snprintf("%.*g") spells it
+ * (below 1e308) and as amcik_format_g() does, one blank apart. */
+static void test_format_row_random(void **state)
+{
+    (void)state;
+    enum { N = 75 };
+    uint64_t seed = 2024;
+    double v[N];
+    int at[N];
+    char row[N * (AMCIK_NUM_BUF + 1)], want[N * (AMCIK_NUM_BUF + 1)], one[AMCIK_NUM_BUF],
+        ref[64];
+    long bad = 0, values = 0;
+    for (int t = 0; t < 4000; t++) {
+        int n = (int)(next_bits(&seed) % (N + 1));
+        for (int i = 0; i < n; i++) {
+            v[i] = row_value(&seed);
+            at[i] = (int)(next_bits(&seed) % (uint64_t)n);
+        }
+        const int *idx = t % 3 == 0 ? at : NULL;
+        for (int p = 0; p <= 18; p++) {
+            size_t len = amcik_format_g_row(row, v, idx, n, p), wl = 0;
+            int cp = p < 1 ? 1 : p > 17 ? 17 : p;
+            for (int i = 0; i < n; i++) {
+                double x = v[idx ? idx[i] : i];
+                size_t k = amcik_format_g(one, x, p);
+                if (fabs(x) < 1e308) {
+                    snprintf(ref, sizeof ref, "%.*g", cp, x == 0 ? 0.0 : x);
+                    if (strlen(ref) != k || memcmp(ref, one, k) != 0) {
+                        if (bad++ < 5)
+                            print_error("%a at %d: '%.*s', snprintf '%s'\n", x, p, (int)k, one, ref);
+                    }
+                }
+                if (i)
+                    want[wl++] = ' ';
+                memcpy(want + wl, one, k);
+                wl += k;
+                values++;
+            }
+            if (len != wl || memcmp(row, want, wl) != 0) {
+                if (bad++ < 5)
+                    print_error("row of %d at %d: '%.*s', want '%.*s'\n", n, p, (int)len, row,
+                                (int)wl, want);
+            }
+        }
+    }
+    assert_int_equal(bad, 0);
+    assert_true(values > 2000000);
+    /* the edges, at 6 digits: each style, the point left out, the
+     * exponent's three digits, 10^prec and a near-tie */
+    double xs[] = {999999.5,   99999.95, 0.0001, 9.999995e-5, 1e-17,   1.5e-18, 123456,
+                   -1234567,   0.5,      -0.0,   1e+100,      4.9e-324, 2.5e-7,  100000,
+                   0.00012345, 1.0000005};
+    const char *spelt = "1e+06 99999.9 0.0001 0.0001 1e-17 1.5e-18 123456 -1.23457e+06 "
+                        "0.5 0 1e+100 4.94066e-324 2.5e-07 100000 0.00012345 1";
+    size_t len = amcik_format_g_row(row, xs, NULL, (int)(sizeof xs / sizeof *xs), 6);
+    assert_int_equal(len, strlen(spelt));
+    assert_memory_equal(row, spelt, len);
+}
+
 static void test_round_special(void **state)
 {
     (void)state;
@@ -307,6 +424,7 @@ int main(void)
         cmocka_unit_test(test_format_random),
         cmocka_unit_test(test_format_hard_cases),
         cmocka_unit_test(test_format_row),
+        cmocka_unit_test(test_format_row_random),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
