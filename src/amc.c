@@ -729,7 +729,10 @@ static long count_lines(const char *p, const char *end)
  * part's first error, so that every message, place and warning is the one
  * reading on would give. */
 
-#define SPLIT_MIN ((size_t)256 << 10)   /* a text worth a thread: about 300 frames */
+/* A text worth a thread: here a thread starts 0.2-2 ms after it is made
+ * (an idle virtual CPU woken), and 1.8 MB parse in 2.5 ms, so a 1.8 MB
+ * clip gains nothing on average; 18 MB: 30.6 -> 20 ms. */
+#define SPLIT_MIN ((size_t)4 << 20)
 
 /* Whether [p, ce) is a frame number line and nothing else. */
 static int frame_line_only(const char *p, const char *ce)

@@ -439,18 +439,20 @@ static int same_index(const amcik_skeleton *sk, const char *what, const char *te
     return a.rc;
 }
 
-/* walk.amc's frames twice (numbered on, each number 23 digits wide, so
- * that a number can be spoilt in place), 410 KB: worth a second part. */
-static char *double_walk(size_t *len)
+#define WALKS 21   /* walk.amc's frames this many times: 4.3 MB, worth a second part */
+
+/* walk.amc's frames WALKS times (numbered on, each number 23 digits wide,
+ * so that a number can be spoilt in place). */
+static char *many_walks(size_t *len)
 {
     size_t n;
     char *walk = amcik_test_slurp(top_path("motions/walk.amc"), &n);
     char *first = strstr(walk, "\n1\n") + 1;
-    size_t cap = 2 * n + 360 * 2 * 24 + 4096, at = (size_t)(first - walk);
+    size_t cap = WALKS * (n + 360 * 24) + 4096, at = (size_t)(first - walk);
     char *t = malloc(cap);
     assert_non_null(t);
     memcpy(t, walk, at);
-    for (int copy = 0; copy < 2; copy++)
+    for (int copy = 0; copy < WALKS; copy++)
         for (const char *p = first; p < walk + n;) {
             const char *nl = strchr(p, '\n');
             size_t l = (size_t)(nl - p);
@@ -542,8 +544,8 @@ static void test_index_two_parts(void **state)
     amcik_error err;
     assert_int_equal(amcik_asf_load(&sk, top_path("motions/sample.asf"), NULL, NULL, &err), AMCIK_OK);
     size_t len;
-    char *t = double_walk(&len);
-    assert_true(len > 300000);
+    char *t = many_walks(&len);
+    assert_true(len > ((size_t)4 << 20));
     assert_int_equal(same_index(&sk, "valid", t, len, 0), AMCIK_OK);
     /* Every spoiling below keeps the length, so the cut stays where it is:
      * the errors at the cut line are those the two parts must put back. */

@@ -152,9 +152,9 @@ int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
 /* The same index, every value checked but none kept (m->values NULL): its
  * windows parse their own (amcik_amc_read_window).  A clip's values are
  * two thirds of its text again; a pipeline that reads each window once
- * needs them only there.  threads > 1: a text of 256 KiB or more is read
- * in two parts side by side (amc.c), with the errors, places and warnings
- * of one pass. */
+ * needs them only there.  threads > 1: a text of 4 MiB or more is read in
+ * two parts side by side (amc.c), with the errors, places and warnings of
+ * one pass. */
 int amcik_amc_index_values_unkept(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                                   size_t text_map, const char *path,
                                   const amcik_amc_read_options *opt, int threads, amcik_error *err);
