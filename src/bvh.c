@@ -706,7 +706,9 @@ static int parse_frames(parser *P, long declared, long *cut)
             *cut = f;
         m->frame_off[f] = (size_t)(p - text);
         double *v = m->values + (size_t)f * (size_t)nc;
-        for (int i = 0; i < nc; i++) {
+        /* The whole line at once; value by value from the first that does
+         * not read, to say why. */
+        for (int i = amcik_scan_row(s, ce, nc, fc, v, &s); i < nc; i++) {
             while (s < ce && is_blank(*s))
                 s++;
             if (s == ce)

@@ -49,13 +49,6 @@ static const double exact_pow10[23] = {
 #define FAST_PATH 0
 #endif
 
-/* The spelling of nearly every value of a motion file: a sign, at most 15
- * digits around an optional point, an optional exponent of at most three
- * digits, the power of ten they make together within 10^-22..10^22.  The
- * digits then make an exact double m (< 10^15 < 2^53) and the power an
- * exact double, so one multiplication or division is Clinger's correctly
- * rounded result, the one the general scan below gives; anything else
- * returns 0 and is scanned there. */
 /* Past an optional sign at s; *neg for a minus. */
 static inline const char *skip_sign(const char *s, const char *end, int *neg)
 {
@@ -63,6 +56,13 @@ static inline const char *skip_sign(const char *s, const char *end, int *neg)
     return s < end && (*s == '+' || *s == '-') ? s + 1 : s;
 }
 
+/* The spelling of nearly every value of a motion file: a sign, at most 15
+ * digits around an optional point, an optional exponent of at most three
+ * digits, the power of ten they make together within 10^-22..10^22.  The
+ * digits then make an exact double m (< 10^15 < 2^53) and the power an
+ * exact double, so one multiplication or division is Clinger's correctly
+ * rounded result, the one the general scan below gives; anything else
+ * returns 0 and is scanned there. */
 static inline int scan_short(const char *p, const char *end, const char **stop, double *out)
 {
     int neg;
@@ -201,6 +201,37 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
         return AMCIK_NUM_RANGE;
     *out = v;
     return AMCIK_NUM_OK;
+}
+
+static int row_blank(int c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+int amcik_scan_row(const char *s, const char *ce, int n, const int *at, double *out,
+                   const char **stop)
+{
+    int i = 0;
+    for (; i < n; i++) {
+        const char *p = s;
+        while (p < ce && row_blank(*p))
+            p++;
+        const char *q;
+        double v;
+        if (p == ce)
+            break;
+#if FAST_PATH
+        if (!scan_short(p, ce, &q, &v))
+#endif
+            if (amcik_scan_double(p, ce, &q, &v) != AMCIK_NUM_OK)
+                break;
+        if (q < ce && !row_blank(*q))
+            break;
+        out[at ? at[i] : i] = v;
+        s = q;
+    }
+    *stop = s;
+    return i;
 }
 
 /* 5^k for k <= 27, the largest power below 2^64 whose product with a

@@ -765,6 +765,18 @@ static void compare_strtod(const char *s, size_t n)
                     (int)(stop - s), (int)n, got, want);
         fail();
     }
+    /* Again with more of a line after the token, as the readers scan it
+     * (the scanner then reads eight bytes at a time): the same value, the
+     * same stop. */
+    char line[AMCIK_NUM_LEN_MAX + 32];
+    int ln = snprintf(line, sizeof line, "%s 1234567 89", buf);
+    double again = 0;
+    st = amcik_scan_double(line, line + ln, &stop, &again);
+    if (st != AMCIK_NUM_OK || stop != line + n || memcmp(&again, &want, sizeof again) != 0) {
+        print_error("'%s' in a line: status %d, consumed %d of %d, %a vs strtod %a\n", buf, st,
+                    (int)(stop - line), (int)n, again, want);
+        fail();
+    }
 }
 
 static void test_scan_real_values(void **state)
@@ -928,6 +940,41 @@ static void test_scan_short_edges(void **state)
         assert_true(v == value[i]);
         assert_int_equal(stop - prefix[i], used[i]);
     }
+    /* Digit runs of every length across the eight-byte steps, followed by
+     * every kind of byte. */
+    static const char follow[] = " \t.\n\r#,e-x/:\x80\xff";
+    for (int digits = 1; digits <= 15; digits++)
+        for (size_t f = 0; f < sizeof follow - 1; f++)
+            for (int point = 0; point <= digits; point++) {
+                char t[64];
+                int k = 0, pointed = 0;
+                for (int d = 0; d < digits; d++) {
+                    if (d == point && point > 0) {
+                        t[k++] = '.';
+                        pointed = 1;
+                    }
+                    t[k++] = (char)('1' + (d * 7 + point) % 9);
+                }
+                int tok = k;
+                t[k++] = follow[f];
+                memcpy(t + k, "98765432", 8);
+                k += 8;
+                t[k] = '\0';
+                const char *stop;
+                double v = 0, want = strtod(t, NULL);
+                int st = amcik_scan_double(t, t + k, &stop, &v), took = (int)(stop - t);
+                if (follow[f] == 'e') {   /* an exponent of 98765432: beyond a double */
+                    assert_int_equal(st, AMCIK_NUM_RANGE);
+                    continue;
+                }
+                if (follow[f] == '.' && !pointed)   /* "123.98765432": one number */
+                    tok = k;
+                else
+                    t[tok] = '\0', want = strtod(t, NULL);
+                if (st != AMCIK_NUM_OK || took != tok || v != want)
+                    fail_msg("'%.*s': status %d, used %d of %d, %.17g vs %.17g", k, t, st, took, tok,
+                             v, want);
+            }
     /* The end bound is kept: digits past it are not read. */
     const char *stop;
     double v = 0;

@@ -402,6 +402,67 @@ static void test_format_row_random(void **state)
     assert_memory_equal(row, spelt, len);
 }
 
+/* amcik_scan_row() is amcik_scan_double() a value: on random rows of
+ * numbers of every spelling with every blank between them, some spoilt,
+ * the same doubles where they land, the same count and the same stop as
+ * scanning value by value until the first one that does not read. */
+static void test_scan_row(void **state)
+{
+    (void)state;
+    static const char *const spellings[] = {
+        "0", "-0", "+1.5", "12.25", "-0.000125", "7.", ".5", "1e5", "2.5E-3", "-4.48902e-011",
+        "123456789012345", "1234567890123456789012", "1e-320", "9.9e307", "1e400", "x1", "1e",
+        "--2", "3.5x", "0x10",
+    };
+    static const char *const blanks[] = {" ", "  ", "\t", " \t", "\r", "\v", "\f"};
+    uint64_t seed = 0x5eed5eedULL;
+    long rows = 0, short_rows = 0;
+    for (int r = 0; r < 3000; r++) {
+        char line[4096];
+        int n = (int)(amcik_test_uniform(&seed, 0, 40)), k = 0;
+        int at[40];
+        for (int i = 0; i < n; i++) {
+            at[i] = (i * 7) % n;
+            /* The last six do not read (or not alone): one value in 40. */
+            int bad = amcik_test_uniform(&seed, 0, 40) < 1;
+            const char *sp = spellings[bad ? 14 + (int)amcik_test_uniform(&seed, 0, 6)
+                                           : (int)amcik_test_uniform(&seed, 0, 14)];
+            const char *bl = blanks[(int)amcik_test_uniform(&seed, 0, 7)];
+            k += snprintf(line + k, sizeof line - (size_t)k, "%s%s", i || r % 2 ? bl : "", sp);
+        }
+        if (r % 3 == 0)
+            k += snprintf(line + k, sizeof line - (size_t)k, " ");
+        const char *ce = line + k;
+        double got[40], want[40];
+        for (int i = 0; i < 40; i++)
+            got[i] = want[i] = -7.0;
+        const char *stop;
+        const int *idx = r % 4 ? at : NULL;
+        int m = amcik_scan_row(line, ce, n, idx, got, &stop);
+        /* Value by value, as a reader did before. */
+        const char *s = line;
+        int i = 0;
+        for (; i < n; i++) {
+            const char *p = s, *q;
+            while (p < ce && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\v' || *p == '\f'))
+                p++;
+            double v;
+            if (p == ce || amcik_scan_double(p, ce, &q, &v) != AMCIK_NUM_OK ||
+                (q < ce && !(*q == ' ' || *q == '\t' || *q == '\r' || *q == '\v' || *q == '\f')))
+                break;
+            want[idx ? idx[i] : i] = v;
+            s = q;
+        }
+        assert_int_equal(m, i);
+        assert_ptr_equal(stop, s);
+        assert_memory_equal(got, want, sizeof got);
+        rows++;
+        short_rows += m < n;
+    }
+    print_message("scanned %ld rows, %ld of them stopping early\n", rows, short_rows);
+    assert_true(short_rows > 100 && short_rows < rows - 100);
+}
+
 static void test_round_special(void **state)
 {
     (void)state;
@@ -425,6 +486,7 @@ int main(void)
         cmocka_unit_test(test_format_hard_cases),
         cmocka_unit_test(test_format_row),
         cmocka_unit_test(test_format_row_random),
+        cmocka_unit_test(test_scan_row),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

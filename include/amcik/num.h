@@ -43,6 +43,18 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
  * everything amcik writes, amcik reads. */
 size_t amcik_format_g(char *buf, double x, int prec);
 
+/* A row of values as a reader finds them: up to n numbers, each after
+ * blanks (space, tab, CR, VT, FF) and followed by one or by ce, into
+ * out[at[0]], ..., out[at[n-1]] (at NULL: out[0], ...), each the double
+ * amcik_scan_double() reads.  Returns how many were read: it stops before
+ * the blanks of the first that is missing, is no number or runs into
+ * something else, *stop there (after the last one read), so that the
+ * caller can say what is wrong with it.  The same as a call of
+ * amcik_scan_double() a value, without the call: a BVH frame line is one
+ * row. */
+int amcik_scan_row(const char *s, const char *ce, int n, const int *at, double *out,
+                   const char **stop);
+
 /* A row of values as a writer's line holds them: v[at[0]], ..., v[at[n-1]]
  * (at NULL: v[0], ..., v[n-1]), each as amcik_format_g(.., prec) spells
  * it, one blank between two, at p, which has room for n * (AMCIK_NUM_BUF +
