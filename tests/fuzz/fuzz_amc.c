@@ -4,7 +4,9 @@
  * which the malformed corpus is written for, and the bundled sample), and
  * its promises: a motion that reads writes back as the input byte for
  * byte; with allow_truncated a file that reads is the same motion, and a
- * cut file writes back as a prefix of the input.
+ * cut file writes back as a prefix of the input; the index a solve reads
+ * (amcik_amc_index_values_unkept) fails with the same message at the same
+ * place, or has the same frames, whose window holds the same values.
  */
 #include "fuzz.h"
 
@@ -33,6 +35,53 @@ static int parse(amcik_motion *m, const amcik_skeleton *sk, const uint8_t *data,
     return amcik_amc_parse_with(m, sk, text, size, "fuzz.amc", &o, err);
 }
 
+/* The index of the same input against what the parse gave (rc, err, m). */
+static void check_index(const amcik_skeleton *sk, const uint8_t *data, size_t size, int rc,
+                        const amcik_error *err, const amcik_motion *m)
+{
+    char *text = malloc(size + 1);
+    if (!text)
+        abort();
+    memcpy(text, data, size);
+    text[size] = '\0';
+    amcik_motion ix;
+    amcik_error e;
+    int ri = amcik_amc_index_values_unkept(&ix, sk, text, size, 0, "fuzz.amc", NULL, 2, &e);
+    FUZZ_REQUIRE(ri == rc, "the index says %d where the parse says %d", ri, rc);
+    if (rc != AMCIK_OK) {
+        FUZZ_REQUIRE(strcmp(e.msg, err->msg) == 0 && e.line == err->line && e.column == err->column,
+                     "the index says %ld:%ld '%s' where the parse says %ld:%ld '%s'", e.line,
+                     e.column, e.msg, err->line, err->column, err->msg);
+        return;
+    }
+    FUZZ_REQUIRE(ix.n_frames == m->n_frames && ix.values == NULL, "the index has other frames");
+    long n = m->n_frames;
+    size_t nc = (size_t)sk->n_channels, nl = (size_t)m->n_lines;
+    amcik_amc_window_reader r;
+    amcik_motion w;
+    amcik_motion_init(&w);
+    w.frame_number = malloc((size_t)(n + 1) * sizeof *w.frame_number);
+    w.frame_off = malloc((size_t)(n + 1) * sizeof *w.frame_off);
+    w.line_off = malloc((size_t)(n + 1) * (nl + 1) * sizeof *w.line_off);
+    w.line_bone = malloc((size_t)(n + 1) * (nl + 1) * sizeof *w.line_bone);
+    double *values = malloc(((size_t)n + 1) * (nc + 1) * sizeof *values);
+    if (!w.frame_number || !w.frame_off || !w.line_off || !w.line_bone || !values ||
+        amcik_amc_window_reader_init(&r, &ix, sk, &e) != AMCIK_OK)
+        abort();
+    w.values = values;
+    FUZZ_REQUIRE(amcik_amc_read_window(&r, 0, n, &w) == AMCIK_OK && w.n_frames == n,
+                 "the index's window does not read");
+    FUZZ_REQUIRE(n == 0 || memcmp(values, m->values, (size_t)n * nc * sizeof *values) == 0,
+                 "the index's window has other values");
+    amcik_amc_window_reader_release(&r);
+    free(w.frame_number);
+    free(w.frame_off);
+    free(w.line_off);
+    free(w.line_bone);
+    free(values);
+    amcik_motion_release(&ix);
+}
+
 static void write_back(const amcik_motion *m, const amcik_skeleton *sk, fuzz_buf *out)
 {
     amcik_error err;
@@ -50,6 +99,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         amcik_error err;
         fuzz_buf w;
         int rc = parse(&m, sk, data, size, 0, &err);
+        check_index(sk, data, size, rc, &err, &m);
         if (rc != AMCIK_OK) {
             fuzz_check_error(rc, &err);
             FUZZ_REQUIRE(m.text == NULL && m.values == NULL && m.n_frames == 0,
