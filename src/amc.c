@@ -42,9 +42,9 @@
 #include "amcik/io.h"
 #include "amcik/bigmem.h"
 #include "amcik/textout.h"
+#include "amcik/pool.h"
 
 #include <limits.h>
-#include <pthread.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -729,10 +729,12 @@ static long count_lines(const char *p, const char *end)
  * part's first error, so that every message, place and warning is the one
  * reading on would give. */
 
-/* A text worth a thread: here a thread starts 0.2-2 ms after it is made
- * (an idle virtual CPU woken), and 1.8 MB parse in 2.5 ms, so a 1.8 MB
- * clip gains nothing on average; 18 MB: 30.6 -> 20 ms. */
+/* A text worth a thread: here a thread started for it runs 0.2-2 ms after
+ * it is made (an idle virtual CPU woken), and 1.8 MB parse in 2.5 ms, so a
+ * 1.8 MB clip gains nothing on average (18 MB: 30.6 -> 20 ms); a pool's
+ * worker, already spinning (pool.h), starts at once. */
 #define SPLIT_MIN ((size_t)4 << 20)
+#define SPLIT_MIN_WARM ((size_t)512 << 10)
 
 /* Whether [p, ce) is a frame number line and nothing else. */
 static int frame_line_only(const char *p, const char *ce)
@@ -761,10 +763,10 @@ static const char *line_end(const char *p, const char *end, const char **ce)
 
 /* Where to cut: the first frame number line from the middle of the text on,
  * past the first frame's, or NULL. */
-static const char *split_point(const amc_parser *P)
+static const char *split_point(const amc_parser *P, size_t least)
 {
     const char *text = P->text, *end = P->end, *p = text, *ce, *next;
-    if ((size_t)(end - text) < SPLIT_MIN)
+    if ((size_t)(end - text) < least)
         return NULL;
     for (;; p = next) {   /* the first frame number line: the header ends there */
         if (p == end)
@@ -798,11 +800,21 @@ typedef struct second_part {
     int rc;
 } second_part;
 
-static void *parse_second(void *arg)
+/* The job of the two parts: the first (P, up to the cut) on worker 0, the
+ * second (b) on worker 1. */
+typedef struct split_job {
+    amc_parser *P;
+    second_part *b;
+    int rc;
+} split_job;
+
+static void parse_part(void *ctx, int worker)
 {
-    second_part *b = arg;
-    b->rc = parse_lines(&b->P);
-    return NULL;
+    split_job *j = ctx;
+    if (worker == 0)
+        j->rc = parse_lines(j->P);
+    else
+        j->b->rc = parse_lines(&j->b->P);
 }
 
 static void second_release(second_part *b)
@@ -845,22 +857,19 @@ static second_part *second_new(const amc_parser *P, const char *cut, long lines_
 
 /* The two parts parsed, the first on this thread; the result as one pass
  * gives it (above). */
-static int parse_split(amc_parser *P, const char *cut, long lines_before)
+static int parse_split(amc_parser *P, amcik_pool *pool, const char *cut, long lines_before)
 {
     second_part *b = second_new(P, cut, lines_before);
-    pthread_t thread;
-    if (!b || pthread_create(&thread, NULL, parse_second, b) != 0) {
-        if (b)
-            second_release(b);
+    if (!b)
         return parse_lines(P);   /* one pass, then */
-    }
     const char *end = P->end;
     P->end = cut;
     P->more = end;
-    int rc = parse_lines(P);
+    split_job job = {P, b, AMCIK_OK};
+    amcik_pool_run(pool, 2, parse_part, &job);
+    int rc = job.rc;
     P->end = end;
     P->more = NULL;
-    pthread_join(thread, NULL);
     amcik_motion *m = P->m;
     long fa = m->n_frames, first = b->lines_before + 1;
     /* An error on the cut line comes first: the second part then never
@@ -937,14 +946,21 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
     rc = setup(&P);
     const char *split = NULL;
     long before = 0;
+    /* Two parts need a second thread: the caller's pool's, or one started. */
+    amcik_pool *pool = P.opt->pool, *own = NULL;
+    int warm = amcik_pool_size(pool) > 1;
     if (!rc) {
-        split = index == 2 && threads > 1 ? split_point(&P) : NULL;
+        split = index == 2 && threads > 1 ? split_point(&P, warm ? SPLIT_MIN_WARM : SPLIT_MIN) : NULL;
+        amcik_error no_pool;
+        if (split && !warm && (amcik_pool_new(&own, 2, &no_pool) != AMCIK_OK || amcik_pool_size(own) < 2))
+            split = NULL;   /* one pass, then */
+        pool = warm ? pool : own;
         before = split ? count_lines(text, split) : 0;
         size_t lines = (size_t)before + count_lines(split ? split : text, P.end) + 1;
         rc = alloc_frames(&P, (long)(lines / (size_t)(m->n_lines + 1) + 1));
     }
     if (!rc) {
-        rc = split ? parse_split(&P, split, before) : parse_lines(&P);
+        rc = split ? parse_split(&P, pool, split, before) : parse_lines(&P);
         if (rc == AMCIK_E_DATA && P.in_bone_line && P.unterminated)
             rc = truncated(&P);
     }
@@ -983,6 +999,7 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
     free(P.dof_bones);
     free(P.seen_frame);
     free(P.seen_line);
+    amcik_pool_free(own);
     if (rc)
         amcik_motion_release(m);
     return rc;

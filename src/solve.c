@@ -3,7 +3,7 @@
  *
  * Frames follow their predecessor (solve.h: the velocity prior and the
  * rate limit), so the clip is cut into fixed blocks that are handed out
- * whole to a pool of pthreads through one atomic counter, each thread with
+ * whole to the run's threads (pool.h) through one atomic counter, each with
  * its own IK problem (whose workspace is sized once).  A block is solved
  * in order after its lead-in and on past its end (solved, not recorded);
  * each frame starts from its source plus velocity_prior times the
@@ -42,9 +42,9 @@
 #include "amcik/solve.h"
 #include "amcik/num.h"
 #include "amcik/rot.h"
+#include "amcik/pool.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -100,7 +100,6 @@ typedef struct worker {
     unsigned char *prev_on;    /* n_var: the variables it moved */
     uint64_t *var_effs;        /* n_var, with at most 64 effectors (else NULL): bit i set where
                                   effector i's chain frees the variable */
-    pthread_t thread;
 } worker;
 
 struct amcik_solve_engine {
@@ -510,9 +509,9 @@ static long sweep_block(worker *w, window *W, seam *s, long b)
 }
 
 /* The whole clip's blocks, in order from one atomic counter. */
-static void *work(void *arg)
+static void work(void *arg, int index)
 {
-    worker *w = arg;
+    worker *w = (worker *)arg + index;
     solve_job *job = w->job;
     long n = job->n_frames;
     for (;;) {
@@ -524,7 +523,6 @@ static void *work(void *arg)
         if (w->index == 0 && job->report && job->o->progress)
             job->o->progress(job->o->progress_ctx, job->progress_before + done, job->progress_total);
     }
-    return NULL;
 }
 
 /* Whether solution x of frame f lies within the rate limit of the frame
@@ -970,7 +968,7 @@ static int compact_rows(solve_job *job, amcik_solve_report *rep, amcik_error *er
 }
 
 /* One pass of fn over the pool: worker 0 is this thread. */
-static void run_pass(solve_job *job, worker *ws, int threads, void *(*fn)(void *))
+static void run_pass(solve_job *job, worker *ws, amcik_pool *pool, int threads, amcik_pool_fn fn)
 {
     window *W = job->whole;
     size_t n1 = (size_t)(job->n_frames > 0 ? job->n_frames : 1);
@@ -978,15 +976,7 @@ static void run_pass(solve_job *job, worker *ws, int threads, void *(*fn)(void *
     atomic_store(&job->done, 0);
     memset(W->frame_status, -1, n1);
     memset(W->row_used, 0, n1 * (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1));
-    int spawned = 1;
-    for (int t = 1; t < threads; t++) {
-        if (pthread_create(&ws[t].thread, NULL, fn, &ws[t]) != 0)
-            break;
-        spawned++;
-    }
-    fn(&ws[0]);
-    for (int t = 1; t < spawned; t++)
-        pthread_join(ws[t].thread, NULL);
+    amcik_pool_run(pool, threads, fn, ws);
 }
 
 /* Starting poses for the coherence pass: the source plus the first pass's
@@ -1106,7 +1096,8 @@ static long rough_frames(const solve_job *job, const amcik_motion *out, int radi
  * to the source first, so only lines this pass changes are dirty.  *rough
  * says whether there was anything to do (else the later passes have
  * nothing either). */
-static int coherence_pass(solve_job *job, worker *ws, int threads, long *rough, amcik_error *err)
+static int coherence_pass(solve_job *job, worker *ws, amcik_pool *pool, int threads, long *rough,
+                          amcik_error *err)
 {
     const amcik_skeleton *sk = job->sk;
     window *W = job->whole;
@@ -1151,7 +1142,7 @@ static int coherence_pass(solve_job *job, worker *ws, int threads, long *rough, 
         job->start = start;
         job->todo = todo;
         job->report = 0;
-        run_pass(job, ws, threads, work);
+        run_pass(job, ws, pool, threads, work);
         keep_better(job, &prev);
         job->start = NULL;
         job->todo = NULL;
@@ -1272,6 +1263,7 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     size_t n1 = (size_t)(src->n_frames > 0 ? src->n_frames : 1);
     size_t slots = n1 * (size_t)(plan->n_eff > 0 ? plan->n_eff : 1);
     amcik_solve_engine *e = NULL;
+    amcik_pool *pool = o->pool, *own = NULL;
     seam_store st;
     memset(&st, 0, sizeof st);
     window W = {
@@ -1291,6 +1283,9 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
+    if (!pool && threads > 1 && (rc = amcik_pool_new(&own, threads, err)) != AMCIK_OK)
+        goto done;
+    pool = pool ? pool : own;
     rc = amcik_solve_engine_new(&e, sk, plan, src->n_frames, src->angle_rad, o, threads, err);
     if (rc)
         goto done;
@@ -1301,7 +1296,7 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     job->progress_total = o->progress_before + count + o->progress_after;
     if (job->overlap > 0 && (rc = seams_alloc(job, &st, err)) != AMCIK_OK)
         goto done;
-    run_pass(job, e->ws, threads, work);
+    run_pass(job, e->ws, pool, threads, work);
     /* Rows at the same places: only the frames after the joins are solved again. */
     for (long b = 1; job->overlap > 0 && b < job->n_blocks; b++)
         join_block(&e->ws[0], &W, &job->seams[b], &job->seams[b - 1], b);
@@ -1309,7 +1304,7 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         o->progress(o->progress_ctx, job->progress_before + count, job->progress_total);
     long rough = 1;
     for (int k = 0; rc == AMCIK_OK && rough && plan->coherence > 0 && k < plan->coherence_passes; k++)
-        rc = coherence_pass(job, e->ws, threads, &rough, err);
+        rc = coherence_pass(job, e->ws, pool, threads, &rough, err);
     if (rc == AMCIK_OK)
         rc = compact_rows(job, rep, err);
     if (rc == AMCIK_OK) {
@@ -1331,6 +1326,7 @@ done:
     if (e)
         free(e->job.seams);
     amcik_solve_engine_free(e);
+    amcik_pool_free(own);
     free(W.rows);
     free(W.row_used);
     free(W.frame_status);

@@ -6,8 +6,8 @@
  * its targets planned, its frames solved), join (to the block before, in
  * block order), format (its AMC bytes and statistics rows into the slot's
  * buffers, its counts and extra-jump terms), emit (those bytes written, its
- * rows added to the summary, in block order).  A pool of threads, the
- * caller's among them, takes whatever step is ready, joins first (they are
+ * rows added to the summary, in block order).  The run's threads (pool.h),
+ * the caller's among them, take whatever step is ready, joins first (they are
  * the serial chain), then emits, then formats, then sweeps; a slot is
  * taken again once its block is emitted and the join after it, which reads
  * its seam, is done.  Every step reads only what steps before it in the
@@ -29,6 +29,7 @@
 #include "amcik/stream.h"
 #include "amcik/bigmem.h"
 #include "amcik/fk.h"
+#include "amcik/pool.h"
 
 #include <errno.h>
 #include <math.h>
@@ -77,6 +78,7 @@ typedef struct stream {
     amcik_solve_engine *engine;
     amcik_solve_geometry g;
     int precision, threads, ne;
+    amcik_pool *pool, *own_pool;   /* the run's threads; own_pool: started here, none given */
     long cap;                  /* frames a slot's window holds */
     int n_slots;
     slot *slots;
@@ -100,12 +102,6 @@ typedef struct stream {
     double *hist;              /* the last two frames emitted: source f - 2, f - 1, output f - 2, f - 1 */
     int hist_n;
 } stream;
-
-typedef struct thread_arg {
-    stream *st;
-    int index;
-    pthread_t thread;
-} thread_arg;
 
 static double now_seconds(void)
 {
@@ -474,16 +470,20 @@ static void fail_locked(stream *st, int rc, const amcik_error *err)
     st->stop = 1;
 }
 
-static void *pool(void *arg)
+/* A worker of the pool (pool.h): steps until the last block is emitted. */
+static void run_steps(void *arg, int t)
 {
-    thread_arg *ta = arg;
-    stream *st = ta->st;
-    int t = ta->index;
+    stream *st = arg;
     pthread_mutex_lock(&st->lock);
     while (!st->stop && st->next_emit < st->g.n_blocks) {
         long b;
         task_kind k = pick(st, &b);
         if (k == NONE) {
+            /* Every sweep handed out: the steps left follow the sweeps
+             * running, on their threads.  A worker asleep here would only
+             * be woken to leave, and the caller would wait for that. */
+            if (t > 0 && st->next_sweep >= st->g.n_blocks)
+                break;
             pthread_cond_wait(&st->cond, &st->lock);
             continue;
         }
@@ -540,7 +540,6 @@ static void *pool(void *arg)
     }
     pthread_cond_broadcast(&st->cond);
     pthread_mutex_unlock(&st->lock);
-    return NULL;
 }
 
 /* ---- Set-up --------------------------------------------------------------------- */
@@ -637,6 +636,7 @@ static void release(stream *st)
     free(st->hist);
     amcik_solve_engine_free(st->engine);
     amcik_plan_ranges_release(&st->ranges);
+    amcik_pool_free(st->own_pool);
 }
 
 static int setup(stream *st, amcik_error *err)
@@ -713,10 +713,18 @@ int amcik_solve_stream(const amcik_skeleton *sk, const amcik_script *sc,
     st.stats = stats;
     st.rep = rep;
     st.threads = o->threads < 1 ? 1 : o->threads;
+    st.pool = o->pool;
     st.precision = o->precision ? o->precision : AMCIK_AMC_PRECISION;
     if (!amcik_stream_supports(sc))
         return amcik_fail(err, AMCIK_E_ARG, NULL, 0, 0, "the coherence passes need the whole clip");
-    int rc = setup(&st, err);
+    int rc = AMCIK_OK;
+    if (!st.pool && st.threads > 1)
+        rc = amcik_pool_new(&st.own_pool, st.threads, err);
+    st.pool = st.pool ? st.pool : st.own_pool;
+    if (st.threads > amcik_pool_size(st.pool))
+        st.threads = amcik_pool_size(st.pool);
+    if (rc == AMCIK_OK)
+        rc = setup(&st, err);
     if (rc == AMCIK_OK && amcik_plan_ranges_pins(&st.ranges, sc))
         rc = gather_pins(&st, err);
     if (rc == AMCIK_OK)
@@ -734,30 +742,12 @@ int amcik_solve_stream(const amcik_skeleton *sk, const amcik_script *sc,
         amcik_stats_write_csv_header(stats);
     pthread_mutex_init(&st.lock, NULL);
     pthread_cond_init(&st.cond, NULL);
-    thread_arg *ta = calloc((size_t)st.threads, sizeof *ta);
-    int spawned = 1;
-    if (!ta) {
-        rc = amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    } else {
-        for (int t = 0; t < st.threads; t++) {
-            ta[t].st = &st;
-            ta[t].index = t;
-        }
-        for (int t = 1; t < st.threads; t++) {
-            if (pthread_create(&ta[t].thread, NULL, pool, &ta[t]) != 0)
-                break;
-            spawned++;
-        }
-        pool(&ta[0]);
-        for (int t = 1; t < spawned; t++)
-            pthread_join(ta[t].thread, NULL);
-        rc = st.rc;
-        if (st.plan_bad)
-            rc = first_bad_target(&st, err);
-        else if (rc)
-            *err = st.err;
-    }
-    free(ta);
+    amcik_pool_run(st.pool, st.threads, run_steps, &st);
+    rc = st.rc;
+    if (st.plan_bad)
+        rc = first_bad_target(&st, err);
+    else if (rc)
+        *err = st.err;
     pthread_cond_destroy(&st.cond);
     pthread_mutex_destroy(&st.lock);
     if (rc == AMCIK_OK && o->progress)

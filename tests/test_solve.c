@@ -17,6 +17,7 @@
 #include "amcik/fk.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
+#include "amcik/pool.h"
 #include "amcik/stats.h"
 
 #include <math.h>
@@ -59,8 +60,9 @@ typedef struct run {
     amcik_solve_report rep;
 } run;
 
-static void solve_text_at(const amcik_skeleton *sk, const amcik_motion *src, const char *text,
-                          int threads, int precision, run *r)
+/* threads from pool when not NULL, else from threads the solve starts. */
+static void solve_text_with(const amcik_skeleton *sk, const amcik_motion *src, const char *text,
+                            int threads, int precision, amcik_pool *pool, run *r)
 {
     amcik_error err;
     amcik_error_clear(&err);
@@ -70,8 +72,14 @@ static void solve_text_at(const amcik_skeleton *sk, const amcik_motion *src, con
     assert_int_equal(rc, AMCIK_OK);
     assert_int_equal(amcik_script_check_motion(&r->sc, src, &err), AMCIK_OK);
     assert_int_equal(amcik_plan_from_script(&r->plan, sk, &r->sc, src, &err), AMCIK_OK);
-    amcik_solve_options so = {.threads = threads, .precision = precision};
+    amcik_solve_options so = {.threads = threads, .precision = precision, .pool = pool};
     assert_int_equal(amcik_solve_run(sk, &r->plan, src, &r->out, &so, &r->rep, &err), AMCIK_OK);
+}
+
+static void solve_text_at(const amcik_skeleton *sk, const amcik_motion *src, const char *text,
+                          int threads, int precision, run *r)
+{
+    solve_text_with(sk, src, text, threads, precision, NULL, r);
 }
 
 static void solve_text(const amcik_skeleton *sk, const amcik_motion *src, const char *text,
@@ -338,7 +346,7 @@ static void test_passthrough(void **state)
 
 /* Frames follow their predecessor, in blocks (the walk's 360 frames are
  * two, the second after a lead-in): the same bytes for 1, 2, 3 and 5
- * threads. */
+ * threads, and for 3 of a pool of 5 made before. */
 static void test_threads_identical(void **state)
 {
     fixture *fx = *state;
@@ -347,22 +355,27 @@ static void test_threads_identical(void **state)
         "  - {name: lplant, effector: ltoes, chain: lfemur, frames: \"20-60\", pin: first, blend: 4}\n"
         "  - {name: rlift, effector: rhand, chain: rclavicle, offset: [0, 1, 0]}\n"
         "  - {name: floor, effector: rtoes, chain: rfemur, above: 0.2}\n";
-    static const int threads[4] = {1, 2, 3, 5};
-    run r[4];
+    static const int threads[5] = {1, 2, 3, 5, 3};
+    run r[5];
     memset(r, 0, sizeof r);
-    char *bytes[4];
-    size_t len[4];
+    char *bytes[5];
+    size_t len[5];
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 5, &err), AMCIK_OK);
     assert_true(fx->src.n_frames > amcik_solve_block(AMCIK_VELOCITY_PRIOR_DEFAULT));
-    for (int t = 0; t < 4; t++) {
+    for (int t = 0; t < 5; t++) {
         /* Precision 4: more frames settle at more digits, which must not
          * depend on the threads either. */
-        solve_text_at(&fx->sk, &fx->src, text, threads[t], 4, &r[t]);
+        solve_text_with(&fx->sk, &fx->src, text, threads[t], 4, t == 4 ? pool : NULL, &r[t]);
         bytes[t] = written_bytes(&r[t].out, &fx->sk, 4, &len[t]);
     }
+    assert_true(amcik_pool_jobs(pool) > 0);
+    amcik_pool_free(pool);
     assert_true(r[0].rep.frames_more_digits > 0);
     size_t n = (size_t)fx->src.n_frames * (size_t)fx->sk.n_channels * sizeof(double);
     size_t lines = (size_t)fx->src.n_frames * (size_t)fx->sk.n_bones;
-    for (int t = 1; t < 4; t++) {
+    for (int t = 1; t < 5; t++) {
         assert_memory_equal(r[0].out.values, r[t].out.values, n);
         assert_memory_equal(r[0].out.digits, r[t].out.digits, lines);
         assert_memory_equal(r[0].out.dirty, r[t].out.dirty, lines);
@@ -372,7 +385,7 @@ static void test_threads_identical(void **state)
         assert_int_equal(len[0], len[t]);
         assert_memory_equal(bytes[0], bytes[t], len[0]);
     }
-    for (int t = 0; t < 4; t++) {
+    for (int t = 0; t < 5; t++) {
         free(bytes[t]);
         run_release(&r[t]);
     }

@@ -14,6 +14,7 @@
 #include "amcik/asf.h"
 #include "amcik/frames.h"
 #include "amcik/io.h"
+#include "amcik/pool.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
 #include "amcik/stats.h"
@@ -158,8 +159,13 @@ static void compare(const char *asf, const char *amc, const char *script_text,
     memset(&ref, 0, sizeof ref);
     by_run(&ref, &sk, &sc, &m, &so);
     assert_true(ref.rep.frames_solved > 0);
+    /* Three threads from a pool made before (as the command line does),
+     * the others from threads the stream starts itself. */
+    amcik_pool *pool;
+    assert_int_equal(amcik_pool_new(&pool, 3, &err), AMCIK_OK);
     for (int t = 1; t <= 3; t++) {
         so.threads = t;
+        so.pool = t == 3 ? pool : NULL;
         outputs got;
         memset(&got, 0, sizeof got);
         by_stream(&got, &sk, &sc, t % 2 ? &lean : &ix, &so);
@@ -177,6 +183,8 @@ static void compare(const char *asf, const char *amc, const char *script_text,
         assert_int_equal(got.rep.accel_frame, ref.rep.accel_frame);
         outputs_free(&got);
     }
+    assert_true(amcik_pool_jobs(pool) > 0);
+    amcik_pool_free(pool);
     outputs_free(&ref);
     amcik_frameset_release(&fs);
     amcik_script_release(&sc);
@@ -382,13 +390,14 @@ typedef struct index_result {
     size_t *frame_off;
 } index_result;
 
+/* The index of text on threads, with pool's warm threads when not NULL. */
 static index_result index_of(const amcik_skeleton *sk, const char *text, size_t len, int threads,
-                             int allow_truncated)
+                             amcik_pool *pool, int allow_truncated)
 {
     index_result r;
     memset(&r, 0, sizeof r);
     seen_warnings ws = {0};
-    amcik_amc_read_options o = {note_warning, &ws, allow_truncated};
+    amcik_amc_read_options o = {note_warning, &ws, allow_truncated, pool};
     char *copy = malloc(len + 1);
     assert_non_null(copy);
     memcpy(copy, text, len);
@@ -411,32 +420,59 @@ static index_result index_of(const amcik_skeleton *sk, const char *text, size_t 
     return r;
 }
 
+static void same_result(const char *what, const char *how, const index_result *a,
+                        const index_result *b)
+{
+    if (a->rc != b->rc || strcmp(a->err.msg, b->err.msg) != 0 || a->err.line != b->err.line ||
+        a->err.column != b->err.column)
+        fail_msg("%s: one pass %d %ld:%ld '%s', %s %d %ld:%ld '%s'", what, a->rc, a->err.line,
+                 a->err.column, a->err.msg, how, b->rc, b->err.line, b->err.column, b->err.msg);
+    assert_int_equal(a->n_warnings, b->n_warnings);
+    if (a->n_warnings) {
+        assert_string_equal(a->warning.msg, b->warning.msg);
+        assert_int_equal(a->warning.line, b->warning.line);
+    }
+    assert_int_equal(a->n_frames, b->n_frames);
+    if (a->rc == AMCIK_OK) {
+        assert_memory_equal(a->frame_number, b->frame_number, (size_t)a->n_frames * sizeof(long));
+        assert_memory_equal(a->frame_off, b->frame_off, (size_t)(a->n_frames + 1) * sizeof(size_t));
+    }
+}
+
+static void result_free(index_result *r)
+{
+    free(r->frame_number);
+    free(r->frame_off);
+}
+
 /* One pass and two parts give the same: status, message, place, warning,
- * frames.  Returns the status. */
+ * frames; the two parts on a thread started for them and on a warm pool's
+ * (which must have run them: split says whether the text is long enough
+ * for that).  Returns the status. */
+static int same_index_split(const amcik_skeleton *sk, const char *what, const char *text, size_t len,
+                            int allow_truncated, int split)
+{
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 2, &err), AMCIK_OK);
+    index_result a = index_of(sk, text, len, 1, NULL, allow_truncated);
+    index_result b = index_of(sk, text, len, 2, NULL, allow_truncated);
+    index_result c = index_of(sk, text, len, 2, pool, allow_truncated);
+    same_result(what, "two parts", &a, &b);
+    same_result(what, "two parts on a pool", &a, &c);
+    if (amcik_pool_jobs(pool) != (unsigned long)split)
+        fail_msg("%s: the pool ran %lu jobs, not %d", what, amcik_pool_jobs(pool), split);
+    amcik_pool_free(pool);
+    result_free(&a);
+    result_free(&b);
+    result_free(&c);
+    return a.rc;
+}
+
 static int same_index(const amcik_skeleton *sk, const char *what, const char *text, size_t len,
                       int allow_truncated)
 {
-    index_result a = index_of(sk, text, len, 1, allow_truncated);
-    index_result b = index_of(sk, text, len, 2, allow_truncated);
-    if (a.rc != b.rc || strcmp(a.err.msg, b.err.msg) != 0 || a.err.line != b.err.line ||
-        a.err.column != b.err.column)
-        fail_msg("%s: one pass %d %ld:%ld '%s', two parts %d %ld:%ld '%s'", what, a.rc, a.err.line,
-                 a.err.column, a.err.msg, b.rc, b.err.line, b.err.column, b.err.msg);
-    assert_int_equal(a.n_warnings, b.n_warnings);
-    if (a.n_warnings) {
-        assert_string_equal(a.warning.msg, b.warning.msg);
-        assert_int_equal(a.warning.line, b.warning.line);
-    }
-    assert_int_equal(a.n_frames, b.n_frames);
-    if (a.rc == AMCIK_OK) {
-        assert_memory_equal(a.frame_number, b.frame_number, (size_t)a.n_frames * sizeof(long));
-        assert_memory_equal(a.frame_off, b.frame_off, (size_t)(a.n_frames + 1) * sizeof(size_t));
-    }
-    free(a.frame_number);
-    free(a.frame_off);
-    free(b.frame_number);
-    free(b.frame_off);
-    return a.rc;
+    return same_index_split(sk, what, text, len, allow_truncated, 1);
 }
 
 #define WALKS 21   /* walk.amc's frames this many times: 4.3 MB, worth a second part */
@@ -586,7 +622,7 @@ static void test_index_two_parts(void **state)
         if (same_index(&sk, cases[i].what, e, len, 0) != AMCIK_E_DATA)
             fail_msg("%s: no error", cases[i].what);
         if (cases[i].line) {
-            index_result r = index_of(&sk, e, len, 2, 0);
+            index_result r = index_of(&sk, e, len, 2, NULL, 0);
             if (r.err.line != cases[i].line)
                 fail_msg("%s: the error is on line %ld, not %ld: %s", cases[i].what, r.err.line,
                          cases[i].line, r.err.msg);
@@ -598,6 +634,16 @@ static void test_index_two_parts(void **state)
     size_t n = late + 5;
     assert_int_equal(same_index(&sk, "truncated", t, n, 0), AMCIK_E_DATA);
     assert_int_equal(same_index(&sk, "truncated, allowed", t, n, 1), AMCIK_OK);
+    /* Below 4 MiB only a warm pool's thread is worth it: from 512 KiB on. */
+    n = len / 5;
+    n = frame_line_from(t, n);
+    assert_true(n > ((size_t)512 << 10) && n < ((size_t)4 << 20));
+    assert_int_equal(same_index_split(&sk, "1 MB", t, n, 0, 1), AMCIK_OK);
+    size_t at = bone_line(t, cut_of(t, n));
+    memcpy(t + at + line_len(t + at) - 1, "x", 1);
+    assert_int_equal(same_index_split(&sk, "1 MB, bad value after its cut", t, n, 0, 1), AMCIK_E_DATA);
+    n = frame_line_from(t, (size_t)400 << 10);
+    assert_int_equal(same_index_split(&sk, "400 KB", t, n, 0, 0), AMCIK_OK);
     free(t);
     amcik_skeleton_release(&sk);
 }

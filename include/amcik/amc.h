@@ -103,6 +103,8 @@ typedef struct amcik_amc_read_options {
     void *warn_ctx;
     int allow_truncated;     /* a file that ends inside a frame is its complete frames,
                                 with a warning, instead of an error */
+    struct amcik_pool *pool; /* warm threads for an index read in two parts (pool.h);
+                                may be NULL */
 } amcik_amc_read_options;
 
 /* Parses text against sk.  The buffer must hold len bytes followed by a NUL
@@ -152,9 +154,10 @@ int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
 /* The same index, every value checked but none kept (m->values NULL): its
  * windows parse their own (amcik_amc_read_window).  A clip's values are
  * two thirds of its text again; a pipeline that reads each window once
- * needs them only there.  threads > 1: a text of 4 MiB or more is read in
- * two parts side by side (amc.c), with the errors, places and warnings of
- * one pass. */
+ * needs them only there.  threads > 1: a text of 512 KiB or more when
+ * opt->pool has a second thread (4 MiB or more without one: a thread is
+ * then started for it) is read in two parts side by side (amc.c), with the
+ * errors, places and warnings of one pass. */
 int amcik_amc_index_values_unkept(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                                   size_t text_map, const char *path,
                                   const amcik_amc_read_options *opt, int threads, amcik_error *err);

@@ -238,6 +238,8 @@ typedef struct amcik_solve_options {
                                          amcik_solve_block(plan->velocity_prior).  The
                                          output depends on it within the lead-in's residue
                                          (tests, benchmarks), never on threads */
+    struct amcik_pool *pool;          /* the run's threads (pool.h), warm, of which a solve
+                                         takes up to `threads`; NULL: it starts its own */
 } amcik_solve_options;
 
 typedef struct amcik_solve_report {

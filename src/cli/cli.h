@@ -12,6 +12,7 @@
 #include "amcik/frames.h"
 #include "amcik/io.h"
 #include "amcik/output.h"
+#include "amcik/pool.h"
 #include "amcik/provenance.h"
 #include "amcik/skeleton.h"
 #include "amcik/units.h"
@@ -140,11 +141,11 @@ int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *
                    const char *motion, int allow_truncated, int *format);
 /* The same, but an AMC motion into an index (amc.h: the text, frame
  * numbers and offsets, every value checked but none kept, for a solve that
- * reads its windows again: stream.h; on threads > 1 in two parts at once)
- * with the same checks, warnings and messages; a BVH clip is read whole
- * (amcik_motion_is_index() tells them apart). */
+ * reads its windows again: stream.h; on a pool of two threads or more, in
+ * two parts at once) with the same checks, warnings and messages; a BVH
+ * clip is read whole (amcik_motion_is_index() tells them apart). */
 int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
-                   int allow_truncated, int threads, int *format);
+                   int allow_truncated, amcik_pool *pool, int *format);
 
 /* Loads the skeleton of a rig for a retarget or a result: an ASF file, or
  * a BVH file (its skeleton; its motion into layout, whose hierarchy and

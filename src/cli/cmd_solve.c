@@ -295,7 +295,12 @@ static int run(int argc, char **argv)
     memset(&rep, 0, sizeof rep);
     memset(&rep_u, 0, sizeof rep_u);
     int src_format = 0, dst_format = 0;
-    rc = cli_index_clip(&sk, &src, a.skel, a.motion, a.allow_truncated, (int)threads, &src_format);
+    /* The threads, started before the reading that the first of them shares. */
+    amcik_pool *pool = NULL;
+    if (amcik_pool_new(&pool, (int)threads, &err) != AMCIK_OK)
+        rc = cli_report(&err);
+    if (!rc)
+        rc = cli_index_clip(&sk, &src, a.skel, a.motion, a.allow_truncated, pool, &src_format);
     if (!rc && a.frames)
         rc = cli_frames_inside(&cli_cmd_solve, &fs, &src);
     if (!rc && a.script && (amcik_script_load(&sc, a.script, &sk, &err) != AMCIK_OK ||
@@ -308,7 +313,7 @@ static int run(int argc, char **argv)
     int streamed = !rc && amcik_motion_is_index(&src) && !retarget && !a.report &&
                    units == AMCIK_UNIT_FILE && amcik_stream_supports(&sc);
     if (!rc && amcik_motion_is_index(&src) && !streamed) {
-        amcik_amc_read_options ro_opt = {NULL, NULL, a.allow_truncated};
+        amcik_amc_read_options ro_opt = {NULL, NULL, a.allow_truncated, NULL};
         if (amcik_amc_index_complete(&src, &sk, &ro_opt, &err) != AMCIK_OK)
             rc = cli_report(&err);
     }
@@ -363,7 +368,7 @@ static int run(int argc, char **argv)
         rc = cli_units_known(&cli_cmd_solve, "--units", units, solve_sk, retarget ? to : a.skel);
     progress pr = {now(), 0, 0};
     amcik_solve_options so = {.threads = (int)threads, .frames = a.frames ? &fs : NULL,
-                              .progress_ctx = &pr, .precision = (int)precision};
+                              .progress_ctx = &pr, .precision = (int)precision, .pool = pool};
     if (!a.quiet && isatty(STDERR_FILENO))
         so.progress = show_progress;
     if (!rc && streamed) {
@@ -454,6 +459,7 @@ static int run(int argc, char **argv)
     amcik_skeleton_release(&dst);
     amcik_skeleton_release(&sk);
     amcik_frameset_release(&fs);
+    amcik_pool_free(pool);
     return rc;
 }
 

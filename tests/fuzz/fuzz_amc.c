@@ -31,7 +31,7 @@ static int parse(amcik_motion *m, const amcik_skeleton *sk, const uint8_t *data,
         abort();
     memcpy(text, data, size);
     text[size] = '\0';
-    amcik_amc_read_options o = {NULL, NULL, allow_truncated};
+    amcik_amc_read_options o = {NULL, NULL, allow_truncated, NULL};
     return amcik_amc_parse_with(m, sk, text, size, "fuzz.amc", &o, err);
 }
 

@@ -1,0 +1,51 @@
+/*
+ * pool.h - the worker threads of a run, started once and reused.
+ *
+ * A run that reads a clip on two threads and then solves it on them asks
+ * for threads twice within a few milliseconds, and the whole-clip solve
+ * once per pass.  A thread made for a job starts late here (on this
+ * virtual machine 0.2-2 ms after pthread_create(), an idle virtual CPU
+ * woken), so the command line makes the pool as a run starts, before it
+ * reads its inputs, and that start is paid while the first thread reads.
+ * Between jobs the workers sleep on a condition variable.  Spinning
+ * instead (a PAUSE loop of 0.2 or 5 ms before sleeping, as OpenMP runtimes
+ * wait) was measured and made the run slower: a spinning virtual CPU slows
+ * the busy one on this machine (two-thread solve of acrobatics 1.59-1.62x
+ * the one-thread run, against 1.66x with sleeping workers, in the same
+ * minutes).
+ *
+ * A job is one function called once for each worker index 0 .. n - 1 at
+ * the same time, index 0 on the calling thread; amcik_pool_run() returns
+ * when every call has.  Which thread runs which index does not matter to
+ * the result: a job shares out its work through its own state.  A pool
+ * runs one job at a time and is used from one thread (the run's).
+ */
+#ifndef AMCIK_POOL_H
+#define AMCIK_POOL_H
+
+#include "amcik/error.h"
+
+typedef struct amcik_pool amcik_pool;
+
+typedef void (*amcik_pool_fn)(void *ctx, int worker);
+
+/* A pool of `threads` (>= 1; the caller is one of them, so threads - 1 are
+ * started).  When a thread cannot be started the pool has fewer
+ * (amcik_pool_size()); that is not an error.  Returns AMCIK_OK or
+ * AMCIK_E_NOMEM (into err). */
+int amcik_pool_new(amcik_pool **pool, int threads, amcik_error *err);
+void amcik_pool_free(amcik_pool *pool);   /* accepts NULL; stops and joins the workers */
+
+/* The threads a job may have: the workers started and the caller. */
+int amcik_pool_size(const amcik_pool *pool);
+
+/* The jobs amcik_pool_run() has handed to the workers (not those it ran
+ * on the caller alone): what a test reads to see that a pool was used. */
+unsigned long amcik_pool_jobs(const amcik_pool *pool);
+
+/* fn(ctx, w) for w = 0 .. n - 1 at once, w = 0 on this thread; n is
+ * clamped to 1 .. amcik_pool_size(pool).  pool may be NULL: then fn(ctx, 0)
+ * alone.  Every write a call made is seen by the caller on return. */
+void amcik_pool_run(amcik_pool *pool, int n, amcik_pool_fn fn, void *ctx);
+
+#endif

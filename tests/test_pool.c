@@ -1,0 +1,182 @@
+/*
+ * test_pool.c - the run's worker threads (pool.h): every index of a job
+ * called once, all of them at the same time, the job's writes seen by the
+ * caller, n clamped to the pool, a NULL pool and a pool of one running the
+ * job on the caller alone, and a thousand jobs in a row on one pool.
+ */
+#include "helpers.h"
+#include "amcik/pool.h"
+
+#include <stdatomic.h>
+#include <string.h>
+#include <time.h>
+
+#define MAX_WORKERS 8   /* the last counts indices out of range */
+
+typedef struct calls {
+    int count[MAX_WORKERS];
+    long value[MAX_WORKERS];
+    long job;
+} calls;
+
+static void count_call(void *ctx, int worker)
+{
+    calls *c = ctx;   /* no cmocka assertion here: this may be a worker's thread */
+    if (worker < 0 || worker >= MAX_WORKERS)
+        worker = MAX_WORKERS - 1;
+    c->count[worker]++;
+    c->value[worker] = c->job * 100 + worker;
+}
+
+static void test_every_index_once(void **state)
+{
+    (void)state;
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 4, &err), AMCIK_OK);
+    assert_int_equal(amcik_pool_size(pool), 4);
+    for (int n = 1; n <= 4; n++) {
+        calls c;
+        memset(&c, 0, sizeof c);
+        c.job = n;
+        amcik_pool_run(pool, n, count_call, &c);
+        for (int w = 0; w < MAX_WORKERS; w++) {
+            assert_int_equal(c.count[w], w < n);
+            assert_int_equal(c.value[w], w < n ? n * 100 + w : 0);
+        }
+    }
+    /* One job went to the workers for each n above 1. */
+    assert_int_equal(amcik_pool_jobs(pool), 3);
+    amcik_pool_free(pool);
+}
+
+static void test_clamped(void **state)
+{
+    (void)state;
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 2, &err), AMCIK_OK);
+    calls c;
+    memset(&c, 0, sizeof c);
+    amcik_pool_run(pool, 10, count_call, &c);
+    assert_int_equal(c.count[0], 1);
+    assert_int_equal(c.count[1], 1);
+    assert_int_equal(c.count[2], 0);
+    memset(&c, 0, sizeof c);
+    amcik_pool_run(pool, 0, count_call, &c);
+    assert_int_equal(c.count[0], 1);
+    assert_int_equal(c.count[1], 0);
+    assert_int_equal(amcik_pool_jobs(pool), 1);
+    amcik_pool_free(pool);
+}
+
+static void test_caller_alone(void **state)
+{
+    (void)state;
+    calls c;
+    memset(&c, 0, sizeof c);
+    amcik_pool_run(NULL, 3, count_call, &c);
+    assert_int_equal(c.count[0], 1);
+    assert_int_equal(c.count[1], 0);
+    assert_int_equal(amcik_pool_size(NULL), 1);
+    assert_int_equal(amcik_pool_jobs(NULL), 0);
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 1, &err), AMCIK_OK);
+    assert_int_equal(amcik_pool_size(pool), 1);
+    memset(&c, 0, sizeof c);
+    amcik_pool_run(pool, 2, count_call, &c);
+    assert_int_equal(c.count[0], 1);
+    assert_int_equal(c.count[1], 0);
+    assert_int_equal(amcik_pool_jobs(pool), 0);
+    amcik_pool_free(pool);
+    amcik_pool_free(NULL);
+    /* threads below one mean one. */
+    assert_int_equal(amcik_pool_new(&pool, 0, &err), AMCIK_OK);
+    assert_int_equal(amcik_pool_size(pool), 1);
+    amcik_pool_free(pool);
+}
+
+/* Each index waits to see the other's mark: run one after the other, the
+ * first would wait forever (here: until the deadline, then fail). */
+typedef struct meet {
+    atomic_int here[2];
+    int met[2];
+} meet;
+
+static double seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static void meet_other(void *ctx, int worker)
+{
+    meet *m = ctx;
+    atomic_store(&m->here[worker], 1);
+    double deadline = seconds() + 10.0;
+    while (!atomic_load(&m->here[1 - worker]) && seconds() < deadline)
+        ;
+    m->met[worker] = atomic_load(&m->here[1 - worker]);
+}
+
+static void test_at_the_same_time(void **state)
+{
+    (void)state;
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 2, &err), AMCIK_OK);
+    for (int k = 0; k < 20; k++) {
+        meet m;
+        memset(&m, 0, sizeof m);
+        amcik_pool_run(pool, 2, meet_other, &m);
+        assert_int_equal(m.met[0], 1);
+        assert_int_equal(m.met[1], 1);
+    }
+    amcik_pool_free(pool);
+}
+
+/* A job's writes, many of them, seen by the caller; jobs back to back. */
+typedef struct sums {
+    long part[3];
+    long round;
+} sums;
+
+static void add_up(void *ctx, int worker)
+{
+    sums *s = ctx;
+    long t = 0;
+    for (long i = worker; i < 3000; i += 3)
+        t += i * s->round;
+    s->part[worker] = t;
+}
+
+static void test_many_jobs(void **state)
+{
+    (void)state;
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 3, &err), AMCIK_OK);
+    for (long r = 1; r <= 1000; r++) {
+        sums s;
+        memset(&s, 0, sizeof s);
+        s.round = r;
+        amcik_pool_run(pool, 3, add_up, &s);
+        assert_int_equal(s.part[0] + s.part[1] + s.part[2], r * 2999 * 3000 / 2);
+    }
+    assert_int_equal(amcik_pool_jobs(pool), 1000);
+    amcik_pool_free(pool);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_every_index_once),
+        cmocka_unit_test(test_clamped),
+        cmocka_unit_test(test_caller_alone),
+        cmocka_unit_test(test_at_the_same_time),
+        cmocka_unit_test(test_many_jobs),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
