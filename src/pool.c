@@ -1,13 +1,16 @@
 /*
  * pool.c - the worker threads of a run (pool.h).
  *
- * A job is handed out by bumping a generation counter under the lock and
- * waking every worker; a worker runs it once it sees the counter move past
- * the last job it ran.  `pending` counts the workers still inside the job,
- * and the caller, its own share done, sleeps on `done` until it is zero.
- * The lock orders every write of the job before its calls and every write
- * of the calls before the caller goes on.  Stopping is a job like the
- * others, with `stop` set.
+ * A job is its function, its context and n indices.  The caller runs index
+ * 0; the others are claimed, one at a time and under the lock, by whichever
+ * thread gets to them first: a worker woken for the job, or the caller once
+ * its own index is done.  So a worker that wakes late (an idle virtual CPU
+ * woken 0.2-2 ms after it is signalled, on this machine) delays nothing:
+ * the caller runs what it has not claimed, waits only for the indices
+ * workers are inside, and closes the job, after which a worker waking for
+ * it finds nothing to claim and never touches its context.  The lock orders
+ * the job's set-up before every call and every call's writes before the
+ * caller goes on.  Stopping wakes every worker with `stop` set.
  */
 #define _GNU_SOURCE
 #include "amcik/pool.h"
@@ -15,68 +18,41 @@
 #include <pthread.h>
 #include <stdlib.h>
 
-typedef struct pool_worker {
-    struct amcik_pool *pool;
-    int index;
-    pthread_t thread;
-} pool_worker;
-
 struct amcik_pool {
     pthread_mutex_t lock;
     pthread_cond_t wake, done;
-    unsigned long gen;   /* jobs handed out; written under the lock, as the rest */
-    int pending;         /* workers not yet done with the job */
-    int stop;
+    /* The job, under the lock: indices next .. n - 1 are unclaimed, and
+     * `running` of the claimed ones are still inside fn on a worker. */
     amcik_pool_fn fn;
     void *ctx;
-    int n, size;
-    pool_worker *workers;
+    int next, n, running;
+    int stop;
+    unsigned long jobs;    /* handed to the workers; the caller's */
+    int size;              /* the caller and the workers started */
+    pthread_t *threads;
 };
-
-static unsigned long next_job(amcik_pool *p, unsigned long seen)
-{
-    pthread_mutex_lock(&p->lock);
-    unsigned long g;
-    while ((g = p->gen) == seen)
-        pthread_cond_wait(&p->wake, &p->lock);
-    pthread_mutex_unlock(&p->lock);
-    return g;
-}
 
 static void *work(void *arg)
 {
-    pool_worker *w = arg;
-    amcik_pool *p = w->pool;
-    unsigned long seen = 0;
+    amcik_pool *p = arg;
+    pthread_mutex_lock(&p->lock);
     for (;;) {
-        seen = next_job(p, seen);
+        while (!p->stop && p->next >= p->n)
+            pthread_cond_wait(&p->wake, &p->lock);
         if (p->stop)
-            return NULL;
-        if (w->index < p->n)
-            p->fn(p->ctx, w->index);
-        pthread_mutex_lock(&p->lock);
-        if (--p->pending == 0)
-            pthread_cond_signal(&p->done);
+            break;
+        int i = p->next++;
+        amcik_pool_fn fn = p->fn;
+        void *ctx = p->ctx;
+        p->running++;
         pthread_mutex_unlock(&p->lock);
+        fn(ctx, i);
+        pthread_mutex_lock(&p->lock);
+        if (--p->running == 0)
+            pthread_cond_signal(&p->done);
     }
-}
-
-/* Hands the stored job to every worker. */
-static void hand_out(amcik_pool *p)
-{
-    pthread_mutex_lock(&p->lock);
-    p->pending = p->size - 1;
-    p->gen++;
-    pthread_cond_broadcast(&p->wake);
     pthread_mutex_unlock(&p->lock);
-}
-
-static void wait_workers(amcik_pool *p)
-{
-    pthread_mutex_lock(&p->lock);
-    while (p->pending != 0)
-        pthread_cond_wait(&p->done, &p->lock);
-    pthread_mutex_unlock(&p->lock);
+    return NULL;
 }
 
 int amcik_pool_new(amcik_pool **pool, int threads, amcik_error *err)
@@ -84,7 +60,7 @@ int amcik_pool_new(amcik_pool **pool, int threads, amcik_error *err)
     *pool = NULL;
     amcik_pool *p = calloc(1, sizeof *p);
     int want = threads > 1 ? threads - 1 : 0;
-    if (!p || !(p->workers = calloc((size_t)(want > 0 ? want : 1), sizeof *p->workers))) {
+    if (!p || !(p->threads = calloc((size_t)(want > 0 ? want : 1), sizeof *p->threads))) {
         free(p);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
@@ -92,14 +68,8 @@ int amcik_pool_new(amcik_pool **pool, int threads, amcik_error *err)
     pthread_cond_init(&p->wake, NULL);
     pthread_cond_init(&p->done, NULL);
     p->size = 1;
-    for (int k = 0; k < want; k++) {
-        pool_worker *w = &p->workers[k];
-        w->pool = p;
-        w->index = k + 1;
-        if (pthread_create(&w->thread, NULL, work, w) != 0)
-            break;
+    for (int k = 0; k < want && pthread_create(&p->threads[k], NULL, work, p) == 0; k++)
         p->size++;
-    }
     *pool = p;
     return AMCIK_OK;
 }
@@ -108,20 +78,22 @@ void amcik_pool_free(amcik_pool *p)
 {
     if (!p)
         return;
+    pthread_mutex_lock(&p->lock);
     p->stop = 1;
-    hand_out(p);
+    pthread_cond_broadcast(&p->wake);
+    pthread_mutex_unlock(&p->lock);
     for (int k = 0; k < p->size - 1; k++)
-        pthread_join(p->workers[k].thread, NULL);
+        pthread_join(p->threads[k], NULL);
     pthread_cond_destroy(&p->done);
     pthread_cond_destroy(&p->wake);
     pthread_mutex_destroy(&p->lock);
-    free(p->workers);
+    free(p->threads);
     free(p);
 }
 
 unsigned long amcik_pool_jobs(const amcik_pool *p)
 {
-    return p ? p->gen : 0;   /* written by the caller alone */
+    return p ? p->jobs : 0;
 }
 
 int amcik_pool_size(const amcik_pool *p)
@@ -137,10 +109,24 @@ void amcik_pool_run(amcik_pool *p, int n, amcik_pool_fn fn, void *ctx)
         fn(ctx, 0);
         return;
     }
+    pthread_mutex_lock(&p->lock);
     p->fn = fn;
     p->ctx = ctx;
+    p->next = 1;
     p->n = n;
-    hand_out(p);
+    p->jobs++;
+    pthread_cond_broadcast(&p->wake);
+    pthread_mutex_unlock(&p->lock);
     fn(ctx, 0);
-    wait_workers(p);
+    pthread_mutex_lock(&p->lock);
+    while (p->next < p->n) {   /* what no worker has claimed yet */
+        int i = p->next++;
+        pthread_mutex_unlock(&p->lock);
+        fn(ctx, i);
+        pthread_mutex_lock(&p->lock);
+    }
+    while (p->running > 0)
+        pthread_cond_wait(&p->done, &p->lock);
+    p->n = 0;   /* closed: a worker waking for it claims nothing */
+    pthread_mutex_unlock(&p->lock);
 }

@@ -1,12 +1,14 @@
 /*
  * test_pool.c - the run's worker threads (pool.h): every index of a job
- * called once, all of them at the same time, the job's writes seen by the
- * caller, n clamped to the pool, a NULL pool and a pool of one running the
- * job on the caller alone, and a thousand jobs in a row on one pool.
+ * called once, on a worker at the same time as the caller's or on the
+ * caller after its own, the job's writes seen by the caller, n clamped to
+ * the pool, a NULL pool and a pool of one running the job on the caller
+ * alone, and a thousand jobs in a row on one pool.
  */
 #include "helpers.h"
 #include "amcik/pool.h"
 
+#include <pthread.h>
 #include <stdatomic.h>
 #include <string.h>
 #include <time.h>
@@ -97,8 +99,10 @@ static void test_caller_alone(void **state)
     amcik_pool_free(pool);
 }
 
-/* Each index waits to see the other's mark: run one after the other, the
- * first would wait forever (here: until the deadline, then fail). */
+/* Each index waits to see the other's mark (which a job must not do:
+ * pool.h): with a worker awake, it claims index 1 while the caller is
+ * inside index 0 and they meet; run one after the other, the first would
+ * wait until the deadline and fail. */
 typedef struct meet {
     atomic_int here[2];
     int met[2];
@@ -169,6 +173,40 @@ static void test_many_jobs(void **state)
     amcik_pool_free(pool);
 }
 
+/* Index 1 on whichever thread claims it: each index still runs once, on
+ * the caller when no worker got there first. */
+typedef struct where {
+    pthread_t thread[2];
+    int count[2];
+} where;
+
+static void note_thread(void *ctx, int worker)
+{
+    where *w = ctx;
+    w->thread[worker] = pthread_self();
+    w->count[worker]++;
+}
+
+static void test_claimed_by_either(void **state)
+{
+    (void)state;
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 2, &err), AMCIK_OK);
+    int on_caller = 0;
+    for (int k = 0; k < 300; k++) {
+        where w;
+        memset(&w, 0, sizeof w);
+        amcik_pool_run(pool, 2, note_thread, &w);
+        assert_int_equal(w.count[0], 1);
+        assert_int_equal(w.count[1], 1);
+        assert_true(pthread_equal(w.thread[0], pthread_self()));
+        on_caller += pthread_equal(w.thread[1], pthread_self()) != 0;
+    }
+    print_message("index 1 ran on the caller in %d of 300 jobs\n", on_caller);
+    amcik_pool_free(pool);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -176,6 +214,7 @@ int main(void)
         cmocka_unit_test(test_clamped),
         cmocka_unit_test(test_caller_alone),
         cmocka_unit_test(test_at_the_same_time),
+        cmocka_unit_test(test_claimed_by_either),
         cmocka_unit_test(test_many_jobs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

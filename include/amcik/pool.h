@@ -14,11 +14,14 @@
  * the one-thread run, against 1.66x with sleeping workers, in the same
  * minutes).
  *
- * A job is one function called once for each worker index 0 .. n - 1 at
- * the same time, index 0 on the calling thread; amcik_pool_run() returns
- * when every call has.  Which thread runs which index does not matter to
- * the result: a job shares out its work through its own state.  A pool
- * runs one job at a time and is used from one thread (the run's).
+ * A job is one function called once for each index 0 .. n - 1, index 0 on
+ * the calling thread, the others on whichever thread claims them first: a
+ * worker, or the caller once its own index is done (a worker that wakes
+ * late then finds them taken).  Indices may therefore run at the same time
+ * or one after the other, in any order and on any thread: a job shares out
+ * its work through its own state and never waits for another index.
+ * amcik_pool_run() returns when every index has run.  A pool runs one job
+ * at a time and is used from one thread (the run's).
  */
 #ifndef AMCIK_POOL_H
 #define AMCIK_POOL_H
@@ -43,7 +46,7 @@ int amcik_pool_size(const amcik_pool *pool);
  * on the caller alone): what a test reads to see that a pool was used. */
 unsigned long amcik_pool_jobs(const amcik_pool *pool);
 
-/* fn(ctx, w) for w = 0 .. n - 1 at once, w = 0 on this thread; n is
+/* fn(ctx, w) for w = 0 .. n - 1 (above), w = 0 on this thread; n is
  * clamped to 1 .. amcik_pool_size(pool).  pool may be NULL: then fn(ctx, 0)
  * alone.  Every write a call made is seen by the caller on return. */
 void amcik_pool_run(amcik_pool *pool, int n, amcik_pool_fn fn, void *ctx);
