@@ -26,7 +26,7 @@ struct amcik_pool {
     amcik_pool_fn fn;
     void *ctx;
     int next, n, running;
-    int stop;
+    int stop;              /* set by the caller under the lock */
     unsigned long jobs;    /* handed to the workers; the caller's */
     int size;              /* the caller and the workers started */
     pthread_t *threads;
@@ -74,14 +74,21 @@ int amcik_pool_new(amcik_pool **pool, int threads, amcik_error *err)
     return AMCIK_OK;
 }
 
-void amcik_pool_free(amcik_pool *p)
+void amcik_pool_stop(amcik_pool *p)
 {
-    if (!p)
+    if (!p || p->stop)
         return;
     pthread_mutex_lock(&p->lock);
     p->stop = 1;
     pthread_cond_broadcast(&p->wake);
     pthread_mutex_unlock(&p->lock);
+}
+
+void amcik_pool_free(amcik_pool *p)
+{
+    if (!p)
+        return;
+    amcik_pool_stop(p);
     for (int k = 0; k < p->size - 1; k++)
         pthread_join(p->threads[k], NULL);
     pthread_cond_destroy(&p->done);
@@ -98,7 +105,7 @@ unsigned long amcik_pool_jobs(const amcik_pool *p)
 
 int amcik_pool_size(const amcik_pool *p)
 {
-    return p ? p->size : 1;
+    return p && !p->stop ? p->size : 1;   /* stop: written by the caller alone */
 }
 
 void amcik_pool_run(amcik_pool *p, int n, amcik_pool_fn fn, void *ctx)

@@ -2,8 +2,8 @@
  * test_pool.c - the run's worker threads (pool.h): every index of a job
  * called once, on a worker at the same time as the caller's or on the
  * caller after its own, the job's writes seen by the caller, n clamped to
- * the pool, a NULL pool and a pool of one running the job on the caller
- * alone, and a thousand jobs in a row on one pool.
+ * the pool, a NULL pool, a pool of one and a stopped pool running the job
+ * on the caller alone, and a thousand jobs in a row on one pool.
  */
 #include "helpers.h"
 #include "amcik/pool.h"
@@ -207,6 +207,29 @@ static void test_claimed_by_either(void **state)
     amcik_pool_free(pool);
 }
 
+/* A stopped pool runs a job on the caller alone, and frees. */
+static void test_stopped(void **state)
+{
+    (void)state;
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, 3, &err), AMCIK_OK);
+    calls c;
+    memset(&c, 0, sizeof c);
+    amcik_pool_run(pool, 3, count_call, &c);
+    assert_int_equal(c.count[0] + c.count[1] + c.count[2], 3);
+    amcik_pool_stop(pool);
+    amcik_pool_stop(pool);
+    assert_int_equal(amcik_pool_size(pool), 1);
+    memset(&c, 0, sizeof c);
+    amcik_pool_run(pool, 3, count_call, &c);
+    assert_int_equal(c.count[0], 1);
+    assert_int_equal(c.count[1] + c.count[2], 0);
+    assert_int_equal(amcik_pool_jobs(pool), 1);
+    amcik_pool_free(pool);
+    amcik_pool_stop(NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -215,6 +238,7 @@ int main(void)
         cmocka_unit_test(test_caller_alone),
         cmocka_unit_test(test_at_the_same_time),
         cmocka_unit_test(test_claimed_by_either),
+        cmocka_unit_test(test_stopped),
         cmocka_unit_test(test_many_jobs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -39,7 +39,14 @@ typedef void (*amcik_pool_fn)(void *ctx, int worker);
 int amcik_pool_new(amcik_pool **pool, int threads, amcik_error *err);
 void amcik_pool_free(amcik_pool *pool);   /* accepts NULL; stops and joins the workers */
 
-/* The threads a job may have: the workers started and the caller. */
+/* No more jobs: the workers leave as soon as they wake, so that
+ * amcik_pool_free() finds them gone instead of waking them then (a run
+ * stops its pool when its solving is done, before it writes).  A job run
+ * after this runs on the caller alone. */
+void amcik_pool_stop(amcik_pool *pool);   /* accepts NULL */
+
+/* The threads a job may have: the workers started and the caller (1 once
+ * the pool is stopped). */
 int amcik_pool_size(const amcik_pool *pool);
 
 /* The jobs amcik_pool_run() has handed to the workers (not those it ran

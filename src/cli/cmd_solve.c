@@ -394,6 +394,8 @@ static int run(int argc, char **argv)
                 rc = cli_report(&err);
         }
     }
+    /* The solving is done: the threads leave while the outputs are written. */
+    amcik_pool_stop(pool);
     if (!rc && retarget && (amcik_retarget_evaluate(&rt, &out_m, &rep, &rm, &err) != AMCIK_OK ||
                             amcik_retarget_summary_json(&rt, &rm, &rjson, &err) != AMCIK_OK))
         rc = cli_report(&err);
