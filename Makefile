@@ -72,7 +72,7 @@ BENCH_BIN := $(BUILD)/bench/amcik-bench
 GEN_BIN := $(BUILD)/tools/gen-sample
 
 .PHONY: all check unit-tests cli-tests real-tests blender-tests demo docs bench install install-check \
-        shared clean deps sample fuzz fuzz-build
+        shared clean deps sample fuzz fuzz-build tsan-tests
 all: $(BIN)
 
 deps: $(DEPS_OK)
@@ -217,6 +217,35 @@ fuzz-build: $(FUZZ_BIN)
 fuzz: fuzz-build
 	sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
+# ThreadSanitizer on the tests whose code runs on several threads (the
+# pool, the whole-clip passes, the stream and the index in two parts):
+# the library built again with clang under build-tsan/.
+TSAN_CC    ?= clang
+TSAN_BUILD := build-tsan
+TSAN_FLAGS := -std=c11 -g -O1 -fno-omit-frame-pointer -fsanitize=thread -Wall -Wextra -pthread
+TSAN_TESTS := test_pool test_solve test_stream
+TSAN_OBJ   := $(LIB_SRC:src/%.c=$(TSAN_BUILD)/obj/%.o) $(TSAN_BUILD)/obj/report_assets.o
+
+$(TSAN_BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
+	@mkdir -p $(dir $@)
+	$(TSAN_CC) $(CPPFLAGS) $(TSAN_FLAGS) $(YAML_CFLAGS) $(CAIRO_CFLAGS) -c $< -o $@
+
+$(TSAN_BUILD)/obj/report_assets.o: $(BUILD)/gen/report_assets.c
+	@mkdir -p $(dir $@)
+	$(TSAN_CC) $(CPPFLAGS) $(TSAN_FLAGS) -c $< -o $@
+
+$(TSAN_BUILD)/libamcik.a: $(TSAN_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(TSAN_BUILD)/%: tests/%.c tests/helpers.c $(wildcard tests/*.h) $(TSAN_BUILD)/libamcik.a
+	$(TSAN_CC) $(CPPFLAGS) $(TSAN_FLAGS) $(CMOCKA_CFLAGS) $(CAIRO_CFLAGS) -o $@ $< tests/helpers.c \
+	    $(TSAN_BUILD)/libamcik.a $(CMOCKA_LIBS) $(YAML_LIBS) $(LDLIBS)
+
+tsan-tests: $(TSAN_TESTS:%=$(TSAN_BUILD)/%)
+	@set -e; for t in $(TSAN_TESTS); do echo "== $(TSAN_BUILD)/$$t"; \
+	    TSAN_OPTIONS="halt_on_error=1 exitcode=66" AMCIK_TOP=$(CURDIR) $(TSAN_BUILD)/$$t; done
+
 demo: $(BIN)
 	sh tools/demo.sh ./$(BIN)
 
@@ -260,4 +289,4 @@ install-check: $(BIN)
 	    $(BUILD)/examples "$(CC) $(OPT)" ./$(BIN)
 
 clean:
-	rm -rf build build-san build-fuzz amcik out
+	rm -rf build build-san build-fuzz build-tsan amcik out
