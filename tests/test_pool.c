@@ -30,18 +30,31 @@ static void count_call(void *ctx, int worker)
     c->value[worker] = c->job * 100 + worker;
 }
 
+static amcik_pool *new_pool(int threads)
+{
+    amcik_pool *pool;
+    amcik_error err;
+    assert_int_equal(amcik_pool_new(&pool, threads, &err), AMCIK_OK);
+    return pool;
+}
+
+/* The calls of one job of n indices of count_call. */
+static calls run_counted(amcik_pool *pool, int n, long job)
+{
+    calls c;
+    memset(&c, 0, sizeof c);
+    c.job = job;
+    amcik_pool_run(pool, n, count_call, &c);
+    return c;
+}
+
 static void test_every_index_once(void **state)
 {
     (void)state;
-    amcik_pool *pool;
-    amcik_error err;
-    assert_int_equal(amcik_pool_new(&pool, 4, &err), AMCIK_OK);
+    amcik_pool *pool = new_pool(4);
     assert_int_equal(amcik_pool_size(pool), 4);
     for (int n = 1; n <= 4; n++) {
-        calls c;
-        memset(&c, 0, sizeof c);
-        c.job = n;
-        amcik_pool_run(pool, n, count_call, &c);
+        calls c = run_counted(pool, n, n);
         for (int w = 0; w < MAX_WORKERS; w++) {
             assert_int_equal(c.count[w], w < n);
             assert_int_equal(c.value[w], w < n ? n * 100 + w : 0);
@@ -55,17 +68,12 @@ static void test_every_index_once(void **state)
 static void test_clamped(void **state)
 {
     (void)state;
-    amcik_pool *pool;
-    amcik_error err;
-    assert_int_equal(amcik_pool_new(&pool, 2, &err), AMCIK_OK);
-    calls c;
-    memset(&c, 0, sizeof c);
-    amcik_pool_run(pool, 10, count_call, &c);
+    amcik_pool *pool = new_pool(2);
+    calls c = run_counted(pool, 10, 0);
     assert_int_equal(c.count[0], 1);
     assert_int_equal(c.count[1], 1);
     assert_int_equal(c.count[2], 0);
-    memset(&c, 0, sizeof c);
-    amcik_pool_run(pool, 0, count_call, &c);
+    c = run_counted(pool, 0, 0);
     assert_int_equal(c.count[0], 1);
     assert_int_equal(c.count[1], 0);
     assert_int_equal(amcik_pool_jobs(pool), 1);
@@ -75,26 +83,21 @@ static void test_clamped(void **state)
 static void test_caller_alone(void **state)
 {
     (void)state;
-    calls c;
-    memset(&c, 0, sizeof c);
-    amcik_pool_run(NULL, 3, count_call, &c);
+    calls c = run_counted(NULL, 3, 0);
     assert_int_equal(c.count[0], 1);
     assert_int_equal(c.count[1], 0);
     assert_int_equal(amcik_pool_size(NULL), 1);
     assert_int_equal(amcik_pool_jobs(NULL), 0);
-    amcik_pool *pool;
-    amcik_error err;
-    assert_int_equal(amcik_pool_new(&pool, 1, &err), AMCIK_OK);
+    amcik_pool *pool = new_pool(1);
     assert_int_equal(amcik_pool_size(pool), 1);
-    memset(&c, 0, sizeof c);
-    amcik_pool_run(pool, 2, count_call, &c);
+    c = run_counted(pool, 2, 0);
     assert_int_equal(c.count[0], 1);
     assert_int_equal(c.count[1], 0);
     assert_int_equal(amcik_pool_jobs(pool), 0);
     amcik_pool_free(pool);
     amcik_pool_free(NULL);
     /* threads below one mean one. */
-    assert_int_equal(amcik_pool_new(&pool, 0, &err), AMCIK_OK);
+    pool = new_pool(0);
     assert_int_equal(amcik_pool_size(pool), 1);
     amcik_pool_free(pool);
 }
@@ -128,9 +131,7 @@ static void meet_other(void *ctx, int worker)
 static void test_at_the_same_time(void **state)
 {
     (void)state;
-    amcik_pool *pool;
-    amcik_error err;
-    assert_int_equal(amcik_pool_new(&pool, 2, &err), AMCIK_OK);
+    amcik_pool *pool = new_pool(2);
     for (int k = 0; k < 20; k++) {
         meet m;
         memset(&m, 0, sizeof m);
@@ -159,9 +160,7 @@ static void add_up(void *ctx, int worker)
 static void test_many_jobs(void **state)
 {
     (void)state;
-    amcik_pool *pool;
-    amcik_error err;
-    assert_int_equal(amcik_pool_new(&pool, 3, &err), AMCIK_OK);
+    amcik_pool *pool = new_pool(3);
     for (long r = 1; r <= 1000; r++) {
         sums s;
         memset(&s, 0, sizeof s);
@@ -190,9 +189,7 @@ static void note_thread(void *ctx, int worker)
 static void test_claimed_by_either(void **state)
 {
     (void)state;
-    amcik_pool *pool;
-    amcik_error err;
-    assert_int_equal(amcik_pool_new(&pool, 2, &err), AMCIK_OK);
+    amcik_pool *pool = new_pool(2);
     int on_caller = 0;
     for (int k = 0; k < 300; k++) {
         where w;
@@ -211,18 +208,13 @@ static void test_claimed_by_either(void **state)
 static void test_stopped(void **state)
 {
     (void)state;
-    amcik_pool *pool;
-    amcik_error err;
-    assert_int_equal(amcik_pool_new(&pool, 3, &err), AMCIK_OK);
-    calls c;
-    memset(&c, 0, sizeof c);
-    amcik_pool_run(pool, 3, count_call, &c);
+    amcik_pool *pool = new_pool(3);
+    calls c = run_counted(pool, 3, 0);
     assert_int_equal(c.count[0] + c.count[1] + c.count[2], 3);
     amcik_pool_stop(pool);
     amcik_pool_stop(pool);
     assert_int_equal(amcik_pool_size(pool), 1);
-    memset(&c, 0, sizeof c);
-    amcik_pool_run(pool, 3, count_call, &c);
+    c = run_counted(pool, 3, 0);
     assert_int_equal(c.count[0], 1);
     assert_int_equal(c.count[1] + c.count[2], 0);
     assert_int_equal(amcik_pool_jobs(pool), 1);
