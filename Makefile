@@ -11,9 +11,12 @@
 #   make install-check  the library as installed: examples/ built against a
 #                   copy installed under build/, static and shared (part of check)
 #   make fuzz       the libFuzzer harnesses of tests/fuzz/, FUZZ_SECONDS each (clang)
+#   make tsan-tests the threaded tests under ThreadSanitizer (clang), build-tsan/
 #   make clean
 #
 # SAN=1 builds everything with AddressSanitizer and UBSan under build-san/.
+# Every object and program depends on this Makefile: a change of flags or
+# libraries rebuilds what they went into.
 # Missing libyaml, cmocka or cairo are installed by tools/install-deps.sh.
 
 CC      ?= cc
@@ -82,7 +85,7 @@ $(DEPS_OK):
 	@pkg-config --exists $(PKGS) || { echo "amcik: libyaml, cmocka or cairo is still missing (see above)"; exit 1; }
 	@touch $@
 
-$(BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
+$(BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(HOT_CFLAGS) $(YAML_CFLAGS) $(CAIRO_CFLAGS) -c $< -o $@
 
@@ -102,7 +105,7 @@ $(BUILD)/pic/report_assets.o: $(BUILD)/gen/report_assets.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -fPIC -c $< -o $@
 
-$(BUILD)/obj/cli/%.o: src/cli/%.c $(wildcard include/amcik/*.h src/cli/*.h) | $(DEPS_OK)
+$(BUILD)/obj/cli/%.o: src/cli/%.c $(wildcard include/amcik/*.h src/cli/*.h) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
@@ -117,23 +120,23 @@ $(LIB): $(LIB_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BUILD)/pic/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
+$(BUILD)/pic/%.o: src/%.c $(wildcard include/amcik/*.h) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(HOT_CFLAGS) $(YAML_CFLAGS) $(CAIRO_CFLAGS) -fPIC -c $< -o $@
 
 shared: $(SHLIB)
-$(SHLIB): $(PIC_OBJ)
+$(SHLIB): $(PIC_OBJ) Makefile
 	$(CC) $(CFLAGS) $(LDFLAGS) -shared -Wl,-soname,libamcik.so.$(SOMAJOR) -o $@ $(PIC_OBJ) \
 	    $(YAML_LIBS) $(LDLIBS)
 
-$(BIN): $(CLI_OBJ) $(LIB)
+$(BIN): $(CLI_OBJ) $(LIB) Makefile
 	$(CC) $(CFLAGS) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIB) $(YAML_LIBS) $(LDLIBS)
 
-$(BUILD)/tests/helpers.o: tests/helpers.c tests/helpers.h $(wildcard include/amcik/*.h) | $(DEPS_OK)
+$(BUILD)/tests/helpers.o: tests/helpers.c tests/helpers.h $(wildcard include/amcik/*.h) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -c $< -o $@
 
-$(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(TEST_HELPER_OBJ) $(LIB) | $(DEPS_OK)
+$(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(TEST_HELPER_OBJ) $(LIB) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) $(CAIRO_CFLAGS) -o $@ $< $(TEST_HELPER_OBJ) $(LIB) $(CMOCKA_LIBS) $(YAML_LIBS) $(LDLIBS)
 
@@ -150,12 +153,12 @@ BENCH_FLAGS = $(if $(BENCH_GSL),-DAMCIK_BENCH_GSL $(shell pkg-config --cflags gs
     $(if $(strip $(BENCH_LAPACK_LIBS)),-DAMCIK_BENCH_LAPACK)
 BENCH_LIBS = $(if $(BENCH_GSL),$(shell pkg-config --libs gsl)) $(BENCH_LAPACK_LIBS)
 
-$(BENCH_BIN): $(wildcard bench/*.c bench/*.h) $(LIB) | $(DEPS_OK)
+$(BENCH_BIN): $(wildcard bench/*.c bench/*.h) $(LIB) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(BENCH_FLAGS) -o $@ $(wildcard bench/*.c) $(LIB) \
 	    $(YAML_LIBS) $(BENCH_LIBS) $(LDLIBS)
 
-$(GEN_BIN): tools/gen-sample.c $(LIB) | $(DEPS_OK)
+$(GEN_BIN): tools/gen-sample.c $(LIB) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LIB) $(YAML_LIBS) $(LDLIBS)
 
@@ -196,7 +199,7 @@ FUZZ_SRC     := $(wildcard tests/fuzz/fuzz_*.c)
 FUZZ_BIN     := $(FUZZ_SRC:tests/fuzz/%.c=$(FUZZ_BUILD)/%)
 FUZZ_LIB_OBJ := $(LIB_SRC:src/%.c=$(FUZZ_BUILD)/obj/%.o) $(FUZZ_BUILD)/obj/report_assets.o
 
-$(FUZZ_BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
+$(FUZZ_BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link $(YAML_CFLAGS) $(CAIRO_CFLAGS) -c $< -o $@
 
@@ -226,7 +229,7 @@ TSAN_FLAGS := -std=c11 -g -O1 -fno-omit-frame-pointer -fsanitize=thread -Wall -W
 TSAN_TESTS := test_pool test_solve test_stream
 TSAN_OBJ   := $(LIB_SRC:src/%.c=$(TSAN_BUILD)/obj/%.o) $(TSAN_BUILD)/obj/report_assets.o
 
-$(TSAN_BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) | $(DEPS_OK)
+$(TSAN_BUILD)/obj/%.o: src/%.c $(wildcard include/amcik/*.h) Makefile | $(DEPS_OK)
 	@mkdir -p $(dir $@)
 	$(TSAN_CC) $(CPPFLAGS) $(TSAN_FLAGS) $(YAML_CFLAGS) $(CAIRO_CFLAGS) -c $< -o $@
 

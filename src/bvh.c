@@ -73,11 +73,6 @@ typedef struct parser {
     size_t mask;
 } parser;
 
-static int is_blank(int c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
 static const char *line_end(const parser *P, const char *s)
 {
     const char *e = memchr(s, '\n', (size_t)(P->end - s));
@@ -108,10 +103,10 @@ static int nomem(parser *P)
 static tok same_line(parser *P)
 {
     const char *p = P->p;
-    while (p < P->end && is_blank(*p))
+    while (p < P->end && amcik_is_blank(*p))
         p++;
     const char *s = p;
-    while (p < P->end && !is_blank(*p) && *p != '\n')
+    while (p < P->end && !amcik_is_blank(*p) && *p != '\n')
         p++;
     P->p = p;
     return (tok){s, (size_t)(p - s)};
@@ -688,7 +683,7 @@ static int parse_frames(parser *P, long declared, long *cut)
         const char *ce = nlp ? nlp : end;
         P->line = p;
         const char *s = p;
-        while (s < ce && is_blank(*s))
+        while (s < ce && amcik_is_blank(*s))
             s++;
         while (ce > s && ce[-1] == '\r')
             ce--;
@@ -709,16 +704,16 @@ static int parse_frames(parser *P, long declared, long *cut)
         /* The whole line at once; value by value from the first that does
          * not read, to say why. */
         for (int i = amcik_scan_row(s, ce, nc, fc, v, &s); i < nc; i++) {
-            while (s < ce && is_blank(*s))
+            while (s < ce && amcik_is_blank(*s))
                 s++;
             if (s == ce)
                 return fail_at(P, s, "frame %ld has %d value%s but the hierarchy has %d channels",
                                f + 1, i, i == 1 ? "" : "s", nc);
             const char *stop;
             int st = amcik_scan_double(s, ce, &stop, &v[fc[i]]);
-            if (st != AMCIK_NUM_OK || (stop < ce && !is_blank(*stop))) {
+            if (st != AMCIK_NUM_OK || (stop < ce && !amcik_is_blank(*stop))) {
                 const char *t = s;
-                while (t < ce && !is_blank(*t))
+                while (t < ce && !amcik_is_blank(*t))
                     t++;
                 size_t n = (size_t)(t - s);
                 const char *z = memchr(s, '\0', n);
@@ -726,7 +721,7 @@ static int parse_frames(parser *P, long declared, long *cut)
                     *cut = -1;   /* a bad value before the line's end is no cut */
                 if (z)
                     return fail_at(P, z, "unexpected NUL byte");
-                if (st == AMCIK_NUM_RANGE && (stop == ce || is_blank(*stop)))
+                if (st == AMCIK_NUM_RANGE && (stop == ce || amcik_is_blank(*stop)))
                     return fail_at(P, s, "value '%s' is out of range", amcik_show(s, n).s);
                 if (st == AMCIK_NUM_LONG)
                     return fail_at(P, s, "value '%s' is longer than %d characters",
@@ -736,17 +731,17 @@ static int parse_frames(parser *P, long declared, long *cut)
             }
             s = stop;
         }
-        while (s < ce && is_blank(*s))
+        while (s < ce && amcik_is_blank(*s))
             s++;
         if (s < ce) {
             int extra = 0;
             for (const char *t = s; t < ce;) {
-                while (t < ce && is_blank(*t))
+                while (t < ce && amcik_is_blank(*t))
                     t++;
                 if (t == ce)
                     break;
                 extra++;
-                while (t < ce && !is_blank(*t))
+                while (t < ce && !amcik_is_blank(*t))
                     t++;
             }
             *cut = -1;
@@ -951,10 +946,10 @@ static int write_header(FILE *out, const char *h, size_t len, long n_frames, dou
     size_t at = len;
     for (size_t s = 0; s < len && at == len;) {
         size_t t = s;
-        while (t < len && is_blank(h[t]))
+        while (t < len && amcik_is_blank(h[t]))
             t++;
         if (len - t >= 6 && strncasecmp(h + t, "motion", 6) == 0 &&
-            (t + 6 == len || is_blank(h[t + 6]) || h[t + 6] == '\n'))
+            (t + 6 == len || amcik_is_blank(h[t + 6]) || h[t + 6] == '\n'))
             at = t + 6;
         const char *nl = memchr(h + s, '\n', len - s);
         s = nl ? (size_t)(nl - h) + 1 : len;
@@ -963,10 +958,10 @@ static int write_header(FILE *out, const char *h, size_t len, long n_frames, dou
     size_t tok_s[5], tok_e[5];
     int n_tok = 0;
     for (size_t p = at; p < len && n_tok < 5;) {
-        while (p < len && (is_blank(h[p]) || h[p] == '\n'))
+        while (p < len && (amcik_is_blank(h[p]) || h[p] == '\n'))
             p++;
         size_t e = p;
-        while (e < len && !is_blank(h[e]) && h[e] != '\n')
+        while (e < len && !amcik_is_blank(h[e]) && h[e] != '\n')
             e++;
         if (e > p) {
             tok_s[n_tok] = p;
@@ -1183,7 +1178,7 @@ static size_t exact_line(const amcik_motion *m, const int *chan_bone, long f,
     for (int i = 0; i < m->n_channels; i++) {
         if (s < e && *s == ' ')   /* mostly one blank */
             *p++ = *s++;
-        while (s < e && is_blank(*s))
+        while (s < e && amcik_is_blank(*s))
             *p++ = *s++;
         const char *tk = value_end(s, e);
         int c = m->file_chan[i], b = chan_bone[c];
@@ -1239,10 +1234,10 @@ static int write_exact(const amcik_motion *m, const amcik_skeleton *sk, FILE *ou
         }
         for (int i = 0; i < m->n_channels; i++) {
             const char *b0 = s;
-            while (s < e && is_blank(*s))
+            while (s < e && amcik_is_blank(*s))
                 s++;
             const char *tk = s;
-            while (tk < e && !is_blank(*tk) && *tk != '\n')
+            while (tk < e && !amcik_is_blank(*tk) && *tk != '\n')
                 tk++;
             int c = m->file_chan[i], b = chan_bone[c];
             amcik_textout_put(&t, b0, (size_t)(s - b0));

@@ -203,18 +203,13 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
     return AMCIK_NUM_OK;
 }
 
-static int row_blank(int c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
 int amcik_scan_row(const char *s, const char *ce, int n, const int *at, double *out,
                    const char **stop)
 {
     int i = 0;
     for (; i < n; i++) {
         const char *p = s;
-        while (p < ce && row_blank(*p))
+        while (p < ce && amcik_is_blank(*p))
             p++;
         const char *q;
         double v;
@@ -225,7 +220,7 @@ int amcik_scan_row(const char *s, const char *ce, int n, const int *at, double *
 #endif
             if (amcik_scan_double(p, ce, &q, &v) != AMCIK_NUM_OK)
                 break;
-        if (q < ce && !row_blank(*q))
+        if (q < ce && !amcik_is_blank(*q))
             break;
         out[at ? at[i] : i] = v;
         s = q;

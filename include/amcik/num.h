@@ -43,6 +43,13 @@ int amcik_scan_double(const char *p, const char *end, const char **stop, double 
  * everything amcik writes, amcik reads. */
 size_t amcik_format_g(char *buf, double x, int prec);
 
+/* Whether c separates values on a line of a text format: space, tab, CR,
+ * VT or FF (the BVH reader's blanks and amcik_scan_row()'s). */
+static inline int amcik_is_blank(int c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
 /* A row of values as a reader finds them: up to n numbers, each after
  * blanks (space, tab, CR, VT, FF) and followed by one or by ce, into
  * out[at[0]], ..., out[at[n-1]] (at NULL: out[0], ...), each the double
