@@ -382,6 +382,13 @@ void cli_outputs_begin(amcik_outset *set)
     cli_signals_watch(set);
 }
 
+int cli_clip_inputs(const cli_cmd *cmd, amcik_outset *set, const char *skel, const char *motion)
+{
+    cli_outputs_begin(set);
+    int rc = cli_input(cmd, set, "-s", skel);
+    return rc ? rc : cli_input(cmd, set, "-m", motion);
+}
+
 /* A set's refusal is a usage error of the command; anything else is reported
  * as it is. */
 static int set_failed(const cli_cmd *cmd, const amcik_error *err)

@@ -190,6 +190,10 @@ void cli_outputs_begin(amcik_outset *set);
 int cli_input(const cli_cmd *cmd, amcik_outset *set, const char *label, const char *path);
 int cli_output(const cli_cmd *cmd, amcik_outset *set, const char *label, const char *path,
                FILE **fp);
+/* The set begun with a clip's two inputs, "-s" skel (NULL for a BVH clip)
+ * and "-m" motion: what most commands declare first.  Returns as
+ * cli_input(). */
+int cli_clip_inputs(const cli_cmd *cmd, amcik_outset *set, const char *skel, const char *motion);
 /* Reports a writer's failure (err) and returns the exit status: an I/O
  * error on one of the set's streams in the set's words ("PATH: write error:
  * REASON"), anything else as it is. */

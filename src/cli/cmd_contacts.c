@@ -108,10 +108,7 @@ static int run(int argc, char **argv)
     int *feet = NULL, n_feet = 0;
     amcik_contact_params cp;
     amcik_contact_params_default(&cp);
-    cli_outputs_begin(&set);
-    rc = cli_input(&cli_cmd_contacts, &set, "-s", skel);
-    if (!rc)
-        rc = cli_input(&cli_cmd_contacts, &set, "-m", motion);
+    rc = cli_clip_inputs(&cli_cmd_contacts, &set, skel, motion);
     if (!rc)
         rc = cli_input(&cli_cmd_contacts, &set, "-c", script);
     if (!rc)

@@ -117,10 +117,7 @@ static int run(int argc, char **argv)
     amcik_skeleton_init(&ask);
     amcik_motion_init(&m);
     amcik_motion_init(&am);
-    cli_outputs_begin(&set);
-    rc = cli_input(cmd, &set, "-s", skel);
-    if (!rc)
-        rc = cli_input(cmd, &set, "-m", motion);
+    rc = cli_clip_inputs(cmd, &set, skel, motion);
     if (!rc)
         rc = cli_output(cmd, &set, "-o", out_path, &out);
     if (!rc && skel_out)

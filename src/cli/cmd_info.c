@@ -169,10 +169,7 @@ static int run(int argc, char **argv)
     amcik_error_clear(&err);
     amcik_skeleton_init(&sk);
     amcik_motion_init(&m);
-    cli_outputs_begin(&set);
-    rc = cli_input(&cli_cmd_info, &set, "-s", skel);
-    if (!rc)
-        rc = cli_input(&cli_cmd_info, &set, "-m", motion);
+    rc = cli_clip_inputs(&cli_cmd_info, &set, skel, motion);
     if (!rc)
         rc = cli_output(&cli_cmd_info, &set, "stdout", "-", &out);
     int format = AMCIK_FORMAT_AMC;

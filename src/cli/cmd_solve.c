@@ -111,10 +111,7 @@ typedef struct solve_outputs {
 static int open_outputs(solve_outputs *o, const solve_args *a)
 {
     const cli_cmd *cmd = &cli_cmd_solve;
-    cli_outputs_begin(&o->set);
-    int rc = cli_input(cmd, &o->set, "-s", a->skel);
-    if (!rc)
-        rc = cli_input(cmd, &o->set, "-m", a->motion);
+    int rc = cli_clip_inputs(cmd, &o->set, a->skel, a->motion);
     if (!rc)
         rc = cli_input(cmd, &o->set, "-c", a->script);
     if (!rc)
