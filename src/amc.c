@@ -731,8 +731,10 @@ static long count_lines(const char *p, const char *end)
 
 /* A text worth a thread: here a thread started for it runs 0.2-2 ms after
  * it is made (an idle virtual CPU woken), and 1.8 MB parse in 2.5 ms, so a
- * 1.8 MB clip gains nothing on average (18 MB: 30.6 -> 20 ms); a pool's
- * worker, already spinning (pool.h), starts at once. */
+ * 1.8 MB clip gains nothing on average (18 MB: 30.6 -> 20 ms).  A pool's
+ * worker was started before the text was read, and when it wakes late the
+ * caller parses the second part itself after the first (pool.h): from 512
+ * KiB on that pays (acrobatics on two threads: 3.07 -> 2.00 ms, median). */
 #define SPLIT_MIN ((size_t)4 << 20)
 #define SPLIT_MIN_WARM ((size_t)512 << 10)
 
@@ -800,8 +802,8 @@ typedef struct second_part {
     int rc;
 } second_part;
 
-/* The job of the two parts: the first (P, up to the cut) on worker 0, the
- * second (b) on worker 1. */
+/* The job of the two parts: index 0 the first (P, up to the cut), on this
+ * thread; index 1 the second (b), on a worker or after the first. */
 typedef struct split_job {
     amc_parser *P;
     second_part *b;
