@@ -470,7 +470,8 @@ static void fail_locked(stream *st, int rc, const amcik_error *err)
     st->stop = 1;
 }
 
-/* A worker of the pool (pool.h): steps until the last block is emitted. */
+/* Index t of the pool's job (pool.h): steps until the last block is
+ * emitted, or, for t > 0, until nothing is left to take (below). */
 static void run_steps(void *arg, int t)
 {
     stream *st = arg;
