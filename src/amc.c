@@ -334,8 +334,9 @@ static int grow(void **p, size_t n, size_t size)
     return 0;
 }
 
-/* Only reached if the newline bound were wrong; kept so that a mistake there
- * costs speed, not memory safety. */
+/* Reached when a guess (frames_guess) was short; with frames_bound, only if
+ * that bound were wrong, kept so that a mistake there costs speed, not
+ * memory safety. */
 static int grow_frames(amc_parser *P)
 {
     amcik_motion *m = P->m;
@@ -718,6 +719,22 @@ static long count_lines(const char *p, const char *end)
     return n;
 }
 
+/* The frames [text, end) can hold at most: every frame has its number line
+ * and n_lines bone lines. */
+static long frames_bound(const char *text, const char *end, int n_lines)
+{
+    return (long)(((size_t)count_lines(text, end) + 1) / (size_t)(n_lines + 1) + 1);
+}
+
+/* Room for the frames of len bytes without counting them: an index without
+ * values keeps 16 bytes a frame, so a guess that grows when short
+ * (grow_frames) costs less than the 0.3 ms that counting 1.8 MB takes.
+ * CMU frames are 500-800 bytes. */
+static long frames_guess(size_t len)
+{
+    return (long)(len / 256 + 16);
+}
+
 /* ---- Two parts at once -------------------------------------------------------
  * An index read for a solve on several threads (amcik_amc_index_values_unkept)
  * is parsed in two parts side by side: the text is cut at a frame number
@@ -810,13 +827,18 @@ typedef struct split_job {
     int rc;
 } split_job;
 
+/* The second part counts the first's lines itself, so that the count runs
+ * beside the first part instead of before both. */
 static void parse_part(void *ctx, int worker)
 {
     split_job *j = ctx;
-    if (worker == 0)
+    if (worker == 0) {
         j->rc = parse_lines(j->P);
-    else
-        j->b->rc = parse_lines(&j->b->P);
+    } else {
+        second_part *b = j->b;
+        b->P.lineno = b->lines_before = count_lines(j->P->text, b->P.start);
+        b->rc = parse_lines(&b->P);
+    }
 }
 
 static void second_release(second_part *b)
@@ -829,7 +851,7 @@ static void second_release(second_part *b)
 
 /* The second part's parser over [cut, end): the first's tables, arrays of
  * its own. */
-static second_part *second_new(const amc_parser *P, const char *cut, long lines_before)
+static second_part *second_new(const amc_parser *P, const char *cut)
 {
     second_part *b = calloc(1, sizeof *b);
     if (!b)
@@ -840,7 +862,6 @@ static second_part *second_new(const amc_parser *P, const char *cut, long lines_
     b->P.err = &b->err;
     b->P.start = b->P.line = b->P.ce = cut;
     b->P.more = NULL;
-    b->P.lineno = b->lines_before = lines_before;
     b->P.seen_frame = malloc(nb * sizeof *b->P.seen_frame);
     b->P.seen_line = malloc(nb * sizeof *b->P.seen_line);
     amcik_motion_init(&b->m);
@@ -859,9 +880,9 @@ static second_part *second_new(const amc_parser *P, const char *cut, long lines_
 
 /* The two parts parsed, the first on this thread; the result as one pass
  * gives it (above). */
-static int parse_split(amc_parser *P, amcik_pool *pool, const char *cut, long lines_before)
+static int parse_split(amc_parser *P, amcik_pool *pool, const char *cut)
 {
-    second_part *b = second_new(P, cut, lines_before);
+    second_part *b = second_new(P, cut);
     if (!b)
         return parse_lines(P);   /* one pass, then */
     const char *end = P->end;
@@ -947,7 +968,6 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
     m->n_channels = sk->n_channels;
     rc = setup(&P);
     const char *split = NULL;
-    long before = 0;
     /* Two parts need a second thread: the caller's pool's, or one started. */
     amcik_pool *pool = P.opt->pool, *own = NULL;
     int warm = amcik_pool_size(pool) > 1;
@@ -957,12 +977,11 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
         if (split && !warm && (amcik_pool_new(&own, 2, &no_pool) != AMCIK_OK || amcik_pool_size(own) < 2))
             split = NULL;   /* one pass, then */
         pool = warm ? pool : own;
-        before = split ? count_lines(text, split) : 0;
-        size_t lines = (size_t)before + count_lines(split ? split : text, P.end) + 1;
-        rc = alloc_frames(&P, (long)(lines / (size_t)(m->n_lines + 1) + 1));
+        rc = alloc_frames(&P, index == 2 ? frames_guess(len)
+                                         : frames_bound(text, P.end, m->n_lines));
     }
     if (!rc) {
-        rc = split ? parse_split(&P, pool, split, before) : parse_lines(&P);
+        rc = split ? parse_split(&P, pool, split) : parse_lines(&P);
         if (rc == AMCIK_E_DATA && P.in_bone_line && P.unterminated)
             rc = truncated(&P);
     }

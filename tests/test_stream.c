@@ -648,6 +648,37 @@ static void test_index_two_parts(void **state)
     amcik_skeleton_release(&sk);
 }
 
+/* Frames smaller than the index's guess of room (amc.c: 256 bytes a frame)
+ * make the frame arrays grow, in one pass and in each of two parts. */
+static void test_index_small_frames(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    amcik_error err;
+    assert_int_equal(amcik_asf_load(&sk, top_path("tests/data/tiny.asf"), NULL, NULL, &err), AMCIK_OK);
+    const long frames[2] = {24000, 8000};   /* 1.1 MB: two parts on a pool; 370 KB: one */
+    for (int k = 0; k < 2; k++) {
+        size_t cap = (size_t)frames[k] * 64 + 64, len = 0;
+        char *t = malloc(cap);
+        assert_non_null(t);
+        len += (size_t)sprintf(t, ":FULLY-SPECIFIED\n:DEGREES\n");
+        for (long f = 1; f <= frames[k]; f++)
+            len += (size_t)sprintf(t + len, "%ld\nroot 1 2 3 4 5 6\nleg 10 20 %ld\nfoot 7 8\n", f, f % 90);
+        assert_true(len / (size_t)frames[k] < 64);
+        assert_int_equal(same_index_split(&sk, k ? "370 KB of small frames" : "1.1 MB of small frames",
+                                          t, len, 0, k == 0), AMCIK_OK);
+        index_result r = index_of(&sk, t, len, 2, NULL, 0);
+        assert_int_equal(r.rc, AMCIK_OK);
+        assert_int_equal(r.n_frames, frames[k]);
+        for (long f = 0; f < frames[k]; f++)
+            assert_int_equal(r.frame_number[f], f + 1);
+        assert_int_equal(r.frame_off[frames[k]], len);
+        result_free(&r);
+        free(t);
+    }
+    amcik_skeleton_release(&sk);
+}
+
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -739,6 +770,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_index_windows), cmocka_unit_test(test_index_errors),
         cmocka_unit_test(test_index_two_parts),
+        cmocka_unit_test(test_index_small_frames),
         cmocka_unit_test(test_supports),      cmocka_unit_test(test_summary_rows),
         cmocka_unit_test(test_sample_four),
         cmocka_unit_test(test_demo_walk),     cmocka_unit_test(test_floor_keys_pins),
