@@ -46,6 +46,7 @@
 
 #include <limits.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <errno.h>
@@ -108,6 +109,8 @@ static void *shrink(void *p, size_t bytes)
 /* ------------------------------------------------------------------------ */
 /* Reading                                                                   */
 
+struct split_state;
+
 typedef struct amc_parser {
     const amcik_skeleton *sk;
     amcik_motion *m;
@@ -133,7 +136,12 @@ typedef struct amc_parser {
     int values_known;         /* lines checked and values kept already (a window of an index) */
     const char *start;        /* where the lines read begin: text, or a split's second part */
     const char *more;         /* a first part's: the end of the text its frame line at end leads on to */
+    struct split_state *split;   /* two parts at once (below): the cut they agree on */
+    int second;               /* this is the second part */
 } amc_parser;
+
+static int split_here(amc_parser *P, const char *p);
+static void split_frame(amc_parser *P, const char *p);
 
 /* The row of frame f in the line tables: f, or in an index one of two
  * rows (the previous frame's line order is the next one's guess). */
@@ -482,6 +490,12 @@ static int parse_lines(amc_parser *P)
     const char *frame_start = p;
 
     while (p < end) {
+        if (P->split && split_here(P, p)) {
+            if (P->second)
+                return AMCIK_OK;   /* not counted: the caller read on */
+            end = P->end;
+            break;
+        }
         P->lineno++;
         const char *nlp = memchr(p, '\n', (size_t)(end - p));
         const char *next = nlp ? nlp + 1 : end;
@@ -539,6 +553,8 @@ static int parse_lines(amc_parser *P)
                 P->frame = f;
                 frame_start = p;
                 k = 0;
+                if (P->split && !P->second)
+                    split_frame(P, p);
                 p = next;
                 continue;
             }
@@ -737,23 +753,44 @@ static long frames_guess(size_t len)
 
 /* ---- Two parts at once -------------------------------------------------------
  * An index read for a solve on several threads (amcik_amc_index_values_unkept)
- * is parsed in two parts side by side: the text is cut at a frame number
- * line near its middle, after the header, and the second part is read on a
- * thread of its own, its line numbers counted on from the cut.  What the
- * one pass would report at the cut is then put back: the first part's last
- * frame incomplete (parse_lines() with P->more), an error on the cut line
- * itself, then the cut's frame number not increasing, then the second
- * part's first error, so that every message, place and warning is the one
- * reading on would give. */
+ * is parsed in two parts side by side, cut at a frame number line after the
+ * header.  What the one pass would report at the cut is then put back: the
+ * first part's last frame incomplete (parse_lines() with P->more), an error
+ * on the cut line itself, then the cut's frame number not increasing, then
+ * the second part's first error, so that every message, place and warning
+ * is the one reading on would give (the second part, all frames, warns of
+ * nothing).
+ *
+ * Where the cut is: the second thread picks it when it starts, at the first
+ * frame line from the middle of what the first thread has not read yet.  A
+ * worker here wakes 0.04-2.9 ms after it is signalled (an idle virtual CPU
+ * woken), and 1.8 MB parse in 2.6 ms: a cut fixed at the middle left the
+ * caller waiting for a late worker's half, or parsing both.  The two threads
+ * agree through split_state: the worker publishes the cut; the caller, at
+ * every line, stops when it is on the cut, or goes on to the end when it is
+ * already past it (the worker then gives up at its next line); the caller
+ * alone says which happened (decided), and the second part counts only
+ * when it stopped.  The second part's line numbers count from the cut, and
+ * the caller's line number at the cut is added after; an error there is
+ * read again with the right numbers, since its message may hold one.
+ * opt->split_at fixes the cut instead (tests, fuzzing). */
 
-/* A text worth a thread: here a thread started for it runs 0.2-2 ms after
- * it is made (an idle virtual CPU woken), and 1.8 MB parse in 2.5 ms, so a
- * 1.8 MB clip gains nothing on average (18 MB: 30.6 -> 20 ms).  A pool's
- * worker was started before the text was read, and when it wakes late the
- * caller parses the second part itself after the first (pool.h): from 512
- * KiB on that pays (acrobatics on two threads: 3.07 -> 2.00 ms, median). */
+/* A text worth a second thread: one started for it (no pool given) runs
+ * 0.2-2 ms after it is made, so from 4 MiB on (18 MB: 30.6 -> 20 ms); a
+ * pool's, started before the text was read, from 512 KiB on; and what is
+ * left when the second thread starts, from 256 KiB on. */
 #define SPLIT_MIN ((size_t)4 << 20)
 #define SPLIT_MIN_WARM ((size_t)512 << 10)
+#define SPLIT_REST_MIN ((size_t)256 << 10)
+
+enum { UNDECIDED, STOPPED, PASSED, READ_TO_END };
+
+struct split_state {
+    _Atomic(const char *) cut;   /* where the second part starts; NULL until chosen */
+    _Atomic(const char *) at;    /* the frame line the caller last reached */
+    atomic_int decided;          /* written by the caller only */
+    long lines_before;           /* the caller's: lines before the cut, once STOPPED */
+};
 
 /* Whether [p, ce) is a frame number line and nothing else. */
 static int frame_line_only(const char *p, const char *ce)
@@ -780,12 +817,12 @@ static const char *line_end(const char *p, const char *end, const char **ce)
     return nlp ? nlp + 1 : end;
 }
 
-/* Where to cut: the first frame number line from the middle of the text on,
- * past the first frame's, or NULL. */
-static const char *split_point(const amc_parser *P, size_t least)
+/* Where to cut: the first frame number line after the line that holds byte
+ * `from`, past the first frame's, or NULL. */
+static const char *split_point(const amc_parser *P, size_t from)
 {
     const char *text = P->text, *end = P->end, *p = text, *ce, *next;
-    if ((size_t)(end - text) < least)
+    if (from >= (size_t)(end - text))
         return NULL;
     for (;; p = next) {   /* the first frame number line: the header ends there */
         if (p == end)
@@ -793,10 +830,10 @@ static const char *split_point(const amc_parser *P, size_t least)
         next = line_end(p, end, &ce);
         if (frame_line_only(p == text && ce - p >= 3 && memcmp(p, "\xEF\xBB\xBF", 3) == 0 ? p + 3 : p, ce))
             break;
-        if ((size_t)(p - text) > (size_t)(end - text) / 2)
+        if ((size_t)(p - text) > from)
             return NULL;
     }
-    const char *mid = text + (end - text) / 2;
+    const char *mid = text + from;
     if (next <= mid) {
         const char *nlp = memchr(mid, '\n', (size_t)(end - mid));
         if (!nlp)
@@ -811,34 +848,80 @@ static const char *split_point(const amc_parser *P, size_t least)
     return NULL;
 }
 
+/* parse_lines() at the start of the line at p, with a split: whether this
+ * part ends here.  The caller's ends on the cut (its end moved there, the
+ * text after it its P->more); the second part's when the caller has read
+ * past the cut or to the end, so that its frames would not count. */
+static int split_here(amc_parser *P, const char *p)
+{
+    struct split_state *S = P->split;
+    if (P->second)
+        return atomic_load_explicit(&S->decided, memory_order_relaxed) > STOPPED;
+    const char *cut = atomic_load_explicit(&S->cut, memory_order_acquire);
+    if (!cut || p < cut)
+        return 0;
+    if (p > cut) {
+        atomic_store_explicit(&S->decided, PASSED, memory_order_relaxed);
+        P->split = NULL;
+        return 0;
+    }
+    S->lines_before = P->lineno;
+    atomic_store_explicit(&S->decided, STOPPED, memory_order_relaxed);
+    P->more = P->end;
+    P->end = cut;
+    return 1;
+}
+
+/* The caller has reached the frame line at p: where the second thread,
+ * when it starts, cuts what is left in two. */
+static void split_frame(amc_parser *P, const char *p)
+{
+    atomic_store_explicit(&P->split->at, p, memory_order_relaxed);
+}
+
 typedef struct second_part {
     amc_parser P;
     amcik_motion m;
     amcik_error err;
-    long lines_before;   /* lines of the first part */
     int rc;
 } second_part;
 
-/* The job of the two parts: index 0 the first (P, up to the cut), on this
- * thread; index 1 the second (b), on a worker or after the first. */
+/* The job of the two parts: index 0 the first (P), on this thread; index 1
+ * the second (b), on a worker or after the first. */
 typedef struct split_job {
     amc_parser *P;
     second_part *b;
+    struct split_state *S;
     int rc;
 } split_job;
 
-/* The second part counts the first's lines itself, so that the count runs
- * beside the first part instead of before both. */
 static void parse_part(void *ctx, int worker)
 {
     split_job *j = ctx;
+    struct split_state *S = j->S;
     if (worker == 0) {
         j->rc = parse_lines(j->P);
-    } else {
-        second_part *b = j->b;
-        b->P.lineno = b->lines_before = count_lines(j->P->text, b->P.start);
-        b->rc = parse_lines(&b->P);
+        if (atomic_load_explicit(&S->decided, memory_order_relaxed) == UNDECIDED)
+            atomic_store_explicit(&S->decided, READ_TO_END, memory_order_relaxed);
+        return;
     }
+    const char *cut = atomic_load_explicit(&S->cut, memory_order_acquire);
+    if (!cut) {
+        if (atomic_load_explicit(&S->decided, memory_order_relaxed) != UNDECIDED)
+            return;
+        const char *at = atomic_load_explicit(&S->at, memory_order_relaxed);
+        const amc_parser *P = j->P;
+        size_t from = at ? (size_t)(at - P->text) + (size_t)(P->end - at) / 2
+                         : (size_t)(P->end - P->text) / 2;
+        if (at && (size_t)(P->end - at) < SPLIT_REST_MIN)
+            return;
+        if (!(cut = split_point(P, from)))
+            return;
+        atomic_store_explicit(&S->cut, cut, memory_order_release);
+    }
+    second_part *b = j->b;
+    b->P.start = b->P.line = b->P.ce = cut;
+    b->rc = parse_lines(&b->P);
 }
 
 static void second_release(second_part *b)
@@ -849,9 +932,9 @@ static void second_release(second_part *b)
     free(b);
 }
 
-/* The second part's parser over [cut, end): the first's tables, arrays of
- * its own. */
-static second_part *second_new(const amc_parser *P, const char *cut)
+/* The second part's parser, from where parse_part() puts its start to the
+ * end, its line numbers from lineno: the first's tables, arrays of its own. */
+static second_part *second_new(const amc_parser *P, struct split_state *S, long lineno)
 {
     second_part *b = calloc(1, sizeof *b);
     if (!b)
@@ -860,8 +943,10 @@ static second_part *second_new(const amc_parser *P, const char *cut)
     b->P = *P;
     b->P.m = &b->m;
     b->P.err = &b->err;
-    b->P.start = b->P.line = b->P.ce = cut;
     b->P.more = NULL;
+    b->P.split = S;
+    b->P.second = 1;
+    b->P.lineno = lineno;
     b->P.seen_frame = malloc(nb * sizeof *b->P.seen_frame);
     b->P.seen_line = malloc(nb * sizeof *b->P.seen_line);
     amcik_motion_init(&b->m);
@@ -878,23 +963,50 @@ static second_part *second_new(const amc_parser *P, const char *cut)
     return b;
 }
 
-/* The two parts parsed, the first on this thread; the result as one pass
- * gives it (above). */
-static int parse_split(amc_parser *P, amcik_pool *pool, const char *cut)
+/* The second part read again from cut, alone and with the right line
+ * numbers: where it failed, its message may name a line. */
+static second_part *second_again(const amc_parser *P, second_part *b, const char *cut, long lineno)
 {
-    second_part *b = second_new(P, cut);
+    second_part *again = second_new(P, NULL, lineno);
+    if (!again) {
+        b->rc = nomem(&b->P);
+        return b;
+    }
+    second_release(b);
+    again->P.second = 0;
+    again->P.start = again->P.line = again->P.ce = cut;
+    again->rc = parse_lines(&again->P);
+    return again;
+}
+
+/* The two parts parsed, the first on this thread, cut where split_at says
+ * (a frame line) or, when NULL, where the second thread chooses; the result
+ * as one pass gives it (above). */
+static int parse_split(amc_parser *P, amcik_pool *pool, const char *split_at)
+{
+    struct split_state S;
+    atomic_init(&S.cut, split_at);
+    atomic_init(&S.at, NULL);
+    atomic_init(&S.decided, UNDECIDED);
+    S.lines_before = 0;
+    second_part *b = second_new(P, &S, 0);
     if (!b)
         return parse_lines(P);   /* one pass, then */
     const char *end = P->end;
-    P->end = cut;
-    P->more = end;
-    split_job job = {P, b, AMCIK_OK};
+    P->split = &S;
+    split_job job = {P, b, &S, AMCIK_OK};
     amcik_pool_run(pool, 2, parse_part, &job);
-    int rc = job.rc;
+    P->split = NULL;
     P->end = end;
     P->more = NULL;
+    int rc = job.rc;
+    if (atomic_load_explicit(&S.decided, memory_order_relaxed) != STOPPED) {
+        second_release(b);   /* the caller read it all */
+        return rc;
+    }
+    const char *cut = atomic_load_explicit(&S.cut, memory_order_relaxed);
     amcik_motion *m = P->m;
-    long fa = m->n_frames, first = b->lines_before + 1;
+    long fa = m->n_frames, first = S.lines_before + 1;
     /* An error on the cut line comes first: the second part then never
      * read its first frame number (b->P.frame < 0). */
     if (rc == AMCIK_OK && b->P.frame >= 0 && b->m.frame_number[0] <= m->frame_number[fa - 1]) {
@@ -908,6 +1020,10 @@ static int parse_split(amc_parser *P, amcik_pool *pool, const char *cut)
                      b->m.frame_number[0], m->frame_number[fa - 1]);
     }
     if (rc == AMCIK_OK) {
+        if (b->rc)
+            b = second_again(P, b, cut, S.lines_before);
+        else
+            b->P.lineno += S.lines_before;
         /* The second part's frames after the first's, the frame an error
          * cut short among them (truncated() may keep the ones before it). */
         long fb = b->rc ? b->P.frame + 1 : b->m.n_frames;
@@ -967,21 +1083,25 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
     m->n_bones = sk->n_bones;
     m->n_channels = sk->n_channels;
     rc = setup(&P);
-    const char *split = NULL;
+    const char *cut = NULL;   /* a cut given (opt->split_at) */
+    int two = 0;              /* two parts at once */
     /* Two parts need a second thread: the caller's pool's, or one started. */
     amcik_pool *pool = P.opt->pool, *own = NULL;
     int warm = amcik_pool_size(pool) > 1;
     if (!rc) {
-        split = index == 2 && threads > 1 ? split_point(&P, warm ? SPLIT_MIN_WARM : SPLIT_MIN) : NULL;
+        two = index == 2 && threads > 1 &&
+              (P.opt->split_at || len >= (warm ? SPLIT_MIN_WARM : SPLIT_MIN));
+        if (two && P.opt->split_at && !(cut = split_point(&P, P.opt->split_at)))
+            two = 0;
         amcik_error no_pool;
-        if (split && !warm && (amcik_pool_new(&own, 2, &no_pool) != AMCIK_OK || amcik_pool_size(own) < 2))
-            split = NULL;   /* one pass, then */
+        if (two && !warm && (amcik_pool_new(&own, 2, &no_pool) != AMCIK_OK || amcik_pool_size(own) < 2))
+            two = 0;   /* one pass, then */
         pool = warm ? pool : own;
         rc = alloc_frames(&P, index == 2 ? frames_guess(len)
                                          : frames_bound(text, P.end, m->n_lines));
     }
     if (!rc) {
-        rc = split ? parse_split(&P, pool, split) : parse_lines(&P);
+        rc = two ? parse_split(&P, pool, cut) : parse_lines(&P);
         if (rc == AMCIK_E_DATA && P.in_bone_line && P.unterminated)
             rc = truncated(&P);
     }

@@ -896,7 +896,7 @@ int amcik_bvh_parse_with(amcik_skeleton *sk, amcik_motion *m, char *text, size_t
 int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len, const char *path,
                     amcik_warn_fn warn, void *warn_ctx, amcik_error *err)
 {
-    amcik_amc_read_options o = {warn, warn_ctx, 0, NULL};
+    amcik_amc_read_options o = {warn, warn_ctx, 0, NULL, 0};
     return amcik_bvh_parse_with(sk, m, text, len, path, &o, err);
 }
 
@@ -916,7 +916,7 @@ int amcik_bvh_load_with(amcik_skeleton *sk, amcik_motion *m, const char *path,
 int amcik_bvh_load(amcik_skeleton *sk, amcik_motion *m, const char *path, amcik_warn_fn warn,
                    void *warn_ctx, amcik_error *err)
 {
-    amcik_amc_read_options o = {warn, warn_ctx, 0, NULL};
+    amcik_amc_read_options o = {warn, warn_ctx, 0, NULL, 0};
     return amcik_bvh_load_with(sk, m, path, &o, err);
 }
 

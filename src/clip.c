@@ -87,7 +87,7 @@ int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_pa
                     const char *motion_path, int *format, amcik_warn_fn warn, void *warn_ctx,
                     amcik_error *err)
 {
-    amcik_amc_read_options o = {warn, warn_ctx, 0, NULL};
+    amcik_amc_read_options o = {warn, warn_ctx, 0, NULL, 0};
     return amcik_clip_load_with(sk, m, skeleton_path, motion_path, format, &o, err);
 }
 

@@ -126,7 +126,7 @@ static int parse_with(amcik_motion *m, const amcik_skeleton *sk, const char *s, 
     char *text = malloc(len + 1);
     assert_non_null(text);
     memcpy(text, s, len + 1);
-    amcik_amc_read_options o = {keep_warning, ws, allow_truncated, NULL};
+    amcik_amc_read_options o = {keep_warning, ws, allow_truncated, NULL, 0};
     return amcik_amc_parse_with(m, sk, text, len, "mem.amc", &o, err);
 }
 

@@ -390,14 +390,15 @@ typedef struct index_result {
     size_t *frame_off;
 } index_result;
 
-/* The index of text on threads, with pool's warm threads when not NULL. */
-static index_result index_of(const amcik_skeleton *sk, const char *text, size_t len, int threads,
-                             amcik_pool *pool, int allow_truncated)
+/* The index of text on threads, with pool's warm threads when not NULL,
+ * two parts cut after the line holding byte split_at when not 0. */
+static index_result index_at(const amcik_skeleton *sk, const char *text, size_t len, int threads,
+                             amcik_pool *pool, int allow_truncated, size_t split_at)
 {
     index_result r;
     memset(&r, 0, sizeof r);
     seen_warnings ws = {0};
-    amcik_amc_read_options o = {note_warning, &ws, allow_truncated, pool};
+    amcik_amc_read_options o = {note_warning, &ws, allow_truncated, pool, split_at};
     char *copy = malloc(len + 1);
     assert_non_null(copy);
     memcpy(copy, text, len);
@@ -418,6 +419,12 @@ static index_result index_of(const amcik_skeleton *sk, const char *text, size_t 
         amcik_motion_release(&m);
     }
     return r;
+}
+
+static index_result index_of(const amcik_skeleton *sk, const char *text, size_t len, int threads,
+                             amcik_pool *pool, int allow_truncated)
+{
+    return index_at(sk, text, len, threads, pool, allow_truncated, 0);
 }
 
 static void same_result(const char *what, const char *how, const index_result *a,
@@ -448,7 +455,8 @@ static void result_free(index_result *r)
 /* One pass and two parts give the same: status, message, place, warning,
  * frames; the two parts on a thread started for them and on a warm pool's
  * (which must have run them: split says whether the text is long enough
- * for that).  Returns the status. */
+ * for that), cut where the second thread chooses and, on the pool, at the
+ * middle (cut_of() below).  Returns the status. */
 static int same_index_split(const amcik_skeleton *sk, const char *what, const char *text, size_t len,
                             int allow_truncated, int split)
 {
@@ -458,14 +466,18 @@ static int same_index_split(const amcik_skeleton *sk, const char *what, const ch
     index_result a = index_of(sk, text, len, 1, NULL, allow_truncated);
     index_result b = index_of(sk, text, len, 2, NULL, allow_truncated);
     index_result c = index_of(sk, text, len, 2, pool, allow_truncated);
+    index_result d = index_at(sk, text, len, 2, pool, allow_truncated, len / 2);
     same_result(what, "two parts", &a, &b);
     same_result(what, "two parts on a pool", &a, &c);
-    if (amcik_pool_jobs(pool) != (unsigned long)split)
-        fail_msg("%s: the pool ran %lu jobs, not %d", what, amcik_pool_jobs(pool), split);
+    same_result(what, "two parts cut at the middle", &a, &d);
+    /* A cut given splits whatever the size. */
+    if (amcik_pool_jobs(pool) != (unsigned long)split + 1)
+        fail_msg("%s: the pool ran %lu jobs, not %d", what, amcik_pool_jobs(pool), split + 1);
     amcik_pool_free(pool);
     result_free(&a);
     result_free(&b);
     result_free(&c);
+    result_free(&d);
     return a.rc;
 }
 
@@ -622,7 +634,7 @@ static void test_index_two_parts(void **state)
         if (same_index(&sk, cases[i].what, e, len, 0) != AMCIK_E_DATA)
             fail_msg("%s: no error", cases[i].what);
         if (cases[i].line) {
-            index_result r = index_of(&sk, e, len, 2, NULL, 0);
+            index_result r = index_at(&sk, e, len, 2, NULL, 0, len / 2);
             if (r.err.line != cases[i].line)
                 fail_msg("%s: the error is on line %ld, not %ld: %s", cases[i].what, r.err.line,
                          cases[i].line, r.err.msg);
@@ -644,6 +656,67 @@ static void test_index_two_parts(void **state)
     assert_int_equal(same_index_split(&sk, "1 MB, bad value after its cut", t, n, 0, 1), AMCIK_E_DATA);
     n = frame_line_from(t, (size_t)400 << 10);
     assert_int_equal(same_index_split(&sk, "400 KB", t, n, 0, 0), AMCIK_OK);
+    free(t);
+    amcik_skeleton_release(&sk);
+}
+
+/* Wherever the two parts are cut, the index is the one pass's: valid, a
+ * bad value, a bone line missing, a frame number not increasing; cuts
+ * spread over the text and on the lines around each error. */
+static void test_index_any_cut(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    amcik_error err;
+    assert_int_equal(amcik_asf_load(&sk, top_path("motions/sample.asf"), NULL, NULL, &err), AMCIK_OK);
+    size_t len;
+    char *t = many_walks(&len);
+    len = frame_line_from(t, len / 5);
+    t[len] = '\0';
+    amcik_pool *pool;
+    assert_int_equal(amcik_pool_new(&pool, 2, &err), AMCIK_OK);
+    size_t spot = bone_line(t, len / 3), frame = frame_line_from(t, (len / 3) * 2);
+    struct {
+        const char *what;
+        size_t at;
+        const char *put;
+    } cases[] = {
+        {"valid", 0, NULL},
+        {"bad value", spot + line_len(t + spot) - 1, "x"},
+        {"bone line missing", spot, "#"},
+        {"frame number not increasing", frame, "00000000000000000000001"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char *e = malloc(len + 1);
+        assert_non_null(e);
+        memcpy(e, t, len + 1);
+        if (cases[i].put)
+            memcpy(e + cases[i].at, cases[i].put, strlen(cases[i].put));
+        index_result a = index_of(&sk, e, len, 1, NULL, 0);
+        size_t cuts[48];
+        int n = 0;
+        for (int k = 1; k < 40; k++)
+            cuts[n++] = len / 40 * (size_t)k;
+        size_t near = cases[i].at ? cases[i].at : len / 2;
+        for (int k = -4; k <= 4; k++) {   /* the lines around it */
+            size_t at = near;
+            for (int step = 0; step < (k < 0 ? -k : k); step++)
+                at = k < 0 ? line_before(e, at) : at + line_len(e + at) + 1;
+            cuts[n++] = at > 0 ? at - 1 : 0;
+        }
+        for (int k = 0; k < n; k++) {
+            index_result b = index_at(&sk, e, len, 2, pool, 0, cuts[k] ? cuts[k] : 1);
+            char how[64];
+            snprintf(how, sizeof how, "cut after byte %zu", cuts[k]);
+            same_result(cases[i].what, how, &a, &b);
+            result_free(&b);
+        }
+        if (i > 0)
+            assert_int_equal(a.rc, AMCIK_E_DATA);
+        result_free(&a);
+        free(e);
+    }
+    amcik_pool_free(pool);
     free(t);
     amcik_skeleton_release(&sk);
 }
@@ -771,6 +844,7 @@ int main(void)
         cmocka_unit_test(test_index_windows), cmocka_unit_test(test_index_errors),
         cmocka_unit_test(test_index_two_parts),
         cmocka_unit_test(test_index_small_frames),
+        cmocka_unit_test(test_index_any_cut),
         cmocka_unit_test(test_supports),      cmocka_unit_test(test_summary_rows),
         cmocka_unit_test(test_sample_four),
         cmocka_unit_test(test_demo_walk),     cmocka_unit_test(test_floor_keys_pins),

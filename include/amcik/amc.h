@@ -105,6 +105,12 @@ typedef struct amcik_amc_read_options {
                                 with a warning, instead of an error */
     struct amcik_pool *pool; /* warm threads for an index read in two parts (pool.h);
                                 may be NULL */
+    size_t split_at;         /* 0, or an index on two threads is read in two parts
+                                whatever its size, cut at the first frame line after
+                                the line holding this byte instead of where the second
+                                thread finds the middle of what is left when it starts
+                                (amc.c): for tests and fuzzing, the result being the
+                                same wherever the cut */
 } amcik_amc_read_options;
 
 /* Parses text against sk.  The buffer must hold len bytes followed by a NUL

@@ -257,7 +257,7 @@ int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size
 {
     amcik_error err;
     amcik_error_clear(&err);
-    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, NULL};
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, NULL, 0};
     if (amcik_amc_parse_with(m, sk, text, len, path, &o, &err) != AMCIK_OK)
         return motion_failed(&err);
     return 0;
@@ -268,7 +268,7 @@ int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *
 {
     amcik_error err;
     amcik_error_clear(&err);
-    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, NULL};
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, NULL, 0};
     if (amcik_clip_parse_with(sk, m, skel, text, len, motion, format, &o, &err) != AMCIK_OK)
         return motion_failed(&err);
     return 0;
@@ -279,7 +279,7 @@ int cli_load_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const c
 {
     amcik_error err;
     amcik_error_clear(&err);
-    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, NULL};
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, NULL, 0};
     if (amcik_clip_load_with(sk, m, skel, motion, format, &o, &err) != AMCIK_OK)
         return motion_failed(&err);
     return 0;
@@ -311,7 +311,7 @@ int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const 
     }
     if (format)
         *format = AMCIK_FORMAT_AMC;
-    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, pool};
+    amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, pool, 0};
     if (amcik_asf_load(sk, skel, cli_warn, NULL, &err) != AMCIK_OK) {
         amcik_read_free(text, map);
         return motion_failed(&err);
@@ -339,7 +339,7 @@ int cli_load_rig(amcik_skeleton *sk, amcik_motion *layout, const char *path, int
         *format = bvh ? AMCIK_FORMAT_BVH : AMCIK_FORMAT_ASF;
     int rc;
     if (bvh) {
-        amcik_amc_read_options o = {cli_warn, NULL, 0, NULL};
+        amcik_amc_read_options o = {cli_warn, NULL, 0, NULL, 0};
         rc = amcik_bvh_parse_with(sk, layout, text, len, path, &o, &err);
     } else {
         rc = amcik_asf_parse(sk, text, len, path, cli_warn, NULL, &err);

@@ -234,7 +234,7 @@ static void mirror_summary(const amcik_mirror *mp, const amcik_skeleton *sk)
 static int load_other(const op *x, const amcik_skeleton *sk, int format, const char *motion,
                       int allow_truncated, amcik_skeleton *osk, amcik_motion *om)
 {
-    amcik_amc_read_options ro = {cli_warn, NULL, allow_truncated, NULL};
+    amcik_amc_read_options ro = {cli_warn, NULL, allow_truncated, NULL, 0};
     amcik_error err;
     amcik_error_clear(&err);
     amcik_skeleton_init(osk);

@@ -310,7 +310,7 @@ static int run(int argc, char **argv)
     int streamed = !rc && amcik_motion_is_index(&src) && !retarget && !a.report &&
                    units == AMCIK_UNIT_FILE && amcik_stream_supports(&sc);
     if (!rc && amcik_motion_is_index(&src) && !streamed) {
-        amcik_amc_read_options ro_opt = {NULL, NULL, a.allow_truncated, NULL};
+        amcik_amc_read_options ro_opt = {NULL, NULL, a.allow_truncated, NULL, 0};
         if (amcik_amc_index_complete(&src, &sk, &ro_opt, &err) != AMCIK_OK)
             rc = cli_report(&err);
     }

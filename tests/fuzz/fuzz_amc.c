@@ -6,20 +6,67 @@
  * byte; with allow_truncated a file that reads is the same motion, and a
  * cut file writes back as a prefix of the input; the index a solve reads
  * (amcik_amc_index_values_unkept) fails with the same message at the same
- * place, or has the same frames, whose window holds the same values.
+ * place, or has the same frames, whose window holds the same values; and
+ * read in two parts, cut at a frame line from a place the input picks, it
+ * is the index of one pass, with allow_truncated or not.
  */
 #include "fuzz.h"
+#include "amcik/pool.h"
 
 #include <stdint.h>
 
 static amcik_skeleton skeletons[2];
+static amcik_pool *pool;   /* the two parts' second thread */
 
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc, (void)argv;
     fuzz_load_skeleton(&skeletons[0], "tests/data/tiny.asf");
     fuzz_load_skeleton(&skeletons[1], "motions/sample.asf");
+    amcik_error err;
+    if (amcik_pool_new(&pool, 2, &err) != AMCIK_OK)
+        abort();
     return 0;
+}
+
+/* The index of a copy of the input, in two parts cut after byte split_at
+ * when not 0. */
+static int index_copy(amcik_motion *ix, const amcik_skeleton *sk, const uint8_t *data, size_t size,
+                      int allow_truncated, size_t split_at, amcik_error *err)
+{
+    char *text = malloc(size + 1);
+    if (!text)
+        abort();
+    memcpy(text, data, size);
+    text[size] = '\0';
+    amcik_amc_read_options o = {NULL, NULL, allow_truncated, split_at ? pool : NULL, split_at};
+    return amcik_amc_index_values_unkept(ix, sk, text, size, 0, "fuzz.amc", &o, 2, err);
+}
+
+/* One pass and two parts give the same index. */
+static void check_split(const amcik_skeleton *sk, const uint8_t *data, size_t size, int allow_truncated)
+{
+    if (size < 2)
+        return;
+    size_t split_at = 1 + (data[0] | (size_t)data[size - 1] << 8) % (size - 1);
+    amcik_motion a, b;
+    amcik_error ea, eb;
+    int ra = index_copy(&a, sk, data, size, allow_truncated, 0, &ea);
+    int rb = index_copy(&b, sk, data, size, allow_truncated, split_at, &eb);
+    FUZZ_REQUIRE(ra == rb, "two parts cut after byte %zu say %d where one pass says %d", split_at, rb, ra);
+    if (ra != AMCIK_OK) {
+        FUZZ_REQUIRE(strcmp(ea.msg, eb.msg) == 0 && ea.line == eb.line && ea.column == eb.column,
+                     "two parts cut after byte %zu say %ld:%ld '%s' where one pass says %ld:%ld '%s'",
+                     split_at, eb.line, eb.column, eb.msg, ea.line, ea.column, ea.msg);
+        return;
+    }
+    long n = a.n_frames;
+    FUZZ_REQUIRE(b.n_frames == n && a.header_len == b.header_len &&
+                 (n == 0 || memcmp(a.frame_number, b.frame_number, (size_t)n * sizeof *a.frame_number) == 0) &&
+                 memcmp(a.frame_off, b.frame_off, (size_t)(n + 1) * sizeof *a.frame_off) == 0,
+                 "two parts cut after byte %zu have other frames", split_at);
+    amcik_motion_release(&a);
+    amcik_motion_release(&b);
 }
 
 /* Parses a NUL-terminated copy of the input (the reader's contract). */
@@ -31,7 +78,7 @@ static int parse(amcik_motion *m, const amcik_skeleton *sk, const uint8_t *data,
         abort();
     memcpy(text, data, size);
     text[size] = '\0';
-    amcik_amc_read_options o = {NULL, NULL, allow_truncated, NULL};
+    amcik_amc_read_options o = {NULL, NULL, allow_truncated, NULL, 0};
     return amcik_amc_parse_with(m, sk, text, size, "fuzz.amc", &o, err);
 }
 
@@ -100,6 +147,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fuzz_buf w;
         int rc = parse(&m, sk, data, size, 0, &err);
         check_index(sk, data, size, rc, &err, &m);
+        check_split(sk, data, size, 0);
+        check_split(sk, data, size, 1);
         if (rc != AMCIK_OK) {
             fuzz_check_error(rc, &err);
             FUZZ_REQUIRE(m.text == NULL && m.values == NULL && m.n_frames == 0,

@@ -50,7 +50,7 @@ static void truncated(const uint8_t *data, size_t size)
     amcik_skeleton sk, sk2;
     amcik_motion m, m2;
     amcik_error err;
-    amcik_amc_read_options o = {NULL, NULL, 1, NULL};
+    amcik_amc_read_options o = {NULL, NULL, 1, NULL, 0};
     if (amcik_bvh_parse_with(&sk, &m, text, size, "cut.bvh", &o, &err) != AMCIK_OK)
         abort();
     size_t len;
