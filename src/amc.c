@@ -785,9 +785,11 @@ static long frames_guess(size_t len)
 
 enum { UNDECIDED, STOPPED, PASSED, READ_TO_END };
 
+/* `at`, written at every frame, on a cache line of its own: the second part
+ * reads `decided` at every line. */
 struct split_state {
-    _Atomic(const char *) cut;   /* where the second part starts; NULL until chosen */
-    _Atomic(const char *) at;    /* the frame line the caller last reached */
+    _Alignas(64) _Atomic(const char *) at;   /* the frame line the caller last reached */
+    _Alignas(64) _Atomic(const char *) cut;  /* where the second part starts; NULL until chosen */
     atomic_int decided;          /* written by the caller only */
     long lines_before;           /* the caller's: lines before the cut, once STOPPED */
 };
