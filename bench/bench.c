@@ -72,9 +72,9 @@ static void print_table(void)
     if (!table_len)
         return;
     printf("== floors: figure, floor, measured (median), anchor in the same run\n");
-    printf("  %-22s %-20s %-26s %-30s %s\n", "figure", "floor", "measured", "anchor", "");
+    printf("  %-22s %-20s %-26s %-34s %s\n", "figure", "floor", "measured", "anchor", "");
     for (int i = 0; i < table_len; i++)
-        printf("  %-22s %-20s %-26s %-30s %s\n", table[i].figure, table[i].floor,
+        printf("  %-22s %-20s %-26s %-34s %s\n", table[i].figure, table[i].floor,
                table[i].measured, table[i].anchor,
                table[i].met > 0 ? "ok" : table[i].met == 0 ? "BELOW" : "?");
 }

@@ -5,7 +5,9 @@
  * (both feet and both hands, offset targets on every frame).  The figures
  * of issue 10, each beside an anchor run in the same loop (so that this
  * machine's drift falls on both): frames per second on one thread and two
- * (anchor: `amcik cat` of the same file, which reads and writes it);
+ * (anchors: `amcik cat` of the same file, which reads and writes it, and
+ * two one-thread solves started at once, whose throughput against one is
+ * what the two virtual CPUs give at that time, a ceiling for two threads);
  * peak RSS at 1, 10 and 50 times the clip (anchor: cat's); a retarget
  * (--to subject-md) against a solve of the 8-effector script of
  * bench_retarget.c on the same clip; the time of 10 and 50 times the clip.
@@ -47,7 +49,7 @@ static const char SCRIPT[] =
 /* The temporary folder and what is in it. */
 static struct {
     int ready;
-    char dir[64], four[96], passes[96], eight[96], x10[96], x50[96], out[96], out2[96];
+    char dir[64], four[96], passes[96], eight[96], x10[96], x50[96], out[96], out2[96], out3[96];
     char asf[512], amc[512], dst[512];
     long frames;
     double size, size10, size50;   /* MiB */
@@ -55,7 +57,7 @@ static struct {
 
 static void cleanup(void)
 {
-    const char *files[] = {B.four, B.passes, B.eight, B.x10, B.x50, B.out, B.out2};
+    const char *files[] = {B.four, B.passes, B.eight, B.x10, B.x50, B.out, B.out2, B.out3};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++)
         if (files[i][0])
             unlink(files[i]);
@@ -147,6 +149,7 @@ static int prepare(void)
     snprintf(B.x50, sizeof B.x50, "%s/x50.amc", B.dir);
     snprintf(B.out, sizeof B.out, "%s/out.amc", B.dir);
     snprintf(B.out2, sizeof B.out2, "%s/cat.amc", B.dir);
+    snprintf(B.out3, sizeof B.out3, "%s/other.amc", B.dir);
     char text[sizeof SCRIPT + 16];
     int n = snprintf(text, sizeof text, SCRIPT, 0);
     if (write_text(B.four, text, (size_t)n))
@@ -172,23 +175,36 @@ static int prepare(void)
     return 0;
 }
 
-/* Wall seconds of one run of argv (its output to /dev/null), -1 when it
- * fails. */
-static double wall(char *const argv[])
+/* Wall seconds of n commands started at once, until the last ends (their
+ * output to /dev/null), -1 when one fails. */
+static double wall_of(int n, char *const *const argv[])
 {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
     extern char **environ;
-    pid_t pid;
+    pid_t pid[2];
+    int bad = 0, started = 0;
     double t0 = bench_now();
-    int bad = posix_spawn(&pid, argv[0], &fa, NULL, argv, environ);
+    for (; started < n && started < 2; started++)
+        if (posix_spawn(&pid[started], argv[started][0], &fa, NULL, argv[started], environ)) {
+            bad = 1;
+            break;
+        }
     posix_spawn_file_actions_destroy(&fa);
-    int status;
-    if (bad || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status))
-        return -1;
-    return bench_now() - t0;
+    for (int i = 0; i < started; i++) {
+        int status;
+        if (waitpid(pid[i], &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status))
+            bad = 1;
+    }
+    return bad ? -1 : bench_now() - t0;
+}
+
+static double wall(char *const argv[])
+{
+    char *const *const one[] = {argv};
+    return wall_of(1, one);
 }
 
 /* Medians of several commands run in turn, runs times over: a drift of
@@ -245,21 +261,35 @@ static void whole_process(void)
     char *cat[] = CAT(B.amc);
     char *one[] = SOLVE(B.amc, B.four, "1");
     char *two[] = SOLVE(B.amc, B.four, "2");
+    char *other[] = {"./amcik", "solve", "-s", B.asf, "-m", B.amc, "-c", B.four, "-o", B.out3,
+                     "-j", "1", "--quiet", NULL};
     char *const *cmds[] = {cat, one, two};
-    double m[3];
-    if (medians(3, cmds, RUNS, m)) {
-        printf("  a run failed\n");
-        return;
+    /* Two one-thread solves at once, in the same loop: what this machine's
+     * two virtual CPUs give two processes that share nothing. */
+    char *const *pair[] = {one, other};
+    double t[4][RUNS], m[4];
+    for (int r = 0; r < RUNS; r++) {
+        for (int i = 0; i < 3; i++)
+            t[i][r] = wall(cmds[i]);
+        t[3][r] = wall_of(2, pair);
+        if (t[0][r] < 0 || t[1][r] < 0 || t[2][r] < 0 || t[3][r] < 0) {
+            printf("  a run failed\n");
+            return;
+        }
     }
-    double fps1 = (double)B.frames / m[1], fps2 = (double)B.frames / m[2];
+    for (int i = 0; i < 4; i++)
+        m[i] = bench_median(t[i], RUNS);
+    double fps1 = (double)B.frames / m[1], fps2 = (double)B.frames / m[2], pair_x = 2 * m[1] / m[3];
     printf("  cat %.1f ms; solve: 1 thread %.1f ms (%.0f frames/s), 2 threads %.1f ms (%.0f frames/s, "
            "%.2fx)\n", 1e3 * m[0], 1e3 * m[1], fps1, 1e3 * m[2], fps2, fps2 / fps1);
+    printf("  two 1-thread solves at once: %.1f ms for both (%.2fx the throughput of one)\n",
+           1e3 * m[3], pair_x);
     char me[64], an[96];
     snprintf(me, sizeof me, "%.0f frames/s", fps1);
     snprintf(an, sizeof an, "cat %.1f ms, solve %.1f ms", 1e3 * m[0], 1e3 * m[1]);
     bench_table_add("solve 1 thread", ">= 25000 frames/s", me, an, fps1 >= 25000);
     snprintf(me, sizeof me, "%.2fx (%.0f frames/s)", fps2 / fps1, fps2);
-    snprintf(an, sizeof an, "1 thread %.0f frames/s", fps1);
+    snprintf(an, sizeof an, "1 thread %.0f f/s; 2 procs %.2fx", fps1, pair_x);
     bench_table_add("solve 2 threads", ">= 1.7x 1 thread", me, an, fps2 / fps1 >= 1.7);
 
     /* With every output: the statistics CSV and the summary too. */
