@@ -29,7 +29,8 @@
  * previous frame had at the same position (capture sessions repeat their
  * order), numbers through amcik_scan_double()'s exact fast path, and every
  * array sized once from a count of the newlines (a frame has at least
- * n_lines + 1 lines, so that count bounds the frames), then trimmed.
+ * n_lines + 1 lines, so that count bounds the frames), then trimmed; an
+ * index without values, 16 bytes a frame, from a guess that grows.
  *
  * Exactness: each source line owns the bytes from its start to the start of
  * the next non-blank, non-comment line, so blank lines, comments and line
@@ -975,7 +976,6 @@ static second_part *second_again(const amc_parser *P, second_part *b, const char
         return b;
     }
     second_release(b);
-    again->P.second = 0;
     again->P.start = again->P.line = again->P.ce = cut;
     again->rc = parse_lines(&again->P);
     return again;
