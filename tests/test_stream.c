@@ -585,12 +585,27 @@ static size_t bone_line(const char *t, size_t at)
     return at;
 }
 
+static void load_skeleton(amcik_skeleton *sk, const char *rel)
+{
+    amcik_error err;
+    assert_int_equal(amcik_asf_load(sk, top_path(rel), NULL, NULL, &err), AMCIK_OK);
+}
+
+/* A copy of the len bytes of t (and their NUL) with the n bytes of put at at. */
+static char *spoilt(const char *t, size_t len, size_t at, const char *put, size_t n)
+{
+    char *e = malloc(len + 1);
+    assert_non_null(e);
+    memcpy(e, t, len + 1);
+    memcpy(e + at, put, n);
+    return e;
+}
+
 static void test_index_two_parts(void **state)
 {
     (void)state;
     amcik_skeleton sk;
-    amcik_error err;
-    assert_int_equal(amcik_asf_load(&sk, top_path("motions/sample.asf"), NULL, NULL, &err), AMCIK_OK);
+    load_skeleton(&sk, "motions/sample.asf");
     size_t len;
     char *t = many_walks(&len);
     assert_true(len > ((size_t)4 << 20));
@@ -625,11 +640,7 @@ static void test_index_two_parts(void **state)
         {"frame number not increasing in the second part", later, "00000000000000000000003", 0, 0},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        char *e = malloc(len + 1);
-        assert_non_null(e);
-        memcpy(e, t, len + 1);
-        size_t n = cases[i].n ? cases[i].n : strlen(cases[i].put);
-        memcpy(e + cases[i].at, cases[i].put, n);
+        char *e = spoilt(t, len, cases[i].at, cases[i].put, cases[i].n ? cases[i].n : strlen(cases[i].put));
         assert_int_equal(cut_of(e, len), cut);
         if (same_index(&sk, cases[i].what, e, len, 0) != AMCIK_E_DATA)
             fail_msg("%s: no error", cases[i].what);
@@ -668,7 +679,7 @@ static void test_index_any_cut(void **state)
     (void)state;
     amcik_skeleton sk;
     amcik_error err;
-    assert_int_equal(amcik_asf_load(&sk, top_path("motions/sample.asf"), NULL, NULL, &err), AMCIK_OK);
+    load_skeleton(&sk, "motions/sample.asf");
     size_t len;
     char *t = many_walks(&len);
     len = frame_line_from(t, len / 5);
@@ -687,11 +698,8 @@ static void test_index_any_cut(void **state)
         {"frame number not increasing", frame, "00000000000000000000001"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        char *e = malloc(len + 1);
-        assert_non_null(e);
-        memcpy(e, t, len + 1);
-        if (cases[i].put)
-            memcpy(e + cases[i].at, cases[i].put, strlen(cases[i].put));
+        const char *put = cases[i].put ? cases[i].put : "";
+        char *e = spoilt(t, len, cases[i].at, put, strlen(put));
         index_result a = index_of(&sk, e, len, 1, NULL, 0);
         size_t cuts[48];
         int n = 0;
@@ -727,8 +735,7 @@ static void test_index_small_frames(void **state)
 {
     (void)state;
     amcik_skeleton sk;
-    amcik_error err;
-    assert_int_equal(amcik_asf_load(&sk, top_path("tests/data/tiny.asf"), NULL, NULL, &err), AMCIK_OK);
+    load_skeleton(&sk, "tests/data/tiny.asf");
     const long frames[2] = {24000, 8000};   /* 1.1 MB: two parts on a pool; 370 KB: one */
     for (int k = 0; k < 2; k++) {
         size_t cap = (size_t)frames[k] * 64 + 64, len = 0;
