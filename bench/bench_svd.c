@@ -15,6 +15,9 @@
  * be optimised away, and each anchor's largest singular values are checked
  * against ours.
  *
+ * Then amcik_svd_warm() on the IK's shapes, cold against warm-started from
+ * the basis of a matrix 1% away (an IK step), on the same matrices.
+ *
  * The floors (issue 10): at least 1.6x GSL on 12 x 15 and 9 x 30, at least
  * 2x dgesvj on the 3-row shapes.
  */
@@ -180,6 +183,59 @@ static void floor_row(const char *figure, double ours, double anchor, double flo
     bench_table_add(figure, fl, me, an, anchor > 0 ? anchor / ours >= floor : -1);
 }
 
+/* Nanoseconds per decomposition of each of the NMAT matrices b (m x n,
+ * m < n), cold or warm-started from the basis q (m x m each) of a nearby
+ * matrix; adds the largest singular values to *check. */
+static double warm_reps(int m, int n, const double *b, const double *q, int warm, long reps,
+                        double *u, double *v, double *s, double *w, double *check)
+{
+    double t0 = bench_now();
+    for (long r = 0; r < reps; r++) {
+        size_t i = (size_t)(r % NMAT);
+        if (warm)
+            memcpy(u, q + i * m * m, (size_t)m * m * sizeof *u);
+        amcik_svd_warm(m, n, b + i * m * n, m, s, u, m, v, n, w, warm);
+        *check += s[0];
+    }
+    return (bench_now() - t0) * 1e9 / (double)reps;
+}
+
+/* The IK's case of amcik_svd_warm: a Jacobian decomposed again after a
+ * step (b = a + 1% noise), from a's basis, against a cold decomposition
+ * of the same b; the copy of the basis is timed with the warm one. */
+static void bench_warm(double *w, double *check)
+{
+    static const int shapes[][2] = {{6, 27}, {3, 6}, {3, 21}, {6, 12}};
+    enum { WM = 6, WN = 27 };
+    static double a[NMAT * WM * WN], b[NMAT * WM * WN], q[NMAT * WM * WM], s[WM], u[WM * WM],
+        v[WN * WM];
+    printf("  warm starts (amcik_svd_warm from the basis of a matrix 1%% away: an IK step), "
+           "median of %d runs\n", RUNS);
+    for (size_t t = 0; t < sizeof shapes / sizeof shapes[0]; t++) {
+        int m = shapes[t][0], n = shapes[t][1];
+        uint64_t seed = 20261217u + 100u * (uint64_t)m + (uint64_t)n;
+        for (int e = 0; e < NMAT * m * n; e++) {
+            a[e] = uniform(&seed);
+            b[e] = a[e] + 0.01 * uniform(&seed);
+        }
+        for (int r = 0; r < NMAT; r++) {
+            amcik_svd(m, n, a + (size_t)r * m * n, m, s, u, m, v, n, w);
+            memcpy(q + (size_t)r * m * m, u, (size_t)m * m * sizeof *u);
+        }
+        long reps = 16;
+        while (warm_reps(m, n, b, q, 0, reps, u, v, s, w, check) * (double)reps < RUN_NS / 4)
+            reps *= 2;
+        reps *= 4;
+        double tc[RUNS], tw[RUNS];
+        for (int r = 0; r < RUNS; r++) {
+            tc[r] = warm_reps(m, n, b, q, 0, reps, u, v, s, w, check);
+            tw[r] = warm_reps(m, n, b, q, 1, reps, u, v, s, w, check);
+        }
+        double c = bench_median(tc, RUNS), h = bench_median(tw, RUNS);
+        printf("  %2d x %-2d   cold %6.0f ns, warm %6.0f ns (%.2fx)\n", m, n, c, h, c / h);
+    }
+}
+
 void amcik_bench_svd(void)
 {
     static const int ms[] = {3, 6, 9, 12}, ns[] = {3, 6, 9, 15, 21, 30, 45};
@@ -249,6 +305,7 @@ void amcik_bench_svd(void)
             if (m == 3 && n >= 9)
                 floor_row(fig, med[OURS], med[LAPACK], 2.0, "dgesvj");
         }
+    bench_warm(w, &check);
     printf("  (checksum %.6g; ratios are the anchor's time over amcik's)\n", check);
     free(w);
 }

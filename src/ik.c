@@ -50,6 +50,13 @@
  * are always against the real target.  Smoothness where a target nears
  * or leaves the reach comes from solve.c's rate limit, not from here.
  *
+ * SVD warm starts: every SVD of a part after its first starts from the
+ * basis of the one before (amcik_svd_warm: the Jacobian moves little
+ * between iterations and clamping passes), and with amcik_ik_solve_next()
+ * the first starts from the basis the part's last solve ended with, the
+ * previous frame's.  The sweeps saved are a fifth of the solve's time on
+ * the bench's clip; the steps change by rounding only.
+ *
  * Only the bones the effectors depend on are posed, and of those only the
  * ones below a variable are re-posed per evaluation.  Every buffer is sized
  * at init: the solve allocates nothing.
@@ -132,6 +139,11 @@ typedef struct ik_ws {
     unsigned char *held, *freev;      /* n_var */
     int *free_idx;      /* n_var */
     int m_max;
+    /* Warm starts of the SVD (amcik_svd_warm): U holds the m x m basis of
+     * the part's last wide SVD when warm_m == m; else from (from_m x
+     * from_m) is the one its last solve ended with, or NULL. */
+    int warm_m, from_m;
+    const double *from;
 } ik_ws;
 
 static int is_rot(int kind)
@@ -280,6 +292,24 @@ static int build_components(amcik_ik_problem *p)
     return 0;
 }
 
+/* Room for each part's basis: the square of its rows. */
+static int alloc_bases(amcik_ik_problem *p)
+{
+    p->basis0 = calloc((size_t)p->n_comp + 1, sizeof *p->basis0);
+    p->basis_m = calloc((size_t)p->n_comp + 1, sizeof *p->basis_m);
+    if (!p->basis0 || !p->basis_m)
+        return -1;
+    for (int c = 0; c < p->n_comp; c++) {
+        int rows = 0;
+        for (int q = p->comp_eff0[c]; q < p->comp_eff0[c + 1]; q++)
+            rows += p->eff[p->comp_eff[q]].orientation ? 6 : 3;
+        p->basis0[c + 1] = p->basis0[c] + rows * rows;
+    }
+    p->basis = malloc((size_t)(p->basis0[p->n_comp] > 0 ? p->basis0[p->n_comp] : 1) *
+                      sizeof *p->basis);
+    return p->basis ? 0 : -1;
+}
+
 static int fail_init(amcik_ik_problem *p, amcik_error *err, int code, const char *msg)
 {
     amcik_ik_problem_release(p);
@@ -376,7 +406,7 @@ int amcik_ik_problem_init(amcik_ik_problem *p, const amcik_skeleton *sk, int n_e
         for (j = 0; j < n_var; j++)
             p->affects[(size_t)i * n_var + j] =
                 (unsigned char)amcik_skeleton_is_descendant(sk, p->eff[i].bone, p->var_bone[j]);
-    if (build_components(p) != 0)
+    if (build_components(p) != 0 || alloc_bases(p) != 0)
         return fail_init(p, err, AMCIK_E_NOMEM, "out of memory");
     if (amcik_pose_init(&p->pose, sk, err) != AMCIK_OK) {
         amcik_ik_problem_release(p);
@@ -420,6 +450,9 @@ void amcik_ik_problem_release(amcik_ik_problem *p)
     free(p->result.eff_status);
     free(p->result.eff_iterations);
     free(p->ws);
+    free(p->basis);
+    free(p->basis0);
+    free(p->basis_m);
     free(p->result.eff_error_before);
     free(p->result.eff_error_after);
     free(p->result.eff_rot_error_after);
@@ -629,10 +662,18 @@ static int solve_free(const ik_comp *cp, ik_ws *w, int m, int nf, const double *
         double *dst = w->Jf + (size_t)k * m, sc = w->scale[cp->var[w->free_idx[k]]];
         rows_scale(m, dst, col, sc);
     }
-    if (amcik_svd(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, w->svd_work) != AMCIK_SVD_OK) {
+    /* Wide (m < nf), the SVD's accumulated side is U, m x m in the
+     * effectors' rows: any earlier basis of the same m is a valid start. */
+    int warm = m < nf && (w->warm_m == m || (w->from && w->from_m == m));
+    if (warm && w->warm_m != m)
+        memcpy(w->U, w->from, (size_t)m * (size_t)m * sizeof(double));
+    if (amcik_svd_warm(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, w->svd_work, warm) !=
+        AMCIK_SVD_OK) {
+        w->warm_m = 0;
         memset(w->dfree, 0, (size_t)nf * sizeof(double));
         return 0;
     }
+    w->warm_m = m < nf ? m : 0;
     amcik_lsq_apply(m, nf, w->Jf, m, w->s, w->U, m, w->V, nf, rhs, w->dfree, lp, w->lsq_work);
     int r = m < nf ? m : nf, rank = 0;
     for (int k = 0; k < r; k++)
@@ -921,11 +962,18 @@ static void beyond_errors(amcik_ik_problem *p, const ik_comp *cp, double *pos_er
     }
 }
 
-/* Iterates one component to its end; fills the per-effector results. */
-static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
-                            const amcik_ik_options *o)
+/* Iterates component c to its end; fills the per-effector results.  Its
+ * SVDs start from the last one's basis, the first from the from_m x from_m
+ * basis the part's last solve left (none when 0); that of its last SVD is
+ * kept for the next. */
+static void solve_component(amcik_ik_problem *p, int c, const ik_comp *cp, ik_ws *w,
+                            const amcik_ik_options *o, int from_m)
 {
     amcik_ik_result *r = &p->result;
+    double *basis = p->basis + p->basis0[c];
+    w->warm_m = 0;
+    w->from = from_m > 0 ? basis : NULL;
+    w->from_m = from_m;
     double E = error_vector(p, cp, w->goal, w->e, r->eff_error_before, r->eff_rot_error_before);
     int beyond = 0, max_iterations = o->max_iterations;
     for (int k = 0; k < cp->n_eff; k++) {
@@ -992,6 +1040,9 @@ static void solve_component(amcik_ik_problem *p, const ik_comp *cp, ik_ws *w,
             break;
         }
     }
+    if (w->warm_m > 0)
+        memcpy(basis, w->U, (size_t)w->warm_m * (size_t)w->warm_m * sizeof(double));
+    p->basis_m[c] = w->warm_m;
     /* The pose of the component is that of x here (the last evaluation
      * was of x, or of the accepted trial that became x). */
     if (beyond) {
@@ -1065,9 +1116,9 @@ const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *sr
     return amcik_ik_solve_near(p, src, start, NULL, out, o);
 }
 
-const amcik_ik_result *amcik_ik_solve_near(amcik_ik_problem *p, const double *src,
-                                           const double *start, const double *near, double *out,
-                                           const amcik_ik_options *o)
+static const amcik_ik_result *solve(amcik_ik_problem *p, const double *src, const double *start,
+                                    const double *near, double *out, const amcik_ik_options *o,
+                                    int warm)
 {
     ik_ws w;
     ws_layout(p, &w, p->ws);
@@ -1086,12 +1137,30 @@ const amcik_ik_result *amcik_ik_solve_near(amcik_ik_problem *p, const double *sr
         int any = 0;
         for (int k = 0; k < cp.n_eff; k++)
             any |= p->eff[cp.eff[k]].active;
+        /* A basis is only ever the last call's: the result then depends on
+         * that call alone, not on how the problem was used before it. */
+        int from_m = warm ? p->basis_m[c] : 0;
+        p->basis_m[c] = 0;
         if (!any)
             continue;
-        solve_component(p, &cp, &w, o);
+        solve_component(p, c, &cp, &w, o, from_m);
     }
     finish_result(p, &w, out);
     return r;
+}
+
+const amcik_ik_result *amcik_ik_solve_near(amcik_ik_problem *p, const double *src,
+                                           const double *start, const double *near, double *out,
+                                           const amcik_ik_options *o)
+{
+    return solve(p, src, start, near, out, o, 0);
+}
+
+const amcik_ik_result *amcik_ik_solve_next(amcik_ik_problem *p, const double *src,
+                                           const double *start, const double *near, double *out,
+                                           const amcik_ik_options *o)
+{
+    return solve(p, src, start, near, out, o, 1);
 }
 
 int amcik_ik_jacobian(amcik_ik_problem *p, const double *chan, double *J, int ld)

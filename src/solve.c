@@ -98,6 +98,8 @@ typedef struct worker {
     double *prev;              /* n_channels: the previous frame's IK solution ... */
     long prev_frame;           /* ... of this frame index, -1 when none */
     unsigned char *prev_on;    /* n_var: the variables it moved */
+    long ik_frame;             /* the frame ik last solved in this block's (or join's) order,
+                                  -1 when none: the next frame's may start from its bases */
     uint64_t *var_effs;        /* n_var, with at most 64 effectors (else NULL): bit i set where
                                   effector i's chain frees the variable */
 } worker;
@@ -197,6 +199,18 @@ static const double *frame_start(worker *w, const window *W, long f, const doubl
     return w->blend ? w->blend : g > 0 ? w->prior : NULL;
 }
 
+/* The IK of frame f into w->chan, from the bases of the frame before (or
+ * of f itself) when ik solved that last, in an order fixed by the blocks. */
+static const amcik_ik_result *ik_solve(worker *w, long f, const double *src, const double *start,
+                                       const double *near)
+{
+    const amcik_ik_options *o = &w->job->plan->opts;
+    int next = w->ik_frame >= 0 && (w->ik_frame == f - 1 || w->ik_frame == f);
+    w->ik_frame = f;
+    return next ? amcik_ik_solve_next(&w->ik, src, start, near, w->chan, o)
+                : amcik_ik_solve_near(&w->ik, src, start, near, w->chan, o);
+}
+
 /* Solves frame f into w->chan; returns 0 when nothing was active. */
 static int solve_frame(worker *w, const window *W, long f, const amcik_ik_result **res,
                        unsigned char *use_above, double *above_pos)
@@ -220,7 +234,7 @@ static int solve_frame(worker *w, const window *W, long f, const amcik_ik_result
     *res = NULL;
     if (any) {
         set_targets(w, W, f, use_above, above_pos);
-        *res = amcik_ik_solve_near(&w->ik, src, start, near, w->chan, &plan->opts);
+        *res = ik_solve(w, f, src, start, near);
     }
     if (!any_above)
         return 1;
@@ -240,7 +254,7 @@ static int solve_frame(worker *w, const window *W, long f, const amcik_ik_result
     if (!again)
         return any;
     set_targets(w, W, f, use_above, above_pos);
-    *res = amcik_ik_solve_near(&w->ik, src, start, near, w->chan, &plan->opts);
+    *res = ik_solve(w, f, src, start, near);
     return 1;
 }
 
@@ -491,6 +505,7 @@ static long sweep_block(worker *w, window *W, seam *s, long b)
     long lead = job->start || !job->overlap ? f0 : f0 > job->lead_in ? f0 - job->lead_in : 0;
     long end = job->start || !job->overlap ? f1 : f1 + job->overlap < n ? f1 + job->overlap : n;
     w->prev_frame = -1;
+    w->ik_frame = -1;
     for (long f = lead; f < end; f++) {
         if (!frame_selected(job, W, f))
             continue;
@@ -564,6 +579,7 @@ static void join_block(worker *w, window *W, seam *s, const seam *prev, long b)
     long f0 = b * job->block, f1 = f0 + job->block < n ? f0 + job->block : n;
     long end = f1 + job->overlap < n ? f1 + job->overlap : n;
     w->prev_frame = -1;
+    w->ik_frame = -1;
     if (prev->tail_ok[0]) {
         memcpy(w->prev, prev->tail, nc * sizeof(double));
         memcpy(w->prev_on, prev->tail_on, (size_t)job->n_var);
@@ -642,6 +658,7 @@ static int worker_init(worker *w, solve_job *job, int index, amcik_error *err)
     w->start = malloc(nc * sizeof *w->start);
     w->prev = malloc(nc * sizeof *w->prev);
     w->prev_frame = -1;
+    w->ik_frame = -1;
     if (!movable || !eff || !w->chan || !w->sol || !w->wsrc || !w->pos_after || !w->changed ||
         !w->use_above || !w->above_pos || !w->rot_after || !w->prior || !w->near || !w->start || !w->prev) {
         free(movable);

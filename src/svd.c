@@ -64,6 +64,18 @@
  * width differs (see CLONES below; test_svd.c checks it against a baseline
  * build of this file).
  *
+ * Warm starts.  amcik_svd_warm() starts the direct path's Jacobi from an
+ * orthogonal V0 given for the accumulated side instead of the identity: it
+ * orthogonalises B V0 and accumulates onto V0, so B = U_B S (V0 J)^T as
+ * before.  Any orthogonal V0 gives a valid decomposition; one close to V_B
+ * (the last iteration's, or the last frame's, in the IK) leaves B V0 nearly
+ * orthogonal, and the sweeps start where quadratic convergence already
+ * holds (27 x 6 in the IK: 5.7 sweeps a call from the identity, about 3.5
+ * from the frame before).  The product mixes entries within a row of B
+ * only, so the row-wise relative accuracy above is kept; the column-wise
+ * one (B = C D) is not, and does not matter there (B's columns are the
+ * effectors' rows, all in the skeleton's units).  The QR path ignores V0.
+ *
  * Ordering.  The singular values are sorted descending at the end by a
  * stable insertion sort, so equal values keep the order of the sweeps.  All
  * orders are fixed, nothing depends on the work array's contents or the
@@ -632,21 +644,46 @@ static size_t qr_work(size_t k, size_t p)
     return k * p + 3 * p + ld * p + 2 * p + 3 * (p + 1) / 2;
 }
 
-/* B (k x p, scaled, in work as [B; I]) = U_B S V_B^T by Jacobi on B itself:
- * the normalised columns are U_B, the accumulated rotations V_B. */
+/* The columns of B (k x p, leading dimension ld) := B V0 (V0 p x p,
+ * leading dimension ldv0), column by column over a copy of B in ub (the
+ * output U_B, free until the end), as whole-vector updates. */
+INLINE static void times_basis(int k, int p, double *xa, size_t ld, const double *v0, int ldv0,
+                               double *ub, int ldub)
+{
+    for (int l = 0; l < p; l++)
+        memcpy(ub + (size_t)l * ldub, xa + l * ld, (size_t)k * sizeof *xa);
+    for (int j = 0; j < p; j++) {
+        double *col = xa + j * ld;
+        const double *vj = v0 + (size_t)j * ldv0;
+        for (int i = 0; i < k; i++)
+            col[i] = ub[i] * vj[0];
+        for (int l = 1; l < p; l++) {
+            const double *bl = ub + (size_t)l * ldub;
+            double f = vj[l];
+            for (int i = 0; i < k; i++)
+                col[i] += bl[i] * f;
+        }
+    }
+}
+
+/* B (k x p, scaled, in work as [B; I], or [B V0; V0] with a warm start v0)
+ * = U_B S V_B^T by Jacobi on B itself: the normalised columns are U_B, the
+ * accumulated rotations V_B. */
 CLONES static void svd_direct(int k, int p, double *s, double *ub, int ldub, double *vb, int ldvb,
-                       double *work)
+                       double *work, const double *v0)
 {
     size_t kp, ld;
     padded_layout((size_t)k, (size_t)p, &kp, &ld);
     double *xa = work, *nrm = xa + ld * p, *ref = nrm + p, *rt = ref + p, *prm = rt + p;
     int ord[AMCIK_SVD_MAX_DIM];
+    if (v0)
+        times_basis(k, p, xa, ld, v0, ldvb, ub, ldub);
     for (int j = 0; j < p; j++) {
         double *col = xa + j * ld;
         for (size_t i = (size_t)k; i < kp; i++)
             col[i] = 0.0;
         for (size_t i = 0; i < ld - kp; i++)
-            col[kp + i] = i == (size_t)j;
+            col[kp + i] = v0 ? v0[i + (size_t)j * ldvb] : i == (size_t)j;
     }
     jacobi_state js = {(int)kp, p, ld, sqrt((double)k) * DBL_EPSILON, xa, nrm, ref, rt, prm};
     jacobi(&js);
@@ -730,8 +767,8 @@ size_t amcik_svd_work_size(int m, int n)
     return d > q ? d : q;
 }
 
-int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int ldu,
-              double *v, int ldv, double *work)
+int amcik_svd_warm(int m, int n, const double *a, int lda, double *s, double *u, int ldu,
+                   double *v, int ldv, double *work, int warm)
 {
     if (m < 1 || n < 1)
         return AMCIK_SVD_EARG;
@@ -764,9 +801,15 @@ int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int 
     if (qr)
         svd_qr(k, p, s, ub, ldub, vb, ldvb, work);
     else
-        svd_direct(k, p, s, ub, ldub, vb, ldvb, work);
+        svd_direct(k, p, s, ub, ldub, vb, ldvb, work, warm ? vb : NULL);
     scale_pow2(p, 1, s, (size_t)p, -sc);
     return AMCIK_SVD_OK;
+}
+
+int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int ldu,
+              double *v, int ldv, double *work)
+{
+    return amcik_svd_warm(m, n, a, lda, s, u, ldu, v, ldv, work, 0);
 }
 
 /* ---- least squares ---------------------------------------------------- */

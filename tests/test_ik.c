@@ -5,7 +5,7 @@
  * solver's behaviour: reachable targets converge, unreachable ones stretch
  * toward the target and say so, singular starts, joint limits (including the
  * source-outside-limits rule), orientation targets, shared spines, root
- * channels, determinism; and the weighted least-norm step: stiffness
+ * channels, determinism, warm-started frame sequences; and the weighted least-norm step: stiffness
  * weights, a joint turning over at its limit without a jump, targets
  * beyond the chain's reach recognised at once, the rate box.
  */
@@ -570,6 +570,73 @@ static void test_root_channels(void **state)
     amcik_skeleton_release(&sk);
 }
 
+/* amcik_ik_solve_next over a sequence of frames, two arms circling (each
+ * its own part), the right one off at the first frame and every seventh:
+ * the same statuses and iterations as amcik_ik_solve_near and the same
+ * channels to rounding; and the same bits on a problem that solved
+ * something else before the sequence began (from a cold first frame, as
+ * solve.c starts a block): a part that sat out a frame starts cold, never
+ * from a basis older than the call before. */
+static void test_solve_next(void **state)
+{
+    (void)state;
+    amcik_ik_options o;
+    amcik_ik_options_default(&o);
+    amcik_test_bone s[] = {{"spine", 0, {0, 1, 0}, 3, {0, 0, 0}, "XYZ", "rx ry rz"},
+                           {"larm", 1, {1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rx ry rz"},
+                           {"lfore", 2, {1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rz"},
+                           {"rarm", 1, {-1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rx ry rz"},
+                           {"rfore", 4, {-1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rz"}};
+    amcik_skeleton sk;
+    amcik_test_build(&sk, s, 5, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    unsigned char mv[32];
+    movable_all(&sk, mv, 0);
+    for (int k = 0; k < 3; k++)
+        mv[sk.bones[1].chan_offset + k] = 0;
+    amcik_ik_effector e[2] = {eff_of(3, 0, 1.0), eff_of(5, 0, 1.0)};
+    amcik_ik_problem p[3];
+    amcik_error err;
+    for (int k = 0; k < 3; k++)
+        assert_int_equal(amcik_ik_problem_init(&p[k], &sk, 2, e, mv, 0, &err), AMCIK_OK);
+    assert_int_equal(p[0].n_comp, 2);
+    double src[32] = {0}, prev[3][32], out[3][32];
+    src[11] = 10;
+    src[15] = 10;
+    for (int k = 0; k < 3; k++)
+        memcpy(prev[k], src, sizeof src);
+    /* the other problem's history: a solve of targets elsewhere */
+    double fl[3] = {1.0, 1.0, 3.0}, fr[3] = {-1.0, -1.0, 3.0};
+    memcpy(p[2].eff[0].target, fl, sizeof fl);
+    memcpy(p[2].eff[1].target, fr, sizeof fr);
+    amcik_ik_solve_near(&p[2], src, NULL, NULL, out[2], &o);
+    int converged = 0;
+    for (int f = 0; f < 60; f++) {
+        double t = 0.15 * f;
+        double tl[3] = {2.0 + 0.5 * cos(t), 1.5 + 0.5 * sin(t), 1.0};
+        double tr[3] = {-2.0 + 0.4 * sin(t), 1.0 + 0.4 * cos(t), 0.5};
+        const amcik_ik_result *r[3];
+        for (int k = 0; k < 3; k++) {
+            memcpy(p[k].eff[0].target, tl, sizeof tl);
+            memcpy(p[k].eff[1].target, tr, sizeof tr);
+            p[k].eff[1].active = f % 7 != 0;
+            r[k] = k == 0 || f == 0 ? amcik_ik_solve_near(&p[k], src, prev[k], NULL, out[k], &o)
+                                    : amcik_ik_solve_next(&p[k], src, prev[k], NULL, out[k], &o);
+            memcpy(prev[k], out[k], sizeof out[k]);
+        }
+        assert_int_equal(r[1]->status, r[0]->status);
+        assert_int_equal(r[1]->iterations, r[0]->iterations);
+        converged += r[1]->status == AMCIK_IK_CONVERGED;
+        for (int c = 0; c < sk.n_channels; c++)
+            assert_near(out[1][c], out[0][c], 1e-9);
+        assert_memory_equal(out[2], out[1], (size_t)sk.n_channels * sizeof(double));
+        assert_memory_equal(r[2]->eff_error_after, r[1]->eff_error_after, 2 * sizeof(double));
+    }
+    assert_int_equal(converged, 60);
+    for (int k = 0; k < 3; k++)
+        amcik_ik_problem_release(&p[k]);
+    amcik_skeleton_release(&sk);
+}
+
 static void test_deterministic(void **state)
 {
     (void)state;
@@ -605,6 +672,7 @@ int main(void)
         cmocka_unit_test(test_orientation_target),
         cmocka_unit_test(test_shared_spine),
         cmocka_unit_test(test_root_channels),
+        cmocka_unit_test(test_solve_next),
         cmocka_unit_test(test_deterministic),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

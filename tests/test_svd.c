@@ -27,12 +27,14 @@
  * renamed so that the library's own stay what the other tests call. */
 #define CLONES
 #define amcik_svd ref_svd
+#define amcik_svd_warm ref_svd_warm
 #define amcik_svd_work_size ref_svd_work_size
 #define amcik_lsq_work_size ref_lsq_work_size
 #define amcik_lsq_apply ref_lsq_apply
 #define amcik_lsq_solve ref_lsq_solve
 #include "../src/svd.c"
 #undef amcik_svd
+#undef amcik_svd_warm
 #undef amcik_svd_work_size
 #undef amcik_lsq_work_size
 #undef amcik_lsq_apply
@@ -840,6 +842,17 @@ static void test_clones_same_bits(void **state)
             assert_memory_equal(s1, s2, (size_t)k * sizeof *s1);
             assert_memory_equal(u1, u2, (size_t)m * k * sizeof *u1);
             assert_memory_equal(v1, v2, (size_t)n * k * sizeof *v1);
+            /* warm-started from one random basis, in both copies */
+            double *sq1 = m < n ? u1 : v1, *sq2 = m < n ? u2 : v2;
+            int ldsq = m < n ? m : n;
+            random_orthonormal(&r, k, k, sq1);
+            for (int j = 0; j < k; j++)
+                memcpy(sq2 + (size_t)j * ldsq, sq1 + (size_t)j * ldsq, (size_t)k * sizeof *sq1);
+            assert_int_equal(amcik_svd_warm(m, n, a, m, s1, u1, m, v1, n, w, 1), AMCIK_SVD_OK);
+            assert_int_equal(ref_svd_warm(m, n, a, m, s2, u2, m, v2, n, w, 1), AMCIK_SVD_OK);
+            assert_memory_equal(s1, s2, (size_t)k * sizeof *s1);
+            assert_memory_equal(u1, u2, (size_t)m * k * sizeof *u1);
+            assert_memory_equal(v1, v2, (size_t)n * k * sizeof *v1);
             compared++;
             free(a);
             free(w);
@@ -851,6 +864,146 @@ static void test_clones_same_bits(void **state)
             free(v2);
         }
     assert_int_equal(compared, 60);
+}
+
+/* ---- warm starts ---------------------------------------------------------- */
+
+/* The decomposition of a (m x n, known singular values sig) warm-started
+ * from v0 (r x r), as svd_checked() checks a cold one, and its singular
+ * values against sig. */
+static void check_warm(int m, int n, const double *a, const double *v0, const double *sig)
+{
+    int r = m < n ? m : n;
+    double *s = alloc((size_t)r), *u = alloc((size_t)m * r), *v = alloc((size_t)n * r);
+    double *w = alloc(amcik_svd_work_size(m, n));
+    double *sq = m < n ? u : v;
+    int ldsq = m < n ? m : n;
+    for (int j = 0; j < r; j++)
+        memcpy(sq + (size_t)j * ldsq, v0 + (size_t)j * r, (size_t)r * sizeof *v0);
+    assert_int_equal(amcik_svd_warm(m, n, a, m, s, u, m, v, n, w, 1), AMCIK_SVD_OK);
+    result res = {m, n, r, s, u, v};
+    double rec = recon_error(m, n, a, m, &res);
+    double ou = orth_error(m, r, u, m), ov = orth_error(n, r, v, n);
+    if (rec > TOL || ou > TOL || ov > TOL)
+        print_error("%dx%d warm: recon %g, U^T U - I %g, V^T V - I %g\n", m, n, rec, ou, ov);
+    assert_true(rec <= TOL);
+    assert_true(ou <= TOL);
+    assert_true(ov <= TOL);
+    for (int i = 1; i < r; i++)
+        assert_true(s[i] <= s[i - 1]);
+    assert_sigma(&res, sig, TOL);
+    result_free(&res);
+    free(w);
+}
+
+/* Any orthogonal start gives the decomposition: a random one, the exact
+ * answer's own basis (nothing left to rotate: the result keeps the start's
+ * signs), the basis of a nearby
+ * matrix (the IK's case) and, on a rank-deficient matrix, a random one;
+ * on the IK's shapes, wide and tall, and on both sides of the direct
+ * path's sizes. */
+static void test_warm_start(void **state)
+{
+    (void)state;
+    rng r = {21};
+    static const int shapes[][2] = {{6, 27}, {3, 6},  {3, 21}, {27, 6}, {6, 3}, {5, 5},
+                                    {1, 9},  {9, 1},  {7, 15}, {15, 7}, {12, 15}, {2, 2}};
+    for (size_t t = 0; t < sizeof shapes / sizeof shapes[0]; t++) {
+        int m = shapes[t][0], n = shapes[t][1], k = m < n ? m : n;
+        double sig[16], *a = alloc((size_t)m * n), *v0 = alloc((size_t)k * k);
+        double *u = alloc((size_t)m * k), *v = alloc((size_t)n * k), *s = alloc((size_t)k);
+        double *w = alloc(amcik_svd_work_size(m, n));
+        for (int i = 0; i < k; i++)
+            sig[i] = 0.1 + uniform(&r);
+        construct(&r, m, n, sig, a);
+        random_orthonormal(&r, k, k, v0);
+        check_warm(m, n, a, v0, sig);
+        /* the answer's own basis, then a nearby matrix's */
+        assert_int_equal(amcik_svd(m, n, a, m, s, u, m, v, n, w), AMCIK_SVD_OK);
+        double *sq = m < n ? u : v;
+        int ldsq = m < n ? m : n;
+        for (int j = 0; j < k; j++)
+            for (int i = 0; i < k; i++)
+                v0[i + (size_t)j * k] = -sq[i + (size_t)j * ldsq];
+        check_warm(m, n, a, v0, sig);
+        /* from the answer's basis with its signs flipped, the sweeps rotate
+         * nothing, and the start's signs are the result's: it was used */
+        for (int j = 0; j < k; j++)
+            memcpy(sq + (size_t)j * ldsq, v0 + (size_t)j * k, (size_t)k * sizeof *v0);
+        assert_int_equal(amcik_svd_warm(m, n, a, m, s, u, m, v, n, w, 1), AMCIK_SVD_OK);
+        for (int j = 0; j < k; j++)
+            for (int i = 0; i < k; i++)
+                assert_true(fabs(sq[i + (size_t)j * ldsq] - v0[i + (size_t)j * k]) < 1e-12);
+        double *b = alloc((size_t)m * n), sig_b[16];
+        rng r2 = r;
+        construct(&r2, m, n, sig, b);
+        for (int i = 0; i < m * n; i++)
+            b[i] = a[i] + 1e-3 * b[i];
+        assert_int_equal(amcik_svd(m, n, b, m, sig_b, u, m, v, n, w), AMCIK_SVD_OK);
+        check_warm(m, n, b, v0, sig_b);
+        /* rank k - 1 */
+        sig[k - 1] = 0.0;
+        construct(&r, m, n, sig, a);
+        random_orthonormal(&r, k, k, v0);
+        check_warm(m, n, a, v0, sig);
+        free(a);
+        free(b);
+        free(v0);
+        free(u);
+        free(v);
+        free(s);
+        free(w);
+    }
+}
+
+/* warm = 0 is amcik_svd(), bit for bit; the identity as the start gives
+ * the same values (the product adds signed zeros only); the preconditioned
+ * path (12 x 45) ignores any start. */
+static void test_warm_identity_and_qr(void **state)
+{
+    (void)state;
+    rng r = {22};
+    static const int shapes[][2] = {{6, 27}, {27, 6}, {3, 6}, {12, 45}, {45, 12}};
+    for (size_t t = 0; t < sizeof shapes / sizeof shapes[0]; t++) {
+        int m = shapes[t][0], n = shapes[t][1], k = m < n ? m : n;
+        int qr = k >= 8;
+        double *a = alloc((size_t)m * n), *w = alloc(amcik_svd_work_size(m, n));
+        double *s1 = alloc((size_t)k), *u1 = alloc((size_t)m * k), *v1 = alloc((size_t)n * k);
+        double *s2 = alloc((size_t)k), *u2 = alloc((size_t)m * k), *v2 = alloc((size_t)n * k);
+        for (int i = 0; i < m * n; i++)
+            a[i] = gauss(&r);
+        assert_int_equal(amcik_svd(m, n, a, m, s1, u1, m, v1, n, w), AMCIK_SVD_OK);
+        for (int i = 0; i < m * k; i++)
+            u2[i] = 7.0;   /* garbage: warm = 0 reads no start */
+        for (int i = 0; i < n * k; i++)
+            v2[i] = 7.0;
+        assert_int_equal(amcik_svd_warm(m, n, a, m, s2, u2, m, v2, n, w, 0), AMCIK_SVD_OK);
+        assert_memory_equal(s1, s2, (size_t)k * sizeof *s1);
+        assert_memory_equal(u1, u2, (size_t)m * k * sizeof *u1);
+        assert_memory_equal(v1, v2, (size_t)n * k * sizeof *v1);
+        double *sq = m < n ? u2 : v2;
+        int ldsq = m < n ? m : n;
+        if (qr)
+            random_orthonormal(&r, k, k, sq);
+        else
+            for (int j = 0; j < k; j++)
+                for (int i = 0; i < k; i++)
+                    sq[i + (size_t)j * ldsq] = i == j;
+        assert_int_equal(amcik_svd_warm(m, n, a, m, s2, u2, m, v2, n, w, 1), AMCIK_SVD_OK);
+        assert_memory_equal(s1, s2, (size_t)k * sizeof *s1);
+        for (int i = 0; i < m * k; i++)
+            assert_true(u1[i] == u2[i]);
+        for (int i = 0; i < n * k; i++)
+            assert_true(v1[i] == v2[i]);
+        free(a);
+        free(w);
+        free(s1);
+        free(u1);
+        free(v1);
+        free(s2);
+        free(u2);
+        free(v2);
+    }
 }
 
 /* ---- least squares -------------------------------------------------------- */
@@ -1283,6 +1436,8 @@ int main(void)
         cmocka_unit_test(test_mixed_magnitudes),
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_clones_same_bits),
+        cmocka_unit_test(test_warm_start),
+        cmocka_unit_test(test_warm_identity_and_qr),
         cmocka_unit_test(test_lsq_pinv),
         cmocka_unit_test(test_lsq_truncated),
         cmocka_unit_test(test_lsq_dls),

@@ -120,6 +120,9 @@ typedef struct amcik_ik_problem {
     int *bone_var0;            /* n_bones + 1: variables of bone b are bone_var0[b] .. [b+1]-1 */
     unsigned char *flags;      /* 2 * n_var: held, free */
     int *idx;                  /* n_var: free variable indices */
+    double *basis;             /* per part c, at basis0[c]: the m x m basis (U of its wide
+                                  SVD) its last solve ended with, m = basis_m[c] (0: none) */
+    int *basis0, *basis_m;
     double *ws;                /* one block for every vector and matrix of the solve */
     size_t ws_len;
     amcik_ik_result result;
@@ -162,6 +165,17 @@ const amcik_ik_result *amcik_ik_solve_from(amcik_ik_problem *p, const double *sr
  * bound when they do not meet), so the soft limits fade a channel nearing
  * its rate limit as they fade one nearing its joint limit. */
 const amcik_ik_result *amcik_ik_solve_near(amcik_ik_problem *p, const double *src,
+                                           const double *start, const double *near, double *out,
+                                           const amcik_ik_options *o);
+
+/* The same for the frame after the one p solved last: each independent
+ * part's SVD starts from the basis that part's last solve ended with
+ * (amcik_svd_warm), which takes fewer Jacobi sweeps.  The result differs
+ * from amcik_ik_solve_near()'s by rounding only, but it depends on the
+ * solves before it: the same bits need the same sequence of calls (solve.c
+ * calls it only for the frame after, or the same frame again, in a
+ * sequence that does not depend on the threads). */
+const amcik_ik_result *amcik_ik_solve_next(amcik_ik_problem *p, const double *src,
                                            const double *start, const double *near, double *out,
                                            const amcik_ik_options *o);
 

@@ -33,6 +33,15 @@ size_t amcik_svd_work_size(int m, int n);
 int amcik_svd(int m, int n, const double *a, int lda, double *s, double *u, int ldu,
               double *v, int ldv, double *work);
 
+/* amcik_svd() with Jacobi started from the r x r orthogonal matrix V0 that
+ * the square factor (u when m < n, else v) holds on entry, when warm is
+ * nonzero: the decomposition of the last, similar matrix (an IK iteration's
+ * or frame's) makes it take fewer sweeps.  Any orthogonal V0 is valid; the
+ * result then differs from amcik_svd()'s by rounding only.  The preconditioned
+ * path (r >= 16, or r >= 8 with max(m, n) >= 3 r: see svd.c) ignores V0. */
+int amcik_svd_warm(int m, int n, const double *a, int lda, double *s, double *u, int ldu,
+                   double *v, int ldv, double *work, int warm);
+
 typedef enum amcik_lsq_method {
     AMCIK_LSQ_PINV,   /* truncated pseudo-inverse: 1/s for s > rcond * s_max, else 0 */
     AMCIK_LSQ_DLS,    /* Tikhonov damping: s / (s^2 + lambda^2) */
