@@ -54,8 +54,9 @@
  * basis of the one before (amcik_svd_warm: the Jacobian moves little
  * between iterations and clamping passes), and with amcik_ik_solve_next()
  * the first starts from the basis the part's last solve ended with, the
- * previous frame's.  The sweeps saved are a fifth of the solve's time on
- * the bench's clip; the steps change by rounding only.
+ * previous frame's.  On the bench's solve that takes a sixth of the SVD's
+ * instructions away (5% of the run's time); the steps change by rounding
+ * only.
  *
  * Only the bones the effectors depend on are posed, and of those only the
  * ones below a variable are re-posed per evaluation.  Every buffer is sized

@@ -70,8 +70,8 @@
  * before.  Any orthogonal V0 gives a valid decomposition; one close to V_B
  * (the last iteration's, or the last frame's, in the IK) leaves B V0 nearly
  * orthogonal, and the sweeps start where quadratic convergence already
- * holds (27 x 6 in the IK: 5.7 sweeps a call from the identity, about 3.5
- * from the frame before).  The product mixes entries within a row of B
+ * holds (the bench's IK solve: 27 x 6 takes 3.9 sweeps a call, the last
+ * only checking, where it took 5.7 from the identity; 6 x 3 3.0 for 4.4).  The product mixes entries within a row of B
  * only, so the row-wise relative accuracy above is kept; the column-wise
  * one (B = C D) is not, and does not matter there (B's columns are the
  * effectors' rows, all in the skeleton's units).  The QR path ignores V0.
@@ -683,7 +683,7 @@ CLONES static void svd_direct(int k, int p, double *s, double *ub, int ldub, dou
         for (size_t i = (size_t)k; i < kp; i++)
             col[i] = 0.0;
         for (size_t i = 0; i < ld - kp; i++)
-            col[kp + i] = v0 ? v0[i + (size_t)j * ldvb] : i == (size_t)j;
+            col[kp + i] = i >= (size_t)p ? 0.0 : v0 ? v0[i + (size_t)j * ldvb] : i == (size_t)j;
     }
     jacobi_state js = {(int)kp, p, ld, sqrt((double)k) * DBL_EPSILON, xa, nrm, ref, rt, prm};
     jacobi(&js);
