@@ -644,26 +644,31 @@ static size_t qr_work(size_t k, size_t p)
     return k * p + 3 * p + ld * p + 2 * p + 3 * (p + 1) / 2;
 }
 
+/* y (k) := a x for a (k x p, leading dimension lda), the columns added
+ * in order as whole-vector updates. */
+INLINE static void combine_cols(int k, int p, const double *a, size_t lda, const double *x,
+                                double *y)
+{
+    for (int i = 0; i < k; i++)
+        y[i] = a[i] * x[0];
+    for (int l = 1; l < p; l++) {
+        const double *al = a + (size_t)l * lda;
+        double f = x[l];
+        for (int i = 0; i < k; i++)
+            y[i] += al[i] * f;
+    }
+}
+
 /* The columns of B (k x p, leading dimension ld) := B V0 (V0 p x p,
  * leading dimension ldv0), column by column over a copy of B in ub (the
- * output U_B, free until the end), as whole-vector updates. */
+ * output U_B, free until the end). */
 INLINE static void times_basis(int k, int p, double *xa, size_t ld, const double *v0, int ldv0,
                                double *ub, int ldub)
 {
     for (int l = 0; l < p; l++)
         memcpy(ub + (size_t)l * ldub, xa + l * ld, (size_t)k * sizeof *xa);
-    for (int j = 0; j < p; j++) {
-        double *col = xa + j * ld;
-        const double *vj = v0 + (size_t)j * ldv0;
-        for (int i = 0; i < k; i++)
-            col[i] = ub[i] * vj[0];
-        for (int l = 1; l < p; l++) {
-            const double *bl = ub + (size_t)l * ldub;
-            double f = vj[l];
-            for (int i = 0; i < k; i++)
-                col[i] += bl[i] * f;
-        }
-    }
+    for (int j = 0; j < p; j++)
+        combine_cols(k, p, ub, (size_t)ldub, v0 + (size_t)j * ldv0, xa + j * ld);
 }
 
 /* B (k x p, scaled, in work as [B; I], or [B V0; V0] with a warm start v0)
@@ -742,14 +747,7 @@ CLONES static void svd_qr(int k, int p, double *s, double *ub, int ldub, double 
         }
         /* U_B = Pr^T Q J, one column of J at a time: Q J's column in
          * order in tmp (whole vectors), then its rows put back */
-        for (int i = 0; i < k; i++)
-            tmp[i] = b[i] * jc[0];
-        for (int l = 1; l < p; l++) {
-            const double *ql = b + (size_t)l * k;
-            double f = jc[l];
-            for (int i = 0; i < k; i++)
-                tmp[i] += ql[i] * f;
-        }
+        combine_cols(k, p, b, (size_t)k, jc, tmp);
         for (int i = 0; i < k; i++)
             uc[rpiv[i]] = tmp[i];
         s[c] = sig;

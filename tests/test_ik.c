@@ -518,18 +518,25 @@ static void test_orientation_target(void **state)
 }
 
 /* A spine with two arms: both hands reach together. */
-static void test_shared_spine(void **state)
+/* A spine (bone 1) with two arms of two bones each, the forearms (3 and
+ * 5) bending about z. */
+static void two_arms(amcik_skeleton *sk)
 {
-    (void)state;
-    amcik_ik_options o;
-    amcik_ik_options_default(&o);
     amcik_test_bone s[] = {{"spine", 0, {0, 1, 0}, 3, {0, 0, 0}, "XYZ", "rx ry rz"},
                            {"larm", 1, {1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rx ry rz"},
                            {"lfore", 2, {1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rz"},
                            {"rarm", 1, {-1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rx ry rz"},
                            {"rfore", 4, {-1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rz"}};
+    amcik_test_build(sk, s, 5, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+}
+
+static void test_shared_spine(void **state)
+{
+    (void)state;
+    amcik_ik_options o;
+    amcik_ik_options_default(&o);
     amcik_skeleton sk;
-    amcik_test_build(&sk, s, 5, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    two_arms(&sk);
     unsigned char mv[32];
     movable_all(&sk, mv, 0);
     amcik_ik_effector e[2] = {eff_of(3, 0, 1.0), eff_of(5, 0, 1.0)};
@@ -582,13 +589,8 @@ static void test_solve_next(void **state)
     (void)state;
     amcik_ik_options o;
     amcik_ik_options_default(&o);
-    amcik_test_bone s[] = {{"spine", 0, {0, 1, 0}, 3, {0, 0, 0}, "XYZ", "rx ry rz"},
-                           {"larm", 1, {1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rx ry rz"},
-                           {"lfore", 2, {1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rz"},
-                           {"rarm", 1, {-1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rx ry rz"},
-                           {"rfore", 4, {-1, 0, 0}, 2, {0, 0, 0}, "XYZ", "rz"}};
     amcik_skeleton sk;
-    amcik_test_build(&sk, s, 5, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
+    two_arms(&sk);
     unsigned char mv[32];
     movable_all(&sk, mv, 0);
     for (int k = 0; k < 3; k++)
