@@ -440,6 +440,8 @@ void amcik_plan_targets(const amcik_plan_ranges *r, int first, int ne, const amc
                                            sp);
             long q = range_of(r, i, f, &k[i]);
             memset(tt, 0, sizeof *tt);
+            memcpy(tt->src, sp, sizeof tt->src);
+            tt->src_known = 1;
             if (q >= 0)
                 frame_target(c, f, num, r->f0[q], r->f1[q], r->n_frames, r->pin + 3 * q, sp, tt);
             memcpy(tt->R, G, 9 * sizeof(double));

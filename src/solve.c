@@ -394,6 +394,29 @@ static void written_change(const worker *w, const window *W, long f, double *max
     }
 }
 
+/* The source's effector points of frame f as its targets hold them, when
+ * they are those posing w->wsrc would give: the targets were made from
+ * this window's source (amcik_plan_targets poses the same bones with the
+ * same FK and adds the effector's point the same way), the frame is
+ * written as it was read (w->wsrc is the source, bit for bit), and no
+ * effector has orientation rows (whose errors need the pose itself).
+ * Posing the frame again is a thirtieth of a plain solve. */
+static int source_points(const worker *w, const window *W, long f, double *pos, double *rot)
+{
+    const amcik_plan *plan = w->job->plan;
+    if (!W->targets_of_src ||
+        memcmp(w->wsrc, src_frame(W, f), (size_t)w->job->sk->n_channels * sizeof(double)) != 0)
+        return 0;
+    for (int i = 0; i < plan->n_eff; i++)
+        if (!target(W, plan, f, i)->src_known || w->ik.eff[i].orientation)
+            return 0;
+    for (int i = 0; i < plan->n_eff; i++) {
+        memcpy(pos + 3 * i, target(W, plan, f, i)->src, 3 * sizeof(double));
+        rot[i] = 0;
+    }
+    return 1;
+}
+
 static void record_frame(worker *w, window *W, long f, const amcik_ik_result *r,
                          const unsigned char *use_above)
 {
@@ -406,12 +429,12 @@ static void record_frame(worker *w, window *W, long f, const amcik_ik_result *r,
         w->rot_after[i] = w->ik.eff[i].active && w->ik.eff[i].orientation ? rot_error(&w->ik, i) : 0;
     double *pos_before = W->src_pos + li * ne * 3;
     double *rot_before = W->src_rot + li * ne;
-    if (!W->src_pos_known[li]) {
+    if (!W->src_pos_known[li] && !source_points(w, W, f, pos_before, rot_before)) {
         amcik_ik_effector_positions(&w->ik, w->wsrc, pos_before);
         for (int i = 0; i < plan->n_eff; i++)
             rot_before[i] = w->ik.eff[i].orientation ? rot_error(&w->ik, i) : 0;
-        W->src_pos_known[li] = 1;
     }
+    W->src_pos_known[li] = 1;
     double max_delta;
     int at_limits;
     written_change(w, W, f, &max_delta, &at_limits);

@@ -256,6 +256,7 @@ static long sweep(stream *st, int t, long b, slot *s, int *plan_bad, int *rc, am
     s->win.src = &s->src;
     s->win.out = &s->out;
     s->win.t = s->t;
+    s->win.targets_of_src = 1;
     memset(s->win.row_used, 0, (size_t)n * ne);
     memset(s->win.frame_status, -1, (size_t)n);
     memset(s->win.src_pos_known, 0, (size_t)n);

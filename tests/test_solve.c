@@ -855,6 +855,48 @@ static void test_progress(void **state)
     amcik_script_release(&sc);
 }
 
+/* A target's src is the effector's point in its source frame, bit for bit
+ * as the solver's own posing of that frame finds it (solve.c takes it for
+ * error_before instead of posing the frame again): every frame, effectors
+ * with a point off their bone's end, a floor and a bone outside the
+ * others' chains. */
+static void test_target_source_points(void **state)
+{
+    fixture *fx = *state;
+    run r = {0};
+    solve_text(&fx->sk, &fx->src,
+               "version: 1\nconstraints:\n"
+               "  - {name: a, effector: lfoot, chain: lfemur, point: [0.3, -0.2, 1.1], offset: [0, 0.5, 0.2]}\n"
+               "  - {name: b, effector: rhand, chain: rclavicle, frames: \"1-100\", offset: [0.3, 2.5, 0]}\n"
+               "  - {name: c, effector: head, chain: lowerneck, point: [0, 1, 0], above: 30}\n",
+               1, &r);
+    int ne = r.plan.n_eff;
+    amcik_ik_effector eff[3];
+    memset(eff, 0, sizeof eff);
+    for (int i = 0; i < ne; i++) {
+        eff[i].bone = r.plan.eff[i].bone;
+        memcpy(eff[i].point, r.plan.eff[i].point, sizeof eff[i].point);
+        eff[i].weight = 1;
+    }
+    unsigned char *mv = calloc((size_t)fx->sk.n_channels, 1);
+    amcik_ik_problem ik;
+    amcik_error err;
+    assert_int_equal(ne, 3);
+    assert_int_equal(amcik_ik_problem_init(&ik, &fx->sk, ne, eff, mv, fx->src.angle_rad, &err), AMCIK_OK);
+    for (long f = 0; f < fx->src.n_frames; f++) {
+        double pos[9];
+        amcik_ik_effector_positions(&ik, amcik_motion_frame(&fx->src, f), pos);
+        for (int i = 0; i < ne; i++) {
+            const amcik_plan_target *t = &r.plan.t[(size_t)f * (size_t)ne + (size_t)i];
+            assert_int_equal(t->src_known, 1);
+            assert_memory_equal(t->src, pos + 3 * i, 3 * sizeof(double));
+        }
+    }
+    amcik_ik_problem_release(&ik);
+    free(mv);
+    run_release(&r);
+}
+
 /* Every row: achieved is the FK of the output, errors are the distances;
  * the summary is the statistics of those rows. */
 static void test_stats_recomputed(void **state)
@@ -1065,6 +1107,7 @@ int main(void)
         cmocka_unit_test(test_stiffness_share),
         cmocka_unit_test(test_prior_zero_is_frame_alone),
         cmocka_unit_test(test_stats_recomputed),
+        cmocka_unit_test(test_target_source_points),
         cmocka_unit_test(test_written_truth),
         cmocka_unit_test(test_below_precision_keeps_bytes),
         cmocka_unit_test(test_many_constraints),

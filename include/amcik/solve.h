@@ -87,8 +87,10 @@ typedef struct amcik_plan_effector {
 /* Per frame per effector. */
 typedef struct amcik_plan_target {
     unsigned char active;
+    unsigned char src_known;  /* src holds the source's effector point (amcik_plan_targets) */
     double pos[3];
     double R[9];
+    double src[3];            /* the effector's point in the source frame the target was made from */
 } amcik_plan_target;
 
 typedef struct amcik_plan {
@@ -303,6 +305,8 @@ typedef struct amcik_solve_window {
     double *src_pos;                  /* n * n_eff * 3, scratch */
     double *src_rot;                  /* n * n_eff, scratch */
     unsigned char *src_pos_known;     /* n, 0 before the sweep */
+    int targets_of_src;               /* t came from src's own frames (amcik_plan_targets on
+                                         this window): their src points are src's */
 } amcik_solve_window;
 
 /* What the join after a block reads of it (raw IK solutions). */
