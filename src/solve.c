@@ -745,19 +745,6 @@ long amcik_solve_block(double velocity_prior)
 
 /* ---- The engine ----------------------------------------------------------- */
 
-/* The length of the fewest blocks of at most max frames that hold n, all
- * of one length but the last, which is shorter by less than their number:
- * a clip of 2422 frames is ten blocks of 243 (the last 235), not nine of
- * 256 and one of 118, so the threads' last blocks end together instead of
- * one thread waiting out a whole block after the other's short one. */
-static long even_block(long max, long n)
-{
-    if (n <= max)
-        return max;
-    long k = (n + max - 1) / max;
-    return (n + k - 1) / k;
-}
-
 void amcik_solve_engine_free(amcik_solve_engine *e)
 {
     if (!e)
@@ -794,7 +781,7 @@ int amcik_solve_engine_new(amcik_solve_engine **out, const amcik_skeleton *sk, c
     job->angle_rad = angle_rad;
     job->precision = precision;
     job->report = 1;
-    job->block = o->block > 0 ? o->block : even_block(amcik_solve_block(plan->velocity_prior), n_frames);
+    job->block = o->block > 0 ? o->block : amcik_solve_block(plan->velocity_prior);
     job->lead_in = amcik_solve_lead_in(plan->velocity_prior);
     /* Frames carry over only with a prior or a rate limit: else blocks are
      * independent frames and need no join. */

@@ -429,43 +429,6 @@ static void test_blocks_join(void **state)
     run_release(&seq);
 }
 
-/* The default blocks cut a clip evenly: the fewest of at most
- * amcik_solve_block() frames, of one length but a shorter last one; a
- * clip that fits one block is one, and an explicit block is kept. */
-static void test_even_blocks(void **state)
-{
-    fixture *fx = *state;
-    const char *text = "version: 1\nconstraints:\n"
-                       "  - {name: l, effector: lhand, chain: lowerback, offset: [0, 2, 0]}\n";
-    run r = {0};
-    amcik_error err;
-    assert_int_equal(amcik_script_parse(&r.sc, text, strlen(text), "t.yaml", &fx->sk, &err), AMCIK_OK);
-    assert_int_equal(amcik_plan_from_script(&r.plan, &fx->sk, &r.sc, &fx->src, &err), AMCIK_OK);
-    static const long cases[][4] = {
-        /* frames, block option, block, blocks */
-        {2422, 0, 243, 10}, {256, 0, 256, 1}, {100, 0, 256, 1}, {257, 0, 129, 2},
-        {512, 0, 256, 2},   {513, 0, 171, 3}, {2422, 100, 100, 25},
-    };
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        amcik_solve_options o = {.threads = 1, .block = cases[i][1]};
-        amcik_solve_engine *e;
-        assert_int_equal(amcik_solve_engine_new(&e, &fx->sk, &r.plan, cases[i][0], 0, &o, 1, &err),
-                         AMCIK_OK);
-        amcik_solve_geometry g;
-        amcik_solve_engine_geometry(e, &g);
-        assert_int_equal(g.block, cases[i][2]);
-        assert_int_equal(g.n_blocks, cases[i][3]);
-        long lo, f0, f1, hi;
-        amcik_solve_block_frames(&g, g.n_blocks - 1, &lo, &f0, &f1, &hi);
-        assert_int_equal(f1, cases[i][0]);
-        assert_true(f1 - f0 > 0 && f1 - f0 <= g.block);
-        if (cases[i][1] == 0 && g.n_blocks > 1)
-            assert_true(g.block - (f1 - f0) < g.n_blocks);
-        amcik_solve_engine_free(e);
-    }
-    run_release(&r);
-}
-
 /* The extra jump compares steps modulo 360 degrees: 179 -> -179 is a step
  * of 2, in degrees and in radians. */
 static void test_extra_jump_wraps(void **state)
@@ -1144,7 +1107,6 @@ int main(void)
         cmocka_unit_test(test_stiffness_share),
         cmocka_unit_test(test_prior_zero_is_frame_alone),
         cmocka_unit_test(test_stats_recomputed),
-        cmocka_unit_test(test_even_blocks),
         cmocka_unit_test(test_target_source_points),
         cmocka_unit_test(test_written_truth),
         cmocka_unit_test(test_below_precision_keeps_bytes),

@@ -17,11 +17,8 @@
  * source.
  *
  * Determinism: frames depend on their predecessor, so the clip is cut into
- * fixed blocks: the fewest of at most amcik_solve_block() frames (a
- * function of velocity_prior) that hold the clip, all of one length but a
- * last one shorter by less than their number, so that the threads' last
- * blocks end together; a function of velocity_prior and the clip's length,
- * never of the thread count (amcik_solve_options.block overrides it).
+ * fixed blocks of amcik_solve_block() frames (a function of velocity_prior
+ * only, never of the thread count; amcik_solve_options.block overrides it).
  * A thread takes a whole block and solves it in order, after a lead-in of
  * amcik_solve_lead_in() frames before it, solved from the source up and
  * discarded (velocity_prior^lead_in <= AMCIK_LEAD_IN_RESIDUE: the block
@@ -240,7 +237,6 @@ typedef struct amcik_solve_options {
                                          AMCIK_AMC_PRECISION) */
     long progress_before, progress_after;
     long block;                       /* frames per block of the temporal scheme; 0 for
-                                         the clip cut evenly into blocks of at most
                                          amcik_solve_block(plan->velocity_prior).  The
                                          output depends on it within the lead-in's residue
                                          (tests, benchmarks), never on threads */
