@@ -110,8 +110,6 @@ static void *shrink(void *p, size_t bytes)
 /* ------------------------------------------------------------------------ */
 /* Reading                                                                   */
 
-struct split_state;
-
 typedef struct amc_parser {
     const amcik_skeleton *sk;
     amcik_motion *m;
@@ -135,14 +133,9 @@ typedef struct amc_parser {
     long rate_line;           /* line of :SAMPLES-PER-SECOND, 0 when none */
     int index;                /* line tables of two frames only (an index); 2: values too */
     int values_known;         /* lines checked and values kept already (a window of an index) */
-    const char *start;        /* where the lines read begin: text, or a split's second part */
-    const char *more;         /* a first part's: the end of the text its frame line at end leads on to */
-    struct split_state *split;   /* two parts at once (below): the cut they agree on */
-    int second;               /* this is the second part */
+    const char *start;        /* where the lines read begin: text, or a part's first frame line */
+    const char *more;         /* a part's but the last: the end of the text its frame line at end leads on to */
 } amc_parser;
-
-static int split_here(amc_parser *P, const char *p);
-static void split_frame(amc_parser *P, const char *p);
 
 /* The row of frame f in the line tables: f, or in an index one of two
  * rows (the previous frame's line order is the next one's guess). */
@@ -491,12 +484,6 @@ static int parse_lines(amc_parser *P)
     const char *frame_start = p;
 
     while (p < end) {
-        if (P->split && split_here(P, p)) {
-            if (P->second)
-                return AMCIK_OK;   /* not counted: the caller read on */
-            end = P->end;
-            break;
-        }
         P->lineno++;
         const char *nlp = memchr(p, '\n', (size_t)(end - p));
         const char *next = nlp ? nlp + 1 : end;
@@ -554,8 +541,6 @@ static int parse_lines(amc_parser *P)
                 P->frame = f;
                 frame_start = p;
                 k = 0;
-                if (P->split && !P->second)
-                    split_frame(P, p);
                 p = next;
                 continue;
             }
@@ -752,48 +737,40 @@ static long frames_guess(size_t len)
     return (long)(len / 256 + 16);
 }
 
-/* ---- Two parts at once -------------------------------------------------------
+/* ---- Parts at once -----------------------------------------------------------
  * An index read for a solve on several threads (amcik_amc_index_values_unkept)
- * is parsed in two parts side by side, cut at a frame number line after the
- * header.  What the one pass would report at the cut is then put back: the
- * first part's last frame incomplete (parse_lines() with P->more), an error
- * on the cut line itself, then the cut's frame number not increasing, then
- * the second part's first error, so that every message, place and warning
- * is the one reading on would give (the second part, all frames, warns of
- * nothing).
+ * is parsed in parts side by side, each from a frame number line to the next
+ * part's.  What the one pass would report at each cut is then put back, cut
+ * by cut in order: the part before it ending in an incomplete frame
+ * (parse_lines() with P->more), an error on the cut line itself, then the
+ * cut's frame number not increasing, then the part's own first error, so
+ * that every message, place and warning is the one reading on would give
+ * (only the first part holds the header; frames warn of nothing).  A part's
+ * line numbers count from its start; the lines before it are added once the
+ * parts before it are known good, and a part that failed is read again with
+ * its right numbers, since its message may hold one.
  *
- * Where the cut is: the second thread picks it when it starts, at the first
- * frame line from the middle of what the first thread has not read yet.  A
- * worker here wakes 0.04-2.9 ms after it is signalled (an idle virtual CPU
- * woken), and 1.8 MB parse in 2.6 ms: a cut fixed at the middle left the
- * caller waiting for a late worker's half, or parsing both.  The two threads
- * agree through split_state: the worker publishes the cut; the caller, at
- * every line, stops when it is on the cut, or goes on to the end when it is
- * already past it (the worker then gives up at its next line); the caller
- * alone says which happened (decided), and the second part counts only
- * when it stopped.  The second part's line numbers count from the cut, and
- * the caller's line number at the cut is added after; an error there is
- * read again with the right numbers, since its message may hold one.
- * opt->split_at fixes the cut instead (tests, fuzzing). */
+ * The cuts are fixed before any thread starts, at the first frame line after
+ * each of n equal fractions of the text, so what a part holds never depends
+ * on timing; the threads then claim the parts in order, as many as each
+ * reaches.  Two halves would leave one thread waiting for the other here: a
+ * worker wakes 0.04-2.9 ms after it is signalled (an idle virtual CPU
+ * woken), and while both are busy the two virtual CPUs run up to 1.4x apart
+ * in speed.  Halves cut where the second thread found the middle of what was
+ * left when it started took 2.5-3.4 ms for 1.8 MB in 5 of 8 runs, against
+ * 2.9 ms on one thread.  opt->split_at fixes a single cut instead (tests,
+ * fuzzing). */
 
 /* A text worth a second thread: one started for it (no pool given) runs
  * 0.2-2 ms after it is made, so from 4 MiB on (18 MB: 30.6 -> 20 ms); a
- * pool's, started before the text was read, from 512 KiB on; and what is
- * left when the second thread starts, from 256 KiB on. */
+ * pool's, started before the text was read, from 512 KiB on.  Parts per
+ * thread, so that the faster thread can take more, and no part under
+ * PART_MIN, whose set-up would cost more than it shares. */
 #define SPLIT_MIN ((size_t)4 << 20)
 #define SPLIT_MIN_WARM ((size_t)512 << 10)
-#define SPLIT_REST_MIN ((size_t)256 << 10)
-
-enum { UNDECIDED, STOPPED, PASSED, READ_TO_END };
-
-/* `at`, written at every frame, on a cache line of its own: the second part
- * reads `decided` at every line. */
-struct split_state {
-    _Alignas(64) _Atomic(const char *) at;   /* the frame line the caller last reached */
-    _Alignas(64) _Atomic(const char *) cut;  /* where the second part starts; NULL until chosen */
-    atomic_int decided;          /* written by the caller only */
-    long lines_before;           /* the caller's: lines before the cut, once STOPPED */
-};
+#define PARTS_PER_THREAD 4
+#define PARTS_MAX 64
+#define PART_MIN ((size_t)128 << 10)
 
 /* Whether [p, ce) is a frame number line and nothing else. */
 static int frame_line_only(const char *p, const char *ce)
@@ -822,7 +799,7 @@ static const char *line_end(const char *p, const char *end, const char **ce)
 
 /* Where to cut: the first frame number line after the line that holds byte
  * `from`, past the first frame's, or NULL. */
-static const char *split_point(const amc_parser *P, size_t from)
+static const char *cut_after(const amc_parser *P, size_t from)
 {
     const char *text = P->text, *end = P->end, *p = text, *ce, *next;
     if (from >= (size_t)(end - text))
@@ -851,203 +828,182 @@ static const char *split_point(const amc_parser *P, size_t from)
     return NULL;
 }
 
-/* parse_lines() at the start of the line at p, with a split: whether this
- * part ends here.  The caller's ends on the cut (its end moved there, the
- * text after it its P->more); the second part's when the caller has read
- * past the cut or to the end, so that its frames would not count. */
-static int split_here(amc_parser *P, const char *p)
+/* Where the parts start, into at: the text, then the cuts (above) for
+ * `threads`, or opt->split_at's alone.  Returns how many parts. */
+static int part_starts(const amc_parser *P, int threads, const char **at)
 {
-    struct split_state *S = P->split;
-    if (P->second)
-        return atomic_load_explicit(&S->decided, memory_order_relaxed) > STOPPED;
-    const char *cut = atomic_load_explicit(&S->cut, memory_order_acquire);
-    if (!cut || p < cut)
-        return 0;
-    if (p > cut) {
-        atomic_store_explicit(&S->decided, PASSED, memory_order_relaxed);
-        P->split = NULL;
-        return 0;
+    size_t len = (size_t)(P->end - P->text);
+    int want = P->opt->split_at ? 2 : threads * PARTS_PER_THREAD, n = 1;
+    if (want > PARTS_MAX)
+        want = PARTS_MAX;
+    while (want > 2 && len / (size_t)want < PART_MIN)
+        want--;
+    at[0] = P->text;
+    for (int k = 1; k < want; k++) {
+        const char *c = cut_after(P, P->opt->split_at ? P->opt->split_at : len / (size_t)want * (size_t)k);
+        if (c && c > at[n - 1])
+            at[n++] = c;
     }
-    S->lines_before = P->lineno;
-    atomic_store_explicit(&S->decided, STOPPED, memory_order_relaxed);
-    P->more = P->end;
-    P->end = cut;
-    return 1;
+    return n;
 }
 
-/* The caller has reached the frame line at p: where the second thread,
- * when it starts, cuts what is left in two. */
-static void split_frame(amc_parser *P, const char *p)
-{
-    atomic_store_explicit(&P->split->at, p, memory_order_relaxed);
-}
-
-typedef struct second_part {
+/* A part after the first: its own parser over [start, end), the first's
+ * tables, arrays of its own (made by the thread that reads it, so that the
+ * first touch of their pages is shared out too). */
+typedef struct part {
     amc_parser P;
     amcik_motion m;
     amcik_error err;
     int rc;
-} second_part;
+    int made;       /* its arrays were allocated */
+} part;
 
-/* The job of the two parts: index 0 the first (P), on this thread; index 1
- * the second (b), on a worker or after the first. */
-typedef struct split_job {
-    amc_parser *P;
-    second_part *b;
-    struct split_state *S;
-    int rc;
-} split_job;
-
-static void parse_part(void *ctx, int worker)
+static void part_release(part *b)
 {
-    split_job *j = ctx;
-    struct split_state *S = j->S;
-    if (worker == 0) {
-        j->rc = parse_lines(j->P);
-        if (atomic_load_explicit(&S->decided, memory_order_relaxed) == UNDECIDED)
-            atomic_store_explicit(&S->decided, READ_TO_END, memory_order_relaxed);
-        return;
-    }
-    const char *cut = atomic_load_explicit(&S->cut, memory_order_acquire);
-    if (!cut) {
-        if (atomic_load_explicit(&S->decided, memory_order_relaxed) != UNDECIDED)
-            return;
-        const char *at = atomic_load_explicit(&S->at, memory_order_relaxed);
-        const amc_parser *P = j->P;
-        size_t from = at ? (size_t)(at - P->text) + (size_t)(P->end - at) / 2
-                         : (size_t)(P->end - P->text) / 2;
-        if (at && (size_t)(P->end - at) < SPLIT_REST_MIN)
-            return;
-        if (!(cut = split_point(P, from)))
-            return;
-        atomic_store_explicit(&S->cut, cut, memory_order_release);
-    }
-    second_part *b = j->b;
-    b->P.start = b->P.line = b->P.ce = cut;
-    b->rc = parse_lines(&b->P);
-}
-
-static void second_release(second_part *b)
-{
+    b->made = 0;
     free(b->P.seen_frame);
     free(b->P.seen_line);
     amcik_motion_release(&b->m);
-    free(b);
 }
 
-/* The second part's parser, from where parse_part() puts its start to the
- * end, its line numbers from lineno: the first's tables, arrays of its own. */
-static second_part *second_new(const amc_parser *P, struct split_state *S, long lineno)
+/* The part ready to read from its first line, its line numbers after `lines`. */
+static void part_rewind(part *b, long lines)
 {
-    second_part *b = calloc(1, sizeof *b);
-    if (!b)
-        return NULL;
+    b->P.line = b->P.ce = b->P.start;
+    b->P.lineno = lines;
+    b->P.frame = -1;
+    b->P.in_bone_line = b->P.unterminated = 0;
+    for (int i = 0; i < b->P.sk->n_bones; i++)
+        b->P.seen_frame[i] = -1;
+    b->m.n_frames = 0;
+    amcik_error_clear(&b->err);
+    b->rc = AMCIK_OK;
+}
+
+/* Part b over [start, end) of the text P (P as it was before any part was
+ * read) parses.  AMCIK_OK or AMCIK_E_NOMEM. */
+static int part_init(part *b, const amc_parser *P, const char *start, const char *end)
+{
     size_t nb = (size_t)P->sk->n_bones;
     b->P = *P;
     b->P.m = &b->m;
     b->P.err = &b->err;
-    b->P.more = NULL;
-    b->P.split = S;
-    b->P.second = 1;
-    b->P.lineno = lineno;
+    b->P.start = start;
+    b->P.end = end;
+    b->P.more = end < P->end ? P->end : NULL;
     b->P.seen_frame = malloc(nb * sizeof *b->P.seen_frame);
     b->P.seen_line = malloc(nb * sizeof *b->P.seen_line);
     amcik_motion_init(&b->m);
     b->m.n_bones = P->m->n_bones;
     b->m.n_channels = P->m->n_channels;
     b->m.n_lines = P->m->n_lines;
-    amcik_error_clear(&b->err);
-    if (!b->P.seen_frame || !b->P.seen_line || alloc_frames(&b->P, P->cap) != AMCIK_OK) {
-        second_release(b);
-        return NULL;
+    if (!b->P.seen_frame || !b->P.seen_line ||
+        alloc_frames(&b->P, frames_guess((size_t)(end - start))) != AMCIK_OK) {
+        part_release(b);
+        return AMCIK_E_NOMEM;
     }
-    for (size_t i = 0; i < nb; i++)
-        b->P.seen_frame[i] = -1;
-    return b;
+    part_rewind(b, 0);
+    b->made = 1;
+    return AMCIK_OK;
 }
 
-/* The second part read again from cut, alone and with the right line
- * numbers: where it failed, its message may name a line. */
-static second_part *second_again(const amc_parser *P, second_part *b, const char *cut, long lineno)
+/* The job of the parts: each thread takes the next part not taken, part 0
+ * being the caller's parser P. */
+typedef struct parts_job {
+    amc_parser *P;
+    amc_parser start;   /* P before it read: what the other parts copy */
+    const char **at;    /* where the parts start */
+    part *rest;         /* parts 1 .. n - 1 */
+    int n;
+    atomic_int next;
+    int rc;             /* part 0's */
+} parts_job;
+
+static void parse_parts(void *ctx, int worker)
 {
-    second_part *again = second_new(P, NULL, lineno);
-    if (!again) {
-        b->rc = nomem(&b->P);
-        return b;
+    parts_job *j = ctx;
+    (void)worker;
+    for (int k; (k = atomic_fetch_add_explicit(&j->next, 1, memory_order_relaxed)) < j->n;) {
+        if (k == 0) {
+            j->rc = parse_lines(j->P);
+            continue;
+        }
+        part *b = &j->rest[k - 1];
+        if (part_init(b, &j->start, j->at[k], k + 1 < j->n ? j->at[k + 1] : j->start.end) == AMCIK_OK)
+            b->rc = parse_lines(&b->P);
     }
-    second_release(b);
-    again->P.start = again->P.line = again->P.ce = cut;
-    again->rc = parse_lines(&again->P);
-    return again;
 }
 
-/* The two parts parsed, the first on this thread, cut where split_at says
- * (a frame line) or, when NULL, where the second thread chooses; the result
- * as one pass gives it (above). */
-static int parse_split(amc_parser *P, amcik_pool *pool, const char *split_at)
+/* Part b put after what P holds, as reading on would find it (above), its
+ * cut line the line after P->lineno; rc is P's so far.  Returns the status. */
+static int join_part(amc_parser *P, part *b, int rc)
 {
-    struct split_state S;
-    atomic_init(&S.cut, split_at);
-    atomic_init(&S.at, NULL);
-    atomic_init(&S.decided, UNDECIDED);
-    S.lines_before = 0;
-    second_part *b = second_new(P, &S, 0);
-    if (!b)
-        return parse_lines(P);   /* one pass, then */
+    amcik_motion *m = P->m;
+    if (!b->made)
+        return nomem(P);
+    const char *cut = b->P.start;
+    long fa = m->n_frames, before = P->lineno;
+    /* An error on the cut line comes first: the part then never read its
+     * first frame number (b->P.frame < 0). */
+    if (b->P.frame >= 0 && b->m.frame_number[0] <= m->frame_number[fa - 1]) {
+        const char *q = cut;
+        P->lineno = before + 1;
+        P->line = cut;
+        line_end(cut, P->end, &P->ce);
+        while (q < P->ce && is_ws(*q))
+            q++;
+        return fail_at(P, q, "frame number %ld does not increase (the previous frame is %ld)",
+                       b->m.frame_number[0], m->frame_number[fa - 1]);
+    }
+    if (b->rc) {
+        part_rewind(b, before);
+        b->rc = parse_lines(&b->P);
+    } else {
+        b->P.lineno += before;
+    }
+    /* The part's frames after the others, the frame an error cut short
+     * among them (truncated() may keep the ones before it). */
+    long fb = b->rc ? b->P.frame + 1 : b->m.n_frames;
+    while (rc == AMCIK_OK && fa + fb > P->cap)
+        rc = grow_frames(P);
+    if (rc)
+        return rc;
+    memcpy(m->frame_number + fa, b->m.frame_number, (size_t)fb * sizeof *m->frame_number);
+    memcpy(m->frame_off + fa, b->m.frame_off, (size_t)fb * sizeof *m->frame_off);
+    m->n_frames = fa + fb;
+    P->frame = fa + b->P.frame;
+    P->in_bone_line = b->P.in_bone_line;
+    P->unterminated = b->P.unterminated;
+    P->lineno = b->P.lineno;
+    if (b->rc)
+        *P->err = b->err;
+    return b->rc;
+}
+
+/* The text parsed in parts on up to `threads` of pool's threads (above),
+ * the result as one pass gives it. */
+static int parse_in_parts(amc_parser *P, amcik_pool *pool, int threads)
+{
+    const char *at[PARTS_MAX];
+    int n = part_starts(P, threads, at);
+    part *rest = n > 1 ? calloc((size_t)n - 1, sizeof *rest) : NULL;
+    if (!rest)   /* one pass, then */
+        return parse_lines(P);
+    parts_job job = {P, *P, at, rest, n, 0, AMCIK_OK};
+    atomic_init(&job.next, 0);
     const char *end = P->end;
-    P->split = &S;
-    split_job job = {P, b, &S, AMCIK_OK};
-    amcik_pool_run(pool, 2, parse_part, &job);
-    P->split = NULL;
+    P->end = at[1];
+    P->more = end;
+    amcik_pool_run(pool, threads, parse_parts, &job);
     P->end = end;
     P->more = NULL;
     int rc = job.rc;
-    if (atomic_load_explicit(&S.decided, memory_order_relaxed) != STOPPED) {
-        second_release(b);   /* the caller read it all */
-        return rc;
-    }
-    const char *cut = atomic_load_explicit(&S.cut, memory_order_relaxed);
-    amcik_motion *m = P->m;
-    long fa = m->n_frames, first = S.lines_before + 1;
-    /* An error on the cut line comes first: the second part then never
-     * read its first frame number (b->P.frame < 0). */
-    if (rc == AMCIK_OK && b->P.frame >= 0 && b->m.frame_number[0] <= m->frame_number[fa - 1]) {
-        const char *q = cut;
-        P->lineno = first;
-        P->line = cut;
-        line_end(cut, end, &P->ce);
-        while (q < P->ce && is_ws(*q))
-            q++;
-        rc = fail_at(P, q, "frame number %ld does not increase (the previous frame is %ld)",
-                     b->m.frame_number[0], m->frame_number[fa - 1]);
-    }
-    if (rc == AMCIK_OK) {
-        if (b->rc)
-            b = second_again(P, b, cut, S.lines_before);
-        else
-            b->P.lineno += S.lines_before;
-        /* The second part's frames after the first's, the frame an error
-         * cut short among them (truncated() may keep the ones before it). */
-        long fb = b->rc ? b->P.frame + 1 : b->m.n_frames;
-        while (rc == AMCIK_OK && fa + fb > P->cap)
-            rc = grow_frames(P);
-        if (rc == AMCIK_OK) {
-            memcpy(m->frame_number + fa, b->m.frame_number, (size_t)fb * sizeof *m->frame_number);
-            for (long f = 0; f < fb; f++)
-                m->frame_off[fa + f] = b->m.frame_off[f];
-            m->n_frames = fa + fb;
-            P->frame = fa + b->P.frame;
-            P->data_end = b->P.data_end;
-            P->in_bone_line = b->P.in_bone_line;
-            P->unterminated = b->P.unterminated;
-            P->lineno = b->P.lineno;
-            if (b->rc) {
-                *P->err = b->err;
-                rc = b->rc;
-            }
-        }
-    }
-    second_release(b);
+    for (int k = 0; k < n - 1 && rc == AMCIK_OK; k++)
+        rc = join_part(P, &rest[k], rc);
+    for (int k = 0; k < n - 1; k++)
+        if (rest[k].made)
+            part_release(&rest[k]);
+    free(rest);
     return rc;
 }
 
@@ -1085,25 +1041,22 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
     m->n_bones = sk->n_bones;
     m->n_channels = sk->n_channels;
     rc = setup(&P);
-    const char *cut = NULL;   /* a cut given (opt->split_at) */
-    int two = 0;              /* two parts at once */
-    /* Two parts need a second thread: the caller's pool's, or one started. */
+    int parts = 0;   /* threads to read it in parts on, 0: one pass */
+    /* Parts need a second thread: the caller's pool's, or one started. */
     amcik_pool *pool = P.opt->pool, *own = NULL;
     int warm = amcik_pool_size(pool) > 1;
     if (!rc) {
-        two = index == 2 && threads > 1 &&
-              (P.opt->split_at || len >= (warm ? SPLIT_MIN_WARM : SPLIT_MIN));
-        if (two && P.opt->split_at && !(cut = split_point(&P, P.opt->split_at)))
-            two = 0;
+        if (index == 2 && threads > 1 && (P.opt->split_at || len >= (warm ? SPLIT_MIN_WARM : SPLIT_MIN)))
+            parts = warm ? threads : 2;
         amcik_error no_pool;
-        if (two && !warm && (amcik_pool_new(&own, 2, &no_pool) != AMCIK_OK || amcik_pool_size(own) < 2))
-            two = 0;   /* one pass, then */
+        if (parts && !warm && (amcik_pool_new(&own, 2, &no_pool) != AMCIK_OK || amcik_pool_size(own) < 2))
+            parts = 0;   /* one pass, then */
         pool = warm ? pool : own;
         rc = alloc_frames(&P, index == 2 ? frames_guess(len)
                                          : frames_bound(text, P.end, m->n_lines));
     }
     if (!rc) {
-        rc = two ? parse_split(&P, pool, cut) : parse_lines(&P);
+        rc = parts ? parse_in_parts(&P, pool, parts) : parse_lines(&P);
         if (rc == AMCIK_E_DATA && P.in_bone_line && P.unterminated)
             rc = truncated(&P);
     }

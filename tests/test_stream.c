@@ -368,7 +368,7 @@ static void test_index_errors(void **state)
     amcik_skeleton_release(&sk);
 }
 
-/* ---- The index in two parts (amc.c) ------------------------------------- */
+/* ---- The index in parts (amc.c) ----------------------------------------- */
 
 typedef struct seen_warnings {
     int n;
@@ -452,10 +452,10 @@ static void result_free(index_result *r)
     free(r->frame_off);
 }
 
-/* One pass and two parts give the same: status, message, place, warning,
- * frames; the two parts on a thread started for them and on a warm pool's
+/* One pass and parts give the same: status, message, place, warning,
+ * frames; the parts on a thread started for them and on a warm pool's
  * (which must have run them: split says whether the text is long enough
- * for that), cut where the second thread chooses and, on the pool, at the
+ * for that), cut at fixed fractions and, on the pool, also in two at the
  * middle (cut_of() below).  Returns the status. */
 static int same_index_split(const amcik_skeleton *sk, const char *what, const char *text, size_t len,
                             int allow_truncated, int split)
@@ -467,8 +467,8 @@ static int same_index_split(const amcik_skeleton *sk, const char *what, const ch
     index_result b = index_of(sk, text, len, 2, NULL, allow_truncated);
     index_result c = index_of(sk, text, len, 2, pool, allow_truncated);
     index_result d = index_at(sk, text, len, 2, pool, allow_truncated, len / 2);
-    same_result(what, "two parts", &a, &b);
-    same_result(what, "two parts on a pool", &a, &c);
+    same_result(what, "in parts", &a, &b);
+    same_result(what, "in parts on a pool", &a, &c);
     same_result(what, "two parts cut at the middle", &a, &d);
     /* A cut given splits whatever the size. */
     if (amcik_pool_jobs(pool) != (unsigned long)split + 1)
@@ -487,7 +487,7 @@ static int same_index(const amcik_skeleton *sk, const char *what, const char *te
     return same_index_split(sk, what, text, len, allow_truncated, 1);
 }
 
-#define WALKS 21   /* walk.amc's frames this many times: 4.3 MB, worth a second part */
+#define WALKS 21   /* walk.amc's frames this many times: 4.3 MB, worth parts without a pool */
 
 /* walk.amc's frames WALKS times (numbered on, each number 23 digits wide,
  * so that a number can be spoilt in place). */
@@ -520,10 +520,11 @@ static char *many_walks(size_t *len)
     return t;
 }
 
-/* The cut the index makes: the first frame number line from the middle. */
-static size_t cut_of(const char *t, size_t len)
+/* A cut the index makes: the first frame number line after the line
+ * holding byte at. */
+static size_t cut_from(const char *t, size_t at)
 {
-    const char *p = strchr(t + len / 2, '\n') + 1;
+    const char *p = strchr(t + at, '\n') + 1;
     for (;;) {
         const char *nl = strchr(p, '\n');
         size_t k = 0;
@@ -533,6 +534,13 @@ static size_t cut_of(const char *t, size_t len)
             return (size_t)(p - t);
         p = nl + 1;
     }
+}
+
+/* The cut at the middle: one of the parts' on two threads, and split_at's
+ * at len / 2. */
+static size_t cut_of(const char *t, size_t len)
+{
+    return cut_from(t, len / 2);
 }
 
 static size_t line_len(const char *p)
@@ -611,7 +619,8 @@ static void test_index_two_parts(void **state)
     assert_true(len > ((size_t)4 << 20));
     assert_int_equal(same_index(&sk, "valid", t, len, 0), AMCIK_OK);
     /* Every spoiling below keeps the length, so the cut stays where it is:
-     * the errors at the cut line are those the two parts must put back. */
+     * the errors at the middle cut line (one of the parts' too) are those
+     * the parts must put back. */
     size_t cut = cut_of(t, len), before = line_before(t, cut), after = cut + line_len(t + cut) + 1;
     size_t early = bone_line(t, cut / 2), late = bone_line(t, cut + (len - cut) / 2);
     size_t last_a = frame_line_before(t, cut), later = frame_line_from(t, late);
@@ -635,9 +644,9 @@ static void test_index_two_parts(void **state)
         {"a bone twice right after the cut", after + line_len(t + after) + 1, root_twice, 0, cut_line + 2},
         {"garbage after the first part's last frame number", last_a + 19, "36 x", 0, cut_line - 30},
         {"bad value in the first part", early + line_len(t + early) - 1, "x", 0, 0},
-        {"bad value in the second part", late + line_len(t + late) - 5, "1e999", 0, 0},
+        {"bad value after the middle", late + line_len(t + late) - 5, "1e999", 0, 0},
         {"bad value on the line after the cut", after + line_len(t + after) - 1, "q", 0, cut_line + 1},
-        {"frame number not increasing in the second part", later, "00000000000000000000003", 0, 0},
+        {"frame number not increasing after the middle", later, "00000000000000000000003", 0, 0},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char *e = spoilt(t, len, cases[i].at, cases[i].put, cases[i].n ? cases[i].n : strlen(cases[i].put));
@@ -652,7 +661,7 @@ static void test_index_two_parts(void **state)
         }
         free(e);
     }
-    /* Cut inside a line of the second part: the error, or with
+    /* Cut inside a line of the last part: the error, or with
      * allow_truncated the frames before it and the warning. */
     size_t n = late + 5;
     assert_int_equal(same_index(&sk, "truncated", t, n, 0), AMCIK_E_DATA);
@@ -667,6 +676,52 @@ static void test_index_two_parts(void **state)
     assert_int_equal(same_index_split(&sk, "1 MB, bad value after its cut", t, n, 0, 1), AMCIK_E_DATA);
     n = frame_line_from(t, (size_t)400 << 10);
     assert_int_equal(same_index_split(&sk, "400 KB", t, n, 0, 0), AMCIK_OK);
+    free(t);
+    amcik_skeleton_release(&sk);
+}
+
+/* On two threads a long text is read in eight parts (amc.c: four a
+ * thread), cut at the first frame line after each eighth: at every cut,
+ * the errors the parts must put back are the one pass's, message and
+ * place. */
+static void test_index_parts(void **state)
+{
+    (void)state;
+    amcik_skeleton sk;
+    load_skeleton(&sk, "motions/sample.asf");
+    size_t len;
+    char *t = many_walks(&len);
+    char comment[256];
+    memset(comment, ' ', sizeof comment);
+    comment[0] = '#';
+    for (int k = 1; k < 8; k++) {
+        size_t cut = cut_from(t, len / 8 * (size_t)k), before = line_before(t, cut);
+        size_t after = cut + line_len(t + cut) + 1;
+        struct {
+            const char *what;
+            size_t at;
+            const char *put;
+            size_t n;
+        } cases[] = {
+            {"cut line's frame number not increasing", cut, "00000000000000000000002", 0},
+            {"frame number out of range on the cut line", cut, "99999999999999999999999", 0},
+            {"the part's last frame incomplete", before, comment, line_len(t + before)},
+            {"bad value on the line after the cut", after + line_len(t + after) - 1, "q", 0},
+        };
+        for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+            char *e = spoilt(t, len, cases[i].at, cases[i].put,
+                             cases[i].n ? cases[i].n : strlen(cases[i].put));
+            char what[128];
+            snprintf(what, sizeof what, "cut %d of 8: %s", k, cases[i].what);
+            if (same_index(&sk, what, e, len, 0) != AMCIK_E_DATA)
+                fail_msg("%s: no error", what);
+            index_result r = index_of(&sk, e, len, 2, NULL, 0);
+            long line = line_number(e, cases[i].at) + (cases[i].at == before);
+            if (r.err.line != line)
+                fail_msg("%s: the error is on line %ld, not %ld: %s", what, r.err.line, line, r.err.msg);
+            free(e);
+        }
+    }
     free(t);
     amcik_skeleton_release(&sk);
 }
@@ -730,13 +785,13 @@ static void test_index_any_cut(void **state)
 }
 
 /* Frames smaller than the index's guess of room (amc.c: 256 bytes a frame)
- * make the frame arrays grow, in one pass and in each of two parts. */
+ * make the frame arrays grow, in one pass and in each part. */
 static void test_index_small_frames(void **state)
 {
     (void)state;
     amcik_skeleton sk;
     load_skeleton(&sk, "tests/data/tiny.asf");
-    const long frames[2] = {24000, 8000};   /* 1.1 MB: two parts on a pool; 370 KB: one */
+    const long frames[2] = {24000, 8000};   /* 1.1 MB: parts on a pool; 370 KB: one */
     for (int k = 0; k < 2; k++) {
         size_t cap = (size_t)frames[k] * 64 + 64, len = 0;
         char *t = malloc(cap);
@@ -850,6 +905,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_index_windows), cmocka_unit_test(test_index_errors),
         cmocka_unit_test(test_index_two_parts),
+        cmocka_unit_test(test_index_parts),
         cmocka_unit_test(test_index_small_frames),
         cmocka_unit_test(test_index_any_cut),
         cmocka_unit_test(test_supports),      cmocka_unit_test(test_summary_rows),

@@ -103,14 +103,14 @@ typedef struct amcik_amc_read_options {
     void *warn_ctx;
     int allow_truncated;     /* a file that ends inside a frame is its complete frames,
                                 with a warning, instead of an error */
-    struct amcik_pool *pool; /* warm threads for an index read in two parts (pool.h);
+    struct amcik_pool *pool; /* warm threads for an index read in parts (pool.h);
                                 may be NULL */
     size_t split_at;         /* 0, or an index on two threads is read in two parts
                                 whatever its size, cut at the first frame line after
-                                the line holding this byte instead of where the second
-                                thread finds the middle of what is left when it starts
-                                (amc.c): for tests and fuzzing, the result being the
-                                same wherever the cut */
+                                the line holding this byte instead of in four parts a
+                                thread at fixed fractions of the text (amc.c): for
+                                tests and fuzzing, the result being the same wherever
+                                the cut */
 } amcik_amc_read_options;
 
 /* Parses text against sk.  The buffer must hold len bytes followed by a NUL
@@ -162,7 +162,7 @@ int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
  * two thirds of its text again; a pipeline that reads each window once
  * needs them only there.  threads > 1: a text of 512 KiB or more when
  * opt->pool has a second thread (4 MiB or more without one: a thread is
- * then started for it) is read in two parts side by side (amc.c), with the
+ * then started for it) is read in parts side by side (amc.c), with the
  * errors, places and warnings of one pass. */
 int amcik_amc_index_values_unkept(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                                   size_t text_map, const char *path,
