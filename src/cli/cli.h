@@ -142,7 +142,7 @@ int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *
 /* The same, but an AMC motion into an index (amc.h: the text, frame
  * numbers and offsets, every value checked but none kept, for a solve that
  * reads its windows again: stream.h; on a pool of two threads or more, in
- * two parts at once) with the same checks, warnings and messages; a BVH
+ * parts at once) with the same checks, warnings and messages; a BVH
  * clip is read whole (amcik_motion_is_index() tells them apart). */
 int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
                    int allow_truncated, amcik_pool *pool, int *format);
