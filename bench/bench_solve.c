@@ -32,7 +32,7 @@
 #include <unistd.h>
 
 #define RUNS 7        /* whole-process runs of the clip */
-#define LONG_RUNS 3   /* ... of the 10x and 50x clips */
+#define LONG_RUNS 5   /* ... of the 10x and 50x clips */
 #define LIB_RUNS 5
 
 /* Feet raised and moved forward, hands lifted 2 units with the spine free:
@@ -209,7 +209,10 @@ static double wall(char *const argv[])
 
 /* Medians of several commands run in turn, runs times over: a drift of
  * this machine's speed falls on all of them alike. */
-static int medians(int n, char *const *const argv[], int runs, double *med)
+/* The median wall time of each of n commands over runs rounds, the
+ * commands taken in turn within a round; with pairs, also the median over
+ * the rounds of command 2k + 1's time over command 2k's, into pairs[k]. */
+static int timed_rounds(int n, char *const *const argv[], int runs, double *med, double *pairs)
 {
     double t[8][RUNS];
     for (int r = 0; r < runs; r++)
@@ -218,7 +221,18 @@ static int medians(int n, char *const *const argv[], int runs, double *med)
                 return -1;
     for (int i = 0; i < n; i++)
         med[i] = bench_median(t[i], runs);
+    for (int k = 0; pairs && k < n / 2; k++) {
+        double q[RUNS];
+        for (int r = 0; r < runs; r++)
+            q[r] = t[2 * k + 1][r] / t[2 * k][r];
+        pairs[k] = bench_median(q, runs);
+    }
     return 0;
+}
+
+static int medians(int n, char *const *const argv[], int runs, double *med)
+{
+    return timed_rounds(n, argv, runs, med, NULL);
 }
 
 #define SOLVE(motion, script, j) \
@@ -343,26 +357,27 @@ static void retarget(void)
 static void linear(void)
 {
     printf("== time against clip length: 10x and 50x the clip (%.1f and %.1f MiB), 1 thread, "
-           "median of %d runs\n", B.size10, B.size50, LONG_RUNS);
+           "median of %d runs; the ratios are medians of each round's (x10, then x50 right after, "
+           "so that a drift of the machine over minutes moves both)\n",
+           B.size10, B.size50, LONG_RUNS);
     char *c10[] = CAT(B.x10);
     char *c50[] = CAT(B.x50);
     char *s10[] = SOLVE(B.x10, B.four, "1");
     char *s50[] = SOLVE(B.x50, B.four, "1");
     char *const *cmds[] = {c10, c50, s10, s50};
-    double m[4];
-    if (medians(4, cmds, LONG_RUNS, m)) {
+    double m[4], x[2];
+    if (timed_rounds(4, cmds, LONG_RUNS, m, x)) {
         printf("  a run failed\n");
         return;
     }
     printf("  cat %.2f s -> %.2f s (x%.2f); solve %.2f s -> %.2f s (x%.2f; %.0f -> %.0f frames/s)\n",
-           m[0], m[1], m[1] / m[0], m[2], m[3], m[3] / m[2], 10 * B.frames / m[2],
-           50 * B.frames / m[3]);
+           m[0], m[1], x[0], m[2], m[3], x[1], 10 * B.frames / m[2], 50 * B.frames / m[3]);
     char me[64], an[96];
-    snprintf(me, sizeof me, "x%.2f (%.2f -> %.2f s)", m[3] / m[2], m[2], m[3]);
-    snprintf(an, sizeof an, "cat x%.2f", m[1] / m[0]);
+    snprintf(me, sizeof me, "x%.2f (%.2f -> %.2f s)", x[1], m[2], m[3]);
+    snprintf(an, sizeof an, "cat x%.2f", x[0]);
     /* Linear: five times the frames, five times the time, within this
      * machine's noise (10%). */
-    bench_table_add("solve x10 -> x50", "<= 5.5x (linear)", me, an, m[3] / m[2] <= 5.5);
+    bench_table_add("solve x10 -> x50", "<= 5.5x (linear)", me, an, x[1] <= 5.5);
 }
 
 /* Frames per second of amcik_solve_run on threads threads, median of LIB_RUNS. */
