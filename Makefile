@@ -221,7 +221,7 @@ fuzz: fuzz-build
 	sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
 # ThreadSanitizer on the tests whose code runs on several threads (the
-# pool, the whole-clip passes, the stream and the index in two parts):
+# pool, the whole-clip passes, the stream and the index in parts):
 # the library built again with clang under build-tsan/.
 TSAN_CC    ?= clang
 TSAN_BUILD := build-tsan
