@@ -881,8 +881,8 @@ static void part_rewind(part *b, long lines)
     b->rc = AMCIK_OK;
 }
 
-/* Part b over [start, end) of the text P (P as it was before any part was
- * read) parses.  AMCIK_OK or AMCIK_E_NOMEM. */
+/* Sets part b up to read [start, end) of P's text, P as it was before any
+ * part was read.  AMCIK_OK or AMCIK_E_NOMEM. */
 static int part_init(part *b, const amc_parser *P, const char *start, const char *end)
 {
     size_t nb = (size_t)P->sk->n_bones;
@@ -936,8 +936,8 @@ static void parse_parts(void *ctx, int worker)
 }
 
 /* Part b put after what P holds, as reading on would find it (above), its
- * cut line the line after P->lineno; rc is P's so far.  Returns the status. */
-static int join_part(amc_parser *P, part *b, int rc)
+ * cut line the line after P->lineno.  Returns the status. */
+static int join_part(amc_parser *P, part *b)
 {
     amcik_motion *m = P->m;
     if (!b->made)
@@ -965,10 +965,9 @@ static int join_part(amc_parser *P, part *b, int rc)
     /* The part's frames after the others, the frame an error cut short
      * among them (truncated() may keep the ones before it). */
     long fb = b->rc ? b->P.frame + 1 : b->m.n_frames;
-    while (rc == AMCIK_OK && fa + fb > P->cap)
-        rc = grow_frames(P);
-    if (rc)
-        return rc;
+    for (int rc; fa + fb > P->cap;)
+        if ((rc = grow_frames(P)) != AMCIK_OK)
+            return rc;
     memcpy(m->frame_number + fa, b->m.frame_number, (size_t)fb * sizeof *m->frame_number);
     memcpy(m->frame_off + fa, b->m.frame_off, (size_t)fb * sizeof *m->frame_off);
     m->n_frames = fa + fb;
@@ -1000,7 +999,7 @@ static int parse_in_parts(amc_parser *P, amcik_pool *pool, int threads)
     P->more = NULL;
     int rc = job.rc;
     for (int k = 0; k < n - 1 && rc == AMCIK_OK; k++)
-        rc = join_part(P, &rest[k], rc);
+        rc = join_part(P, &rest[k]);
     for (int k = 0; k < n - 1; k++)
         if (rest[k].made)
             part_release(&rest[k]);
