@@ -758,8 +758,9 @@ static long frames_guess(size_t len)
  * woken), and while both are busy the two virtual CPUs run up to 1.4x apart
  * in speed.  Halves cut where the second thread found the middle of what was
  * left when it started (the reading before this one) took 2.5-3.4 ms for
- * 1.8 MB in 5 of 8 runs, against 2.9 ms on one thread; eight parts took
- * 1.8-2.2 ms in the same minutes, and a late worker takes fewer of them.
+ * 1.8 MB in 7 of 8 runs, against 2.9 ms on one thread; eight parts took
+ * 1.8-2.2 ms in 12 of 16 runs of the same minutes, and a late worker takes
+ * fewer of them.
  * opt->split_at fixes a single cut instead (tests, fuzzing). */
 
 /* A text worth a second thread: one started for it (no pool given) runs
