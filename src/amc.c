@@ -799,22 +799,28 @@ static const char *line_end(const char *p, const char *end, const char **ce)
     return nlp ? nlp + 1 : end;
 }
 
-/* Where to cut: the first frame number line after the line that holds byte
- * `from`, past the first frame's, or NULL. */
-static const char *cut_after(const amc_parser *P, size_t from)
+/* The end of the first frame number line, or NULL when there is none; the
+ * start of the header's last line into *last (the text when it has none). */
+static const char *first_frame_end(const amc_parser *P, const char **last)
 {
-    const char *text = P->text, *end = P->end, *p = text, *ce, *next;
-    if (from >= (size_t)(end - text))
-        return NULL;
-    for (;; p = next) {   /* the first frame number line: the header ends there */
-        if (p == end)
-            return NULL;
+    const char *text = P->text, *end = P->end, *ce;
+    *last = text;
+    for (const char *p = text, *next; p < end; p = next) {
         next = line_end(p, end, &ce);
         if (frame_line_only(p == text && ce - p >= 3 && memcmp(p, "\xEF\xBB\xBF", 3) == 0 ? p + 3 : p, ce))
-            break;
-        if ((size_t)(p - text) > from)
-            return NULL;
+            return next;
+        *last = p;
     }
+    return NULL;
+}
+
+/* Where to cut: the first frame number line after the line that holds byte
+ * `from` and after first (the first frame line's end), or NULL. */
+static const char *cut_after(const amc_parser *P, const char *first, size_t from)
+{
+    const char *text = P->text, *end = P->end, *ce, *next = first;
+    if (from >= (size_t)(end - text))
+        return NULL;
     const char *mid = text + from;
     if (next <= mid) {
         const char *nlp = memchr(mid, '\n', (size_t)(end - mid));
@@ -822,7 +828,7 @@ static const char *cut_after(const amc_parser *P, size_t from)
             return NULL;
         next = nlp + 1;
     }
-    for (p = next; p < end; p = next) {
+    for (const char *p = next; p < end; p = next) {
         next = line_end(p, end, &ce);
         if (frame_line_only(p, ce))
             return p;
@@ -841,8 +847,12 @@ static int part_starts(const amc_parser *P, int threads, const char **at)
     while (want > 2 && len / (size_t)want < PART_MIN)
         want--;
     at[0] = P->text;
-    for (int k = 1; k < want; k++) {
-        const char *c = cut_after(P, P->opt->split_at ? P->opt->split_at : len / (size_t)want * (size_t)k);
+    const char *last, *first = first_frame_end(P, &last);
+    for (int k = 1; first && k < want; k++) {
+        size_t from = P->opt->split_at ? P->opt->split_at : len / (size_t)want * (size_t)k;
+        if (from < (size_t)(last - P->text))
+            continue;   /* in the header, before its last line: no cut */
+        const char *c = cut_after(P, first, from);
         if (c && c > at[n - 1])
             at[n++] = c;
     }

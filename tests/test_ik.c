@@ -530,16 +530,26 @@ static void two_arms(amcik_skeleton *sk)
     amcik_test_build(sk, s, 5, "tx ty tz rx ry rz", NULL, NULL, NULL, 0);
 }
 
+/* two_arms() with every channel movable, an effector on each hand (bones 3
+ * and 5) and the IK's default options. */
+static void two_hands(amcik_skeleton *sk, unsigned char mv[32], amcik_ik_effector e[2],
+                      amcik_ik_options *o)
+{
+    amcik_ik_options_default(o);
+    two_arms(sk);
+    movable_all(sk, mv, 0);
+    e[0] = eff_of(3, 0, 1.0);
+    e[1] = eff_of(5, 0, 1.0);
+}
+
 static void test_shared_spine(void **state)
 {
     (void)state;
     amcik_ik_options o;
-    amcik_ik_options_default(&o);
     amcik_skeleton sk;
-    two_arms(&sk);
     unsigned char mv[32];
-    movable_all(&sk, mv, 0);
-    amcik_ik_effector e[2] = {eff_of(3, 0, 1.0), eff_of(5, 0, 1.0)};
+    amcik_ik_effector e[2];
+    two_hands(&sk, mv, e, &o);
     amcik_ik_problem p;
     amcik_error err;
     assert_int_equal(amcik_ik_problem_init(&p, &sk, 2, e, mv, 0, &err), AMCIK_OK);
@@ -588,14 +598,12 @@ static void test_solve_next(void **state)
 {
     (void)state;
     amcik_ik_options o;
-    amcik_ik_options_default(&o);
     amcik_skeleton sk;
-    two_arms(&sk);
     unsigned char mv[32];
-    movable_all(&sk, mv, 0);
+    amcik_ik_effector e[2];
+    two_hands(&sk, mv, e, &o);
     for (int k = 0; k < 3; k++)
         mv[sk.bones[1].chan_offset + k] = 0;
-    amcik_ik_effector e[2] = {eff_of(3, 0, 1.0), eff_of(5, 0, 1.0)};
     amcik_ik_problem p[3];
     amcik_error err;
     for (int k = 0; k < 3; k++)
