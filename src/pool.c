@@ -11,11 +11,23 @@
  * it finds nothing to claim and never touches its context.  The lock orders
  * the job's set-up before every call and every call's writes before the
  * caller goes on.  Stopping wakes every worker with `stop` set.
+ *
+ * Where a worker runs (start_elsewhere()): the kernel wakes a sleeping
+ * thread on the CPU it last ran on or on its waker's, and on this machine
+ * (no shared cache described to the guest, so it looks no further) a new
+ * worker last ran on the caller's: it starts there and goes to sleep at
+ * once.  Its first job then woke it onto the caller's CPU, where it took
+ * the CPU from the caller while the other stayed idle: in 8 of 10 traced
+ * index reads of acrobatics every part ran on one CPU (2.9-3.4 ms, against
+ * 1.8-2.5 ms on two).  So each worker, as it starts, moves itself to the
+ * next CPU the process may use after the one the pool was made on, then
+ * gives itself back all of them: it is started elsewhere, not pinned.
  */
 #define _GNU_SOURCE
 #include "amcik/pool.h"
 
 #include <pthread.h>
+#include <sched.h>
 #include <stdlib.h>
 
 struct amcik_pool {
@@ -29,12 +41,35 @@ struct amcik_pool {
     int stop;              /* set by the caller under the lock */
     unsigned long jobs;    /* handed to the workers; the caller's */
     int size;              /* the caller and the workers started */
+    int cpu;               /* where the last worker started, under the lock */
     pthread_t *threads;
 };
+
+/* The calling worker moved to the CPU after p->cpu among those it may use,
+ * and let run on all of them again (above).  With one CPU, or when the
+ * masks cannot be read or set, it stays where it is. */
+static void start_elsewhere(amcik_pool *p)
+{
+    cpu_set_t all, one;
+    if (sched_getaffinity(0, sizeof all, &all) != 0 || CPU_COUNT(&all) < 2)
+        return;
+    pthread_mutex_lock(&p->lock);
+    int c = p->cpu;
+    do
+        c = (c + 1) % CPU_SETSIZE;
+    while (!CPU_ISSET(c, &all));
+    p->cpu = c;
+    pthread_mutex_unlock(&p->lock);
+    CPU_ZERO(&one);
+    CPU_SET(c, &one);
+    if (sched_setaffinity(0, sizeof one, &one) == 0)
+        sched_setaffinity(0, sizeof all, &all);
+}
 
 static void *work(void *arg)
 {
     amcik_pool *p = arg;
+    start_elsewhere(p);
     pthread_mutex_lock(&p->lock);
     for (;;) {
         while (!p->stop && p->next >= p->n)
@@ -68,6 +103,7 @@ int amcik_pool_new(amcik_pool **pool, int threads, amcik_error *err)
     pthread_cond_init(&p->wake, NULL);
     pthread_cond_init(&p->done, NULL);
     p->size = 1;
+    p->cpu = sched_getcpu();   /* -1 if unknown: the workers start from CPU 0 */
     for (int k = 0; k < want && pthread_create(&p->threads[k], NULL, work, p) == 0; k++)
         p->size++;
     *pool = p;

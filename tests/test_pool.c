@@ -3,12 +3,15 @@
  * called once, on a worker at the same time as the caller's or on the
  * caller after its own, the job's writes seen by the caller, n clamped to
  * the pool, a NULL pool, a pool of one and a stopped pool running the job
- * on the caller alone, and a thousand jobs in a row on one pool.
+ * on the caller alone, a thousand jobs in a row on one pool, and workers
+ * left free to run on every CPU the caller may use.
  */
+#define _GNU_SOURCE
 #include "helpers.h"
 #include "amcik/pool.h"
 
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <string.h>
 #include <time.h>
@@ -204,6 +207,43 @@ static void test_claimed_by_either(void **state)
     amcik_pool_free(pool);
 }
 
+/* A worker starts on another CPU than the caller's but is not pinned
+ * there: the CPUs it may run on are the caller's, whichever it runs on.
+ * Index 1 waits to meet index 0, so it runs on the worker. */
+typedef struct masks {
+    meet m;
+    cpu_set_t mask[2];
+    int got[2];
+    pthread_t thread[2];
+} masks;
+
+static void note_mask(void *ctx, int worker)
+{
+    masks *k = ctx;
+    k->got[worker] = sched_getaffinity(0, sizeof k->mask[worker], &k->mask[worker]) == 0;
+    k->thread[worker] = pthread_self();
+    meet_other(&k->m, worker);
+}
+
+static void test_workers_not_pinned(void **state)
+{
+    (void)state;
+    cpu_set_t mine;
+    assert_int_equal(sched_getaffinity(0, sizeof mine, &mine), 0);
+    amcik_pool *pool = new_pool(2);
+    for (int k = 0; k < 5; k++) {
+        masks w;
+        memset(&w, 0, sizeof w);
+        amcik_pool_run(pool, 2, note_mask, &w);
+        assert_int_equal(w.m.met[1], 1);
+        assert_false(pthread_equal(w.thread[1], pthread_self()));
+        assert_int_equal(w.got[0] && w.got[1], 1);
+        assert_true(CPU_EQUAL(&w.mask[0], &mine));
+        assert_true(CPU_EQUAL(&w.mask[1], &mine));
+    }
+    amcik_pool_free(pool);
+}
+
 /* A stopped pool runs a job on the caller alone, and frees. */
 static void test_stopped(void **state)
 {
@@ -232,6 +272,7 @@ int main(void)
         cmocka_unit_test(test_claimed_by_either),
         cmocka_unit_test(test_stopped),
         cmocka_unit_test(test_many_jobs),
+        cmocka_unit_test(test_workers_not_pinned),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

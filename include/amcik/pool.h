@@ -7,12 +7,14 @@
  * virtual machine 0.2-2 ms after pthread_create(), an idle virtual CPU
  * woken), so the command line makes the pool as a run starts, before it
  * reads its inputs, and that start is paid while the first thread reads.
- * Between jobs the workers sleep on a condition variable.  Spinning
- * instead (a PAUSE loop of 0.2 or 5 ms before sleeping, as OpenMP runtimes
- * wait) was measured and made the run slower: a spinning virtual CPU slows
- * the busy one on this machine (two-thread solve of acrobatics 1.59-1.62x
- * the one-thread run, against 1.66x with sleeping workers, in the same
- * minutes).
+ * Each worker starts on another CPU than the caller's, unpinned (pool.c
+ * says why).  Between jobs the workers sleep on a condition variable.
+ * Spinning instead (a PAUSE loop of 0.2 to 5 ms before sleeping, as OpenMP
+ * runtimes wait) was measured twice and never paid: before the workers
+ * were started elsewhere it made the run slower (two-thread solve of
+ * acrobatics 47.2 ms against 43.9 ms with sleeping workers, 30 rounds in
+ * turn; a worker spinning on the caller's CPU takes it from the caller),
+ * and since then it gains nothing (43.7 ms either way).
  *
  * A job is one function called once for each index 0 .. n - 1, index 0 on
  * the calling thread, the others on whichever thread claims them first: a
