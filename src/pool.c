@@ -16,12 +16,16 @@
  * thread on the CPU it last ran on or on its waker's, and on this machine
  * (no shared cache described to the guest, so it looks no further) a new
  * worker last ran on the caller's: it starts there and goes to sleep at
- * once.  Its first job then woke it onto the caller's CPU, where it took
- * the CPU from the caller while the other stayed idle: in 8 of 10 traced
- * index reads of acrobatics every part ran on one CPU (2.9-3.4 ms, against
- * 1.8-2.5 ms on two).  So each worker, as it starts, moves itself to the
- * next CPU the process may use after the one the pool was made on, then
- * gives itself back all of them: it is started elsewhere, not pinned.
+ * once.  Its first job then woke it onto the caller's CPU while the other
+ * stayed idle: in 9 of 10 traced index reads of acrobatics every part ran
+ * on one CPU (2.9-3.3 ms, against 1.8 ms in the tenth), in 5 of them the
+ * woken worker taking the CPU from the caller, in 4 never running before
+ * the caller had read every part.  So each worker, as it starts, moves
+ * itself to the next CPU the process may use after the one the pool was
+ * made on, then gives itself back all of them: it is started elsewhere,
+ * not pinned.  The next ten reads ran on both CPUs, in 2.2-2.9 ms (a
+ * worker whose virtual CPU the host runs late still leaves the caller
+ * most parts, as in 5 of 16 reads after those).
  */
 #define _GNU_SOURCE
 #include "amcik/pool.h"
