@@ -45,7 +45,7 @@ struct amcik_pool {
     int stop;              /* set by the caller under the lock */
     unsigned long jobs;    /* handed to the workers; the caller's */
     int size;              /* the caller and the workers started */
-    int cpu;               /* where the last worker started, under the lock */
+    int cpu;               /* the caller's, then the last worker's; under the lock */
     pthread_t *threads;
 };
 

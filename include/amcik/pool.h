@@ -10,11 +10,11 @@
  * Each worker starts on another CPU than the caller's, unpinned (pool.c
  * says why).  Between jobs the workers sleep on a condition variable.
  * Spinning instead (a PAUSE loop of 0.2 to 5 ms before sleeping, as OpenMP
- * runtimes wait) was measured twice and never paid: before the workers
- * were started elsewhere it made the run slower (two-thread solve of
- * acrobatics 47.2 ms against 43.9 ms with sleeping workers, 30 rounds in
- * turn; a worker spinning on the caller's CPU takes it from the caller),
- * and since then it gains nothing (43.7 ms either way).
+ * runtimes wait) was measured twice and never paid.  Before the workers
+ * were started elsewhere, 3 ms of it made the run slower (two-thread solve
+ * of acrobatics 47.2 ms against 43.9 ms with sleeping workers, 30 rounds
+ * in turn: a worker spinning on the caller's CPU takes it from the
+ * caller); since then it gains nothing (43.7 ms either way).
  *
  * A job is one function called once for each index 0 .. n - 1, index 0 on
  * the calling thread, the others on whichever thread claims them first: a
