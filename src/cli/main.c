@@ -2,15 +2,20 @@
  * main.c - amcik's entry point: global options and the subcommand table
  * (after git's). Each subcommand lives in its own cmd_NAME.c and returns an
  * exit status; only the CLI prints or exits.  Before any command runs, the
- * standard descriptors are made safe and the signal handlers installed.
+ * standard descriptors are made safe, the signal handlers installed and
+ * malloc told not to trim its heap (keep_heap()).
  */
 #include "cli.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 static const cli_cmd *const commands[] = {
     &cli_cmd_info, &cli_cmd_fk, &cli_cmd_cat, &cli_cmd_check, &cli_cmd_solve, &cli_cmd_diff,
@@ -110,9 +115,26 @@ static void keep_std_fds(void)
         }
 }
 
+/* A command frees its buffers as it ends, a few milliseconds before the
+ * process exits, and glibc's malloc gave the top of its heap back to the
+ * kernel on those frees (brk), which the exit would have done anyway: a
+ * traced solve of acrobatics spent 0.4-0.9 ms more in its last steps that
+ * way, and the whole process 0.5-0.9 ms more (68.9 against 68.0 ms on one
+ * thread, 42.7 against 42.2 ms on two, medians of 25 rounds in turn).
+ * Setting the threshold also fixes malloc's mmap threshold at 128 KiB;
+ * the large buffers are bigmem.c's mappings anyway, and the page faults
+ * did not change. */
+static void keep_heap(void)
+{
+#if defined(__GLIBC__) && defined(M_TRIM_THRESHOLD)
+    mallopt(M_TRIM_THRESHOLD, INT_MAX);
+#endif
+}
+
 int main(int argc, char **argv)
 {
     keep_std_fds();
+    keep_heap();
     cli_signals_install();
     if (argc < 2) {
         print_help(stderr);
