@@ -23,9 +23,10 @@
  * the caller had read every part.  So each worker, as it starts, moves
  * itself to the next CPU the process may use after the one the pool was
  * made on, then gives itself back all of them: it is started elsewhere,
- * not pinned.  The next ten reads ran on both CPUs, in 2.2-2.9 ms (a
+ * not pinned.  The next sixteen reads (ten of them with a first form,
+ * the caller moving each worker) ran on both CPUs, in 2.2-2.9 ms; a
  * worker whose virtual CPU the host runs late still leaves the caller
- * most parts, as in 5 of 16 reads after those).
+ * most parts, as in 5 of 16 reads after those.
  */
 #define _GNU_SOURCE
 #include "amcik/pool.h"
