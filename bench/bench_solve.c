@@ -207,8 +207,6 @@ static double wall(char *const argv[])
     return wall_of(1, one);
 }
 
-/* Medians of several commands run in turn, runs times over: a drift of
- * this machine's speed falls on all of them alike. */
 /* The median wall time of each of n commands over runs rounds, the
  * commands taken in turn within a round; with pairs, also the median over
  * the rounds of command 2k + 1's time over command 2k's, into pairs[k]. */
@@ -291,11 +289,19 @@ static void whole_process(void)
             return;
         }
     }
+    /* Each round's own two-thread gain too: its two runs are a second
+     * apart, so a drift over minutes falls on both. */
+    double q[RUNS];
+    for (int r = 0; r < RUNS; r++)
+        q[r] = t[1][r] / t[2][r];
+    double q_med = bench_median(q, RUNS);   /* q is sorted now */
     for (int i = 0; i < 4; i++)
         m[i] = bench_median(t[i], RUNS);
     double fps1 = (double)B.frames / m[1], fps2 = (double)B.frames / m[2], pair_x = 2 * m[1] / m[3];
     printf("  cat %.1f ms; solve: 1 thread %.1f ms (%.0f frames/s), 2 threads %.1f ms (%.0f frames/s, "
            "%.2fx)\n", 1e3 * m[0], 1e3 * m[1], fps1, 1e3 * m[2], fps2, fps2 / fps1);
+    printf("  2 threads against 1, round by round: median %.2fx (%.2f-%.2fx); the floor is read on "
+           "the medians above\n", q_med, q[0], q[RUNS - 1]);
     printf("  two 1-thread solves at once: %.1f ms for both (%.2fx the throughput of one)\n",
            1e3 * m[3], pair_x);
     char me[64], an[96];

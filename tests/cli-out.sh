@@ -250,30 +250,7 @@ if ! env --default-signal=INT true 2>/dev/null; then
 elif [ ! -d /proc/self/fd ]; then
     echo "cli-out: signal tests skipped: no /proc"
 else
-    # wait_for PID TEST: polls TEST (a shell function of PID) until it holds;
-    # fails the test if PID ends first.
-    wait_for() {
-        w_i=0
-        while [ $w_i -lt 6000 ]; do
-            kill -0 "$1" 2>/dev/null || return 1
-            "$2" "$1" && return 0
-            sleep 0.005
-            w_i=$((w_i + 1))
-        done
-        return 1
-    }
     solving() { [ "$(sed -n 's/^Threads:[[:space:]]*//p' "/proc/$1/status" 2>/dev/null)" -gt 1 ] 2>/dev/null; }
-    # The staged AMC (an O_TMPFILE file of $D, "#INODE (deleted)") has bytes.
-    writing() {
-        for w_fd in /proc/"$1"/fd/*; do
-            case $(readlink "$w_fd" 2>/dev/null) in
-            "$D/#"*)
-                w_pos=$(sed -n 's/^pos:[[:space:]]*//p' "/proc/$1/fdinfo/${w_fd##*/}" 2>/dev/null)
-                [ "${w_pos:-0}" -gt 0 ] && return 0 ;;
-            esac
-        done
-        return 1
-    }
     HUGE=$T/huge.amc
     awk '/^[0-9]+\r?$/ { in_frames = 1 }
          !in_frames { print; next }
@@ -304,7 +281,7 @@ else
         env --default-signal=INT "$AMCIK" cat -s $SAMPLE -m "$HUGE" --precision 17 -o "$D/keep.amc" \
             2>"$T/err" &
         pid=$!
-        if wait_for $pid writing; then
+        if wait_for $pid writes_staged "$D"; then
             kill -$sig $pid
         else
             bad "SIG$sig: cat ended before it was seen writing"

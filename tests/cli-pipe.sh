@@ -108,18 +108,6 @@ if ! env --default-signal=INT true 2>/dev/null; then
 elif [ ! -d /proc/self/fd ]; then
     echo "cli-pipe: signal tests skipped: no /proc"
 else
-    # The staged AMC (an O_TMPFILE file of $D, "#INODE (deleted)") has bytes:
-    # the stream writes while it solves.
-    writing() {
-        for w_fd in /proc/"$1"/fd/*; do
-            case $(readlink "$w_fd" 2>/dev/null) in
-            "$D/#"*)
-                w_pos=$(sed -n 's/^pos:[[:space:]]*//p' "/proc/$1/fdinfo/${w_fd##*/}" 2>/dev/null)
-                [ "${w_pos:-0}" -gt 0 ] && return 0 ;;
-            esac
-        done
-        return 1
-    }
     for sig in INT TERM; do
         case $sig in INT) n=2 ;; TERM) n=15 ;; esac
         rm -rf "$D"
@@ -129,12 +117,8 @@ else
         env --default-signal=INT "$AMCIK" solve -s $SAMPLE -m "$BIG" -c configs/demo-walk.yaml -j 2 -q \
             -o "$D/keep.amc" --stats "$D/keep.csv" --summary "$D/s.json" 2>"$T/err" &
         pid=$!
-        w_i=0
-        while [ $w_i -lt 6000 ] && kill -0 $pid 2>/dev/null && ! writing $pid; do
-            sleep 0.005
-            w_i=$((w_i + 1))
-        done
-        if kill -0 $pid 2>/dev/null; then
+        # The staged AMC has bytes: the stream writes while it solves.
+        if wait_for $pid writes_staged "$D"; then
             kill -$sig $pid
         else
             bad "SIG$sig: the solve ended before it was seen writing"

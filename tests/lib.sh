@@ -39,10 +39,36 @@ absent() {
     if [ ! -e "$1" ]; then ok; else bad "$1 exists"; fi
 }
 
-
 # not_has FILE PATTERN: FILE has no line matching PATTERN.
 not_has() {
     if grep -q -- "$2" "$1"; then bad "$1 has '$2'"; grep -- "$2" "$1" | head -3 | sed 's/^/    /' >&2; else ok; fi
+}
+
+# wait_for PID TEST [ARG...]: polls `TEST ARG... PID` every 5 ms, for up
+# to 30 s, until it holds; fails (1) if PID ends first or the time runs out.
+wait_for() {
+    w_pid=$1
+    shift
+    w_i=0
+    while [ $w_i -lt 6000 ]; do
+        kill -0 "$w_pid" 2>/dev/null || return 1
+        "$@" "$w_pid" && return 0
+        sleep 0.005
+        w_i=$((w_i + 1))
+    done
+    return 1
+}
+# writes_staged DIR PID: PID holds a staged output of DIR (an O_TMPFILE
+# file, which /proc shows as "DIR/#INODE (deleted)") with bytes in it.
+writes_staged() {
+    for w_fd in /proc/"$2"/fd/*; do
+        case $(readlink "$w_fd" 2>/dev/null) in
+        "$1/#"*)
+            w_pos=$(sed -n 's/^pos:[[:space:]]*//p' "/proc/$2/fdinfo/${w_fd##*/}" 2>/dev/null)
+            [ "${w_pos:-0}" -gt 0 ] && return 0 ;;
+        esac
+    done
+    return 1
 }
 
 TINY=tests/data/tiny.asf
