@@ -4,6 +4,7 @@
  */
 #include "helpers.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <string.h>
 #include <stdio.h>
@@ -72,6 +73,26 @@ char *amcik_test_slurp(const char *path, size_t *len)
     if (len)
         *len = (size_t)n;
     return buf;
+}
+
+int amcik_test_unlisted(const char *dir, char (*names)[128], int rows)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int missing = 0;
+    for (struct dirent *de; (de = readdir(d)) != NULL;) {
+        if (de->d_name[0] == '.' || strcmp(de->d_name, "EXPECTED") == 0)
+            continue;
+        int found = 0;
+        for (int i = 0; i < rows && i < 256; i++)
+            found |= strcmp(names[i], de->d_name) == 0;
+        if (!found) {
+            print_error("%s/%s has no row in EXPECTED\n", dir, de->d_name);
+            missing++;
+        }
+    }
+    closedir(d);
+    return missing;
 }
 
 /* Parses the dof list into the bone, with open limits. */

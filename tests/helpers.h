@@ -31,6 +31,11 @@ double amcik_test_uniform(uint64_t *state, double lo, double hi);
  * when it cannot. */
 char *amcik_test_slurp(const char *path, size_t *len);
 
+/* Files of a corpus folder with no row in its EXPECTED table: each is
+ * printed, and their count returned (names: the first min(rows, 256) rows'
+ * file names).  Dot files and EXPECTED itself are not rows. */
+int amcik_test_unlisted(const char *dir, char (*names)[128], int rows);
+
 #include "amcik/skeleton.h"
 
 /* A skeleton built by hand: spec[i] becomes bones[i + 1], parent an index

@@ -19,7 +19,6 @@
 #include "amcik/fk.h"
 #include "amcik/rot.h"
 
-#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -631,20 +630,7 @@ static void test_bad_corpus(void **state)
         assert_null(m.text);
     }
     fclose(fp);
-    DIR *dir = opendir("tests/data/bad-bvh");
-    assert_non_null(dir);
-    for (struct dirent *de; (de = readdir(dir)) != NULL;) {
-        if (de->d_name[0] == '.' || strcmp(de->d_name, "EXPECTED") == 0)
-            continue;
-        int found = 0;
-        for (int i = 0; i < rows && i < 256; i++)
-            found |= strcmp(names[i], de->d_name) == 0;
-        if (!found) {
-            print_error("%s has no row in EXPECTED\n", de->d_name);
-            bad++;
-        }
-    }
-    closedir(dir);
+    bad += amcik_test_unlisted("tests/data/bad-bvh", names, rows);
     free(names);
     print_message("%d malformed BVH files checked\n", rows);
     assert_int_equal(bad, 0);

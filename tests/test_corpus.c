@@ -18,7 +18,6 @@
 #include "amcik/asf.h"
 #include "amcik/io.h"
 
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -100,20 +99,7 @@ static void test_expected_table(void **state)
     }
     fclose(fp);
     /* Every file in the folder is in the table. */
-    DIR *dir = opendir(BAD_DIR);
-    assert_non_null(dir);
-    for (struct dirent *de; (de = readdir(dir)) != NULL;) {
-        if (de->d_name[0] == '.' || strcmp(de->d_name, "EXPECTED") == 0)
-            continue;
-        int found = 0;
-        for (int i = 0; i < rows && i < 256; i++)
-            found |= strcmp(names[i], de->d_name) == 0;
-        if (!found) {
-            print_error("%s has no row in EXPECTED\n", de->d_name);
-            bad++;
-        }
-    }
-    closedir(dir);
+    bad += amcik_test_unlisted(BAD_DIR, names, rows);
     free(names);
     print_message("%d malformed files checked\n", rows);
     assert_int_equal(bad, 0);
