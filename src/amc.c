@@ -288,10 +288,9 @@ static int setup(amc_parser *P)
     return AMCIK_OK;
 }
 
-/* An index's values, which live as long as the run: in huge pages
- * (bigmem.h), since touching a clip's worth of fresh 4 KiB pages costs more
- * than parsing them on a virtual machine.  Replaces (and copies) any
- * values m has. */
+/* A clip's values (read, indexed or made) in huge pages (bigmem.h), since
+ * touching a clip's worth of fresh 4 KiB pages costs more than parsing
+ * them on a virtual machine.  Replaces (and copies) any values m has. */
 static int alloc_big_values(amcik_motion *m, size_t frames)
 {
     size_t nc = (size_t)m->n_channels;
@@ -318,8 +317,8 @@ static int alloc_frames(amc_parser *P, long cap)
         alloc_array((void **)&m->frame_off, c + 1, 1, sizeof *m->frame_off, 0) ||
         alloc_array((void **)&m->line_off, rows, nl, sizeof *m->line_off, 0) ||
         alloc_array((void **)&m->line_bone, rows, nl, sizeof *m->line_bone, 0) ||
-        (P->index && !scratch_values(P) ? alloc_big_values(m, c)
-                                        : alloc_array((void **)&m->values, value_rows, nc, sizeof *m->values, 0)))
+        (!scratch_values(P) ? alloc_big_values(m, c)
+                            : alloc_array((void **)&m->values, value_rows, nc, sizeof *m->values, 0)))
         return nomem(P);
     P->cap = cap;
     return AMCIK_OK;
@@ -349,8 +348,8 @@ static int grow_frames(amc_parser *P)
         grow((void **)&m->frame_off, c + 1, sizeof *m->frame_off) ||
         grow((void **)&m->line_off, rows * nl, sizeof *m->line_off) ||
         grow((void **)&m->line_bone, rows * nl, sizeof *m->line_bone) ||
-        (P->index && !scratch_values(P) ? alloc_big_values(m, c)
-                                        : grow((void **)&m->values, value_rows * nc, sizeof *m->values)))
+        (!scratch_values(P) ? alloc_big_values(m, c)
+                            : grow((void **)&m->values, value_rows * nc, sizeof *m->values)))
         return nomem(P);
     P->cap = (long)c;
     return AMCIK_OK;
@@ -1097,8 +1096,6 @@ static int parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, siz
                 m->line_off = shrink(m->line_off, nf * nl * sizeof *m->line_off);
                 m->line_bone = shrink(m->line_bone, nf * nl * sizeof *m->line_bone);
             }
-            if (!index)
-                m->values = shrink(m->values, nf * (size_t)m->n_channels * sizeof *m->values);
         }
     }
     free(P.name_len);
@@ -1116,6 +1113,13 @@ int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, 
                          const char *path, const amcik_amc_read_options *opt, amcik_error *err)
 {
     return parse_text(m, sk, text, len, 0, path, opt, 0, 1, err);
+}
+
+int amcik_amc_parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                         size_t text_map, const char *path, const amcik_amc_read_options *opt,
+                         amcik_error *err)
+{
+    return parse_text(m, sk, text, len, text_map, path, opt, 0, 1, err);
 }
 
 int amcik_amc_index_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
@@ -1314,8 +1318,7 @@ int amcik_motion_create(amcik_motion *m, const amcik_skeleton *sk, long n_frames
     m->n_frames = n_frames;
     if (!m->header ||
         alloc_array((void **)&m->frame_number, (size_t)n_frames, 1, sizeof *m->frame_number, 0) ||
-        alloc_array((void **)&m->values, (size_t)n_frames, (size_t)sk->n_channels,
-                    sizeof *m->values, 1)) {
+        (n_frames > 0 && sk->n_channels > 0 && alloc_big_values(m, (size_t)n_frames))) {
         amcik_motion_release(m);
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
@@ -1332,6 +1335,27 @@ static int dup_array(void **dst, const void *src, size_t a, size_t b, size_t siz
         return src ? -1 : 0;
     if (*dst)
         memcpy(*dst, src, a * b * size);
+    return 0;
+}
+
+/* A copy of the n bytes at src, from AMCIK_BIG_MIN bytes on in
+ * amcik_big_alloc() memory with its size into *map, below that in malloc()
+ * memory with *map 0, as amcik_read_file_big() does: a clip's values or
+ * text copied into fresh 4 KiB pages would fault them in page by page
+ * (bigmem.h).  A whole copy of a 2,400-frame clip took 10-11 ms here, 2.2
+ * ms with these two in huge pages. */
+static int dup_big(void **dst, size_t *map, const void *src, size_t n)
+{
+    *dst = NULL;
+    *map = 0;
+    if (!src || !n)
+        return 0;
+    if (n < AMCIK_BIG_MIN)
+        return dup_array(dst, src, n, 1, 1);
+    if (!(*dst = amcik_big_alloc(n)))
+        return -1;
+    memcpy(*dst, src, n);
+    *map = n;
     return 0;
 }
 
@@ -1353,9 +1377,10 @@ int amcik_motion_copy(amcik_motion *dst, const amcik_motion *src, amcik_error *e
     size_t nf = (size_t)src->n_frames, nl = (size_t)src->n_lines;
     int bad = dup_array((void **)&dst->header, src->header, src->header_len + 1, 1, 1) ||
               dup_array((void **)&dst->frame_number, src->frame_number, nf, 1, sizeof(long)) ||
-              dup_array((void **)&dst->values, src->values, nf, (size_t)src->n_channels,
-                        sizeof(double)) ||
-              dup_array((void **)&dst->text, src->text, src->text_len + 1, 1, 1) ||
+              (nf && (size_t)src->n_channels > SIZE_MAX / sizeof(double) / nf) ||
+              dup_big((void **)&dst->values, &dst->values_map, src->values,
+                      nf * (size_t)src->n_channels * sizeof(double)) ||
+              dup_big((void **)&dst->text, &dst->text_map, src->text, src->text_len + 1) ||
               dup_array((void **)&dst->frame_off, src->frame_off, nf + 1, 1, sizeof(size_t)) ||
               dup_array((void **)&dst->line_off, src->line_off, nf, nl, sizeof(uint32_t)) ||
               dup_array((void **)&dst->line_bone, src->line_bone, nf, nl, sizeof(uint16_t)) ||

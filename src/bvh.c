@@ -16,6 +16,7 @@
  * bytes of every frame nobody changed.
  */
 #include "amcik/bvh.h"
+#include "amcik/bigmem.h"
 #include "amcik/fk.h"
 #include "amcik/io.h"
 #include "amcik/num.h"
@@ -814,6 +815,13 @@ static double rate_of(double frame_time)
 int amcik_bvh_parse_with(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
                          const char *path, const amcik_amc_read_options *opt, amcik_error *err)
 {
+    return amcik_bvh_parse_text(sk, m, text, len, 0, path, opt, err);
+}
+
+int amcik_bvh_parse_text(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
+                         size_t text_map, const char *path, const amcik_amc_read_options *opt,
+                         amcik_error *err)
+{
     static const amcik_amc_read_options none = {0};
     if (!opt)
         opt = &none;
@@ -822,6 +830,7 @@ int amcik_bvh_parse_with(amcik_skeleton *sk, amcik_motion *m, char *text, size_t
     sk->length_unit_unknown = 1;
     m->text = text;
     m->text_len = len;
+    m->text_map = text_map;
     m->format = AMCIK_MOTION_BVH;
     parser P;
     memset(&P, 0, sizeof P);
@@ -861,8 +870,11 @@ int amcik_bvh_parse_with(amcik_skeleton *sk, amcik_motion *m, char *text, size_t
         m->header = malloc(m->header_len + 1);
         m->frame_number = malloc((nf ? nf : 1) * sizeof *m->frame_number);
         m->frame_off = malloc((nf + 1) * sizeof *m->frame_off);
-        m->values = malloc((nf ? nf : 1) * (size_t)(sk->n_channels ? sk->n_channels : 1) *
-                           sizeof *m->values);
+        /* In huge pages (bigmem.h): a clip's worth of fresh 4 KiB pages
+         * costs more to touch than to parse on a virtual machine. */
+        m->values_map = (nf ? nf : 1) * (size_t)(sk->n_channels ? sk->n_channels : 1) *
+                        sizeof *m->values;
+        m->values = amcik_big_alloc(m->values_map);
         if (!m->header || !m->frame_number || !m->frame_off || !m->values)
             rc = nomem(&P);
         if (!rc) {
@@ -904,13 +916,13 @@ int amcik_bvh_load_with(amcik_skeleton *sk, amcik_motion *m, const char *path,
                         const amcik_amc_read_options *opt, amcik_error *err)
 {
     char *text;
-    size_t len;
+    size_t len, map;
     amcik_skeleton_init(sk);
     amcik_motion_init(m);
-    int rc = amcik_read_file(path, &text, &len, err);
+    int rc = amcik_read_file_big(path, &text, &len, &map, err);
     if (rc)
         return rc;
-    return amcik_bvh_parse_with(sk, m, text, len, path, opt, err);
+    return amcik_bvh_parse_text(sk, m, text, len, map, path, opt, err);
 }
 
 int amcik_bvh_load(amcik_skeleton *sk, amcik_motion *m, const char *path, amcik_warn_fn warn,

@@ -38,6 +38,14 @@ int amcik_clip_parse_with(amcik_skeleton *sk, amcik_motion *m, const char *skele
                           char *text, size_t len, const char *motion_path, int *format,
                           const amcik_amc_read_options *opt, amcik_error *err)
 {
+    return amcik_clip_parse_text(sk, m, skeleton_path, text, len, 0, motion_path, format, opt,
+                                 err);
+}
+
+int amcik_clip_parse_text(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                          char *text, size_t len, size_t text_map, const char *motion_path,
+                          int *format, const amcik_amc_read_options *opt, amcik_error *err)
+{
     static const amcik_amc_read_options none = {0};
     if (!opt)
         opt = &none;
@@ -47,23 +55,23 @@ int amcik_clip_parse_with(amcik_skeleton *sk, amcik_motion *m, const char *skele
     if (format)
         *format = bvh ? AMCIK_FORMAT_BVH : AMCIK_FORMAT_AMC;
     if (bvh && skeleton_path) {
-        free(text);
+        amcik_read_free(text, text_map);
         return amcik_fail(err, AMCIK_E_ARG, motion_path, 0, 0,
                           "a BVH file carries its skeleton: no ASF skeleton goes with it");
     }
     if (!bvh && !skeleton_path) {
-        free(text);
+        amcik_read_free(text, text_map);
         return amcik_fail(err, AMCIK_E_ARG, motion_path, 0, 0,
                           "an AMC motion needs its ASF skeleton");
     }
     if (bvh)
-        return amcik_bvh_parse_with(sk, m, text, len, motion_path, opt, err);
+        return amcik_bvh_parse_text(sk, m, text, len, text_map, motion_path, opt, err);
     int rc = amcik_asf_load(sk, skeleton_path, opt->warn, opt->warn_ctx, err);
     if (rc) {
-        free(text);
+        amcik_read_free(text, text_map);
         return rc;
     }
-    rc = amcik_amc_parse_with(m, sk, text, len, motion_path, opt, err);
+    rc = amcik_amc_parse_text(m, sk, text, len, text_map, motion_path, opt, err);
     if (rc)
         amcik_skeleton_release(sk);
     return rc;
@@ -76,11 +84,12 @@ int amcik_clip_load_with(amcik_skeleton *sk, amcik_motion *m, const char *skelet
     amcik_skeleton_init(sk);
     amcik_motion_init(m);
     char *text;
-    size_t len;
-    int rc = amcik_read_file(motion_path, &text, &len, err);
+    size_t len, map;
+    int rc = amcik_read_file_big(motion_path, &text, &len, &map, err);
     if (rc)
         return rc;
-    return amcik_clip_parse_with(sk, m, skeleton_path, text, len, motion_path, format, opt, err);
+    return amcik_clip_parse_text(sk, m, skeleton_path, text, len, map, motion_path, format, opt,
+                                 err);
 }
 
 int amcik_clip_load(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,

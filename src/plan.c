@@ -34,10 +34,12 @@
  */
 #include "amcik/solve.h"
 #include "amcik/anatomy.h"
+#include "amcik/bigmem.h"
 #include "amcik/fk.h"
 #include "amcik/rot.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -59,7 +61,7 @@ void amcik_plan_release(amcik_plan *p)
     for (int i = 0; i < p->n_eff; i++)
         free(p->eff[i].chain);
     free(p->eff);
-    free(p->t);
+    amcik_big_free(p->t, p->t_map);
     free(p->root_mask);
     free(p->weight);
     amcik_plan_init(p);
@@ -69,7 +71,9 @@ int amcik_plan_alloc(amcik_plan *p, int n_eff, long n_frames, int n_channels, am
 {
     amcik_plan_init(p);
     p->eff = calloc((size_t)(n_eff > 0 ? n_eff : 1), sizeof *p->eff);
-    p->t = calloc((size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_frames > 0 ? n_frames : 1), sizeof *p->t);
+    size_t nt = (size_t)(n_eff > 0 ? n_eff : 1) * (size_t)(n_frames > 0 ? n_frames : 1);
+    p->t_map = nt <= SIZE_MAX / sizeof *p->t ? nt * sizeof *p->t : 0;
+    p->t = p->t_map ? amcik_big_alloc(p->t_map) : NULL;
     p->root_mask = calloc((size_t)(n_channels > 0 ? n_channels : 1), 1);
     p->weight = malloc((size_t)(n_channels > 0 ? n_channels : 1) * sizeof *p->weight);
     int ok = p->eff && p->t && p->root_mask && p->weight;

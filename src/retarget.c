@@ -114,6 +114,7 @@
  */
 #include "amcik/retarget.h"
 #include "amcik/anatomy.h"
+#include "amcik/bigmem.h"
 #include "amcik/fk.h"
 #include "amcik/rot.h"
 #include "amcik/stats.h"
@@ -1417,14 +1418,17 @@ static int merge(const amcik_retargeting *rt, const amcik_solve_report *r1,
     const amcik_motion *nv = &rt->naive;
     int ne = rt->plan.n_eff;
     memset(rep, 0, sizeof *rep);
-    rep->rows = malloc((size_t)(r1->n_rows + r2->n_rows > 0 ? r1->n_rows + r2->n_rows : 1) *
-                       sizeof *rep->rows);
+    /* In huge pages (bigmem.h), as amcik_solve_run()'s own. */
+    rep->rows_map = (size_t)(r1->n_rows + r2->n_rows > 0 ? r1->n_rows + r2->n_rows : 1) *
+                    sizeof *rep->rows;
+    rep->rows = amcik_big_alloc(rep->rows_map);
     const amcik_solve_row **pick = malloc((size_t)(ne > 0 ? 2 * ne : 1) * sizeof *pick);
     amcik_pose pose = {0};
     if (!rep->rows || !pick || amcik_pose_init(&pose, rt->dst_sk, err) != AMCIK_OK) {
-        free(rep->rows);
+        amcik_big_free(rep->rows, rep->rows_map);
         free(pick);
         rep->rows = NULL;
+        rep->rows_map = 0;
         return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
     }
     double ang = amcik_motion_angle_scale(nv);

@@ -40,6 +40,7 @@
  * beyond the frame.
  */
 #include "amcik/solve.h"
+#include "amcik/bigmem.h"
 #include "amcik/num.h"
 #include "amcik/rot.h"
 #include "amcik/pool.h"
@@ -724,7 +725,7 @@ void amcik_solve_report_release(amcik_solve_report *r)
 {
     if (!r)
         return;
-    free(r->rows);
+    amcik_big_free(r->rows, r->rows_map);
     memset(r, 0, sizeof *r);
 }
 
@@ -990,21 +991,21 @@ static double now_seconds(void)
 
 /* ---- Every frame at once (amcik_solve_run) --------------------------------- */
 
-static int compact_rows(solve_job *job, amcik_solve_report *rep, amcik_error *err)
+/* The used row slots, moved down in frame order over the others: the
+ * window's array (rows_map bytes of amcik_big_alloc()) becomes the
+ * report's.  A fresh array would be touched page by page (bigmem.h): 3.4
+ * ms of a 2,400-frame clip here. */
+static void compact_rows(solve_job *job, amcik_solve_report *rep, size_t rows_map)
 {
-    const window *W = job->whole;
+    window *W = job->whole;
     size_t slots = (size_t)job->n_frames * (size_t)job->plan->n_eff, n = 0;
     for (size_t s = 0; s < slots; s++)
-        n += W->row_used[s];
-    rep->rows = malloc((n > 0 ? n : 1) * sizeof *rep->rows);
-    if (!rep->rows)
-        return amcik_fail(err, AMCIK_E_NOMEM, NULL, 0, 0, "out of memory");
-    n = 0;
-    for (size_t s = 0; s < slots; s++)
         if (W->row_used[s])
-            rep->rows[n++] = W->rows[s];
+            W->rows[n++] = W->rows[s];
+    rep->rows = W->rows;
+    rep->rows_map = rows_map;
     rep->n_rows = (long)n;
-    return AMCIK_OK;
+    W->rows = NULL;
 }
 
 /* One pass of fn over the pool: worker 0 is this thread. */
@@ -1147,13 +1148,15 @@ static int coherence_pass(solve_job *job, worker *ws, amcik_pool *pool, int thre
     size_t slots = n * (size_t)(job->plan->n_eff > 0 ? job->plan->n_eff : 1);
     size_t values = n * (size_t)sk->n_channels, lines = n * (size_t)out->n_bones;
     pass_result prev;
-    double *start = malloc(values * sizeof *start);
+    /* A clip's worth each, in huge pages (bigmem.h): the three passes of a
+     * 2,400-frame clip took 41-42 ms here in fresh 4 KiB pages, 12 ms so. */
+    double *start = amcik_big_alloc(values * sizeof *start);
     double *wt = malloc(((size_t)radius + 1) * sizeof *wt);
-    prev.values = malloc(values * sizeof *prev.values);
+    prev.values = amcik_big_alloc(values * sizeof *prev.values);
     prev.dirty = out->dirty ? malloc(lines) : NULL;
     prev.digits = out->digits ? malloc(lines) : NULL;
     prev.status = malloc(n);
-    prev.rows = malloc(slots * sizeof *prev.rows);
+    prev.rows = amcik_big_alloc(slots * sizeof *prev.rows);
     prev.used = malloc(slots);
     unsigned char *todo = malloc(n);
     int rc = AMCIK_OK;
@@ -1187,13 +1190,13 @@ static int coherence_pass(solve_job *job, worker *ws, amcik_pool *pool, int thre
         job->start = NULL;
         job->todo = NULL;
     }
-    free(start);
+    amcik_big_free(start, values * sizeof *start);
     free(wt);
-    free(prev.values);
+    amcik_big_free(prev.values, values * sizeof *prev.values);
     free(prev.dirty);
     free(prev.digits);
     free(prev.status);
-    free(prev.rows);
+    amcik_big_free(prev.rows, slots * sizeof *prev.rows);
     free(prev.used);
     free(todo);
     return rc;
@@ -1312,11 +1315,13 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         .src = src,
         .out = out,
         .t = plan->t,
-        .rows = calloc(slots, sizeof(amcik_solve_row)),   /* zeroed padding: rows compare with memcmp */
+        /* Zeroed padding: rows compare with memcmp.  A clip's worth of
+         * each in huge pages (bigmem.h). */
+        .rows = amcik_big_alloc(slots * sizeof(amcik_solve_row)),
         .row_used = calloc(slots, 1),
         .frame_status = malloc(n1),
-        .src_pos = malloc(slots * 3 * sizeof(double)),
-        .src_rot = malloc(slots * sizeof(double)),
+        .src_pos = amcik_big_alloc(slots * 3 * sizeof(double)),
+        .src_rot = amcik_big_alloc(slots * sizeof(double)),
         .src_pos_known = calloc(n1, 1),
     };
     if (!W.rows || !W.row_used || !W.frame_status || !W.src_pos || !W.src_rot || !W.src_pos_known) {
@@ -1345,9 +1350,8 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     long rough = 1;
     for (int k = 0; rc == AMCIK_OK && rough && plan->coherence > 0 && k < plan->coherence_passes; k++)
         rc = coherence_pass(job, e->ws, pool, threads, &rough, err);
-    if (rc == AMCIK_OK)
-        rc = compact_rows(job, rep, err);
     if (rc == AMCIK_OK) {
+        compact_rows(job, rep, slots * sizeof(amcik_solve_row));
         rep->frames = src->n_frames;
         for (long f = 0; f < src->n_frames; f++)
             if (W.frame_status[f] >= 0) {
@@ -1367,11 +1371,11 @@ done:
         free(e->job.seams);
     amcik_solve_engine_free(e);
     amcik_pool_free(own);
-    free(W.rows);
+    amcik_big_free(W.rows, slots * sizeof(amcik_solve_row));
     free(W.row_used);
     free(W.frame_status);
-    free(W.src_pos);
-    free(W.src_rot);
+    amcik_big_free(W.src_pos, slots * 3 * sizeof(double));
+    amcik_big_free(W.src_rot, slots * sizeof(double));
     free(W.src_pos_known);
     free(st.head);
     free(st.tail);

@@ -9,6 +9,7 @@
 
 #include "amcik/amc.h"
 #include "amcik/asf.h"
+#include "amcik/bigmem.h"
 #include "amcik/num.h"
 
 #include <dirent.h>
@@ -439,6 +440,62 @@ static void test_copy(void **state)
     amcik_motion_release(&c);
     amcik_motion_release(&c);   /* idempotent */
     amcik_motion_release(NULL);
+}
+
+/* A clip of n frames of tiny.asf in amcik_big_alloc() memory (*map its
+ * size), frame n's leg line "leg 1 2 x" when bad. */
+static char *big_clip(long n, int bad, size_t *len, size_t *map)
+{
+    *map = 64 * (size_t)n + 64;
+    char *t = amcik_big_alloc(*map);
+    assert_non_null(t);
+    size_t k = (size_t)sprintf(t, ":FULLY-SPECIFIED\n:DEGREES\n");
+    for (long f = 1; f <= n; f++)
+        k += (size_t)sprintf(t + k, "%ld\nroot %ld 2 3 4 5 6\nleg 10 20 %s\nfoot 1 2\n", f, f % 97,
+                             bad && f == n ? "x" : "30");
+    *len = k;
+    return t;
+}
+
+/* A text in huge pages is the motion's to release (amcik_read_free with its
+ * map: ASan or glibc stops a free() of it), read or refused; the values and
+ * a copy's values and text are in huge pages too, the copy's bytes the
+ * same. */
+static void test_big_text(void **state)
+{
+    fixture *fx = *state;
+    const long n = 30000;
+    size_t len, map;
+    char *text = big_clip(n, 0, &len, &map);
+    assert_true(map >= AMCIK_BIG_MIN);
+    amcik_motion m, c;
+    amcik_error err;
+    int rc = amcik_amc_parse_text(&m, &fx->sk, text, len, map, "big.amc", NULL, &err);
+    show_error(rc, &err);
+    assert_int_equal(rc, AMCIK_OK);
+    assert_int_equal(m.n_frames, n);
+    assert_ptr_equal(m.text, text);
+    assert_int_equal(m.text_map, map);
+    assert_int_equal(m.values_map >= (size_t)n * (size_t)m.n_channels * sizeof(double), 1);
+    expect_values(&m, &fx->sk, n - 1, "root", (const double[]){n % 97, 2, 3, 4, 5, 6});
+    assert_int_equal(amcik_motion_copy(&c, &m, &err), AMCIK_OK);
+    assert_int_equal(c.text_map, len + 1);
+    assert_int_equal(c.values_map, (size_t)n * (size_t)m.n_channels * sizeof(double));
+    size_t la, lb;
+    char *a = write_string(&m, &fx->sk, 0, &la), *b = write_string(&c, &fx->sk, 0, &lb);
+    assert_int_equal(la, lb);
+    assert_memory_equal(a, b, la);
+    free(a);
+    free(b);
+    amcik_motion_release(&c);
+    amcik_motion_release(&m);
+    text = big_clip(n, 1, &len, &map);
+    assert_int_equal(amcik_amc_parse_text(&m, &fx->sk, text, len, map, "big.amc", NULL, &err),
+                     AMCIK_E_DATA);
+    assert_int_equal(err.line, 2 + 4 * (n - 1) + 3);
+    assert_int_equal(err.column, 11);
+    assert_string_equal(err.msg, "expected a number for bone 'leg', found 'x'");
+    assert_null(m.text);
 }
 
 static void test_orders_and_units(void **state)
@@ -1172,6 +1229,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_write_error, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_find_frame, setup_tiny, teardown_tiny),
         cmocka_unit_test_setup_teardown(test_copy, setup_tiny, teardown_tiny),
+        cmocka_unit_test_setup_teardown(test_big_text, setup_tiny, teardown_tiny),
         cmocka_unit_test(test_orders_and_units),
         cmocka_unit_test(test_exact_layout),
         cmocka_unit_test(test_create_write),

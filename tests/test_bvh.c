@@ -14,6 +14,7 @@
 
 #include "amcik/amc.h"
 #include "amcik/asf.h"
+#include "amcik/bigmem.h"
 #include "amcik/bvh.h"
 #include "amcik/clip.h"
 #include "amcik/fk.h"
@@ -716,6 +717,86 @@ static void test_clip_load(void **state)
     assert_int_equal(amcik_format_of_path("a.b/c"), AMCIK_FORMAT_NONE);
 }
 
+/* branches.bvh (CRLF lines) with its first frame n times, in
+ * amcik_big_alloc() memory (*map its size). */
+static char *big_bvh(long n, size_t *len, size_t *map)
+{
+    size_t flen;
+    char *f = amcik_test_slurp("tests/data/bvh/branches.bvh", &flen);
+    const char *motion = strstr(f, "MOTION\r\n"), *first = strstr(f, "Frame Time: 0.0333333\r\n");
+    assert_non_null(motion);
+    assert_non_null(first);
+    first += strlen("Frame Time: 0.0333333\r\n");
+    size_t head = (size_t)(motion - f), line = strcspn(first, "\n") + 1;
+    *map = head + 64 + (size_t)n * line;
+    char *t = amcik_big_alloc(*map);
+    assert_non_null(t);
+    memcpy(t, f, head);
+    size_t k = head + (size_t)sprintf(t + head, "MOTION\r\nFrames: %ld\r\nFrame Time: 0.0333333\r\n", n);
+    for (long i = 0; i < n; i++, k += line)
+        memcpy(t + k, first, line);
+    *len = k;
+    free(f);
+    return t;
+}
+
+/* A BVH text in huge pages is the motion's to release, with its map (ASan
+ * or glibc stops a free() of it), read or refused; a clip loaded from a
+ * file of 1 MiB or more is read into huge pages. */
+static void test_big_text(void **state)
+{
+    (void)state;
+    const long n = 20000;
+    size_t len, map;
+    char *text = big_bvh(n, &len, &map);
+    assert_true(map >= AMCIK_BIG_MIN);
+    amcik_skeleton sk;
+    amcik_motion m;
+    amcik_error err;
+    assert_int_equal(amcik_bvh_parse_text(&sk, &m, text, len, map, "big.bvh", NULL, &err), AMCIK_OK);
+    assert_int_equal(m.n_frames, n);
+    assert_ptr_equal(m.text, text);
+    assert_int_equal(m.text_map, map);
+    assert_true(m.values_map >= AMCIK_BIG_MIN);
+    const double *v0 = m.values, *vn = m.values + (size_t)(n - 1) * (size_t)m.n_channels;
+    double sum = 0;
+    for (int c = 0; c < m.n_channels; c++)
+        sum += fabs(v0[c]);
+    assert_near(sum, 10 + 20 + 30 + 2.5 + 3.5 + 0.5, 1e-12);   /* the first frame's numbers */
+    assert_memory_equal(v0, vn, (size_t)m.n_channels * sizeof *v0);
+    char path[] = "/tmp/amcik-big-XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *fp = fdopen(fd, "w");
+    assert_non_null(fp);
+    assert_int_equal(fwrite(text, 1, len, fp), len);
+    assert_int_equal(fclose(fp), 0);
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+    int format;
+    assert_int_equal(amcik_clip_load(&sk, &m, NULL, path, &format, NULL, NULL, &err), AMCIK_OK);
+    assert_int_equal(format, AMCIK_FORMAT_BVH);
+    assert_int_equal(m.n_frames, n);
+    assert_true(m.text_map >= AMCIK_BIG_MIN);
+    amcik_motion_release(&m);
+    amcik_skeleton_release(&sk);
+    /* Refused before reading, and after: the text is released either way. */
+    text = big_bvh(n, &len, &map);
+    assert_int_equal(amcik_clip_parse_text(&sk, &m, "motions/sample.asf", text, len, map, "big.bvh",
+                                           &format, NULL, &err),
+                     AMCIK_E_ARG);
+    text = big_bvh(n, &len, &map);
+    *strrchr(text, ' ') = 'x';   /* "0x0": the last frame's last number */
+    assert_int_equal(amcik_clip_parse_text(&sk, &m, NULL, text, len, map, "big.bvh", &format, NULL,
+                                           &err),
+                     AMCIK_E_DATA);
+    assert_int_equal(err.line, 74 + n);
+    assert_int_equal(err.column, 73);
+    assert_string_equal(err.msg, "expected a number in frame 20000, found '0x0'");
+    assert_null(m.text);
+    unlink(path);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -729,6 +810,7 @@ int main(void)
         cmocka_unit_test(test_bad_corpus),
         cmocka_unit_test(test_mutations),
         cmocka_unit_test(test_clip_load),
+        cmocka_unit_test(test_big_text),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

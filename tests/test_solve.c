@@ -14,6 +14,7 @@
 #include "written.h"
 #include "amcik/amc.h"
 #include "amcik/asf.h"
+#include "amcik/bigmem.h"
 #include "amcik/fk.h"
 #include "amcik/script.h"
 #include "amcik/solve.h"
@@ -141,7 +142,28 @@ static void test_position_target(void **state)
     }
     assert_int_equal(r.rep.n_rows, 11);
     assert_int_equal(r.rep.frames_solved, 11);
+    /* The rows are the window's row slots, compacted in place. */
+    assert_int_equal(r.rep.rows_map, (size_t)fx->src.n_frames * sizeof(amcik_solve_row));
+    assert_int_equal(r.plan.t_map, (size_t)fx->src.n_frames * sizeof(amcik_plan_target));
     run_release(&r);
+}
+
+/* A clip's targets in huge pages (bigmem.h), zeroed, released with their
+ * size (ASan or glibc stops a free() of them). */
+static void test_big_plan(void **state)
+{
+    (void)state;
+    amcik_plan p;
+    amcik_error err;
+    const long n = 20000;
+    assert_int_equal(amcik_plan_alloc(&p, 4, n, 62, &err), AMCIK_OK);
+    assert_int_equal(p.t_map, (size_t)(4 * n) * sizeof(amcik_plan_target));
+    assert_true(p.t_map >= AMCIK_BIG_MIN);
+    assert_int_equal(p.t[4 * n - 1].active, 0);
+    p.t[4 * n - 1].active = 1;
+    amcik_plan_release(&p);
+    assert_null(p.t);
+    assert_int_equal(p.t_map, 0);
 }
 
 static void test_offset_and_orientation(void **state)
@@ -1092,6 +1114,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_position_target),
+        cmocka_unit_test(test_big_plan),
         cmocka_unit_test(test_offset_and_orientation),
         cmocka_unit_test(test_pins),
         cmocka_unit_test(test_keys),

@@ -79,15 +79,16 @@ typedef struct amcik_motion {
      * (amcik_motion_set_bone_written), so the file says exactly what it
      * measured. */
     unsigned char *digits;
-    /* How text is owned: 0 for malloc() memory, else the size of the
-     * buffer amcik_read_file_big() gave (io.h: amcik_read_free). */
+    /* How text is owned: 0 for malloc() memory, else the size given to
+     * amcik_big_alloc() (a large text of amcik_read_file_big() or of
+     * amcik_motion_copy(); io.h: amcik_read_free). */
     size_t text_map;
     /* 1 for an index (amcik_amc_index_with below): the text, the frame
      * numbers and offsets only (and values, but for
      * amcik_amc_index_values_unkept). */
     int index;
     /* How values is owned: 0 for malloc() memory, else the size given to
-     * amcik_big_alloc() (an index's). */
+     * amcik_big_alloc() (an index's, or a large copy's). */
     size_t values_map;
 } amcik_motion;
 
@@ -132,6 +133,12 @@ typedef struct amcik_amc_read_options {
  * ":units angle". */
 int amcik_amc_parse_with(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                          const char *path, const amcik_amc_read_options *opt,
+                         amcik_error *err);
+/* The same with text in either memory a motion owns (text_map as
+ * amcik_motion.text_map: 0 for malloc(), else amcik_read_file_big()'s map),
+ * which amcik_amc_parse_with() takes to be malloc()'s. */
+int amcik_amc_parse_text(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+                         size_t text_map, const char *path, const amcik_amc_read_options *opt,
                          amcik_error *err);
 int amcik_amc_parse(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
                     const char *path, amcik_error *err);

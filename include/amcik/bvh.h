@@ -117,6 +117,11 @@ typedef struct amcik_bvh_options {
  * sink, allow_truncated reads a cut file's complete frames. */
 int amcik_bvh_parse_with(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
                          const char *path, const amcik_amc_read_options *opt, amcik_error *err);
+/* The same with text in either memory a motion owns (text_map as
+ * amcik_motion.text_map: 0 for malloc(), else amcik_read_file_big()'s map). */
+int amcik_bvh_parse_text(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len,
+                         size_t text_map, const char *path, const amcik_amc_read_options *opt,
+                         amcik_error *err);
 int amcik_bvh_parse(amcik_skeleton *sk, amcik_motion *m, char *text, size_t len, const char *path,
                     amcik_warn_fn warn, void *warn_ctx, amcik_error *err);
 

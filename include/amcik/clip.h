@@ -47,6 +47,12 @@ int amcik_clip_load_with(amcik_skeleton *sk, amcik_motion *m, const char *skelet
 int amcik_clip_parse_with(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
                           char *text, size_t len, const char *motion_path, int *format,
                           const amcik_amc_read_options *opt, amcik_error *err);
+/* The same with text in either memory a motion owns (text_map as
+ * amcik_motion.text_map: 0 for malloc(), else amcik_read_file_big()'s map,
+ * which the loaders above read into). */
+int amcik_clip_parse_text(amcik_skeleton *sk, amcik_motion *m, const char *skeleton_path,
+                          char *text, size_t len, size_t text_map, const char *motion_path,
+                          int *format, const amcik_amc_read_options *opt, amcik_error *err);
 
 /* Writes the motion in the format it holds: a BVH motion (read from BVH,
  * or given a BVH layout) with amcik_bvh_write(), exactly or in its layout,

@@ -98,6 +98,8 @@ typedef struct amcik_plan {
     amcik_plan_effector *eff;
     long n_frames;
     amcik_plan_target *t;      /* n_frames * n_eff */
+    size_t t_map;              /* how t is owned: the size given to amcik_big_alloc() (bigmem.h;
+                                  a clip's targets would otherwise be faulted in page by page) */
     unsigned char *root_mask;  /* n_channels: root channels that may move in every solved frame */
     amcik_ik_options opts;
     double velocity_prior;     /* in [0, 1): the share of the previous frame's correction the
@@ -250,6 +252,8 @@ typedef struct amcik_solve_report {
     long status_count[4];     /* frames per amcik_ik_status */
     long n_rows;
     amcik_solve_row *rows;    /* frame order, effectors in plan order */
+    size_t rows_map;          /* how rows is owned: 0 for malloc() memory, else the size
+                                 given to amcik_big_alloc() (bigmem.h) */
     double max_extra_jump_deg;
     long jump_frame;          /* AMC frame number where it happens, 0 when none */
     int jump_bone, jump_dof;

@@ -252,24 +252,24 @@ static int motion_failed(const amcik_error *err)
     return rc;
 }
 
-int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len, size_t map,
                      const char *path, int allow_truncated)
 {
     amcik_error err;
     amcik_error_clear(&err);
     amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, NULL, 0};
-    if (amcik_amc_parse_with(m, sk, text, len, path, &o, &err) != AMCIK_OK)
+    if (amcik_amc_parse_text(m, sk, text, len, map, path, &o, &err) != AMCIK_OK)
         return motion_failed(&err);
     return 0;
 }
 
 int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *text, size_t len,
-                   const char *motion, int allow_truncated, int *format)
+                   size_t map, const char *motion, int allow_truncated, int *format)
 {
     amcik_error err;
     amcik_error_clear(&err);
     amcik_amc_read_options o = {cli_warn, NULL, allow_truncated, NULL, 0};
-    if (amcik_clip_parse_with(sk, m, skel, text, len, motion, format, &o, &err) != AMCIK_OK)
+    if (amcik_clip_parse_text(sk, m, skel, text, len, map, motion, format, &o, &err) != AMCIK_OK)
         return motion_failed(&err);
     return 0;
 }
@@ -298,16 +298,7 @@ int cli_index_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const 
         return motion_failed(&err);
     if (!skel || amcik_text_is_bvh(text, len) || amcik_format_of_path(motion) == AMCIK_FORMAT_BVH) {
         /* Not an AMC to index: read whole, as cli_load_clip() does. */
-        char *own = map ? malloc(len + 1) : text;
-        if (!own) {
-            amcik_read_free(text, map);
-            return cli_report(&(amcik_error){.code = AMCIK_E_NOMEM, .msg = "out of memory"});
-        }
-        if (map) {
-            memcpy(own, text, len + 1);
-            amcik_read_free(text, map);
-        }
-        return cli_parse_clip(sk, m, skel, own, len, motion, allow_truncated, format);
+        return cli_parse_clip(sk, m, skel, text, len, map, motion, allow_truncated, format);
     }
     if (format)
         *format = AMCIK_FORMAT_AMC;

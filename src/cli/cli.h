@@ -120,10 +120,11 @@ int cli_load_skeleton(amcik_skeleton *sk, const char *path);
     "      --allow-truncated  a motion cut inside a frame: read its complete frames\n"
 
 /* Parses an AMC motion already read against sk (it takes the text, as
- * amcik_amc_parse(); warnings through cli_warn; allow_truncated as the
- * option); on failure reports and returns the exit status.  A clip is
+ * amcik_amc_parse_text(), map 0 for amcik_read_file()'s, else
+ * amcik_read_file_big()'s; warnings through cli_warn; allow_truncated as
+ * the option); on failure reports and returns the exit status.  A clip is
  * loaded with cli_load_clip() below. */
-int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len,
+int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size_t len, size_t map,
                      const char *path, int allow_truncated);
 
 /* Loads a clip (clip.h): an AMC motion with its ASF skeleton (skel), or a
@@ -133,12 +134,13 @@ int cli_parse_motion(amcik_motion *m, const amcik_skeleton *sk, char *text, size
  * AMCIK_FORMAT_BVH.  On failure reports ("amcik: FILE:LINE:COL: ...", the
  * --allow-truncated hint for a cut file) and returns the exit status: 2
  * for a BVH given an ASF or an AMC without one, 3 for bad data, 4 for I/O.
- * cli_parse_clip() takes text already read (and owns it from then on),
- * for a command that looked at it first (diff). */
+ * cli_parse_clip() takes text already read (and owns it from then on;
+ * map: 0 for amcik_read_file()'s, else amcik_read_file_big()'s), for a
+ * command that looked at it first. */
 int cli_load_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, const char *motion,
                   int allow_truncated, int *format);
 int cli_parse_clip(amcik_skeleton *sk, amcik_motion *m, const char *skel, char *text, size_t len,
-                   const char *motion, int allow_truncated, int *format);
+                   size_t map, const char *motion, int allow_truncated, int *format);
 /* The same, but an AMC motion into an index (amc.h: the text, frame
  * numbers and offsets, every value checked but none kept, for a solve that
  * reads its windows again: stream.h; on a pool of two threads or more, in

@@ -135,7 +135,7 @@ static int infer_layout(amcik_skeleton *sk, const char *text, size_t len, const 
 typedef struct clip {
     const char *path;
     char *text;                /* until parsed (the motion then owns it) */
-    size_t len;
+    size_t len, map;           /* map: amcik_read_file_big()'s */
     int bvh;
     amcik_skeleton own;        /* a BVH clip's, an inferred layout, or a loaded ASF */
     const amcik_skeleton *sk;  /* own, or the other clip's */
@@ -152,7 +152,7 @@ static void clip_init(clip *c, const char *path)
 
 static void clip_release(clip *c)
 {
-    free(c->text);
+    amcik_read_free(c->text, c->map);
     amcik_motion_release(&c->m);
     amcik_skeleton_release(&c->own);
 }
@@ -161,7 +161,7 @@ static int clip_read(clip *c)
 {
     amcik_error err;
     amcik_error_clear(&err);
-    if (amcik_read_file(c->path, &c->text, &c->len, &err) != AMCIK_OK)
+    if (amcik_read_file_big(c->path, &c->text, &c->len, &c->map, &err) != AMCIK_OK)
         return cli_report(&err);
     c->bvh = amcik_text_is_bvh(c->text, c->len) ||
              amcik_format_of_path(c->path) == AMCIK_FORMAT_BVH;
@@ -174,10 +174,11 @@ static int clip_parse(clip *c, int allow_truncated)
     char *text = c->text;
     c->text = NULL;
     if (!c->bvh)
-        return cli_parse_motion(&c->m, c->sk, text, c->len, c->path, allow_truncated);
+        return cli_parse_motion(&c->m, c->sk, text, c->len, c->map, c->path, allow_truncated);
     amcik_error err;
     amcik_error_clear(&err);
-    if (amcik_bvh_parse(&c->own, &c->m, text, c->len, c->path, cli_warn, NULL, &err) != AMCIK_OK)
+    amcik_amc_read_options o = {cli_warn, NULL, 0, NULL, 0};
+    if (amcik_bvh_parse_text(&c->own, &c->m, text, c->len, c->map, c->path, &o, &err) != AMCIK_OK)
         return cli_report(&err);
     c->sk = &c->own;
     return 0;

@@ -178,16 +178,16 @@ static int run(int argc, char **argv)
     } else if (!rc) {
         /* One file: an ASF skeleton, or a BVH clip (hierarchy and frames). */
         char *text;
-        size_t len;
-        if (amcik_read_file(skel, &text, &len, &err) != AMCIK_OK) {
+        size_t len, map;
+        if (amcik_read_file_big(skel, &text, &len, &map, &err) != AMCIK_OK) {
             rc = cli_report(&err);
         } else if (amcik_text_is_bvh(text, len) || amcik_format_of_path(skel) == AMCIK_FORMAT_BVH) {
             motion = skel;
-            rc = cli_parse_clip(&sk, &m, NULL, text, len, motion, allow_truncated, &format);
+            rc = cli_parse_clip(&sk, &m, NULL, text, len, map, motion, allow_truncated, &format);
         } else {
             if (amcik_asf_parse(&sk, text, len, skel, cli_warn, NULL, &err) != AMCIK_OK)
                 rc = cli_report(&err);
-            free(text);
+            amcik_read_free(text, map);
         }
     }
     if (!rc) {

@@ -179,6 +179,7 @@ static int report_in_units(amcik_solve_report *out, const amcik_solve_report *re
 {
     *out = *rep;
     out->rows = malloc((size_t)(rep->n_rows > 0 ? rep->n_rows : 1) * sizeof *out->rows);
+    out->rows_map = 0;
     if (!out->rows) {
         memset(out, 0, sizeof *out);
         return cli_report(&(amcik_error){.code = AMCIK_E_NOMEM, .msg = "out of memory"});

@@ -142,19 +142,19 @@ int cli_report_load(const cli_cmd *cmd, const cli_report_args *a, cli_report_dat
      * (an ASF, or a BVH rig's hierarchy), else on the source's. */
     const amcik_skeleton *res_sk = &d->sk;
     char *text = NULL;
-    size_t len = 0;
-    if (!rc && a->compare && amcik_read_file(a->compare, &text, &len, &err) != AMCIK_OK)
+    size_t len = 0, map = 0;
+    if (!rc && a->compare && amcik_read_file_big(a->compare, &text, &len, &map, &err) != AMCIK_OK)
         rc = cli_report(&err);
     int res_bvh = text && (amcik_text_is_bvh(text, len) ||
                            amcik_format_of_path(a->compare) == AMCIK_FORMAT_BVH);
     if (!rc && res_bvh && a->to) {
-        free(text);
+        amcik_read_free(text, map);
         return cli_usage_error(cmd, "--to: '%s' is a BVH clip, which carries its skeleton",
                                a->compare);
     }
     if (!rc && res_bvh) {
-        rc = cli_parse_clip(&d->res_sk, &d->res, NULL, text, len, a->compare, a->allow_truncated,
-                            NULL);
+        rc = cli_parse_clip(&d->res_sk, &d->res, NULL, text, len, map, a->compare,
+                            a->allow_truncated, NULL);
         res_sk = &d->res_sk;
     } else if (!rc && a->compare) {
         amcik_motion rig;
@@ -164,11 +164,11 @@ int cli_report_load(const cli_cmd *cmd, const cli_report_args *a, cli_report_dat
             res_sk = &d->res_sk;
         }
         if (!rc)
-            rc = cli_parse_motion(&d->res, res_sk, text, len, a->compare, a->allow_truncated);
+            rc = cli_parse_motion(&d->res, res_sk, text, len, map, a->compare, a->allow_truncated);
         else
-            free(text);
+            amcik_read_free(text, map);
     } else {
-        free(text);
+        amcik_read_free(text, map);
     }
     if (!rc && a->stats && amcik_stats_csv_load(&d->stats, a->stats, &err) != AMCIK_OK)
         rc = cli_report(&err);
