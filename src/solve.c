@@ -993,7 +993,7 @@ static double now_seconds(void)
 
 /* The used row slots, moved down in frame order over the others: the
  * window's array (rows_map bytes of amcik_big_alloc()) becomes the
- * report's.  A fresh array would be touched page by page (bigmem.h): 3.4
+ * report's.  A fresh array would be touched page by page (bigmem.h): 3.1-4.9
  * ms of a 2,400-frame clip here. */
 static void compact_rows(solve_job *job, amcik_solve_report *rep, size_t rows_map)
 {
