@@ -1342,7 +1342,7 @@ static int dup_array(void **dst, const void *src, size_t a, size_t b, size_t siz
  * amcik_big_alloc() memory with its size into *map, below that in malloc()
  * memory with *map 0, as amcik_read_file_big() does: a clip's values or
  * text copied into fresh 4 KiB pages would fault them in page by page
- * (bigmem.h).  A whole copy of a 2,400-frame clip took 10-14 ms here,
+ * (bigmem.h).  A whole copy of a 2,400-frame clip took 10-15 ms here,
  * 2.2-2.9 ms with these two in huge pages. */
 static int dup_big(void **dst, size_t *map, const void *src, size_t n)
 {
