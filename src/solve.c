@@ -1305,6 +1305,8 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     int threads = o->threads < 1 ? 1 : o->threads;
     size_t n1 = (size_t)(src->n_frames > 0 ? src->n_frames : 1);
     size_t slots = n1 * (size_t)(plan->n_eff > 0 ? plan->n_eff : 1);
+    size_t rows_size = slots * sizeof(amcik_solve_row), pos_size = slots * 3 * sizeof(double),
+           rot_size = slots * sizeof(double);
     amcik_solve_engine *e = NULL;
     amcik_pool *pool = o->pool, *own = NULL;
     seam_store st;
@@ -1317,11 +1319,11 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
         .t = plan->t,
         /* Zeroed padding: rows compare with memcmp.  A clip's worth of
          * each in huge pages (bigmem.h). */
-        .rows = amcik_big_alloc(slots * sizeof(amcik_solve_row)),
+        .rows = amcik_big_alloc(rows_size),
         .row_used = calloc(slots, 1),
         .frame_status = malloc(n1),
-        .src_pos = amcik_big_alloc(slots * 3 * sizeof(double)),
-        .src_rot = amcik_big_alloc(slots * sizeof(double)),
+        .src_pos = amcik_big_alloc(pos_size),
+        .src_rot = amcik_big_alloc(rot_size),
         .src_pos_known = calloc(n1, 1),
     };
     if (!W.rows || !W.row_used || !W.frame_status || !W.src_pos || !W.src_rot || !W.src_pos_known) {
@@ -1351,7 +1353,7 @@ int amcik_solve_run(const amcik_skeleton *sk, const amcik_plan *plan, const amci
     for (int k = 0; rc == AMCIK_OK && rough && plan->coherence > 0 && k < plan->coherence_passes; k++)
         rc = coherence_pass(job, e->ws, pool, threads, &rough, err);
     if (rc == AMCIK_OK) {
-        compact_rows(job, rep, slots * sizeof(amcik_solve_row));
+        compact_rows(job, rep, rows_size);
         rep->frames = src->n_frames;
         for (long f = 0; f < src->n_frames; f++)
             if (W.frame_status[f] >= 0) {
@@ -1371,11 +1373,11 @@ done:
         free(e->job.seams);
     amcik_solve_engine_free(e);
     amcik_pool_free(own);
-    amcik_big_free(W.rows, slots * sizeof(amcik_solve_row));
+    amcik_big_free(W.rows, rows_size);
     free(W.row_used);
     free(W.frame_status);
-    amcik_big_free(W.src_pos, slots * 3 * sizeof(double));
-    amcik_big_free(W.src_rot, slots * sizeof(double));
+    amcik_big_free(W.src_pos, pos_size);
+    amcik_big_free(W.src_rot, rot_size);
     free(W.src_pos_known);
     free(st.head);
     free(st.tail);
